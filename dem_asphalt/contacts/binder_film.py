@@ -1,0 +1,443 @@
+"""The binder-film contact law of Olsson, Jelagin & Partl (2019), PHYSICS §0, §2-§5.
+
+Each particle is an elastic stone of radius r wrapped in a viscoelastic film of thickness t;
+h is the overlap of the film surfaces (spheres of radius r + t).
+
+Normal force (paper Eq 6):  F = F_binder(h, t) + F_stone(h) H(h - gap)
+
+* Binder (Lee-Radok, D1/D3):  F_binder = C sqrt(R0b) [G_inf u + sum_i q_i],  u = h^{3/2},
+  C = 8/3 (pair, two incompressible films, E* = 2G) or 16/3 (wall, one film, E* = 4G),
+  1/R0b = 1/(r_i + t) + 1/(r_j + t) (D2, "film"; "stone" uses the stone radii).
+  Exact recursion for piecewise-linear u over a step (PHYSICS §2.4):
+      x_i = dt/tau_i,  E_i = exp(-x_i),  phi_i = -expm1(-x_i)/x_i,
+      q_i <- E_i q_i + G_i phi_i (u_{n+1} - u_n)
+* Cohesion (D4): a bonded contact carries tension down to -F_c, F_c = 1.5 pi w R0b (JKR); below
+  that the bond breaks and the binder force is max(F_LR, 0) (memory kept) until h <= 0, where all
+  state resets and a later contact starts bonded with zero memory.
+* Stone (Hertz, Eq 4, D14):  F_stone = (4/3) E* sqrt(R0s) delta^{3/2},  delta = h - gap,
+  gap = 2t (pair) or t (wall, D5), 1/R0s = 1/r_i + 1/r_j (pair) or r (wall),
+  1/E* = (1 - nu^2)/(psi_i E) + (1 - nu^2)/(psi_j E)  (psi: fracture stiffness factor, 1 = intact;
+  wall: the second term is the wall's compliance, 0 for a rigid wall).
+
+Tangential force (D6, D7):  T = T_inf + sum_i T_i + H(h - gap) T_s
+
+* Binder stick (no slip), viscoelastic through the same recursion on the displacement increment:
+      T_inf <- rot(T_inf) + k G_inf ds,   T_i <- E_i rot(T_i) + k G_i phi_i ds,
+  k = c_t pi a^2 / t_s (D6 "area", a^2 = R0b h, t_s = 2t pair / t wall, c_t = 4) or
+  k = (8/3) a (pair) / (16/3) a (wall) (D6 "mindlin").
+* Stone: Mindlin spring k_ts = 8 G* a_s, a_s = sqrt(R0s delta),
+  1/G* = (2 - nu)/(psi_i G) + (2 - nu)/(psi_j G); Coulomb cap |T_s| <= mu F_stone (not F_total).
+* rot(): the stored vectors follow the contact frame by the minimal rotation that takes the old
+  normal into the new one (exact for a twist-free frame rotation; keeps |T|). The twist about the
+  normal is the engine's to add from the spins.
+
+Sign convention: ds is the increment of the tangential displacement of the contact (i relative to j
+in the engine; the prescribed s in ``simulate_contact``) and T is the elastic force that the
+contact stores along it: the force on i is -T, on j +T. h > 0 is compression, F > 0 repulsion.
+
+This module holds the readable NumPy reference; ``dem_asphalt._core._binder_film`` is its compiled
+twin, evaluated over the same arrays and tested against it to rtol 1e-12.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+
+from .. import _validate as v
+from ..materials import Binder, Stone
+
+__all__ = ["BinderFilmContact", "ContactHistory", "ContactForces"]
+
+_BINDER_RADIUS = ("film", "stone")
+_WALL_GAP = ("film", "two_films")
+_TANGENTIAL = ("area", "mindlin")
+_BACKENDS = ("cython", "numpy")
+
+
+@dataclass
+class ContactHistory:
+    """Per-contact state of the binder-film law, one row per contact (structure of arrays).
+
+    q (m, N)          Prony branch states q_i [m^{3/2} Pa]
+    u_prev (m,)       u = h^{3/2} at the previous step [m^{3/2}]
+    bonded (m,)       1 while the cohesive bond holds
+    touching (m,)     1 while the stones touch (h > gap)
+    t_inf (m, 3)      equilibrium-branch binder tangential force [N]
+    t_branch (m, N, 3) Maxwell-branch binder tangential forces [N]
+    t_stone (m, 3)    Mindlin/Coulomb stone tangential force [N]
+    normal_prev (m, 3) contact normal at the previous step (zero: none yet)
+
+    Without tangential physics the tangential arrays have zero rows: a scene that does not need
+    them does not pay for them.
+    """
+
+    q: np.ndarray
+    u_prev: np.ndarray
+    bonded: np.ndarray
+    touching: np.ndarray
+    t_inf: np.ndarray
+    t_branch: np.ndarray
+    t_stone: np.ndarray
+    normal_prev: np.ndarray
+
+    @classmethod
+    def empty(cls, n_contacts: int, n_branches: int, *, tangential: bool = True) -> ContactHistory:
+        m = int(n_contacts)
+        mt = m if tangential else 0
+        return cls(
+            q=np.zeros((m, n_branches)),
+            u_prev=np.zeros(m),
+            bonded=np.ones(m, dtype=np.uint8),
+            touching=np.zeros(m, dtype=np.uint8),
+            t_inf=np.zeros((mt, 3)),
+            t_branch=np.zeros((mt, n_branches, 3)),
+            t_stone=np.zeros((mt, 3)),
+            normal_prev=np.zeros((mt, 3)),
+        )
+
+    @property
+    def n_contacts(self) -> int:
+        return self.u_prev.shape[0]
+
+    @property
+    def has_tangential(self) -> bool:
+        return self.t_inf.shape[0] == self.n_contacts and self.n_contacts > 0
+
+    def copy(self) -> ContactHistory:
+        return ContactHistory(**{k: val.copy() for k, val in self.__dict__.items()})
+
+
+@dataclass
+class ContactForces:
+    """Forces of one step: normal = binder + stone [N] (m,), tangential (m, 3) [N]."""
+
+    normal: np.ndarray
+    binder: np.ndarray
+    stone: np.ndarray
+    tangential: np.ndarray
+
+
+@dataclass(frozen=True)
+class BinderFilmContact:
+    """Binder-film contact law (paper Eq 2-6; PHYSICS decisions D1-D7, D14).
+
+    Parameters
+    ----------
+    stone : Stone
+        Stone material (E, nu).
+    binder : Binder
+        Binder phase (generalised Maxwell, already scaled by phi_b if desired).
+    film_thickness : float
+        t [m], >= 0. t = 0 means no film: pure Hertz-Mindlin stones, no cohesion.
+    surface_energy : float
+        w [J/m^2] in F_c = 1.5 pi w R0b. Default 1e4 (paper's 0.01 J/mm^2; flagged in PHYSICS §3
+        as about 5 orders above a physical bitumen surface energy: an effective bond strength).
+    friction : float
+        Coulomb coefficient mu between stones and against walls (paper 0.7).
+    binder_radius : {"film", "stone"}
+        D2: radius in the binder law, film surfaces (default, PLACEHOLDER choice) or stones.
+    wall_stone_gap : {"film", "two_films"}
+        D5: the stone touches a wall when h > t ("film", default, PLACEHOLDER choice) or h > 2t.
+    adhesive_walls : bool
+        D4 option: False clips the wall binder force at 0 (no cohesion to walls).
+    binder_tangential : {"area", "mindlin"}
+        D6: binder tangential stiffness proportional to the contact area (default) or to a.
+    tangential_coefficient : float
+        c_t of the "area" law, k_t = c_t G pi a^2 / (2t). Default 4 (PLACEHOLDER).
+    wall_youngs_modulus, wall_poisson_ratio : float
+        Wall material for the stone-wall Hertz and Mindlin terms; inf (default) = rigid wall.
+    """
+
+    stone: Stone = field(default_factory=Stone)
+    binder: Binder = None
+    film_thickness: float = 0.0
+    surface_energy: float = 1e4
+    friction: float = 0.7
+    binder_radius: str = "film"
+    wall_stone_gap: str = "film"
+    adhesive_walls: bool = True
+    binder_tangential: str = "area"
+    tangential_coefficient: float = 4.0
+    wall_youngs_modulus: float = math.inf
+    wall_poisson_ratio: float = 0.3
+
+    def __post_init__(self):
+        if not isinstance(self.stone, Stone):
+            raise ValueError(f"stone must be a Stone, got {self.stone!r}")
+        if not isinstance(self.binder, Binder):
+            raise ValueError(f"binder must be a Binder, got {self.binder!r}")
+        set_ = lambda k, x: object.__setattr__(self, k, x)  # noqa: E731
+        set_("film_thickness", v.non_negative("film_thickness", self.film_thickness))
+        set_("surface_energy", v.non_negative("surface_energy", self.surface_energy))
+        set_("friction", v.non_negative("friction", self.friction))
+        v.choice("binder_radius", self.binder_radius, _BINDER_RADIUS)
+        v.choice("wall_stone_gap", self.wall_stone_gap, _WALL_GAP)
+        v.choice("binder_tangential", self.binder_tangential, _TANGENTIAL)
+        set_("tangential_coefficient", v.positive("tangential_coefficient", self.tangential_coefficient))
+        ew = float(self.wall_youngs_modulus)
+        if not ew > 0.0 or math.isnan(ew):
+            raise ValueError(f"wall_youngs_modulus = {ew!r} is outside the valid range (0, inf]")
+        set_("wall_youngs_modulus", ew)
+        set_("wall_poisson_ratio",
+             v.in_range("wall_poisson_ratio", self.wall_poisson_ratio, 0.0, 0.5, hi_open=True))
+        set_("adhesive_walls", bool(self.adhesive_walls))
+
+    # --- derived constants ----------------------------------------------------------------------
+    @property
+    def has_film(self) -> bool:
+        return self.film_thickness > 0.0
+
+    def prefactor(self, wall: bool) -> float:
+        """C in F_binder = C sqrt(R0b) integral G d(h^{3/2}): 8/3 pair, 16/3 wall (D1)."""
+        return 16.0 / 3.0 if wall else 8.0 / 3.0
+
+    def stone_gap(self, wall: bool) -> float:
+        """Film overlap h at which the stones touch: 2t (pair), t or 2t (wall, D5)."""
+        t = self.film_thickness
+        if wall and self.wall_stone_gap == "film":
+            return t
+        return 2.0 * t
+
+    def binder_contact_radius(self, stone_radii, wall: bool = False):
+        """R0b: 1/R0b = 1/(r_i+t) + 1/(r_j+t) (pair) or r + t (wall) for D2 = "film"."""
+        r = np.asarray(stone_radii, dtype=float)
+        t = self.film_thickness if self.binder_radius == "film" else 0.0
+        if wall:
+            return (r[..., 0] if r.ndim and r.shape[-1:] == (2,) else r) + t
+        return 1.0 / (1.0 / (r[..., 0] + t) + 1.0 / (r[..., 1] + t))
+
+    def pull_off_force(self, stone_radii, wall: bool = False):
+        """JKR critical tensile force F_c = 1.5 pi w R0b [N] (PHYSICS §3)."""
+        return 1.5 * math.pi * self.surface_energy * self.binder_contact_radius(stone_radii, wall)
+
+    def _wall_compliance(self) -> tuple[float, float]:
+        """Normal (1-nu^2)/E and shear (2-nu)/G compliances of the wall (0, 0 if rigid)."""
+        if math.isinf(self.wall_youngs_modulus):
+            return 0.0, 0.0
+        ew, nw = self.wall_youngs_modulus, self.wall_poisson_ratio
+        gw = ew / (2.0 * (1.0 + nw))
+        return (1.0 - nw**2) / ew, (2.0 - nw) / gw
+
+    def kernel_parameters(self, wall: bool) -> np.ndarray:
+        """The law's scalars in the layout the compiled kernel reads (see _binder_film.pyx)."""
+        s = self.stone
+        cw, gw = self._wall_compliance()
+        c_stone = (1.0 - s.poisson_ratio**2) / s.youngs_modulus
+        g_stone = (2.0 - s.poisson_ratio) / s.shear_modulus
+        t = self.film_thickness
+        return np.array([
+            t,                                              # 0 film thickness
+            self.prefactor(wall),                           # 1 C
+            self.stone_gap(wall),                           # 2 gap
+            c_stone,                                        # 3 normal compliance of one stone
+            cw if wall else c_stone,                        # 4 normal compliance of the other body
+            g_stone,                                        # 5 shear compliance of one stone
+            gw if wall else g_stone,                        # 6 shear compliance of the other body
+            self.friction,                                  # 7 mu
+            1.5 * math.pi * self.surface_energy,            # 8 F_c / R0b
+            1.0 if self.binder_radius == "stone" else 0.0,  # 9 binder radius mode
+            1.0 if self.binder_tangential == "mindlin" else 0.0,  # 10 binder tangential mode
+            self.tangential_coefficient,                    # 11 c_t
+            t if wall else 2.0 * t,                         # 12 sheared film thickness
+            16.0 / 3.0 if wall else 8.0 / 3.0,              # 13 Mindlin binder factor
+            0.0 if (wall and not self.adhesive_walls) else 1.0,  # 14 adhesive
+            1.0 if wall else 0.0,                           # 15 wall
+        ])
+
+    def branch_factors(self, dt: float):
+        """E_i = exp(-dt/tau_i) and phi_i = -expm1(-x_i)/x_i for one step (PHYSICS §2.4)."""
+        x = dt / np.asarray(self.binder.taus, dtype=float)
+        return np.exp(-x), -np.expm1(-x) / x
+
+    def new_history(self, n_contacts: int, *, tangential: bool = True) -> ContactHistory:
+        return ContactHistory.empty(n_contacts, self.binder.n_branches, tangential=tangential)
+
+    # --- one step over many contacts ----------------------------------------------------------
+    def step(self, history: ContactHistory, h, dt: float, *, stone_radii, ds=None, normal=None,
+             psi=None, wall: bool = False, backend: str = "cython",
+             num_threads: int | None = None) -> ContactForces:
+        """Advance every contact by one step of length dt to film overlaps h (m,).
+
+        stone_radii (m, 2) pair, (m,) wall; ds (m, 3) tangential displacement increments and
+        normal (m, 3) unit contact normals (needed when the history is tangential); psi (m, 2)
+        fracture stiffness factors in (0, 1] (default 1). The history is updated in place.
+        """
+        v.choice("backend", backend, _BACKENDS)
+        dt = v.positive("dt", dt)
+        m = history.n_contacts
+        h = v.finite_array("h", h, shape=(m,))
+        r = np.asarray(stone_radii, dtype=float)
+        if wall and r.ndim == 1:
+            r = np.stack([r, np.zeros_like(r)], axis=1)
+        r = v.finite_array("stone_radii", r, shape=(m, 2))
+        if np.any(r[:, 0] <= 0) or (not wall and np.any(r[:, 1] <= 0)):
+            raise ValueError("stone_radii must be > 0 (valid range (0, inf))")
+        if psi is None:
+            psi = np.ones((m, 2))
+        psi = v.finite_array("psi", psi, shape=(m, 2))
+        if np.any(psi <= 0) or np.any(psi > 1):
+            raise ValueError("psi (fracture stiffness factors) must lie in the valid range (0, 1]")
+        tang = history.has_tangential
+        if tang:
+            if ds is None or normal is None:
+                raise ValueError("a tangential history needs ds and normal, shape (m, 3)")
+            ds = v.finite_array("ds", ds, shape=(m, 3))
+            normal = v.finite_array("normal", normal, shape=(m, 3))
+            norms = np.linalg.norm(normal, axis=1)
+            if np.any(np.abs(norms - 1.0) > 1e-9):
+                k = int(np.argmax(np.abs(norms - 1.0)))
+                raise ValueError(f"normal[{k}] has length {norms[k]:.12g}; valid: unit vectors")
+        else:
+            ds = np.zeros((0, 3))
+            normal = np.zeros((0, 3))
+        return self._advance(history, h, dt, r, psi, ds, normal, wall, backend, num_threads)
+
+    def _advance(self, history, h, dt, r, psi, ds, normal, wall, backend, num_threads=None):
+        """``step`` without the input checks (callers that validated once, e.g. simulate_contact)."""
+        m = history.n_contacts
+        tang = history.has_tangential
+        out = ContactForces(np.zeros(m), np.zeros(m), np.zeros(m), np.zeros((m, 3)))
+        e_i, phi_i = self.branch_factors(dt)
+        if backend == "cython":
+            from .._core import _binder_film, get_num_threads
+
+            if num_threads is None:
+                num_threads = 1 if m < 2048 else get_num_threads()
+            bad = _binder_film.step(
+                _kernel_parameters(self, wall), self.binder.branch_moduli,
+                self.binder.long_time_modulus, e_i, phi_i, h, r, psi, ds, normal,
+                history.q, history.u_prev, history.bonded, history.touching,
+                history.t_inf, history.t_branch.reshape(history.t_branch.shape[0], -1),
+                history.t_stone, history.normal_prev,
+                out.normal, out.binder, out.stone, out.tangential, int(tang), int(num_threads),
+            )
+        else:
+            bad = _step_numpy(self, wall, e_i, phi_i, h, r, psi, ds, normal, history, out, tang)
+        if bad >= 0:
+            c = float(np.dot(history.normal_prev[bad], normal[bad]))
+            raise ValueError(
+                f"contact {bad}: the contact normal turned by more than 90 degrees in one step "
+                f"(n_prev . n = {c:.3g}; valid range (0, 1]); the step dt = {dt:g} s is too large"
+            )
+        return out
+
+
+@lru_cache(maxsize=64)
+def _kernel_parameters(law: BinderFilmContact, wall: bool) -> np.ndarray:
+    p = law.kernel_parameters(wall)
+    p.setflags(write=False)
+    return p
+
+
+def _rotate_frame(vec, n_old, n_new):
+    """Minimal rotation taking unit n_old to unit n_new applied to vec (..., 3).
+
+    R v = c v + w x v + (w . v) w / (1 + c),  c = n_old . n_new,  w = n_old x n_new (Rodrigues).
+    """
+    c = np.sum(n_old * n_new, axis=-1)
+    w = np.cross(n_old, n_new)
+    if vec.ndim == 3:  # (m, N, 3): one frame per row
+        c, w = c[:, None], w[:, None, :]
+    wv = np.sum(w * vec, axis=-1)
+    return c[..., None] * vec + np.cross(w, vec) + (wv / (1.0 + c))[..., None] * w
+
+
+def _step_numpy(law: BinderFilmContact, wall, e_i, phi_i, h, r, psi, ds, normal, hist, out, tang):
+    """Readable vectorised reference of one step; returns -1, or the first bad contact index."""
+    t = law.film_thickness
+    binder, stone = law.binder, law.stone
+    g_i = binder.branch_moduli
+    g_inf = binder.long_time_modulus
+    active = h > 0.0
+
+    # contacts that have separated: every state variable resets (D4)
+    gone = ~active
+    hist.q[gone] = 0.0
+    hist.u_prev[gone] = 0.0
+    hist.bonded[gone] = 1
+    if tang:
+        for arr in (hist.t_inf, hist.t_branch, hist.t_stone, hist.normal_prev):
+            arr[gone] = 0.0
+
+    # geometry
+    r_b = law.binder_contact_radius(r, wall)
+    r_s = r[:, 0] if wall else 1.0 / (1.0 / r[:, 0] + 1.0 / r[:, 1])
+
+    # binder: exact Prony recursion on u = h^{3/2}
+    hp = np.where(active, h, 0.0)
+    if law.has_film:
+        u = hp * np.sqrt(hp)
+        du = u - hist.u_prev
+        hist.q[:] = np.where(active[:, None], e_i * hist.q + g_i * phi_i * du[:, None], 0.0)
+        f_lr = law.prefactor(wall) * np.sqrt(r_b) * (g_inf * u + hist.q.sum(axis=1))
+        hist.u_prev[:] = u
+        adhesive = not (wall and not law.adhesive_walls)
+        if adhesive:
+            f_c = law.pull_off_force(r, wall)
+            breaks = (hist.bonded == 1) & (f_lr < -f_c) & active
+            hist.bonded[breaks] = 0
+            f_b = np.where(hist.bonded == 1, f_lr, np.maximum(f_lr, 0.0))
+        else:
+            f_b = np.maximum(f_lr, 0.0)
+        f_b = np.where(active, f_b, 0.0)
+    else:
+        f_b = np.zeros_like(h)
+
+    # stones: Hertz once h exceeds the gap
+    delta = hp - law.stone_gap(wall)
+    touch = delta > 0.0
+    dpos = np.where(touch, delta, 0.0)
+    c_s, c_o = _kernel_parameters(law, wall)[[3, 4]]
+    e_star = 1.0 / (c_s / psi[:, 0] + c_o / psi[:, 1])
+    a_s = np.sqrt(r_s * dpos)
+    f_s = np.where(touch, 4.0 / 3.0 * e_star * a_s * dpos, 0.0)
+
+    bad = -1
+    if tang:
+        n_new = normal
+        has_prev = np.sum(hist.normal_prev**2, axis=1) > 0.0
+        cosang = np.sum(hist.normal_prev * n_new, axis=1)
+        wrong = active & has_prev & ~(cosang > 0.0)
+        if wrong.any():
+            return int(np.flatnonzero(wrong)[0])
+        n_old = np.where(has_prev[:, None], hist.normal_prev, n_new)
+        rot = active & has_prev
+        if rot.any():
+            hist.t_inf[rot] = _rotate_frame(hist.t_inf[rot], n_old[rot], n_new[rot])
+            hist.t_branch[rot] = _rotate_frame(hist.t_branch[rot], n_old[rot], n_new[rot])
+            hist.t_stone[rot] = _rotate_frame(hist.t_stone[rot], n_old[rot], n_new[rot])
+        dst = ds - np.sum(ds * n_new, axis=1)[:, None] * n_new  # tangential part only
+        dst = np.where(active[:, None], dst, 0.0)
+        if law.has_film:
+            a2 = r_b * hp
+            if law.binder_tangential == "area":
+                sheared = t if wall else 2.0 * t
+                k = law.tangential_coefficient * math.pi * a2 / sheared
+            else:
+                k = law.prefactor(wall) * np.sqrt(a2)
+            hist.t_inf += (k * g_inf)[:, None] * dst
+            hist.t_branch[:] = (e_i[None, :, None] * hist.t_branch
+                                + k[:, None, None] * (g_i * phi_i)[None, :, None] * dst[:, None, :])
+        g_s, g_o = _kernel_parameters(law, wall)[[5, 6]]
+        g_star = 1.0 / (g_s / psi[:, 0] + g_o / psi[:, 1])
+        new_touch = touch & (hist.touching == 0)
+        hist.t_stone[new_touch | ~touch] = 0.0
+        hist.t_stone += (8.0 * g_star * a_s)[:, None] * np.where(touch[:, None], dst, 0.0)
+        mag = np.linalg.norm(hist.t_stone, axis=1)
+        cap = law.friction * f_s
+        slip = mag > cap
+        scale = np.where(slip, cap / np.where(slip, mag, 1.0), 1.0)
+        hist.t_stone *= scale[:, None]
+        out.tangential[:] = hist.t_inf + hist.t_branch.sum(axis=1) + hist.t_stone
+        out.tangential[~active] = 0.0
+        hist.normal_prev[:] = np.where(active[:, None], n_new, 0.0)
+
+    hist.touching[:] = touch.astype(np.uint8)
+    out.binder[:] = f_b
+    out.stone[:] = f_s
+    out.normal[:] = f_b + f_s
+    return bad

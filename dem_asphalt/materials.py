@@ -1,0 +1,319 @@
+"""Materials: elastic stones and the viscoelastic binder phase.
+
+Stone
+    Linear elastic granite: E = 74 GPa, nu = 0.15 (paper, after Celma Cervera et al. 2017),
+    density 2650 kg/m^3 (PLACEHOLDER within the granite range 2650-2700 kg/m^3).
+
+Binder (generalised Maxwell model, paper Eq 3)
+    G(t) = G0 [1 - sum_i alpha_i (1 - exp(-t/tau_i))] = G_inf + sum_i G_i exp(-t/tau_i),
+    G_i = alpha_i G0, G_inf = G0 (1 - sum_i alpha_i).
+
+    The paper multiplies the alpha_i by the binder volume fraction phi_b of the binder phase
+    (``Binder.scaled``), so that G_inf = G0 (1 - phi_b) > 0 when sum alpha_i = 1.
+
+The binder presets are PLACEHOLDER test values (the paper's Table 1 is not available); see
+``data/binders/placeholder_binders.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import brentq
+
+from . import _validate as v
+
+__all__ = ["Stone", "Binder", "GRANITE", "binder_presets"]
+
+
+@dataclass(frozen=True)
+class Stone:
+    """An elastic stone material.
+
+    Parameters
+    ----------
+    youngs_modulus : float
+        E [Pa], > 0. Default 74 GPa (granite, paper).
+    poisson_ratio : float
+        nu, in [0, 0.5). Default 0.15 (paper).
+    density : float
+        rho [kg/m^3], > 0. Default 2650 (PLACEHOLDER, granite 2650-2700).
+    """
+
+    youngs_modulus: float = 74e9
+    poisson_ratio: float = 0.15
+    density: float = 2650.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "youngs_modulus", v.positive("youngs_modulus", self.youngs_modulus))
+        object.__setattr__(
+            self, "poisson_ratio", v.in_range("poisson_ratio", self.poisson_ratio, 0.0, 0.5, hi_open=True)
+        )
+        object.__setattr__(self, "density", v.positive("density", self.density))
+
+    @property
+    def shear_modulus(self) -> float:
+        """G = E / (2 (1 + nu)) [Pa]."""
+        return self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
+
+    @property
+    def plane_strain_modulus(self) -> float:
+        """E / (1 - nu^2) [Pa]: the compliance of one body in Hertz theory is its inverse."""
+        return self.youngs_modulus / (1.0 - self.poisson_ratio**2)
+
+
+GRANITE = Stone()
+
+
+@dataclass(frozen=True)
+class Binder:
+    """Generalised Maxwell (Prony series) binder phase, in shear.
+
+    G(t) = G0 [1 - sum_i alpha_i (1 - exp(-t/tau_i))]
+
+    Parameters
+    ----------
+    shear_modulus_0 : float
+        Instantaneous shear modulus G0 [Pa], > 0.
+    alphas : sequence of float
+        Relaxation strengths alpha_i >= 0 with sum <= 1 (sum = 1: no long-time modulus).
+    taus : sequence of float
+        Relaxation times tau_i [s], > 0, one per alpha.
+    temperature_c, source, placeholder :
+        Provenance carried with presets (not used in any formula).
+    """
+
+    shear_modulus_0: float
+    alphas: tuple = ()
+    taus: tuple = ()
+    temperature_c: float | None = None
+    source: str = ""
+    placeholder: bool = False
+
+    def __post_init__(self):
+        g0 = v.positive("shear_modulus_0", self.shear_modulus_0)
+        try:
+            alphas = tuple(float(a) for a in np.atleast_1d(self.alphas))
+            taus = tuple(float(t) for t in np.atleast_1d(self.taus))
+        except (TypeError, ValueError):
+            raise ValueError(f"alphas and taus must be sequences of numbers, got {self.alphas!r}, {self.taus!r}") from None
+        if len(alphas) != len(taus):
+            raise ValueError(
+                f"alphas (length {len(alphas)}) and taus (length {len(taus)}) must have the same length"
+            )
+        for i, a in enumerate(alphas):
+            v.in_range(f"alphas[{i}]", a, 0.0, 1.0)
+        for i, t in enumerate(taus):
+            v.positive(f"taus[{i}]", t)
+        total = math.fsum(alphas)
+        if total > 1.0 + 1e-12:
+            raise ValueError(f"sum(alphas) = {total:.6g} is outside the valid range [0, 1]")
+        object.__setattr__(self, "shear_modulus_0", g0)
+        object.__setattr__(self, "alphas", alphas)
+        object.__setattr__(self, "taus", taus)
+
+    # --- moduli -------------------------------------------------------------------------------
+    @property
+    def n_branches(self) -> int:
+        return len(self.alphas)
+
+    @property
+    def branch_moduli(self) -> np.ndarray:
+        """G_i = alpha_i G0 [Pa]."""
+        return self.shear_modulus_0 * np.asarray(self.alphas, dtype=float)
+
+    @property
+    def long_time_modulus(self) -> float:
+        """G_inf = G0 (1 - sum alpha_i) [Pa] (0 when the alphas sum to one)."""
+        return max(self.shear_modulus_0 * (1.0 - math.fsum(self.alphas)), 0.0)
+
+    @property
+    def viscosity(self) -> float:
+        """Long-time viscosity sum_i G_i tau_i [Pa s] of the Maxwell branches."""
+        return float(np.dot(self.branch_moduli, self.taus))
+
+    def relaxation_modulus(self, t):
+        """G(t) [Pa] for t >= 0 (array-valued)."""
+        t = np.asarray(t, dtype=float)
+        g = np.full(t.shape, self.long_time_modulus)
+        for gi, ti in zip(self.branch_moduli, self.taus, strict=True):
+            g = g + gi * np.exp(-t / ti)
+        return g
+
+    def creep_compliance(self, t):
+        """Shear creep compliance J(t) [1/Pa], the inverse of G in the convolution sense.
+
+        J is defined by  integral_0^t G(t - s) dJ(s) = 1  (PHYSICS §11.3). With
+        H(s) = G_inf + sum_i G_i s tau_i / (1 + s tau_i):
+
+        * G_inf > 0:  J(t) = 1/G_inf - sum_k exp(-lambda_k t) / (lambda_k H'(-lambda_k)),
+          lambda_k the N roots of H(-lambda) = 0, one in each gap of 0 < 1/tau_(1) < 1/tau_(2) ...
+        * G_inf = 0:  J grows without bound, J(t) = t/eta + sum_i G_i tau_i^2 / eta^2 - sum_k ...
+          (double pole at s = 0, eta = sum G_i tau_i; the remaining N - 1 roots as above).
+        """
+        t = np.asarray(t, dtype=float)
+        lam, res = self._creep_poles()
+        j = np.zeros(t.shape)
+        ginf = self.long_time_modulus
+        if ginf > 0.0:
+            j += 1.0 / ginf
+        else:
+            eta = self.viscosity
+            gi, ti = self.branch_moduli, np.asarray(self.taus)
+            j += t / eta + float(np.dot(gi, ti**2)) / eta**2
+        for lk, rk in zip(lam, res, strict=True):
+            j = j + rk * np.exp(-lk * t)
+        return j
+
+    def _creep_poles(self):
+        """Roots lambda_k > 0 of H(-lambda) = 0 and the residues of J at s = -lambda_k."""
+        gi = self.branch_moduli
+        ti = np.asarray(self.taus)
+        keep = gi > 0.0
+        gi, ti = gi[keep], ti[keep]
+        ginf = self.long_time_modulus
+        if gi.size == 0:
+            return (), ()
+
+        def h_of(s):
+            return ginf + np.sum(gi * s * ti / (1.0 + s * ti))
+
+        def dh_of(s):
+            return np.sum(gi * ti / (1.0 + s * ti) ** 2)
+
+        rates = np.unique(1.0 / ti)  # sorted ascending poles of H(-lambda)
+        edges = np.concatenate(([0.0], rates))
+        lams, res = [], []
+        for a, b in zip(edges[:-1], edges[1:], strict=True):
+            # H(-lambda) runs from H(-a) to -inf on (a, b); one root if it starts positive.
+            f = lambda lam: h_of(-lam)  # noqa: E731
+            lo = a + 1e-12 * (b - a) if a > 0 else 0.0
+            hi = b - 1e-12 * (b - a)
+            if ginf == 0.0 and a == 0.0:
+                continue  # the root at lambda = 0 is the double pole handled in closed form
+            if f(lo) <= 0.0 or f(hi) >= 0.0:
+                continue
+            lam = brentq(f, lo, hi, xtol=1e-14 * b, rtol=4 * np.finfo(float).eps, maxiter=500)
+            lams.append(lam)
+            s = -lam
+            if ginf > 0.0:
+                res.append(-1.0 / (lam * dh_of(s)))
+            else:
+                # J(s) = 1 / (s^2 K(s)), K(s) = H(s)/s; residue at a simple root of K
+                k_prime = np.sum(-gi * ti**2 / (1.0 + s * ti) ** 2)
+                res.append(1.0 / (s**2 * k_prime))
+        return tuple(lams), tuple(res)
+
+    # --- derived binders --------------------------------------------------------------------
+    def scaled(self, binder_volume_fraction: float) -> Binder:
+        """The binder with every alpha_i multiplied by phi_b (paper): G_inf = G0 (1 - phi_b sum alpha)."""
+        phi = v.in_range("binder_volume_fraction", binder_volume_fraction, 0.0, 1.0)
+        return Binder(
+            self.shear_modulus_0,
+            tuple(phi * a for a in self.alphas),
+            self.taus,
+            temperature_c=self.temperature_c,
+            source=f"{self.source} [alphas scaled by phi_b = {phi:g}]".strip(),
+            placeholder=self.placeholder,
+        )
+
+    @classmethod
+    def from_burgers(cls, maxwell_modulus, maxwell_viscosity, kelvin_modulus, kelvin_viscosity,
+                     *, kind: str = "young", **provenance) -> Binder:
+        """Exact conversion of a Burgers model to a 2-term Prony series (PHYSICS §7.3).
+
+        The Burgers relaxation modulus is E(t) = c1 exp(-r1 t) + c2 exp(-r2 t) with
+        p1 = eta_m/E_m + eta_m/E_k + eta_k/E_k, p2 = eta_m eta_k/(E_m E_k),
+        q1 = eta_m, q2 = eta_m eta_k / E_k, A = sqrt(p1^2 - 4 p2),
+        r1,2 = (p1 -+ A)/(2 p2), c1 = (q1 - q2 r1)/A, c2 = -(q1 - q2 r2)/A, c1 + c2 = E_m.
+
+        ``kind="young"``: the parameters are uniaxial (Young-type), G = E/3 (incompressible);
+        ``kind="shear"``: they are already shear quantities. The result has sum alpha = 1
+        (no long-time modulus); scale it with ``scaled(phi_b)``.
+        """
+        em = v.positive("maxwell_modulus", maxwell_modulus)
+        eta_m = v.positive("maxwell_viscosity", maxwell_viscosity)
+        ek = v.positive("kelvin_modulus", kelvin_modulus)
+        eta_k = v.positive("kelvin_viscosity", kelvin_viscosity)
+        v.choice("kind", kind, ("young", "shear"))
+        p1 = eta_m / em + eta_m / ek + eta_k / ek
+        p2 = eta_m * eta_k / (em * ek)
+        q1 = eta_m
+        q2 = eta_m * eta_k / ek
+        a = math.sqrt(p1 * p1 - 4.0 * p2)
+        r1 = 2.0 / (p1 + a)  # = (p1 - A)/(2 p2), written without cancellation
+        r2 = (p1 + a) / (2.0 * p2)
+        c1 = (q1 - q2 * r1) / a
+        c2 = -(q1 - q2 * r2) / a
+        factor = 1.0 / 3.0 if kind == "young" else 1.0
+        g0 = factor * (c1 + c2)
+        total = c1 + c2
+        return cls(g0, (c1 / total, c2 / total), (1.0 / r1, 1.0 / r2), **provenance)
+
+    # --- presets ------------------------------------------------------------------------------
+    @classmethod
+    def at_temperature(cls, temperature_c: float, *, interpolate: bool = False) -> Binder:
+        """The PLACEHOLDER preset at ``temperature_c`` [°C].
+
+        Tabulated temperatures are returned as stored. Between two tabulated temperatures the
+        call raises unless ``interpolate=True``, which interpolates log G0, the alphas linearly
+        and log tau_i linearly in temperature. Outside the table it always raises: the table is
+        never extrapolated.
+        """
+        temp = v.real("temperature_c", temperature_c)
+        table = binder_presets()
+        temps = sorted(table)
+        if temp in table:
+            return table[temp]
+        lo, hi = temps[0], temps[-1]
+        if not lo <= temp <= hi:
+            raise ValueError(
+                f"temperature_c = {temp:g} is outside the valid range [{lo:g}, {hi:g}] "
+                f"of the binder table (tabulated: {temps})"
+            )
+        if not interpolate:
+            raise ValueError(
+                f"temperature_c = {temp:g} is not tabulated (tabulated: {temps}); "
+                "pass interpolate=True to interpolate between the neighbouring sets"
+            )
+        k = int(np.searchsorted(temps, temp))
+        a, b = table[temps[k - 1]], table[temps[k]]
+        if a.n_branches != b.n_branches:
+            raise ValueError("cannot interpolate between sets with different numbers of branches")
+        w = (temp - temps[k - 1]) / (temps[k] - temps[k - 1])
+        g0 = math.exp((1 - w) * math.log(a.shear_modulus_0) + w * math.log(b.shear_modulus_0))
+        alphas = tuple((1 - w) * x + w * y for x, y in zip(a.alphas, b.alphas, strict=True))
+        taus = tuple(math.exp((1 - w) * math.log(x) + w * math.log(y))
+                     for x, y in zip(a.taus, b.taus, strict=True))
+        return cls(g0, alphas, taus, temperature_c=temp,
+                   source=f"interpolated between {temps[k-1]:g} and {temps[k]:g} C; {a.source}",
+                   placeholder=a.placeholder or b.placeholder)
+
+
+def _data_file(*parts: str) -> Path:
+    """A data table: inside the installed package, or in the source tree's top-level data/."""
+    here = Path(__file__).resolve().parent
+    for base in (here / "data", here.parent / "data"):
+        p = base.joinpath(*parts)
+        if p.is_file():
+            return p
+    raise FileNotFoundError(f"data file {'/'.join(parts)} not found next to the package")
+
+
+@cache
+def binder_presets() -> dict[float, Binder]:
+    """Binder sets per temperature [°C] from ``data/binders/placeholder_binders.json``."""
+    raw = json.loads(_data_file("binders", "placeholder_binders.json").read_text())
+    out = {}
+    for s in raw["sets"]:
+        out[float(s["temperature_c"])] = Binder(
+            s["shear_modulus_0"], tuple(s["alphas"]), tuple(s["taus"]),
+            temperature_c=float(s["temperature_c"]), source=raw["source"],
+            placeholder=bool(raw.get("placeholder", False)),
+        )
+    return out

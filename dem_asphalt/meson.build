@@ -1,0 +1,25 @@
+py.install_sources(
+  '__init__.py',
+  '__main__.py',
+  '_validate.py',
+  'units.py',
+  'materials.py',
+  'viz.py',
+  'widgets.py',
+  'cli_contact.py',
+  subdir: 'dem_asphalt')
+
+py.install_sources(
+  'contacts/__init__.py',
+  'contacts/binder_film.py',
+  'contacts/lee_radok.py',
+  'contacts/simulate.py',
+  subdir: 'dem_asphalt/contacts')
+
+# Tables the library reads at run time live in the top-level data/ folder (the project's shape);
+# they are installed inside the package so that a non-editable install finds them too.
+install_data(
+  '../data/binders/placeholder_binders.json',
+  install_dir: py.get_install_dir() / 'dem_asphalt' / 'data' / 'binders')
+
+subdir('_core')
