@@ -253,7 +253,8 @@ class Binder:
         factor = 1.0 / 3.0 if kind == "young" else 1.0
         g0 = factor * (c1 + c2)
         total = c1 + c2
-        return cls(g0, (c1 / total, c2 / total), (1.0 / r1, 1.0 / r2), **provenance)
+        # fast branch first (ascending tau), as in the presets
+        return cls(g0, (c2 / total, c1 / total), (1.0 / r2, 1.0 / r1), **provenance)
 
     # --- presets ------------------------------------------------------------------------------
     @classmethod

@@ -311,7 +311,7 @@ class BinderFilmContact:
                 _kernel_parameters(self, wall), self.binder.branch_moduli,
                 self.binder.long_time_modulus, e_i, phi_i, h, r, psi, ds, normal,
                 history.q, history.u_prev, history.bonded, history.touching,
-                history.t_inf, history.t_branch.reshape(history.t_branch.shape[0], -1),
+                history.t_inf, history.t_branch.reshape(history.t_branch.shape[0], 3 * history.t_branch.shape[1]),
                 history.t_stone, history.normal_prev,
                 out.normal, out.binder, out.stone, out.tangential, int(tang), int(num_threads),
             )

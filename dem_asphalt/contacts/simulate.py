@@ -13,7 +13,7 @@ import numpy as np
 
 from .. import _validate as v
 
-__all__ = ["ContactResult", "simulate_contact"]
+__all__ = ["ContactResult", "simulate_contact", "simulate_contact_under_load"]
 
 
 @dataclass
@@ -65,7 +65,9 @@ def simulate_contact(law, times, penetration, *, stone_radii, tangential=None, n
     penetration : (n,) film overlap h [m] (h <= 0: out of contact).
     stone_radii : (r_i, r_j) [m], or (r, None) with ``wall=True``.
     tangential : None, (n,) or (n, 3) tangential displacement s [m]. A 1-D history acts along the
-        first tangent direction of the frame; a 3-D one must be perpendicular to the normal.
+        first tangent direction of the initial frame. The law uses the part of each increment
+        ds = s_{k+1} - s_k that lies in the current tangent plane (its normal part is geometry,
+        not shear).
     normals : None or (n, 3) unit contact normals (default: fixed e_z). Rotating the normal while
         s is held turns the stored tangential forces with the frame.
     psi : None or (psi_i, psi_j) fracture stiffness factors of the two stones, in (0, 1].
@@ -117,11 +119,6 @@ def simulate_contact(law, times, penetration, *, stone_radii, tangential=None, n
             s = s_in[:, None] * e1[None, :]
         elif s_in.shape == (n, 3):
             s = s_in
-            off = np.abs(np.sum(s * nrm, axis=1))
-            if np.any(off > 1e-9 * np.maximum(np.linalg.norm(s, axis=1), 1e-300)):
-                k = int(np.argmax(off))
-                raise ValueError(f"tangential[{k}] has a component {off[k]:.3g} m along the normal; "
-                                 "valid: vectors perpendicular to the contact normal")
         else:
             raise ValueError(f"tangential has shape {s_in.shape}; valid shapes ({n},) or ({n}, 3)")
 
@@ -176,3 +173,59 @@ def _recoverable_energy(law, h, radii, psi, hist, f_stone, wall) -> float:
         r_b = float(law.binder_contact_radius(radii, wall))
         e += 0.4 * law.prefactor(wall) * np.sqrt(r_b) * law.binder.long_time_modulus * h**2.5
     return float(e)
+
+
+def simulate_contact_under_load(law, times, force, *, stone_radii, wall: bool = False,
+                                backend: str = "cython", h_tolerance: float = 1e-15) -> ContactResult:
+    """Force control: find the film overlap h(t) at which the contact carries ``force`` (n,) [N].
+
+    Each step solves F(h_{n+1}; history_n) = F_{n+1} by Brent's method on a copy of the history
+    (F is increasing in h at fixed history), to |dh| <= h_tolerance [m], then commits the step.
+    The creep test of PHYSICS §11.3 uses this with a constant force. Forces must be >= 0.
+    """
+    times = v.finite_array("times", times, ndim=1)
+    force = v.finite_array("force", force, shape=times.shape)
+    if np.any(force < 0):
+        raise ValueError("force must be >= 0 (valid range [0, inf)) under force control")
+    h_tolerance = v.positive("h_tolerance", h_tolerance)
+    from scipy.optimize import brentq
+
+    r_i, r_j = stone_radii
+    radii = np.array([[v.positive("stone_radii[0]", r_i), 0.0 if wall else v.positive("stone_radii[1]", r_j)]])
+    psi = np.ones((1, 2))
+    empty = np.zeros((0, 3))
+    n = times.size
+    hist = law.new_history(1, tangential=False)
+    h = np.zeros(n)
+    rec = {k: np.zeros(n) for k in ("fn", "fb", "fs")}
+    bonded = np.ones(n, dtype=bool)
+    touching = np.zeros(n, dtype=bool)
+    work = np.zeros(n)
+
+    def trial(hk, dt):
+        tmp = hist.copy()
+        return law._advance(tmp, np.array([hk]), dt, radii, psi, empty, empty, wall, backend, 1)
+
+    for k in range(1, n):
+        dt = times[k] - times[k - 1]
+        if dt <= 0:
+            raise ValueError(f"times must be strictly increasing; times[{k}] <= times[{k - 1}]")
+        target = force[k]
+        if target == 0.0:
+            hk = 0.0
+        else:
+            lo, hi = 0.0, max(h[k - 1], 1e-9)
+            while trial(hi, dt).normal[0] < target:
+                lo, hi = hi, 2.0 * hi
+                if hi > 1.0:
+                    raise ValueError(f"force[{k}] = {target:g} N cannot be carried by h < 1 m")
+            hk = brentq(lambda x: trial(x, dt).normal[0] - target, lo, hi, xtol=h_tolerance,
+                        rtol=4 * np.finfo(float).eps)
+        out = law._advance(hist, np.array([hk]), dt, radii, psi, empty, empty, wall, backend, 1)
+        h[k] = hk
+        rec["fn"][k], rec["fb"][k], rec["fs"][k] = out.normal[0], out.binder[0], out.stone[0]
+        bonded[k], touching[k] = bool(hist.bonded[0]), bool(hist.touching[0])
+        work[k] = work[k - 1] + 0.5 * (rec["fn"][k] + rec["fn"][k - 1]) * (h[k] - h[k - 1])
+    recoverable = _recoverable_energy(law, h[-1], radii[0], psi[0], hist, rec["fs"][-1], wall)
+    return ContactResult(times, h, rec["fn"], rec["fb"], rec["fs"], np.zeros((n, 3)), np.zeros((n, 3)),
+                         bonded, touching, work, recoverable)
