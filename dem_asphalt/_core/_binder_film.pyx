@@ -3,7 +3,7 @@
 
 Every contact is independent (its own history row, its own outputs), so the loop is an OpenMP
 prange with no shared writes: results are bitwise identical for any number of threads.
-The equations are in dem_asphalt/contacts/binder_film.py; this file follows them line by line.
+The equations are in dem_asphalt/contacts/binder_film.py; contact_step follows them line by line.
 
 params layout (BinderFilmContact.kernel_parameters):
  0 t   1 C   2 gap   3 c_stone   4 c_other   5 g_stone   6 g_other   7 mu   8 F_c/R0b
@@ -15,17 +15,167 @@ from cython.parallel cimport prange
 from libc.math cimport sqrt, M_PI
 
 
-cdef inline void rotate(double* vec, const double* n0, const double* n1) noexcept nogil:
-    """Minimal rotation taking n0 to n1: R v = c v + w x v + (w.v) w / (1 + c)."""
-    cdef double c = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2]
-    cdef double w0 = n0[1] * n1[2] - n0[2] * n1[1]
-    cdef double w1 = n0[2] * n1[0] - n0[0] * n1[2]
-    cdef double w2 = n0[0] * n1[1] - n0[1] * n1[0]
+cdef struct Law:
+    double t, cpref, gap, c_s, c_o, g_s, g_o, mu, fc_per_r, g_inf
+    double area_factor, mindlin_factor
+    int stone_radius_mode, mindlin, adhesive, wall, has_film, tangential
+    Py_ssize_t nb
+
+
+cdef inline void rotate(double* vec, double c, double w0, double w1, double w2,
+                        double inv) noexcept nogil:
+    """Minimal rotation taking n0 to n1: R v = c v + w x v + (w.v) w / (1 + c),
+    c = n0 . n1, w = n0 x n1, inv = 1 / (1 + c)."""
     cdef double x = vec[0], y = vec[1], z = vec[2]
-    cdef double wv = (w0 * x + w1 * y + w2 * z) / (1.0 + c)
+    cdef double wv = (w0 * x + w1 * y + w2 * z) * inv
     vec[0] = c * x + (w1 * z - w2 * y) + wv * w0
     vec[1] = c * y + (w2 * x - w0 * z) + wv * w1
     vec[2] = c * z + (w0 * y - w1 * x) + wv * w2
+
+
+cdef inline void contact_step(const Law* L, const double* g_i, const double* e_i,
+                              const double* phi_i, double hk, const double* rad, const double* ps,
+                              const double* dsk, const double* nk, double* qk, double* uk,
+                              unsigned char* bonded, unsigned char* touching, double* tinf,
+                              double* tbr, double* ts, double* nprev, double* out,
+                              double* ft) noexcept nogil:
+    """One contact, one step. out = (F_normal, F_binder, F_stone); ft = T (3)."""
+    cdef Py_ssize_t i, nb = L.nb
+    cdef double tb, ri, rj, rb, rs, u, du, s, f_lr, f_b, delta, a_s, f_s, e_star
+    cdef double c, w0, w1, w2, inv, dn, d0, d1, d2, kb, g_star, kts, mag, cap, scale
+    cdef int touch, was_touching
+    if not hk > 0.0:
+        # out of contact: every state variable resets (D4)
+        for i in range(nb):
+            qk[i] = 0.0
+        uk[0] = 0.0
+        bonded[0] = 1
+        touching[0] = 0
+        out[0] = 0.0
+        out[1] = 0.0
+        out[2] = 0.0
+        ft[0] = 0.0
+        ft[1] = 0.0
+        ft[2] = 0.0
+        if L.tangential:
+            for i in range(3):
+                tinf[i] = 0.0
+                ts[i] = 0.0
+                nprev[i] = 0.0
+            for i in range(3 * nb):
+                tbr[i] = 0.0
+        return
+    # geometry
+    tb = 0.0 if L.stone_radius_mode else L.t
+    ri = rad[0]
+    if L.wall:
+        rb = ri + tb
+        rs = ri
+    else:
+        rj = rad[1]
+        rb = (ri + tb) * (rj + tb) / (ri + rj + 2.0 * tb)   # 1/rb = 1/(ri+t) + 1/(rj+t)
+        rs = ri * rj / (ri + rj)
+    # binder: exact Prony recursion on u = h^{3/2}
+    f_b = 0.0
+    if L.has_film:
+        u = hk * sqrt(hk)
+        du = u - uk[0]
+        s = 0.0
+        for i in range(nb):
+            qk[i] = e_i[i] * qk[i] + g_i[i] * phi_i[i] * du
+            s = s + qk[i]
+        f_lr = L.cpref * sqrt(rb) * (L.g_inf * u + s)
+        uk[0] = u
+        if L.adhesive:
+            if bonded[0] == 1 and f_lr < -L.fc_per_r * rb:
+                bonded[0] = 0
+            if bonded[0] == 1:
+                f_b = f_lr
+            else:
+                f_b = f_lr if f_lr > 0.0 else 0.0
+        else:
+            f_b = f_lr if f_lr > 0.0 else 0.0
+    # stones: Hertz once h exceeds the gap
+    delta = hk - L.gap
+    touch = delta > 0.0
+    was_touching = touching[0]
+    f_s = 0.0
+    a_s = 0.0
+    if touch:
+        e_star = ps[0] * ps[1] / (L.c_s * ps[1] + L.c_o * ps[0])
+        a_s = sqrt(rs * delta)
+        f_s = 4.0 / 3.0 * e_star * a_s * delta
+    if L.tangential:
+        if nprev[0] * nprev[0] + nprev[1] * nprev[1] + nprev[2] * nprev[2] > 0.0:
+            c = nprev[0] * nk[0] + nprev[1] * nk[1] + nprev[2] * nk[2]
+            w0 = nprev[1] * nk[2] - nprev[2] * nk[1]
+            w1 = nprev[2] * nk[0] - nprev[0] * nk[2]
+            w2 = nprev[0] * nk[1] - nprev[1] * nk[0]
+            inv = 1.0 / (1.0 + c)
+            if L.has_film:
+                rotate(tinf, c, w0, w1, w2, inv)
+                for i in range(nb):
+                    rotate(&tbr[3 * i], c, w0, w1, w2, inv)
+            if was_touching:
+                rotate(ts, c, w0, w1, w2, inv)
+        dn = dsk[0] * nk[0] + dsk[1] * nk[1] + dsk[2] * nk[2]
+        d0 = dsk[0] - dn * nk[0]
+        d1 = dsk[1] - dn * nk[1]
+        d2 = dsk[2] - dn * nk[2]
+        if L.has_film:
+            if L.mindlin:
+                kb = L.mindlin_factor * sqrt(rb * hk)
+            else:
+                kb = L.area_factor * rb * hk
+            tinf[0] = tinf[0] + kb * L.g_inf * d0
+            tinf[1] = tinf[1] + kb * L.g_inf * d1
+            tinf[2] = tinf[2] + kb * L.g_inf * d2
+            for i in range(nb):
+                tbr[3 * i] = e_i[i] * tbr[3 * i] + kb * (g_i[i] * phi_i[i]) * d0
+                tbr[3 * i + 1] = e_i[i] * tbr[3 * i + 1] + kb * (g_i[i] * phi_i[i]) * d1
+                tbr[3 * i + 2] = e_i[i] * tbr[3 * i + 2] + kb * (g_i[i] * phi_i[i]) * d2
+        if touch:
+            g_star = ps[0] * ps[1] / (L.g_s * ps[1] + L.g_o * ps[0])
+            kts = 8.0 * g_star * a_s
+            if not was_touching:   # the stone spring starts when the stones first touch
+                ts[0] = 0.0
+                ts[1] = 0.0
+                ts[2] = 0.0
+            ts[0] = ts[0] + kts * d0
+            ts[1] = ts[1] + kts * d1
+            ts[2] = ts[2] + kts * d2
+            mag = sqrt(ts[0] * ts[0] + ts[1] * ts[1] + ts[2] * ts[2])
+            cap = L.mu * f_s
+            if mag > cap:
+                scale = cap / mag
+                ts[0] = ts[0] * scale
+                ts[1] = ts[1] * scale
+                ts[2] = ts[2] * scale
+        else:
+            ts[0] = 0.0
+            ts[1] = 0.0
+            ts[2] = 0.0
+        ft[0] = tinf[0]
+        ft[1] = tinf[1]
+        ft[2] = tinf[2]
+        for i in range(nb):
+            ft[0] = ft[0] + tbr[3 * i]
+            ft[1] = ft[1] + tbr[3 * i + 1]
+            ft[2] = ft[2] + tbr[3 * i + 2]
+        ft[0] = ft[0] + ts[0]
+        ft[1] = ft[1] + ts[1]
+        ft[2] = ft[2] + ts[2]
+        nprev[0] = nk[0]
+        nprev[1] = nk[1]
+        nprev[2] = nk[2]
+    else:
+        ft[0] = 0.0
+        ft[1] = 0.0
+        ft[2] = 0.0
+    touching[0] = touch
+    out[0] = f_b + f_s
+    out[1] = f_b
+    out[2] = f_s
 
 
 def step(const double[::1] params, const double[::1] g_i, double g_inf,
@@ -35,155 +185,63 @@ def step(const double[::1] params, const double[::1] g_i, double g_inf,
          double[:, ::1] q, double[::1] u_prev, unsigned char[::1] bonded,
          unsigned char[::1] touching, double[:, ::1] t_inf, double[:, ::1] t_branch,
          double[:, ::1] t_stone, double[:, ::1] normal_prev,
-         double[::1] f_normal, double[::1] f_binder, double[::1] f_stone, double[:, ::1] f_tang,
-         int tangential, int num_threads=0):
-    """Advance m contacts one step; returns -1, or the lowest index whose normal turned >= 90 deg."""
+         double[:, ::1] forces, double[:, ::1] f_tang, int tangential, int num_threads=1):
+    """Advance m contacts one step; returns -1, or the lowest index whose normal turned >= 90 deg.
+
+    forces (m, 3) receives (F_normal, F_binder, F_stone) per contact, f_tang (m, 3) the force T.
+    """
     cdef Py_ssize_t m = h.shape[0]
-    cdef Py_ssize_t nb = g_i.shape[0]
-    cdef Py_ssize_t k, i, d
-    cdef double t = params[0], cpref = params[1], gap = params[2]
-    cdef double c_s = params[3], c_o = params[4], gs = params[5], go = params[6]
-    cdef double mu = params[7], fc_per_r = params[8]
-    cdef int stone_radius_mode = <int> params[9], mindlin = <int> params[10]
-    cdef double c_t = params[11], sheared = params[12], mindlin_factor = params[13]
-    cdef int adhesive = <int> params[14], wall = <int> params[15]
-    cdef int has_film = t > 0.0
-    cdef double hk, rb, rs, u, du, s, f_lr, f_b, delta, e_star, a_s, f_s, tb
-    cdef double a2, kb, g_star, kts, mag, cap, scale, dn, c
-    cdef double dst0, dst1, dst2
-    cdef int touch, has_prev
-    cdef Py_ssize_t first_bad = m
-    if num_threads <= 0:
+    cdef Py_ssize_t k
+    cdef Law L
+    cdef double c
+    cdef double zero3[3]
+    zero3[0] = 0.0
+    zero3[1] = 0.0
+    zero3[2] = 0.0
+    L.t = params[0]
+    L.cpref = params[1]
+    L.gap = params[2]
+    L.c_s = params[3]
+    L.c_o = params[4]
+    L.g_s = params[5]
+    L.g_o = params[6]
+    L.mu = params[7]
+    L.fc_per_r = params[8]
+    L.stone_radius_mode = <int> params[9]
+    L.mindlin = <int> params[10]
+    L.area_factor = params[11] * M_PI / params[12] if params[12] > 0.0 else 0.0
+    L.mindlin_factor = params[13]
+    L.adhesive = <int> params[14]
+    L.wall = <int> params[15]
+    L.has_film = params[0] > 0.0
+    L.g_inf = g_inf
+    L.nb = g_i.shape[0]
+    L.tangential = tangential
+    if num_threads < 1:
         num_threads = 1
     if tangential:
-        for k in range(m):  # check the frames before touching any state (cheap, serial)
-            if h[k] > 0.0:
-                has_prev = (normal_prev[k, 0] * normal_prev[k, 0] + normal_prev[k, 1] * normal_prev[k, 1]
-                            + normal_prev[k, 2] * normal_prev[k, 2]) > 0.0
-                if has_prev:
-                    c = (normal_prev[k, 0] * normal[k, 0] + normal_prev[k, 1] * normal[k, 1]
-                         + normal_prev[k, 2] * normal[k, 2])
-                    if not c > 0.0:
-                        return k
+        for k in range(m):  # check the frames before touching any state (serial, cheap)
+            if h[k] > 0.0 and (normal_prev[k, 0] != 0.0 or normal_prev[k, 1] != 0.0
+                               or normal_prev[k, 2] != 0.0):
+                c = (normal_prev[k, 0] * normal[k, 0] + normal_prev[k, 1] * normal[k, 1]
+                     + normal_prev[k, 2] * normal[k, 2])
+                if not c > 0.0:
+                    return k
+    cdef const double* gp = &g_i[0] if L.nb > 0 else zero3
+    cdef const double* ep = &e_i[0] if L.nb > 0 else zero3
+    cdef const double* pp = &phi_i[0] if L.nb > 0 else zero3
     with nogil:
-        for k in prange(m, schedule="static", num_threads=num_threads):
-            hk = h[k]
-            if not hk > 0.0:
-                for i in range(nb):
-                    q[k, i] = 0.0
-                u_prev[k] = 0.0
-                bonded[k] = 1
-                touching[k] = 0
-                f_normal[k] = 0.0
-                f_binder[k] = 0.0
-                f_stone[k] = 0.0
-                for d in range(3):
-                    f_tang[k, d] = 0.0
-                if tangential:
-                    for d in range(3):
-                        t_inf[k, d] = 0.0
-                        t_stone[k, d] = 0.0
-                        normal_prev[k, d] = 0.0
-                    for i in range(nb * 3):
-                        t_branch[k, i] = 0.0
-                continue
-            # geometry
-            tb = 0.0 if stone_radius_mode else t
-            if wall:
-                rb = radii[k, 0] + tb
-                rs = radii[k, 0]
-            else:
-                rb = 1.0 / (1.0 / (radii[k, 0] + tb) + 1.0 / (radii[k, 1] + tb))
-                rs = 1.0 / (1.0 / radii[k, 0] + 1.0 / radii[k, 1])
-            # binder
-            f_b = 0.0
-            if has_film:
-                u = hk * sqrt(hk)
-                du = u - u_prev[k]
-                s = 0.0
-                for i in range(nb):
-                    q[k, i] = e_i[i] * q[k, i] + g_i[i] * phi_i[i] * du
-                    s = s + q[k, i]
-                f_lr = cpref * sqrt(rb) * (g_inf * u + s)
-                u_prev[k] = u
-                if adhesive:
-                    if bonded[k] == 1 and f_lr < -fc_per_r * rb:
-                        bonded[k] = 0
-                    if bonded[k] == 1:
-                        f_b = f_lr
-                    else:
-                        f_b = f_lr if f_lr > 0.0 else 0.0
-                else:
-                    f_b = f_lr if f_lr > 0.0 else 0.0
-            # stones
-            delta = hk - gap
-            touch = delta > 0.0
-            f_s = 0.0
-            a_s = 0.0
-            if touch:
-                e_star = 1.0 / (c_s / psi[k, 0] + c_o / psi[k, 1])
-                a_s = sqrt(rs * delta)
-                f_s = 4.0 / 3.0 * e_star * a_s * delta
-            # tangential
-            if tangential:
-                has_prev = (normal_prev[k, 0] * normal_prev[k, 0] + normal_prev[k, 1] * normal_prev[k, 1]
-                            + normal_prev[k, 2] * normal_prev[k, 2]) > 0.0
-                if has_prev:
-                    rotate(&t_inf[k, 0], &normal_prev[k, 0], &normal[k, 0])
-                    for i in range(nb):
-                        rotate(&t_branch[k, 3 * i], &normal_prev[k, 0], &normal[k, 0])
-                    rotate(&t_stone[k, 0], &normal_prev[k, 0], &normal[k, 0])
-                dn = ds[k, 0] * normal[k, 0] + ds[k, 1] * normal[k, 1] + ds[k, 2] * normal[k, 2]
-                dst0 = ds[k, 0] - dn * normal[k, 0]
-                dst1 = ds[k, 1] - dn * normal[k, 1]
-                dst2 = ds[k, 2] - dn * normal[k, 2]
-                if has_film:
-                    a2 = rb * hk
-                    if mindlin:
-                        kb = mindlin_factor * sqrt(a2)
-                    else:
-                        kb = c_t * M_PI * a2 / sheared
-                    t_inf[k, 0] = t_inf[k, 0] + kb * g_inf * dst0
-                    t_inf[k, 1] = t_inf[k, 1] + kb * g_inf * dst1
-                    t_inf[k, 2] = t_inf[k, 2] + kb * g_inf * dst2
-                    for i in range(nb):
-                        t_branch[k, 3 * i] = e_i[i] * t_branch[k, 3 * i] + kb * (g_i[i] * phi_i[i]) * dst0
-                        t_branch[k, 3 * i + 1] = (e_i[i] * t_branch[k, 3 * i + 1]
-                                                  + kb * (g_i[i] * phi_i[i]) * dst1)
-                        t_branch[k, 3 * i + 2] = (e_i[i] * t_branch[k, 3 * i + 2]
-                                                  + kb * (g_i[i] * phi_i[i]) * dst2)
-                if touch and touching[k] == 1:
-                    g_star = 1.0 / (gs / psi[k, 0] + go / psi[k, 1])
-                    kts = 8.0 * g_star * a_s
-                    t_stone[k, 0] = t_stone[k, 0] + kts * dst0
-                    t_stone[k, 1] = t_stone[k, 1] + kts * dst1
-                    t_stone[k, 2] = t_stone[k, 2] + kts * dst2
-                elif touch:
-                    g_star = 1.0 / (gs / psi[k, 0] + go / psi[k, 1])
-                    kts = 8.0 * g_star * a_s
-                    t_stone[k, 0] = kts * dst0
-                    t_stone[k, 1] = kts * dst1
-                    t_stone[k, 2] = kts * dst2
-                else:
-                    for d in range(3):
-                        t_stone[k, d] = 0.0
-                mag = sqrt(t_stone[k, 0] * t_stone[k, 0] + t_stone[k, 1] * t_stone[k, 1]
-                           + t_stone[k, 2] * t_stone[k, 2])
-                cap = mu * f_s
-                if mag > cap:
-                    scale = cap / mag
-                    for d in range(3):
-                        t_stone[k, d] = t_stone[k, d] * scale
-                for d in range(3):
-                    f_tang[k, d] = t_inf[k, d]
-                for i in range(nb):
-                    for d in range(3):
-                        f_tang[k, d] = f_tang[k, d] + t_branch[k, 3 * i + d]
-                for d in range(3):
-                    f_tang[k, d] = f_tang[k, d] + t_stone[k, d]
-                    normal_prev[k, d] = normal[k, d]
-            touching[k] = touch
-            f_binder[k] = f_b
-            f_stone[k] = f_s
-            f_normal[k] = f_b + f_s
+        if tangential:
+            for k in prange(m, schedule="static", num_threads=num_threads):
+                contact_step(&L, gp, ep, pp, h[k], &radii[k, 0], &psi[k, 0], &ds[k, 0],
+                             &normal[k, 0], &q[k, 0], &u_prev[k],
+                             &bonded[k], &touching[k], &t_inf[k, 0],
+                             &t_branch[k, 0], &t_stone[k, 0],
+                             &normal_prev[k, 0], &forces[k, 0], &f_tang[k, 0])
+        else:
+            for k in prange(m, schedule="static", num_threads=num_threads):
+                contact_step(&L, gp, ep, pp, h[k], &radii[k, 0], &psi[k, 0], zero3, zero3,
+                             &q[k, 0], &u_prev[k], &bonded[k],
+                             &touching[k], zero3, zero3, zero3, zero3, &forces[k, 0],
+                             &f_tang[k, 0])
     return -1

@@ -300,22 +300,24 @@ class BinderFilmContact:
         """``step`` without the input checks (callers that validated once, e.g. simulate_contact)."""
         m = history.n_contacts
         tang = history.has_tangential
-        out = ContactForces(np.zeros(m), np.zeros(m), np.zeros(m), np.zeros((m, 3)))
         e_i, phi_i = self.branch_factors(dt)
         if backend == "cython":
             from .._core import _binder_film, get_num_threads
 
             if num_threads is None:
                 num_threads = 1 if m < 2048 else get_num_threads()
+            forces = np.empty((m, 3))
+            tangential = np.empty((m, 3))
             bad = _binder_film.step(
                 _kernel_parameters(self, wall), self.binder.branch_moduli,
                 self.binder.long_time_modulus, e_i, phi_i, h, r, psi, ds, normal,
                 history.q, history.u_prev, history.bonded, history.touching,
                 history.t_inf, history.t_branch.reshape(history.t_branch.shape[0], 3 * history.t_branch.shape[1]),
-                history.t_stone, history.normal_prev,
-                out.normal, out.binder, out.stone, out.tangential, int(tang), int(num_threads),
+                history.t_stone, history.normal_prev, forces, tangential, int(tang), int(num_threads),
             )
+            out = ContactForces(forces[:, 0], forces[:, 1], forces[:, 2], tangential)
         else:
+            out = ContactForces(np.zeros(m), np.zeros(m), np.zeros(m), np.zeros((m, 3)))
             bad = _step_numpy(self, wall, e_i, phi_i, h, r, psi, ds, normal, history, out, tang)
         if bad >= 0:
             c = float(np.dot(history.normal_prev[bad], normal[bad]))
