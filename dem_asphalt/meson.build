@@ -7,6 +7,7 @@ py.install_sources(
   'viz.py',
   'widgets.py',
   'cli_contact.py',
+  'benchmarking.py',
   subdir: 'dem_asphalt')
 
 py.install_sources(

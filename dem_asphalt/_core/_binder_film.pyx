@@ -33,17 +33,26 @@ cdef inline void rotate(double* vec, double c, double w0, double w1, double w2,
     vec[2] = c * z + (w0 * y - w1 * x) + wv * w2
 
 
-cdef inline void contact_step(const Law* L, const double* g_i, const double* e_i,
+cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
                               const double* phi_i, double hk, const double* rad, const double* ps,
                               const double* dsk, const double* nk, double* qk, double* uk,
                               unsigned char* bonded, unsigned char* touching, double* tinf,
                               double* tbr, double* ts, double* nprev, double* out,
                               double* ft) noexcept nogil:
-    """One contact, one step. out = (F_normal, F_binder, F_stone); ft = T (3)."""
+    """One contact, one step. out = (F_normal, F_binder, F_stone); ft = T (3).
+
+    Returns 1 (and changes nothing) if the contact normal turned by 90 degrees or more since the
+    previous step, else 0."""
     cdef Py_ssize_t i, nb = L.nb
     cdef double tb, ri, rj, rb, rs, u, du, s, f_lr, f_b, delta, a_s, f_s, e_star
     cdef double c, w0, w1, w2, inv, dn, d0, d1, d2, kb, g_star, kts, mag, cap, scale
-    cdef int touch, was_touching
+    cdef int touch, was_touching, has_prev = 0
+    if L.tangential and hk > 0.0:
+        has_prev = nprev[0] != 0.0 or nprev[1] != 0.0 or nprev[2] != 0.0
+        if has_prev:
+            c = nprev[0] * nk[0] + nprev[1] * nk[1] + nprev[2] * nk[2]
+            if not c > 0.0:
+                return 1
     if not hk > 0.0:
         # out of contact: every state variable resets (D4)
         for i in range(nb):
@@ -64,7 +73,7 @@ cdef inline void contact_step(const Law* L, const double* g_i, const double* e_i
                 nprev[i] = 0.0
             for i in range(3 * nb):
                 tbr[i] = 0.0
-        return
+        return 0
     # geometry
     tb = 0.0 if L.stone_radius_mode else L.t
     ri = rad[0]
@@ -106,8 +115,7 @@ cdef inline void contact_step(const Law* L, const double* g_i, const double* e_i
         a_s = sqrt(rs * delta)
         f_s = 4.0 / 3.0 * e_star * a_s * delta
     if L.tangential:
-        if nprev[0] * nprev[0] + nprev[1] * nprev[1] + nprev[2] * nprev[2] > 0.0:
-            c = nprev[0] * nk[0] + nprev[1] * nk[1] + nprev[2] * nk[2]
+        if has_prev:
             w0 = nprev[1] * nk[2] - nprev[2] * nk[1]
             w1 = nprev[2] * nk[0] - nprev[0] * nk[2]
             w2 = nprev[0] * nk[1] - nprev[1] * nk[0]
@@ -176,6 +184,7 @@ cdef inline void contact_step(const Law* L, const double* g_i, const double* e_i
     out[0] = f_b + f_s
     out[1] = f_b
     out[2] = f_s
+    return 0
 
 
 def step(const double[::1] params, const double[::1] g_i, double g_inf,
@@ -185,15 +194,18 @@ def step(const double[::1] params, const double[::1] g_i, double g_inf,
          double[:, ::1] q, double[::1] u_prev, unsigned char[::1] bonded,
          unsigned char[::1] touching, double[:, ::1] t_inf, double[:, ::1] t_branch,
          double[:, ::1] t_stone, double[:, ::1] normal_prev,
-         double[:, ::1] forces, double[:, ::1] f_tang, int tangential, int num_threads=1):
-    """Advance m contacts one step; returns -1, or the lowest index whose normal turned >= 90 deg.
+         double[:, ::1] forces, double[:, ::1] f_tang, unsigned char[::1] status,
+         int tangential, int num_threads=1):
+    """Advance m contacts one step; returns the number of refused contacts.
 
-    forces (m, 3) receives (F_normal, F_binder, F_stone) per contact, f_tang (m, 3) the force T.
+    forces (m, 3) receives (F_normal, F_binder, F_stone) per contact, f_tang (m, 3) the force T,
+    status (m,) 1 where the contact normal turned by >= 90 degrees in one step (that contact is
+    left unchanged; the caller stops the run), else 0.
     """
     cdef Py_ssize_t m = h.shape[0]
     cdef Py_ssize_t k
     cdef Law L
-    cdef double c
+    cdef Py_ssize_t n_bad = 0
     cdef double zero3[3]
     zero3[0] = 0.0
     zero3[1] = 0.0
@@ -219,29 +231,22 @@ def step(const double[::1] params, const double[::1] g_i, double g_inf,
     L.tangential = tangential
     if num_threads < 1:
         num_threads = 1
-    if tangential:
-        for k in range(m):  # check the frames before touching any state (serial, cheap)
-            if h[k] > 0.0 and (normal_prev[k, 0] != 0.0 or normal_prev[k, 1] != 0.0
-                               or normal_prev[k, 2] != 0.0):
-                c = (normal_prev[k, 0] * normal[k, 0] + normal_prev[k, 1] * normal[k, 1]
-                     + normal_prev[k, 2] * normal[k, 2])
-                if not c > 0.0:
-                    return k
     cdef const double* gp = &g_i[0] if L.nb > 0 else zero3
     cdef const double* ep = &e_i[0] if L.nb > 0 else zero3
     cdef const double* pp = &phi_i[0] if L.nb > 0 else zero3
     with nogil:
         if tangential:
             for k in prange(m, schedule="static", num_threads=num_threads):
-                contact_step(&L, gp, ep, pp, h[k], &radii[k, 0], &psi[k, 0], &ds[k, 0],
-                             &normal[k, 0], &q[k, 0], &u_prev[k],
-                             &bonded[k], &touching[k], &t_inf[k, 0],
-                             &t_branch[k, 0], &t_stone[k, 0],
-                             &normal_prev[k, 0], &forces[k, 0], &f_tang[k, 0])
+                status[k] = contact_step(&L, gp, ep, pp, h[k], &radii[k, 0], &psi[k, 0], &ds[k, 0],
+                                         &normal[k, 0], &q[k, 0], &u_prev[k],
+                                         &bonded[k], &touching[k], &t_inf[k, 0],
+                                         &t_branch[k, 0], &t_stone[k, 0],
+                                         &normal_prev[k, 0], &forces[k, 0], &f_tang[k, 0])
+                n_bad += status[k]
         else:
             for k in prange(m, schedule="static", num_threads=num_threads):
-                contact_step(&L, gp, ep, pp, h[k], &radii[k, 0], &psi[k, 0], zero3, zero3,
-                             &q[k, 0], &u_prev[k], &bonded[k],
-                             &touching[k], zero3, zero3, zero3, zero3, &forces[k, 0],
-                             &f_tang[k, 0])
-    return -1
+                status[k] = contact_step(&L, gp, ep, pp, h[k], &radii[k, 0], &psi[k, 0], zero3,
+                                         zero3, &q[k, 0], &u_prev[k], &bonded[k],
+                                         &touching[k], zero3, zero3, zero3, zero3, &forces[k, 0],
+                                         &f_tang[k, 0])
+    return n_bad

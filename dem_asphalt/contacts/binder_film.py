@@ -113,12 +113,22 @@ class ContactHistory:
 
 @dataclass
 class ContactForces:
-    """Forces of one step: normal = binder + stone [N] (m,), tangential (m, 3) [N]."""
+    """Forces of one step: normal = binder + stone [N] (m,), tangential (m, 3) [N].
+
+    ``ContactForces.empty(m)`` allocates one (m, 3) block whose columns are normal, binder and
+    stone; passing it back as ``out=`` to every step reuses the memory (what an engine does).
+    """
 
     normal: np.ndarray
     binder: np.ndarray
     stone: np.ndarray
     tangential: np.ndarray
+    block: np.ndarray | None = None
+
+    @classmethod
+    def empty(cls, n_contacts: int) -> ContactForces:
+        block = np.zeros((int(n_contacts), 3))
+        return cls(block[:, 0], block[:, 1], block[:, 2], np.zeros((int(n_contacts), 3)), block)
 
 
 @dataclass(frozen=True)
@@ -259,7 +269,7 @@ class BinderFilmContact:
     # --- one step over many contacts ----------------------------------------------------------
     def step(self, history: ContactHistory, h, dt: float, *, stone_radii, ds=None, normal=None,
              psi=None, wall: bool = False, backend: str = "cython",
-             num_threads: int | None = None) -> ContactForces:
+             num_threads: int | None = None, out: ContactForces | None = None) -> ContactForces:
         """Advance every contact by one step of length dt to film overlaps h (m,).
 
         stone_radii (m, 2) pair, (m,) wall; ds (m, 3) tangential displacement increments and
@@ -294,30 +304,34 @@ class BinderFilmContact:
         else:
             ds = np.zeros((0, 3))
             normal = np.zeros((0, 3))
-        return self._advance(history, h, dt, r, psi, ds, normal, wall, backend, num_threads)
+        if out is not None and (out.block is None or out.block.shape != (m, 3)):
+            raise ValueError(f"out must come from ContactForces.empty({m})")
+        return self._advance(history, h, dt, r, psi, ds, normal, wall, backend, num_threads, out)
 
-    def _advance(self, history, h, dt, r, psi, ds, normal, wall, backend, num_threads=None):
+    def _advance(self, history, h, dt, r, psi, ds, normal, wall, backend, num_threads=None,
+                 out=None):
         """``step`` without the input checks (callers that validated once, e.g. simulate_contact)."""
         m = history.n_contacts
         tang = history.has_tangential
         e_i, phi_i = self.branch_factors(dt)
+        if out is None:
+            out = ContactForces.empty(m)
         if backend == "cython":
             from .._core import _binder_film, get_num_threads
 
             if num_threads is None:
                 num_threads = 1 if m < 2048 else get_num_threads()
-            forces = np.empty((m, 3))
-            tangential = np.empty((m, 3))
-            bad = _binder_film.step(
+            status = np.empty(m, dtype=np.uint8)
+            n_bad = _binder_film.step(
                 _kernel_parameters(self, wall), self.binder.branch_moduli,
                 self.binder.long_time_modulus, e_i, phi_i, h, r, psi, ds, normal,
                 history.q, history.u_prev, history.bonded, history.touching,
                 history.t_inf, history.t_branch.reshape(history.t_branch.shape[0], 3 * history.t_branch.shape[1]),
-                history.t_stone, history.normal_prev, forces, tangential, int(tang), int(num_threads),
+                history.t_stone, history.normal_prev, out.block, out.tangential, status, int(tang),
+                int(num_threads),
             )
-            out = ContactForces(forces[:, 0], forces[:, 1], forces[:, 2], tangential)
+            bad = int(np.argmax(status)) if n_bad else -1
         else:
-            out = ContactForces(np.zeros(m), np.zeros(m), np.zeros(m), np.zeros((m, 3)))
             bad = _step_numpy(self, wall, e_i, phi_i, h, r, psi, ds, normal, history, out, tang)
         if bad >= 0:
             c = float(np.dot(history.normal_prev[bad], normal[bad]))

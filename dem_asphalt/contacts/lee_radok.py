@@ -11,6 +11,9 @@ Everything here works with Phi [Pa m^{3/2}], the part that carries the material 
 * ``maxwell_explicit_euler`` each branch q_i' = G_i u' - q_i/tau_i by forward Euler, O(n N);
   unstable for dt > 2 tau_i (PHYSICS §10.3: shown here, never used in the engine).
 * ``constant_rate_response`` the closed form for h = v t (PHYSICS §11.2, Dawson integral).
+
+The schemes take u of shape (n,) or (n, M): M contacts sharing the time grid are advanced
+together, so that their cost per contact-step can be compared fairly.
 """
 
 from __future__ import annotations
@@ -27,7 +30,9 @@ __all__ = ["prony_recursion", "hereditary_quadrature", "maxwell_explicit_euler",
 
 def _check(times, u):
     times = v.finite_array("times", times, ndim=1)
-    u = v.finite_array("u", u, shape=times.shape)
+    u = v.finite_array("u", u)
+    if u.shape[:1] != times.shape:
+        raise ValueError(f"u has shape {u.shape}; its first axis must match times ({times.size})")
     if times.size < 2:
         raise ValueError(f"times must hold at least 2 samples, got {times.size}")
     if np.any(np.diff(times) <= 0):
@@ -38,45 +43,46 @@ def _check(times, u):
 def prony_recursion(times, u, binder: Binder) -> np.ndarray:
     """Phi_n by the exact recursion q_i <- E_i q_i + G_i phi_i du (PHYSICS §2.4)."""
     times, u = _check(times, u)
-    g_i = binder.branch_moduli
-    taus = np.asarray(binder.taus)
-    q = np.zeros(g_i.size)
+    extra = (1,) * (u.ndim - 1)
+    g_i = binder.branch_moduli.reshape(-1, *extra)
+    taus = np.asarray(binder.taus).reshape(-1, *extra)
     out = np.empty_like(u)
     out[0] = binder.shear_modulus_0 * u[0]  # a jump at t = 0 meets the instantaneous modulus
-    q[:] = g_i * u[0]
-    for n in range(1, u.size):
+    q = g_i * u[0]
+    for n in range(1, times.size):
         x = (times[n] - times[n - 1]) / taus
         q = np.exp(-x) * q + g_i * (-np.expm1(-x) / x) * (u[n] - u[n - 1])
-        out[n] = binder.long_time_modulus * u[n] + q.sum()
+        out[n] = binder.long_time_modulus * u[n] + q.sum(axis=0)
     return out
 
 
 def hereditary_quadrature(times, u, binder: Binder) -> np.ndarray:
     """Phi_n = G(t_n) u_0 + sum_k G(t_n - t_{k-1/2}) (u_k - u_{k-1}): midpoint rule, O(n^2)."""
     times, u = _check(times, u)
-    du = np.diff(u)
+    du = np.diff(u, axis=0)
     mid = 0.5 * (times[1:] + times[:-1])
     out = np.empty_like(u)
     out[0] = binder.shear_modulus_0 * u[0]
-    for n in range(1, u.size):
-        out[n] = binder.relaxation_modulus(times[n]) * u[0] + np.dot(
-            binder.relaxation_modulus(times[n] - mid[:n]), du[:n])
+    for n in range(1, times.size):
+        out[n] = binder.relaxation_modulus(times[n]) * u[0] + np.tensordot(
+            binder.relaxation_modulus(times[n] - mid[:n]), du[:n], axes=1)
     return out
 
 
 def maxwell_explicit_euler(times, u, binder: Binder) -> np.ndarray:
     """Forward Euler on q_i' = G_i du/dt - q_i / tau_i. Returns inf where it has blown up."""
     times, u = _check(times, u)
-    g_i = binder.branch_moduli
-    taus = np.asarray(binder.taus)
+    extra = (1,) * (u.ndim - 1)
+    g_i = binder.branch_moduli.reshape(-1, *extra)
+    taus = np.asarray(binder.taus).reshape(-1, *extra)
     q = g_i * u[0]
     out = np.empty_like(u)
     out[0] = binder.shear_modulus_0 * u[0]
     with np.errstate(over="ignore", invalid="ignore"):
-        for n in range(1, u.size):
+        for n in range(1, times.size):
             dt = times[n] - times[n - 1]
             q = q + g_i * (u[n] - u[n - 1]) - dt * q / taus
-            out[n] = binder.long_time_modulus * u[n] + q.sum()
+            out[n] = binder.long_time_modulus * u[n] + q.sum(axis=0)
     out[~np.isfinite(out)] = np.inf
     return out
 
