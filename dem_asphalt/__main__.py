@@ -1,2 +1,53 @@
-def main(argv=None):
-    pass
+"""Command line: ``python -m dem_asphalt <scene> [options]``.
+
+Scenes available now: ``contact`` (one binder-film contact through load-hold-unload-pull
+histories). Every run writes a results folder (default ./results/<scene>-<timestamp>/) with
+parameters.json, CSV time series and PNG plots, and prints a summary table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+
+from . import __version__
+
+
+def _progress(iterable, desc):
+    from tqdm.auto import tqdm
+
+    return tqdm(iterable, desc=desc, disable=None)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m dem_asphalt", description=__doc__.splitlines()[0])
+    p.add_argument("--version", action="version", version=f"dem_asphalt {__version__}")
+    sub = p.add_subparsers(dest="scene", required=True)
+    from . import cli_contact
+
+    pc = sub.add_parser("contact", help="single binder-film contact histories (notebooks 01-02)")
+    pc.add_argument("--out", type=Path, default=None, help="results folder")
+    cli_contact.add_arguments(pc)
+    args = p.parse_args(argv)
+
+    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
+    out = args.out or Path("results") / f"{args.scene}-{stamp}"
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    summary, params = cli_contact.run(args, out, _progress)
+    params.update({"scene": args.scene, "version": __version__,
+                   "command_line": sys.argv[1:] if argv is None else list(argv),
+                   "arguments": {k: str(v) for k, v in vars(args).items()}})
+    (out / "parameters.json").write_text(json.dumps(params, indent=2))
+    cli_contact.print_table(summary)
+    print(f"\nwrote {out}/ (parameters.json, contact_history.csv, summary.csv, *.png) "
+          f"in {time.perf_counter() - t0:.1f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -111,7 +111,7 @@ def lee_radok_speed_vs_error(binder: Binder, history: str | History = "constant_
             if scheme is lr.hereditary_quadrature and n > max_quadrature_steps:
                 continue
             phi = scheme(t, u_batch, binder)
-            cost = median_time(lambda scheme=scheme: scheme(t, u_batch, binder), repeats)
+            cost = median_time(lambda s=scheme, t=t, u=u_batch: s(t, u, binder), repeats)
             err = np.abs(phi[idx, 0] - ref).max() / scale
             if not np.isfinite(err) or err > 1.0:
                 err = np.inf

@@ -101,7 +101,8 @@ class Binder:
             alphas = tuple(float(a) for a in np.atleast_1d(self.alphas))
             taus = tuple(float(t) for t in np.atleast_1d(self.taus))
         except (TypeError, ValueError):
-            raise ValueError(f"alphas and taus must be sequences of numbers, got {self.alphas!r}, {self.taus!r}") from None
+            raise ValueError(f"alphas and taus must be sequences of numbers, "
+                             f"got {self.alphas!r}, {self.taus!r}") from None
         if len(alphas) != len(taus):
             raise ValueError(
                 f"alphas (length {len(alphas)}) and taus (length {len(taus)}) must have the same length"

@@ -4,8 +4,8 @@ cython_args = ['-X', 'boundscheck=False', '-X', 'wraparound=False', '-X', 'cdivi
                '-X', 'initializedcheck=False', '-X', 'language_level=3']
 c_args = ['-O3', '-fno-math-errno']
 
-foreach ext : ['_binder_film', '_openmp']
-  py.extension_module(ext, ext + '.pyx',
+foreach src : ['_binder_film.pyx', '_openmp.pyx']
+  py.extension_module(src.replace('.pyx', ''), src,
     dependencies: [omp_dep, m_dep],
     cython_args: cython_args,
     c_args: c_args,

@@ -326,7 +326,7 @@ class BinderFilmContact:
                 _kernel_parameters(self, wall), self.binder.branch_moduli,
                 self.binder.long_time_modulus, e_i, phi_i, h, r, psi, ds, normal,
                 history.q, history.u_prev, history.bonded, history.touching,
-                history.t_inf, history.t_branch.reshape(history.t_branch.shape[0], 3 * history.t_branch.shape[1]),
+                history.t_inf, history.t_branch.reshape(m if tang else 0, 3 * history.t_branch.shape[1]),
                 history.t_stone, history.normal_prev, out.block, out.tangential, status, int(tang),
                 int(num_threads),
             )
@@ -365,7 +365,7 @@ def _rotate_frame(vec, n_old, n_new):
 def _step_numpy(law: BinderFilmContact, wall, e_i, phi_i, h, r, psi, ds, normal, hist, out, tang):
     """Readable vectorised reference of one step; returns -1, or the first bad contact index."""
     t = law.film_thickness
-    binder, stone = law.binder, law.stone
+    binder = law.binder
     g_i = binder.branch_moduli
     g_inf = binder.long_time_modulus
     active = h > 0.0

@@ -191,7 +191,8 @@ def simulate_contact_under_load(law, times, force, *, stone_radii, wall: bool = 
     from scipy.optimize import brentq
 
     r_i, r_j = stone_radii
-    radii = np.array([[v.positive("stone_radii[0]", r_i), 0.0 if wall else v.positive("stone_radii[1]", r_j)]])
+    r_j = 0.0 if wall else v.positive("stone_radii[1]", r_j)
+    radii = np.array([[v.positive("stone_radii[0]", r_i), r_j]])
     psi = np.ones((1, 2))
     empty = np.zeros((0, 3))
     n = times.size
@@ -219,7 +220,7 @@ def simulate_contact_under_load(law, times, force, *, stone_radii, wall: bool = 
                 lo, hi = hi, 2.0 * hi
                 if hi > 1.0:
                     raise ValueError(f"force[{k}] = {target:g} N cannot be carried by h < 1 m")
-            hk = brentq(lambda x: trial(x, dt).normal[0] - target, lo, hi, xtol=h_tolerance,
+            hk = brentq(lambda x, dt=dt, f=target: trial(x, dt).normal[0] - f, lo, hi, xtol=h_tolerance,
                         rtol=4 * np.finfo(float).eps)
         out = law._advance(hist, np.array([hk]), dt, radii, psi, empty, empty, wall, backend, 1)
         h[k] = hk

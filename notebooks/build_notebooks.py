@@ -1,0 +1,292 @@
+"""Write the teaching notebooks from their cell sources (run, then execute them to store outputs).
+
+    python notebooks/build_notebooks.py
+    jupyter nbconvert --to notebook --execute --inplace notebooks/0*.ipynb
+
+Cells whose printed numbers nbval checks start with ``# NBVAL_CHECK_OUTPUT``; the others only have
+to run (the suite runs with --nbval-lax).
+"""
+
+from pathlib import Path
+
+import nbformat as nbf
+
+HERE = Path(__file__).resolve().parent
+
+
+def md(s):
+    return nbf.v4.new_markdown_cell(s.strip())
+
+
+def code(s):
+    return nbf.v4.new_code_cell(s.strip())
+
+
+SETUP = """
+%matplotlib inline
+import numpy as np
+import dem_asphalt as da
+from dem_asphalt import viz
+from dem_asphalt.contacts import BinderFilmContact, simulate_contact, lee_radok
+from dem_asphalt.materials import Binder, Stone
+"""
+
+NB01 = [
+    md("""
+# 01 — The Lee–Radok binder film: one contact
+
+A particle in the model of Olsson, Jelagin & Partl (2019) is an elastic stone of radius $r$ in a
+viscoelastic *binder-phase* film of thickness $t$. While only the films overlap ($0 < h < 2t$) the
+contact force is the Lee–Radok solution for a sphere pressed into a viscoelastic body:
+
+$$F_\\text{binder}(t) = C\\sqrt{R_{0b}} \\int_0^t G(t-s)\\, \\mathrm{d}\\big(h(s)^{3/2}\\big),
+\\qquad C = \\tfrac83 \\text{ (two films)},\\; \\tfrac{16}{3} \\text{ (film on a rigid wall)}$$
+
+with the generalised Maxwell (Prony) relaxation modulus
+$G(t) = G_0\\,[1 - \\sum_i \\alpha_i (1 - e^{-t/\\tau_i})]$.
+
+This notebook walks through $G(t)$, constant-rate loading against the closed form, hold and
+relaxation, unloading into tension, and how fast and how accurate three ways of evaluating the
+integral are. No DEM engine is built: `simulate_contact` drives one contact through a prescribed
+history $h(t)$.
+
+> **Placeholder data.** The binder sets used here (150 °C and 130 °C) are **PLACEHOLDER** test
+> values: the paper's Table 1 is not available. They exercise the code; they are not measurements.
+"""),
+    code(SETUP),
+    md("""
+## 1. The relaxation modulus and its Prony terms
+
+The paper multiplies the $\\alpha_i$ by the binder volume fraction $\\varphi_b$ of the binder phase
+(binder + fines < 2 mm), so that $G_\\infty = G_0(1-\\varphi_b)$ stays positive. $\\varphi_b = 0.43$
+is the SMA11, 6 % binder value of the mix-design worked example (PHYSICS §1.3).
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+phi_b = 0.43
+binders = {f"{T:.0f} °C": Binder.at_temperature(T).scaled(phi_b) for T in (150, 130)}
+for label, b in binders.items():
+    print(f"{label}: G0 = {b.shear_modulus_0/1e6:.3g} MPa, G_inf = {b.long_time_modulus/1e6:.3g} MPa, "
+          f"tau = {b.taus} s, placeholder = {b.placeholder}")
+"""),
+    code("""viz.relaxation_modulus_figure(binders)"""),
+    md("""
+## 2. Constant-rate loading against the closed form
+
+For $h = v t$ the integral has a closed form with the Dawson integral $D$ (PHYSICS §11.2):
+$\\Phi(t) = v^{3/2}[G_\\infty t^{3/2} + \\sum_i G_i \\tfrac32 \\tau_i^{3/2}(y_i - D(y_i))]$,
+$y_i = \\sqrt{t/\\tau_i}$. The code never uses it: it advances the exact recursion
+$q_i \\leftarrow e^{-\\Delta t/\\tau_i} q_i + G_i \\varphi_i \\Delta u$ step by step, which is exact
+when $u = h^{3/2}$ is linear within a step. Fast loading feels $G_0$, slow loading $G_\\infty$.
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+binder = binders["150 °C"]
+t_film, r = 0.5e-3, 4e-3
+law = BinderFilmContact(Stone(), binder, t_film)
+R0b = 1 / (2 / (r + t_film))
+C = 8 / 3 * np.sqrt(R0b)
+h_end = 0.9e-3                                    # binder only: below 2t = 1 mm
+times, sim, ref = {}, {}, {}
+for rate in (1e-1, 1e-2, 1e-3):                   # m/s: 100, 10, 1 mm/s
+    label = f"{rate*1e3:g} mm/s"
+    t = np.linspace(0, h_end / rate, 801)
+    res = simulate_contact(law, t, rate * t, stone_radii=(r, r))
+    times[label], sim[label] = t, res.normal_force
+    ref[label] = C * lee_radok.constant_rate_response(t, rate, binder)
+    err = np.abs(sim[label][1:] - ref[label][1:]).max() / ref[label].max()
+    print(f"{label:>9}: F(h = 0.9 mm) = {res.normal_force[-1]:.4f} N, max rel. error {err:.0e}")
+"""),
+    code("""viz.ramp_figure(times, sim, ref)"""),
+    md("""
+## 3. Hold and relaxation
+
+Load in 10 ms to $h_0$ and hold: the force relaxes to the long-time share
+$G_\\infty/G_0 = 1-\\varphi_b\\sum\\alpha_i$ of its instantaneous value.
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+h0 = 0.8e-3
+t = np.concatenate([np.linspace(0, 0.01, 101), np.linspace(0.0101, 5.0, 2000)])
+res = simulate_contact(law, t, np.minimum(t / 0.01, 1) * h0, stone_radii=(r, r))
+F_inst = C * binder.shear_modulus_0 * h0**1.5
+print(f"F / F_instantaneous after 5 s: {res.normal_force[-1] / F_inst:.4f}  "
+      f"(G_inf / G0 = {binder.long_time_modulus / binder.shear_modulus_0:.4f})")
+viz.contact_history_figure({"ramp 10 ms, hold": res}, t_film)
+"""),
+    md("""
+## 4. Unloading and tension
+
+The recursion runs with the signed $\\Delta u$ on unloading too (PHYSICS D4). Relaxed branches then
+pull: the binder force turns **tensile** before $h$ reaches 0. A bonded contact carries tension down
+to the JKR pull-off force $F_c = 1.5\\pi w R_{0b}$; beyond it the bond breaks and the binder can only
+push. The paper's $w$ = 0.01 J/mm² (10⁴ J/m²) is flagged in PHYSICS §3 as about five orders above a
+physical bitumen surface energy; with it no binder contact here would ever break, so this cell uses
+$w$ = 20 J/m² to show the mechanism.
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+weak = BinderFilmContact(Stone(), binder, t_film, surface_energy=20.0)
+t = np.linspace(0, 0.4, 8001)
+h = np.interp(t, [0, 0.01, 0.2, 0.22, 0.4], [0, h0, h0, -0.05e-3, -0.05e-3])
+res = simulate_contact(weak, t, h, stone_radii=(r, r))
+F_c = weak.pull_off_force((r, r))
+print(f"F_c = {F_c:.3f} N; most tensile force carried {res.normal_force.min():.3f} N; "
+      f"bond broke at t = {t[np.argmax(~res.bonded)]:.4f} s")
+viz.contact_history_figure({"load, hold, fast unload": res}, t_film)
+"""),
+    md("""
+## 5. Speed against error
+
+Three ways to evaluate the same integral, on a constant-rate and a load–hold–unload history,
+against an adaptive-quadrature reference: the exact recursion (what the law uses), a direct
+$O(n^2)$ quadrature of the convolution, and an explicit-Euler update of each Maxwell branch, which
+is unstable once $\\Delta t > 2\\tau_i$. Cost is per contact and step, 50 contacts advanced together.
+This is a small run; `python benchmarks/lee_radok_speed_error.py` is the full-size one.
+"""),
+    code("""
+from dem_asphalt.benchmarking import lee_radok_speed_vs_error
+rows = []
+for history in ("constant_rate", "load_hold_unload"):
+    rows += lee_radok_speed_vs_error(binder, history, steps=(25, 50, 100, 200, 400, 800),
+                                     n_contacts=50, repeats=1)
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+for row in rows:
+    if row["steps"] in (25, 800):
+        err = "unstable" if not np.isfinite(row["max_rel_error"]) else f"{row['max_rel_error']:.1e}"
+        print(f"{row['history']:>16} | {row['scheme']:<24} | dt = {row['dt']:.5f} s | error {err}")
+"""),
+    code("""viz.speed_vs_error_figure([r for r in rows if r["history"] == "load_hold_unload"])"""),
+    md("""
+The recursion is second order and ~10× more accurate than the quadrature at the same step, at a
+fraction of its cost (the quadrature's cost per step grows with the history length); explicit
+Euler is first order and fails outright for $\\Delta t > 2\\tau_1$ = 33 ms.
+
+## 6. Explore
+
+Temperature (interpolated between the two PLACEHOLDER sets), loading rate, film thickness and
+$\\varphi_b$ for a load–hold–unload cycle of one contact.
+"""),
+    code("""
+from dem_asphalt.widgets import lee_radok_explorer
+lee_radok_explorer()
+"""),
+]
+
+NB02 = [
+    md("""
+# 02 — Binder film and stone: the full contact law
+
+Once the films are pierced ($h > 2t$ between two particles, $h > t$ against a rigid wall) the stones
+touch and a Hertz force adds to the binder force (paper Eq 6):
+
+$$F = F_\\text{binder}(h, t) + F_\\text{stone}(h)\\,H(h - 2t),\\qquad
+F_\\text{stone} = \\tfrac43 E^* \\sqrt{R_{0s}}\\,(h-2t)^{3/2}$$
+
+with granite $E$ = 74 GPa, $\\nu$ = 0.15 (paper). Tangentially the binder sticks (viscoelastic, no
+slip) and the stones follow Mindlin with Coulomb slip at $\\mu F_\\text{stone}$, $\\mu$ = 0.7.
+
+Choices the paper leaves open are options with defaults (PHYSICS §0): binder radius from the film
+surfaces (D2, placeholder), stone–wall contact at $h > t$ (D5, placeholder), binder tangential
+stiffness proportional to the contact area with $c_t = 4$ (D6, placeholder). The binder set is the
+**PLACEHOLDER** 150 °C set.
+"""),
+    code(SETUP),
+    code("""
+binder = Binder.at_temperature(150).scaled(0.43)
+t_film, r = 0.5e-3, 4e-3
+law = BinderFilmContact(Stone(), binder, t_film)
+"""),
+    md("""
+## 1. Two regimes and the stiffness jump at 2t
+
+Slow loading (1 mm/s) through $h = 2t$: the force is continuous (Hertz starts at zero force and
+zero stiffness) but its slope jumps by orders of magnitude.
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+t = np.linspace(0, 1.03e-3 / 1e-3, 4001)            # 1 mm/s to h = 1.03 mm
+res = simulate_contact(law, t, 1e-3 * t, stone_radii=(r, r))
+for h_mm in (0.5, 0.99, 1.01, 1.03):
+    k = np.argmin(np.abs(res.penetration - h_mm * 1e-3))
+    print(f"h = {h_mm:4.2f} mm: binder {res.binder_force[k]:8.3f} N, stone {res.stone_force[k]:8.2f} N")
+"""),
+    code("""viz.regimes_figure(res, t_film)"""),
+    md("""
+## 2. Pair against wall
+
+A rigid wall carries no film: one film deforms ($C = 16/3$, radius $r + t$) and the stone touches
+the wall once $h > t$, with the rigid-wall $E^* = E/(1-\\nu^2)$.
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+t = np.linspace(0, 0.6, 3001)
+h = 1e-3 * t                                         # to 0.6 mm: past t, below 2t
+pair = simulate_contact(law, t, h, stone_radii=(r, r))
+wall = simulate_contact(law, t, h, stone_radii=(r, None), wall=True)
+k = np.argmin(np.abs(h - 0.45e-3))
+print(f"binder force at h = 0.45 mm: wall / pair = {wall.binder_force[k] / pair.binder_force[k]:.3f} "
+      f"(= 2 sqrt((r+t) / R0b) = {2 * np.sqrt((r + t_film) / ((r + t_film) / 2)):.3f})")
+print(f"stones touching at h = 0.6 mm: pair {pair.stones_touching[-1]}, wall {wall.stones_touching[-1]}")
+viz.contact_history_figure({"pair": pair, "wall": wall}, t_film)
+"""),
+    md("""
+## 3. Cohesion: JKR pull-off and bond breaking
+
+Load, hold, then pull apart at different speeds. The bond breaks at the same tensile force
+$-F_c = -1.5\\pi w R_{0b}$ whatever the rate or the binder stiffness; once broken the binder can
+only push, until the films separate and the contact is forgotten. ($w$ = 20 J/m² here instead of
+the paper's 10⁴ J/m², which no binder contact reaches; see notebook 01.)
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+weak = BinderFilmContact(Stone(), binder, t_film, surface_energy=20.0)
+F_c = weak.pull_off_force((r, r))
+runs = {}
+for speed in (0.02, 0.1):                            # unloading speed [m/s]
+    t3 = 0.21 + 0.9e-3 / speed
+    t = np.linspace(0, t3, 40001)
+    h = np.interp(t, [0, 0.01, 0.21, t3], [0, 0.8e-3, 0.8e-3, -0.1e-3])
+    res = simulate_contact(weak, t, h, stone_radii=(r, r))
+    runs[f"pull at {speed * 1e3:g} mm/s"] = res
+    print(f"{speed * 1e3:5.0f} mm/s: most tensile force {res.normal_force.min():.4f} N (-F_c = {-F_c:.4f} N)")
+viz.contact_history_figure(runs, t_film)
+"""),
+    md("""
+## 4. Tangential: stick in the binder, Coulomb slip between stones
+
+Shear at fixed $h$. In the binder regime the force grows without limit (the binder sticks, with a
+stiffness $c_t G(t) \\pi a^2/(2t)$ that relaxes). With the stones touching, the Mindlin spring
+$8G^*a_s$ saturates at $\\mu F_\\text{stone}$ and the contact slips.
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+t = np.linspace(0, 0.1, 2001)
+s = 20e-6 * t / t[-1]                                  # 20 um of shear in 0.1 s
+films = simulate_contact(law, t, np.full_like(t, 0.8e-3), stone_radii=(r, r), tangential=s)
+stones = simulate_contact(law, t, np.full_like(t, 1.005e-3), stone_radii=(r, r), tangential=s)
+print(f"binder only  (h = 0.800 mm): |T| at 20 um = {films.tangential_magnitude[-1]:.4f} N")
+print(f"stones touch (h = 1.005 mm): |T| at 20 um = {stones.tangential_magnitude[-1]:.3f} N, "
+      f"0.7 F_stone = {0.7 * stones.stone_force[-1]:.3f} N")
+viz.tangential_figure({"binder only": films, "stones touching": stones})
+"""),
+    md("""
+The binder part is added to the stone part in the stone regime, so the total exceeds
+$\\mu F_\\text{stone}$ by the (small) binder shear force: the Coulomb cap acts on the stone part only
+(PHYSICS D7).
+"""),
+]
+
+
+def main():
+    for name, cells in (("01_lee_radok_single_contact", NB01), ("02_binder_film_and_stone", NB02)):
+        nb = nbf.v4.new_notebook()
+        nb.cells = cells
+        nb.metadata["kernelspec"] = {"display_name": "Python 3", "language": "python", "name": "python3"}
+        nbf.write(nb, HERE / f"{name}.ipynb")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,56 @@
+"""Packaging and the command line: every module is installed, the main job writes its folder."""
+
+import csv
+import json
+import re
+from pathlib import Path
+
+import matplotlib
+import pytest
+
+import dem_asphalt
+from dem_asphalt.__main__ import main
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_every_module_is_listed_for_installation():
+    listed = set()
+    for build in (ROOT / "dem_asphalt").rglob("meson.build"):
+        sub = build.parent.relative_to(ROOT / "dem_asphalt")
+        for name in re.findall(r"'([\w/]+\.(?:py|pyx))'", build.read_text()):
+            listed.add((sub / name).as_posix().lstrip("./"))
+    sources = {p.relative_to(ROOT / "dem_asphalt").as_posix()
+               for p in (ROOT / "dem_asphalt").rglob("*.py*") if p.suffix in (".py", ".pyx")}
+    missing = sorted(s for s in sources if s not in listed)
+    assert not missing, f"not listed in a meson.build: {missing}"
+
+
+def test_contact_command_writes_a_results_folder(tmp_path, capsys):
+    matplotlib.use("Agg")
+    out = tmp_path / "run"
+    assert main(["contact", "--out", str(out), "--steps", "400"]) == 0
+    for name in ("parameters.json", "contact_history.csv", "summary.csv", "binder_force_pair.png",
+                 "regimes_pair.png", "tangential_pair.png"):
+        assert (out / name).stat().st_size > 0, name
+    params = json.loads((out / "parameters.json").read_text())
+    assert params["binder_placeholder"] is True
+    assert params["law"]["film_thickness"] == pytest.approx(0.5e-3)
+    with open(out / "summary.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 6
+    # the fast pulls break the bond, the slowest does not (w = 5 J/m^2 default)
+    broke = {(r["contact"], float(r["rate_mm_per_s"])): r["bond_broke"] == "True" for r in rows}
+    assert broke[("pair", 100.0)] and not broke[("pair", 1.0)]
+    assert "peak F" in capsys.readouterr().out
+
+
+def test_contact_command_rejects_bad_input(tmp_path):
+    with pytest.raises(ValueError, match="film_thickness"):
+        main(["contact", "--out", str(tmp_path), "--film", "-0.1"])
+    with pytest.raises(ValueError, match="temperature_c"):
+        main(["contact", "--out", str(tmp_path), "--temperature", "200"])
+
+
+def test_version():
+    assert dem_asphalt.__version__ == "0.1.0"
