@@ -8,6 +8,7 @@ py.install_sources(
   'widgets.py',
   'cli_contact.py',
   'benchmarking.py',
+  'mix.py',
   subdir: 'dem_asphalt')
 
 py.install_sources(
@@ -22,5 +23,9 @@ py.install_sources(
 install_data(
   '../data/binders/placeholder_binders.json',
   install_dir: py.get_install_dir() / 'dem_asphalt' / 'data' / 'binders')
+install_data(
+  '../data/gradations/SMA11.json', '../data/gradations/AC11.json',
+  '../data/gradations/SMA11S_DE.json',
+  install_dir: py.get_install_dir() / 'dem_asphalt' / 'data' / 'gradations')
 
 subdir('_core')

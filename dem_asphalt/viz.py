@@ -10,7 +10,8 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import NullFormatter
 
 __all__ = ["relaxation_modulus_figure", "ramp_figure", "contact_history_figure",
-           "speed_vs_error_figure", "regimes_figure", "tangential_figure"]
+           "speed_vs_error_figure", "regimes_figure", "tangential_figure", "gradation_figure",
+           "mass_vs_number_figure", "film_thickness_figure"]
 
 
 def _fig(ncols=1, width=5.0, height=3.6):
@@ -137,5 +138,61 @@ def tangential_figure(results: dict) -> Figure:
         ax.plot(s, r.tangential_magnitude, color=f"C{k}", label=label)
     ax.set_xlabel("tangential displacement |s| [µm]")
     ax.set_ylabel("tangential force |T| [N]")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def gradation_figure(envelope: dict, fit=None, *, title: str = "") -> Figure:
+    """Mass-% passing on a log sieve axis: curves (label -> Gradation), and the fitted mass CDF
+    rescaled to the whole aggregate (dashed) when ``fit`` = (SizeDistribution, Gradation)."""
+    fig, (ax,) = _fig()
+    for label, g in envelope.items():
+        ls = "-" if "mean" in label or len(envelope) == 1 else "--"
+        ax.semilogx(g.sieve_mm, g.passing, ls, marker="o", ms=3, color="k" if ls == "-" else "grey",
+                    label=label)
+    if fit is not None:
+        dist, g = fit
+        d = np.linspace(dist.lower, dist.upper, 300)
+        p_cut = float(g.passing_at(dist.lower))
+        ax.semilogx(d * 1e3, p_cut + (100 - p_cut) * dist.mass_cdf(d), color="C3", lw=2,
+                    label=f"truncated normal fit (mu = {dist.mu * 1e3:.2f} mm, "
+                          f"sigma = {dist.sigma * 1e3:.2f} mm)")
+        ax.axvline(dist.lower * 1e3, color="C0", ls=":", lw=1)
+        ax.text(dist.lower * 1e3, 95, " cut-off", color="C0", fontsize=8, va="top")
+    ax.set_xlabel("sieve size [mm]")
+    ax.set_ylabel("mass-% passing")
+    ax.set_title(title)
+    ax.legend(fontsize=7)
+    return fig
+
+
+def mass_vs_number_figure(dist, stone_diameters=None) -> Figure:
+    """Mass-% and number-% passing of the simulated fraction (and a sample's histogram)."""
+    fig, (a1, a2) = _fig(2)
+    d = np.linspace(dist.lower, dist.upper, 400)
+    a1.plot(d * 1e3, 100 * dist.mass_cdf(d), label="mass-% passing")
+    a1.plot(d * 1e3, 100 * dist.number_cdf(d), label="number-% passing")
+    a1.set_xlabel("stone diameter d [mm]")
+    a1.set_ylabel("% passing (stones above the cut-off)")
+    a1.legend(fontsize=8)
+    if stone_diameters is not None:
+        a2.hist(np.asarray(stone_diameters) * 1e3, bins=40, density=True, color="0.7",
+                label=f"{len(stone_diameters)} sampled stones")
+        f_n = np.gradient(dist.number_cdf(d), d) * 1e-3
+        a2.plot(d * 1e3, f_n, color="C1", label="number density")
+        a2.plot(d * 1e3, dist.mass_pdf(d) * 1e-3, color="C0", label="mass density")
+        a2.set_xlabel("stone diameter d [mm]")
+        a2.set_ylabel("density [1/mm]")
+        a2.legend(fontsize=8)
+    return fig
+
+
+def film_thickness_figure(series: dict, *, xlabel="binder content [mass-% of mix]") -> Figure:
+    """Film thickness [mm] against a swept quantity, one line per label: (x, t [m])."""
+    fig, (ax,) = _fig()
+    for k, (label, (x, t)) in enumerate(series.items()):
+        ax.plot(x, np.asarray(t) * 1e3, "o-", color=f"C{k}", label=label)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("binder-phase film thickness t [mm]")
     ax.legend(fontsize=8)
     return fig

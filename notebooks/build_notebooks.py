@@ -280,8 +280,124 @@ $\\mu F_\\text{stone}$ by the (small) binder shear force: the Coulomb cap acts o
 ]
 
 
+NB04 = [
+    md("""
+# 04 — Mix design and packing
+
+The paper builds its particles from a mix design: a sieve curve (mass-% passing), a binder content,
+and a cut-off (2 mm) below which the fines are folded into the binder phase. All stones get one
+binder-phase film thickness $t$ from Eq (1):
+
+$$\\frac{4\\pi}{3}\\sum_i\\left[(r_i+t)^3 - r_i^3\\right] = V_\\text{fines} + V_\\text{binder}$$
+
+This first half goes from the sieve curve to a set of stones and their film. (The second half,
+packing the stones into a container, comes with the DEM engine.)
+
+> **Placeholder data.** The AC11 and SMA11 envelopes are **PLACEHOLDER** curves (PHYSICS §1.4):
+> the paper's tables were not available. `SMA11S_DE` is a sourced German SMA 11 S mix design.
+"""),
+    code(SETUP + """
+from dem_asphalt.mix import Gradation, MixDesign, fit_size_distribution, sample_stone_radii, film_thickness
+"""),
+    md("""
+## 1. The sieve curve and its envelope
+"""),
+    code("""
+sma = {f"SMA11 {c}": Gradation.preset("SMA11", c) for c in ("lower", "mean", "upper")}
+sma_fit = fit_size_distribution(sma["SMA11 mean"])
+viz.gradation_figure(sma, (sma_fit, sma["SMA11 mean"]), title="SMA11 (PLACEHOLDER envelope)")
+"""),
+    md("""
+## 2. The fit
+
+Only stones above the cut-off are simulated. The mass CDF of their diameter is modelled as a normal
+distribution truncated to [2 mm, $d_{100}$] and fitted by least squares (PHYSICS §1.5).
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+for name in ("SMA11", "AC11", "SMA11S_DE"):
+    dist = fit_size_distribution(Gradation.preset(name))
+    print(f"{name:>9}: mu = {dist.mu*1e3:.2f} mm, sigma = {dist.sigma*1e3:.2f} mm, "
+          f"max residual {dist.residual:.3f}")
+"""),
+    md("""
+## 3. Mass-% against number-%: why DEM needs the number distribution
+
+A sieve curve counts **mass**. A DEM sample is built stone by stone, so it needs the **number**
+distribution: one stone of diameter $d$ weighs $\\propto d^3$, hence $f_n(d) \\propto f_m(d)/d^3$.
+Small stones dominate the count even where they are a small share of the mass.
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+for d_mm in (4, 5.6, 8, 11.2):
+    print(f"d = {d_mm:4} mm: mass-% passing {100*sma_fit.mass_cdf(d_mm*1e-3):5.1f}, "
+          f"number-% passing {100*sma_fit.number_cdf(d_mm*1e-3):5.1f}")
+"""),
+    md("""
+## 4. A sampled set of stones
+
+Inverse-CDF sampling of the number distribution, seeded: the same seed gives the same stones.
+The paper uses about 5000 stones; this cell draws 5000.
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+mix = MixDesign(sma["SMA11 mean"], binder_content=0.06)
+radii, t, vol = mix.sample(n=5000, rng=2019)
+print(f"{radii.size} stones, r = {radii.min()*1e3:.2f} ... {radii.max()*1e3:.2f} mm")
+print(f"stone volume {vol.stone_volume*1e6:.0f} cm3, fines {vol.fines_volume*1e6:.0f} cm3, "
+      f"binder {vol.binder_volume*1e6:.0f} cm3")
+print(f"phi_b = {vol.binder_volume_fraction:.3f}, binder = {vol.binder_percent_of_solids:.1f} vol-% of solids, "
+      f"film t = {t*1e3:.3f} mm")
+"""),
+    code("""viz.mass_vs_number_figure(sma_fit, 2 * radii)"""),
+    md("""
+## 5. Film thickness against binder content
+
+More binder, thicker films; AC11 has more fines below 2 mm (38 % against 22 %), which also go into
+the binder phase, so its films are thicker at the same binder content.
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+contents = np.array([0.04, 0.05, 0.06, 0.07])
+series = {}
+for name in ("SMA11", "AC11"):
+    films = [MixDesign(Gradation.preset(name), b).sample(n=5000, rng=2019)[1] for b in contents]
+    series[name] = (100 * contents, films)
+    print(name, " ".join(f"{x*1e3:.3f}" for x in films), "mm")
+"""),
+    code("""viz.film_thickness_figure(series)"""),
+    md("""
+## 6. The cut-off: the paper's main open question
+
+Moving the cut-off from 2 mm to 1 mm or 4 mm changes what is a stone and what is binder phase.
+For the same stone volume (here 500 cm³, a fifth of a CFT box) a lower cut-off means many more,
+smaller particles (a smaller time step too) and a thinner film; a higher one fewer particles and
+a thicker, more fines-rich film.
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+rows = []
+for cutoff in (1e-3, 2e-3, 4e-3):
+    m = MixDesign(sma["SMA11 mean"], 0.06, cutoff=cutoff)
+    r, t_c, v_c = m.sample(stone_volume=500e-6, rng=3)
+    rows.append((cutoff, r.size, t_c, v_c.binder_volume_fraction))
+    print(f"cut-off {cutoff*1e3:.0f} mm: {r.size:6d} stones, t = {t_c*1e3:.3f} mm, phi_b = {v_c.binder_volume_fraction:.3f}")
+"""),
+    code("""
+viz.film_thickness_figure({"SMA11, 6 % binder": ([c * 1e3 for c, *_ in rows], [t for _, _, t, _ in rows])},
+                          xlabel="cut-off size [mm]")
+"""),
+    md("""
+The number of particles grows steeply as the cut-off falls: the count, not the mass, is what a
+DEM run pays for. The full-size sample of the paper is `MixDesign(...).sample(n=5000, rng=...)`;
+the second half of this notebook (packing into a container) arrives with the engine.
+"""),
+]
+
+
 def main():
-    for name, cells in (("01_lee_radok_single_contact", NB01), ("02_binder_film_and_stone", NB02)):
+    for name, cells in (("01_lee_radok_single_contact", NB01), ("02_binder_film_and_stone", NB02),
+                        ("04_mix_design_and_packing", NB04)):
         nb = nbf.v4.new_notebook()
         nb.cells = cells
         nb.metadata["kernelspec"] = {"display_name": "Python 3", "language": "python", "name": "python3"}
