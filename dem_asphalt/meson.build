@@ -9,6 +9,7 @@ py.install_sources(
   'cli_contact.py',
   'benchmarking.py',
   'mix.py',
+  'fracture.py',
   subdir: 'dem_asphalt')
 
 py.install_sources(

@@ -11,7 +11,8 @@ from matplotlib.ticker import NullFormatter
 
 __all__ = ["relaxation_modulus_figure", "ramp_figure", "contact_history_figure",
            "speed_vs_error_figure", "regimes_figure", "tangential_figure", "gradation_figure",
-           "mass_vs_number_figure", "film_thickness_figure"]
+           "mass_vs_number_figure", "film_thickness_figure", "weibull_figure", "strengths_figure",
+           "compression_figure"]
 
 
 def _fig(ncols=1, width=5.0, height=3.6):
@@ -195,4 +196,78 @@ def film_thickness_figure(series: dict, *, xlabel="binder content [mass-% of mix
     ax.set_xlabel(xlabel)
     ax.set_ylabel("binder-phase film thickness t [mm]")
     ax.legend(fontsize=8)
+    return fig
+
+
+def weibull_figure(strength, radii=(1e-3, 2e-3, 4e-3, 8e-3)) -> Figure:
+    """Failure probability against stress for several stone radii, and the size effect of the
+    median strength (∝ r^{-3/m})."""
+    fig, (a1, a2) = _fig(2)
+    s = np.logspace(6, 10, 400)
+    for k, r in enumerate(radii):
+        a1.semilogx(s / 1e6, strength.failure_probability(s, r), color=f"C{k}", label=f"r = {r * 1e3:g} mm")
+    a1.set_xlabel("stress σ_F [MPa]")
+    a1.set_ylabel("failure probability P_f")
+    a1.set_title(f"Weibull: σ0 = {strength.sigma0 / 1e6:.4g} MPa, m = {strength.modulus:.3g}")
+    a1.legend(fontsize=8)
+    r = np.logspace(-3, np.log10(8e-3), 50)
+    a2.loglog(r * 1e3, strength.median(r) / 1e6, label="median")
+    a2.loglog(r * 1e3, strength.mean(r) / 1e6, "--", label="mean")
+    a2.set_xlabel("stone radius r [mm]")
+    a2.set_ylabel("strength [MPa]")
+    a2.set_title(f"size effect: median ∝ r^(-3/m) = r^{-3 / strength.modulus:.3f}")
+    for axis in (a2.xaxis, a2.yaxis):
+        axis.set_minor_formatter(NullFormatter())
+    a2.legend(fontsize=8)
+    return fig
+
+
+def strengths_figure(radii, strengths, level=35e6) -> Figure:
+    """Sampled strength against stone radius, with a stress level (default the paper's 35 MPa)."""
+    fig, (ax,) = _fig()
+    ax.semilogy(np.asarray(radii) * 1e3, np.asarray(strengths) / 1e6, ".", ms=2, alpha=0.5,
+                label=f"{len(radii)} stones")
+    ax.axhline(level / 1e6, color="C3", lw=1, label=f"{level / 1e6:g} MPa")
+    ax.set_xlabel("stone radius r [mm]")
+    ax.set_ylabel("strength σ_F [MPa]")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def compression_figure(result, radius: float, neighbour_radius: float, film_thickness: float,
+                       intact=None) -> Figure:
+    """One stone crushed between two others: force against the stone overlap h - 2t (with the
+    unbroken response for comparison), and a sketch in the plane of the load axis and the fracture
+    normal, where the fracture plane is seen edge-on."""
+    from matplotlib.patches import Circle
+
+    fig, (a1, a2) = _fig(2)
+    delta = (result.penetration - 2 * film_thickness) * 1e6
+    keep = delta > -2.0
+    if intact is not None:
+        a1.plot(delta[keep], intact.normal_force[keep], color="0.6", ls="--", label="unbreakable stone")
+    a1.plot(delta[keep], result.normal_force[keep], color="C0", label="normal force at one contact")
+    a1.axhline(result.critical_force, color="C3", ls=":", lw=1, label="F_max = σ_F R0s²")
+    if result.fractured.any():
+        k = int(np.argmax(result.fractured))
+        a1.plot(delta[k], result.normal_force[k], "kx", ms=8, label="fracture")
+    a1.set_xlabel("stone overlap h - 2t of each contact [µm]")
+    a1.set_ylabel("force [N]")
+    a1.legend(fontsize=8)
+    r, rn = radius * 1e3, neighbour_radius * 1e3
+    a2.add_patch(Circle((0, 0), r, color="0.6"))
+    for s in (-1, 1):
+        a2.add_patch(Circle((s * (r + rn), 0), rn, color="0.85"))
+        a2.annotate("", xy=(s * r, 0), xytext=(s * (r + 2 * rn), 0),
+                    arrowprops=dict(arrowstyle="->", color="C0"))
+    if np.any(result.fracture_normal):
+        a2.plot([-r, r], [0, 0], color="C3", lw=2.5, label="fracture plane (edge-on)")
+        a2.annotate("", xy=(0, 0.8 * r), xytext=(0, 0), arrowprops=dict(arrowstyle="->", color="C3"))
+        a2.text(0.05 * r, 0.6 * r, "n_f", color="C3")
+        a2.legend(fontsize=8, loc="upper right")
+    a2.set_xlim(-(r + 2 * rn) * 1.05, (r + 2 * rn) * 1.05)
+    a2.set_ylim(-1.3 * max(r, rn), 1.3 * max(r, rn))
+    a2.set_aspect("equal")
+    a2.set_xlabel("load axis x [mm]")
+    a2.set_ylabel("along the plane normal n_f [mm]")
     return fig

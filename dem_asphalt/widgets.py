@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["lee_radok_explorer", "explorer_figure"]
+__all__ = ["lee_radok_explorer", "explorer_figure", "weibull_explorer"]
 
 
 def explorer_figure(temperature_c=150.0, rate_mm_per_s=1.0, film_thickness_mm=0.5,
@@ -56,3 +56,27 @@ def lee_radok_explorer():
         s.observe(draw, names="value")
     draw()
     return w.VBox([w.HBox([temperature, rate]), w.HBox([film, phi]), out])
+
+
+def weibull_explorer():
+    """Sliders for the Weibull scale sigma0 and modulus m (paper: 386.5 MPa, 3.87)."""
+    import ipywidgets as w
+    from IPython.display import display
+
+    from .fracture import WeibullStrength
+    from .viz import weibull_figure
+
+    sigma0 = w.FloatSlider(value=386.5, min=100.0, max=800.0, step=10.0, description="σ0 [MPa]")
+    modulus = w.FloatSlider(value=3.87, min=1.0, max=12.0, step=0.1, description="m")
+    out = w.Output()
+    out.add_class("weibull-output")
+
+    def draw(_change=None):
+        with out:
+            out.clear_output(wait=True)
+            display(weibull_figure(WeibullStrength(sigma0.value * 1e6, modulus.value)))
+
+    for s in (sigma0, modulus):
+        s.observe(draw, names="value")
+    draw()
+    return w.VBox([w.HBox([sigma0, modulus]), out])

@@ -395,8 +395,110 @@ the second half of this notebook (packing into a container) arrives with the eng
 ]
 
 
+NB03 = [
+    md("""
+# 03 — Weibull stone fracture
+
+Stones fracture when the **stone part** of a contact force exceeds a critical force (paper Eq 8)
+
+$$F_\\text{max} = \\sigma_{F,i}\\,R_{0s}^2,$$
+
+with one strength $\\sigma_{F,i}$ per stone from a Weibull law (paper Eq 7) fitted to granite
+indentation tests (Celma Cervera et al. 2017):
+
+$$P_f(\\sigma_F) = 1 - \\exp\\!\\left[-\\left(\\frac{\\sigma_F}{\\sigma_0}\\right)^m \\frac{V}{V_\\text{ref}}\\right],
+\\quad V = r^3,\\; \\sigma_0 = 386.5\\text{ MPa},\\; m = 3.87,\\; V_\\text{ref} = 244\\text{ mm}^3.$$
+
+A fractured stone gets a fracture plane with its normal in a direction that carries no compression,
+and loses stiffness for loads parallel to that plane: $\\psi = \\cos^p\\theta$ (p = 2,
+**PLACEHOLDER**), with $\\theta$ the angle between the contact direction and the plane normal.
+"""),
+    code(SETUP + """
+from dem_asphalt.fracture import WeibullStrength, StoneFracture, diametral_compression, critical_force
+from dem_asphalt.mix import Gradation, sample_stone_radii
+weibull = WeibullStrength()
+"""),
+    md("""
+## 1. The Weibull law and its size effect
+
+Bigger stones are weaker: the chance of containing a critical flaw grows with the volume, so the
+median strength falls like $r^{-3/m} = r^{-0.775}$.
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+for r_mm in (1, 2, 4, 5.6, 8):
+    r = r_mm * 1e-3
+    print(f"r = {r_mm:3} mm: mean {weibull.mean(r)/1e6:6.0f} MPa, median {weibull.median(r)/1e6:6.0f} MPa")
+"""),
+    code("""viz.weibull_figure(weibull)"""),
+    md("""
+## 2. Strengths across an SMA11 gradation
+
+One strength per stone, drawn once when the stone is created (PHYSICS D8), for 5000 stones of the
+**PLACEHOLDER** SMA11 mean curve.
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+radii = sample_stone_radii(Gradation.preset("SMA11"), n=5000, rng=2019)
+strengths = weibull.sample(radii, rng=2019)
+print(f"weakest stone {strengths.min()/1e6:.1f} MPa (r = {radii[strengths.argmin()]*1e3:.2f} mm), "
+      f"median {np.median(strengths)/1e6:.0f} MPa")
+"""),
+    code("""viz.strengths_figure(radii, strengths)"""),
+    md("""
+## 3. Failure probability at the paper's 35 MPa·R² level
+
+The paper reports a largest normalised contact force $F_\\text{max}/R^2$ of 35 MPa at gyration 100
+and 0–4 fractured stones out of 5000. The Weibull law agrees: even if every stone reached that
+level, only a few would be weaker than 35 MPa.
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+for r_mm in (4, 8):
+    print(f"P(sigma_F < 35 MPa) at r = {r_mm} mm: {weibull.failure_probability(35e6, r_mm*1e-3):.2e}")
+print(f"expected number of the 5000 stones weaker than 35 MPa: "
+      f"{weibull.failure_probability(35e6, radii).sum():.2f}")
+"""),
+    md("""
+## 4. One stone crushed between two others
+
+A 4 mm stone between two 4 mm neighbours, squeezed along $x$ through the films and into stone
+contact. Its stress is $\\sigma = -(2rF/V)\\,e_x e_x$: the $y$ and $z$ directions carry no
+compression, so once $F_\\text{stone} > F_\\text{max}$ the stone splits with a plane that contains
+the load axis (Brazilian-type splitting), and its stiffness for the loads along $x$ (parallel to the
+plane) drops to ~0. Here its strength is set to 35 MPa so that it breaks within the plot.
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+law = BinderFilmContact(Stone(), Binder.at_temperature(150).scaled(0.43), film_thickness=0.5e-3)
+h = np.concatenate([np.linspace(0, 1e-3, 200, endpoint=False), 1e-3 + np.linspace(0, 40e-6, 2001)])
+t = np.linspace(0, 1.2, h.size)
+crush = diametral_compression(law, t, h, radius=4e-3, neighbour_radius=4e-3, strength=35e6)
+k = int(np.argmax(crush.fractured))
+print(f"F_max = {crush.critical_force:.1f} N; fractured at h = {h[k]*1e3:.4f} mm with F_stone = "
+      f"{crush.stone_force[k]:.1f} N; plane normal {np.round(crush.fracture_normal, 6)}; "
+      f"force one step later {crush.normal_force[k+1]:.3f} N")
+"""),
+    code("""
+unbreakable = diametral_compression(law, t, h, radius=4e-3, neighbour_radius=4e-3, strength=1e12)
+viz.compression_figure(crush, 4e-3, 4e-3, 0.5e-3, intact=unbreakable)
+"""),
+    md("""
+A stone compressed from all sides (hydrostatic confinement) has no direction without compression
+and does not fracture at any load until one opens (tested in `tests/test_fracture.py`).
+
+## 5. Explore the Weibull parameters
+"""),
+    code("""
+from dem_asphalt.widgets import weibull_explorer
+weibull_explorer()
+"""),
+]
+
+
 def main():
     for name, cells in (("01_lee_radok_single_contact", NB01), ("02_binder_film_and_stone", NB02),
+                        ("03_weibull_fracture", NB03),
                         ("04_mix_design_and_packing", NB04)):
         nb = nbf.v4.new_notebook()
         nb.cells = cells
