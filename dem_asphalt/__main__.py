@@ -38,13 +38,13 @@ def main(argv=None) -> int:
     out = args.out or Path("results") / f"{args.scene}-{stamp}"
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    summary, params = cli_contact.run(args, out, _progress)
+    summary, summary_mix, params = cli_contact.run(args, out, _progress)
     params.update({"scene": args.scene, "version": __version__,
                    "command_line": sys.argv[1:] if argv is None else list(argv),
                    "arguments": {k: str(v) for k, v in vars(args).items()}})
     (out / "parameters.json").write_text(json.dumps(params, indent=2))
-    cli_contact.print_table(summary)
-    print(f"\nwrote {out}/ (parameters.json, contact_history.csv, summary.csv, *.png) "
+    cli_contact.print_table(summary, summary_mix)
+    print(f"\nwrote {out}/ (parameters.json, contact_history.csv, summary.csv, crush.csv, *.png) "
           f"in {time.perf_counter() - t0:.1f} s")
     return 0
 

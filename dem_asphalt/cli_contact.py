@@ -1,7 +1,13 @@
-"""``python -m dem_asphalt contact``: the single-contact demonstration from the command line.
+"""``python -m dem_asphalt contact``: mix design -> film -> contact law -> fracture, one contact.
 
-Drives pair and wall contacts through a load-hold-unload-pull history at several loading rates,
-then writes a results folder: parameters.json, contact_history.csv, summary.csv and PNG plots.
+1. Mix design: sample the stones of a mix (default SMA11 mean curve, PLACEHOLDER; 6 % binder),
+   solve Eq (1) for the film thickness t and get the binder volume fraction phi_b.
+2. The binder-film law with the (PLACEHOLDER) binder at the chosen temperature, scaled by phi_b.
+3. Pair and wall contacts through a load-hold-unload-pull history at three loading rates.
+4. A stone of the mix with a Weibull strength drawn from Eq (7), squeezed between two others
+   until it fractures.
+
+Writes a results folder: parameters.json, contact_history.csv, summary.csv, crush.csv, PNG plots.
 """
 
 from __future__ import annotations
@@ -14,6 +20,7 @@ import numpy as np
 
 from .contacts import BinderFilmContact, simulate_contact
 from .materials import Binder, Stone
+from .mix import Gradation, MixDesign
 
 RATES_MM_PER_S = (1.0, 10.0, 100.0)
 
@@ -22,9 +29,14 @@ def add_arguments(p) -> None:
     p.add_argument("--temperature", type=float, default=150.0,
                    help="binder temperature [°C] (PLACEHOLDER sets at 130 and 150 °C; between them "
                         "interpolated)")
-    p.add_argument("--binder-fraction", type=float, default=0.43,
-                   help="binder volume fraction phi_b of the binder phase (scales the alphas)")
-    p.add_argument("--film", type=float, default=0.5, help="film thickness t [mm]")
+    p.add_argument("--mix", default="SMA11", choices=("SMA11", "AC11", "SMA11S_DE"),
+                   help="gradation (SMA11 and AC11 are PLACEHOLDER envelopes)")
+    p.add_argument("--binder-content", type=float, default=0.06,
+                   help="binder content, mass fraction of the mix")
+    p.add_argument("--stones", type=int, default=5000, help="stones sampled for Eq (1)")
+    p.add_argument("--seed", type=int, default=2019, help="seed of the stone and strength draws")
+    p.add_argument("--film", type=float, default=None,
+                   help="film thickness t [mm]; default: from the mix design (Eq 1)")
     p.add_argument("--radius", type=float, default=4.0, help="stone radius r [mm] (both stones)")
     p.add_argument("--surface-energy", type=float, default=5.0,
                    help="work of adhesion w [J/m^2] (paper 1e4, which no binder contact here "
@@ -44,8 +56,11 @@ def history(rate_mm_per_s: float, film: float, gap: float, steps: int):
 
 
 def run(args, out_dir, progress) -> list[dict]:
-    binder = Binder.at_temperature(args.temperature, interpolate=True).scaled(args.binder_fraction)
-    film = args.film * 1e-3
+    mix = MixDesign(Gradation.preset(args.mix), args.binder_content)
+    stones, film_mix, volumes = mix.sample(n=args.stones, rng=args.seed)
+    film = film_mix if args.film is None else args.film * 1e-3
+    phi_b = volumes.binder_volume_fraction
+    binder = Binder.at_temperature(args.temperature, interpolate=True).scaled(phi_b)
     r = args.radius * 1e-3
     law = BinderFilmContact(Stone(), binder, film, surface_energy=args.surface_energy)
     cases = [(rate, wall) for wall in (False, True) for rate in RATES_MM_PER_S]
@@ -75,10 +90,43 @@ def run(args, out_dir, progress) -> list[dict]:
     _write_csv(out_dir / "contact_history.csv", rows)
     _write_csv(out_dir / "summary.csv", summary)
     _plots(results, film, out_dir)
+    crush, strength = _crush(law, r, args.seed, args.steps)
+    _write_csv(out_dir / "crush.csv", [
+        {"h_m": crush.penetration[k], "normal_force_N": crush.normal_force[k],
+         "stone_force_N": crush.stone_force[k], "fractured": int(crush.fractured[k])}
+        for k in range(0, crush.times.size, max(1, crush.times.size // 400))])
+    from .viz import compression_figure
+
+    compression_figure(crush, r, r, film).savefig(out_dir / "crush.png", dpi=120)
+    k = int(np.argmax(crush.fractured)) if crush.fractured.any() else None
+    summary_mix = {
+        "mix": args.mix, "binder_content": args.binder_content, "stones": int(stones.size),
+        "film_thickness_mm": film * 1e3, "film_from_mix_mm": film_mix * 1e3, "phi_b": phi_b,
+        "binder_vol_percent_of_solids": volumes.binder_percent_of_solids,
+        "crush_strength_MPa": strength / 1e6, "crush_critical_force_N": crush.critical_force,
+        "crush_fractured": k is not None,
+        "crush_stone_overlap_at_fracture_um": None if k is None else (crush.penetration[k] - 2 * film) * 1e6,
+    }
     params = {"law": _jsonable(dataclasses.asdict(law)), "binder_placeholder": binder.placeholder,
-              "rates_mm_per_s": RATES_MM_PER_S, "radius_m": r, "steps": args.steps,
+              "gradation_placeholder": mix.gradation.placeholder, "mix": summary_mix,
+              "rates_mm_per_s": RATES_MM_PER_S, "radius_m": r, "steps": args.steps, "seed": args.seed,
               "history": "load to gap + 0.06 t, hold 0.5 s, unload and pull to -0.1 t"}
-    return summary, params
+    return summary, summary_mix, params
+
+
+def _crush(law, r, seed, steps):
+    """Squeeze a stone of radius r between two others until it fractures (strength from Eq 7)."""
+    from .fracture import WeibullStrength, diametral_compression
+
+    strength = float(WeibullStrength().sample(np.array([r]), rng=seed)[0])
+    f_max = strength * (r / 2) ** 2
+    e_star = law.stone.plane_strain_modulus / 2
+    delta_max = 1.5 * (3 * f_max / (4 * e_star * math.sqrt(r / 2))) ** (2 / 3)   # Hertz at 1.5 F_max
+    gap = law.stone_gap(False)
+    h = np.concatenate([np.linspace(0, gap, steps // 10, endpoint=False),
+                        gap + np.linspace(0, delta_max, steps)])
+    times = np.linspace(0, 1.0, h.size)
+    return diametral_compression(law, times, h, radius=r, neighbour_radius=r, strength=strength), strength
 
 
 def _write_csv(path, rows):
@@ -111,7 +159,10 @@ def _jsonable(x):
     return x
 
 
-def print_table(summary) -> None:
+def print_table(summary, summary_mix) -> None:
+    m = summary_mix
+    print(f"mix {m['mix']}, {100 * m['binder_content']:g} % binder, {m['stones']} stones: "
+          f"film t = {m['film_thickness_mm']:.3f} mm, phi_b = {m['phi_b']:.3f}")
     head = (f"{'contact':>7} {'rate':>9} {'peak F':>10} {'peak binder':>12} {'min F':>9} "
             f"{'bond':>6} {'dissipated':>11}")
     print(head)
@@ -120,3 +171,7 @@ def print_table(summary) -> None:
         print(f"{s['contact']:>7} {s['rate_mm_per_s']:>6g} mm/s {s['peak_force_N']:>8.2f} N "
               f"{s['peak_binder_force_N']:>10.3f} N {s['min_force_N']:>7.3f} N "
               f"{'broke' if s['bond_broke'] else 'held':>6} {s['dissipated_energy_mJ']:>8.3f} mJ")
+    if m["crush_fractured"]:
+        print(f"crushed stone: strength {m['crush_strength_MPa']:.0f} MPa, F_max = "
+              f"{m['crush_critical_force_N']:.0f} N, fractured at a stone overlap of "
+              f"{m['crush_stone_overlap_at_fracture_um']:.1f} um")

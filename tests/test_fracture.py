@@ -175,3 +175,18 @@ def test_bad_input():
         stiffness_factor([0, 0, 1], [[1, 0, 0]], p=-0.5)
     with pytest.raises(ValueError, match="max_fractures"):
         StoneFracture(max_fractures=-1)
+
+
+def test_fracture_factor_reduces_the_stone_tangential_stiffness():
+    # k_ts = 8 G* a_s with 1/G* = (2 - nu)/(psi_i G) + (2 - nu)/(psi_j G) (PHYSICS §6.3 step 4)
+    tiny = Binder(1e-3, (0.5,), (1.0,))
+    law = BinderFilmContact(Stone(), tiny, film_thickness=0.5e-3)
+    r, delta = 4e-3, 10e-6
+    t = np.linspace(0, 1, 11)
+    s = 1e-8 * t                           # far below the Coulomb limit: stick
+    res = simulate_contact(law, t, np.full_like(t, 1e-3 + delta), stone_radii=(r, r), tangential=s,
+                           psi=(0.25, 1.0))
+    g, nu = Stone().shear_modulus, Stone().poisson_ratio
+    g_star = 1 / ((2 - nu) / (0.25 * g) + (2 - nu) / g)
+    k_ts = 8 * g_star * math.sqrt(r / 2 * delta)
+    np.testing.assert_allclose(res.tangential_magnitude[1:], k_ts * s[1:], rtol=1e-9)

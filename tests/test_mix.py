@@ -187,3 +187,12 @@ def test_user_csv(tmp_path):
     g = Gradation.from_csv(p)
     assert g.source == "my lab, 2026" and g.sieve_sizes[0] == 2e-3
     assert fit_size_distribution(g).mu > 0
+
+
+def test_log_diameter_fit_is_available():
+    # PHYSICS §1.5 alternative (open question Q1): the normal on ln d fits the SMA11 curve too
+    g = Gradation.preset("SMA11")
+    lin = fit_size_distribution(g)
+    log = fit_size_distribution(g, variable="log")
+    assert log.variable == "log" and log.residual < 0.1
+    assert abs(float(log.mass_cdf(8e-3)) - float(lin.mass_cdf(8e-3))) < 0.05

@@ -31,11 +31,14 @@ def test_contact_command_writes_a_results_folder(tmp_path, capsys):
     out = tmp_path / "run"
     assert main(["contact", "--out", str(out), "--steps", "400"]) == 0
     for name in ("parameters.json", "contact_history.csv", "summary.csv", "binder_force_pair.png",
-                 "regimes_pair.png", "tangential_pair.png"):
+                 "regimes_pair.png", "tangential_pair.png", "crush.csv", "crush.png"):
         assert (out / name).stat().st_size > 0, name
     params = json.loads((out / "parameters.json").read_text())
     assert params["binder_placeholder"] is True
-    assert params["law"]["film_thickness"] == pytest.approx(0.5e-3)
+    # the film comes from the mix design (SMA11, 6 %: about 0.51 mm, PHYSICS §1.3)
+    assert params["law"]["film_thickness"] == pytest.approx(0.51e-3, abs=0.015e-3)
+    assert params["mix"]["phi_b"] == pytest.approx(0.43, abs=0.005)
+    assert params["gradation_placeholder"] is True and params["mix"]["crush_fractured"] is True
     with open(out / "summary.csv") as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == 6
