@@ -34,49 +34,46 @@ def explorer_figure(temperature_c=150.0, rate_mm_per_s=1.0, film_thickness_mm=0.
     return fig
 
 
+def _explorer(rows, make_figure, css_class):
+    """Rows of sliders above an Output that redraws ``make_figure(*values)`` on every change."""
+    import ipywidgets as w
+    from IPython.display import display
+
+    sliders = [s for row in rows for s in row]
+    out = w.Output()
+    out.add_class(css_class)
+
+    def draw(_change=None):
+        with out:
+            out.clear_output(wait=True)
+            display(make_figure(*(s.value for s in sliders)))
+
+    for s in sliders:
+        s.observe(draw, names="value")
+    draw()
+    return w.VBox([w.HBox(list(row)) for row in rows] + [out])
+
+
 def lee_radok_explorer():
     """Sliders for temperature, loading rate, film thickness and binder fraction (PLACEHOLDER
     binder sets, interpolated between 130 and 150 °C)."""
     import ipywidgets as w
-    from IPython.display import display
 
     temperature = w.FloatSlider(value=150.0, min=130.0, max=150.0, step=5.0, description="T [°C]")
     rate = w.FloatLogSlider(value=1.0, base=10, min=-2, max=2, step=0.25, description="rate [mm/s]")
     film = w.FloatSlider(value=0.5, min=0.2, max=0.8, step=0.05, description="t [mm]")
     phi = w.FloatSlider(value=0.43, min=0.1, max=0.9, step=0.01, description="φ_b")
-    out = w.Output()
-    out.add_class("lee-radok-output")
-
-    def draw(_change=None):
-        with out:
-            out.clear_output(wait=True)
-            display(explorer_figure(temperature.value, rate.value, film.value, phi.value))
-
-    for s in (temperature, rate, film, phi):
-        s.observe(draw, names="value")
-    draw()
-    return w.VBox([w.HBox([temperature, rate]), w.HBox([film, phi]), out])
+    return _explorer([(temperature, rate), (film, phi)], explorer_figure, "lee-radok-output")
 
 
 def weibull_explorer():
     """Sliders for the Weibull scale sigma0 and modulus m (paper: 386.5 MPa, 3.87)."""
     import ipywidgets as w
-    from IPython.display import display
 
     from .fracture import WeibullStrength
     from .viz import weibull_figure
 
     sigma0 = w.FloatSlider(value=386.5, min=100.0, max=800.0, step=10.0, description="σ0 [MPa]")
     modulus = w.FloatSlider(value=3.87, min=1.0, max=12.0, step=0.1, description="m")
-    out = w.Output()
-    out.add_class("weibull-output")
-
-    def draw(_change=None):
-        with out:
-            out.clear_output(wait=True)
-            display(weibull_figure(WeibullStrength(sigma0.value * 1e6, modulus.value)))
-
-    for s in (sigma0, modulus):
-        s.observe(draw, names="value")
-    draw()
-    return w.VBox([w.HBox([sigma0, modulus]), out])
+    return _explorer([(sigma0, modulus)],
+                     lambda s0, m: weibull_figure(WeibullStrength(s0 * 1e6, m)), "weibull-output")
