@@ -17,7 +17,19 @@ py.install_sources(
   'contacts/binder_film.py',
   'contacts/lee_radok.py',
   'contacts/simulate.py',
+  'contacts/hertz_mindlin.py',
   subdir: 'dem_asphalt/contacts')
+
+py.install_sources(
+  'engine/__init__.py',
+  'engine/neighbours.py',
+  'engine/simulation.py',
+  subdir: 'dem_asphalt/engine')
+
+py.install_sources(
+  'benchmarks/__init__.py',
+  'benchmarks/pour.py',
+  subdir: 'dem_asphalt/benchmarks')
 
 # Tables the library reads at run time live in the top-level data/ folder (the project's shape);
 # they are installed inside the package so that a non-editable install finds them too.

@@ -1,0 +1,325 @@
+# cython: boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
+"""Compiled time stepping for the Hertz-Mindlin law (LIGGGHTS "hertz tangential history").
+
+advance() runs up to n_steps velocity-Verlet steps; each step
+  1. half-kick and drift of every particle (prange over particles),
+  2. pair forces, one independent result per pair of the Verlet list (prange over pairs),
+  3. per-particle reduction over its pairs in a fixed (CSR) order, plus plane walls and gravity
+     (prange over particles),
+  4. second half-kick.
+No thread writes another's data and every sum has a fixed order, so the results are bitwise
+identical for any number of threads. The physics is written out in
+dem_asphalt/contacts/hertz_mindlin.py (the NumPy reference of one pair).
+
+It returns early (status) when a particle has moved more than half the skin since the last
+neighbour build (the caller rebuilds and calls again), or when a contact is too stiff for dt
+(dt^2 k / m* > 4: explicit integration would diverge) or a state became non-finite.
+"""
+
+from cython.parallel cimport prange
+from libc.math cimport sqrt, isfinite
+
+cdef struct HM:
+    double y_star, g_star, beta, mu, dt
+
+
+cdef inline void contact_force(const HM* p, double delta, double r_eff, double m_eff,
+                               double nx, double ny, double nz, double vx, double vy, double vz,
+                               double* xi, double* f, double* ratio) noexcept nogil:
+    """Force on the first body, f[0:3] = F_n n + F_t, and f[3:6] = n x F_t.
+
+    F_n = k_n delta - g_n v_n, k_n = (4/3) Y* sqrt(R* delta), g_n = -2 sqrt(5/6) beta sqrt(S_n m*),
+    S_n = 2 Y* sqrt(R* delta); xi += v_t dt (after rotation into the tangent plane with its
+    magnitude kept), F_t = -k_t xi - g_t v_t, k_t = 8 G* sqrt(R* delta), S_t = k_t;
+    |F_t| <= mu |F_n| with xi truncated to match (LAMMPS/LIGGGHTS convention).
+    """
+    cdef double a = sqrt(r_eff * delta)
+    cdef double s_n = 2.0 * p.y_star * a
+    cdef double k_n = 4.0 / 3.0 * p.y_star * a
+    cdef double g_n = -1.8257418583505538 * p.beta * sqrt(s_n * m_eff)      # 2 sqrt(5/6)
+    cdef double k_t = 8.0 * p.g_star * a
+    cdef double g_t = -1.8257418583505538 * p.beta * sqrt(k_t * m_eff)
+    cdef double vn = vx * nx + vy * ny + vz * nz
+    cdef double f_n = k_n * delta - g_n * vn
+    cdef double tx = vx - vn * nx, ty = vy - vn * ny, tz = vz - vn * nz
+    # rotate the history into the current tangent plane, keeping its magnitude
+    cdef double mag0 = sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2])
+    cdef double xn = xi[0] * nx + xi[1] * ny + xi[2] * nz
+    xi[0] -= xn * nx
+    xi[1] -= xn * ny
+    xi[2] -= xn * nz
+    cdef double mag1 = sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2])
+    cdef double sc
+    if mag1 > 0.0:
+        sc = mag0 / mag1
+        xi[0] *= sc
+        xi[1] *= sc
+        xi[2] *= sc
+    xi[0] += tx * p.dt
+    xi[1] += ty * p.dt
+    xi[2] += tz * p.dt
+    cdef double fx = -k_t * xi[0] - g_t * tx
+    cdef double fy = -k_t * xi[1] - g_t * ty
+    cdef double fz = -k_t * xi[2] - g_t * tz
+    cdef double fs = sqrt(fx * fx + fy * fy + fz * fz)
+    cdef double cap = p.mu * (f_n if f_n > 0.0 else -f_n)
+    cdef double shrmag = sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2])
+    cdef double q
+    if fs > cap:
+        if shrmag > 0.0:
+            q = cap / fs
+            xi[0] = q * (xi[0] + g_t * tx / k_t) - g_t * tx / k_t
+            xi[1] = q * (xi[1] + g_t * ty / k_t) - g_t * ty / k_t
+            xi[2] = q * (xi[2] + g_t * tz / k_t) - g_t * tz / k_t
+            fx *= q
+            fy *= q
+            fz *= q
+        else:
+            fx = 0.0
+            fy = 0.0
+            fz = 0.0
+    f[0] = f_n * nx + fx
+    f[1] = f_n * ny + fy
+    f[2] = f_n * nz + fz
+    f[3] = ny * fz - nz * fy
+    f[4] = nz * fx - nx * fz
+    f[5] = nx * fy - ny * fx
+    # stability: tangent stiffness dF/d delta = 2 Y* a = s_n
+    ratio[0] = p.dt * p.dt * s_n / m_eff
+
+
+cdef struct Arrays:
+    double* x
+    double* v
+    double* w
+    double* x_ref
+    const double* radius
+    const double* inv_mass
+    const double* inv_inertia
+    const double* weight_mass
+    const long* pairs
+    double* xi
+    double* pair_out
+    double* pair_ratio
+    const long* csr_ptr
+    const long* csr_pair
+    const signed char* csr_side
+    double* wall_point
+    const double* wall_normal
+    const double* wall_velocity
+    double* wall_xi
+    double* part_ratio
+    double* force
+    double* torque
+    double* moved
+    double* scratch
+    const double* gravity
+    Py_ssize_t nw
+
+
+cdef inline void kick_drift(const Arrays* A, Py_ssize_t i, double dt) noexcept nogil:
+    cdef double half = 0.5 * dt
+    cdef Py_ssize_t d
+    cdef double s = 0.0, q
+    for d in range(3):
+        A.v[3 * i + d] += half * A.force[3 * i + d] * A.inv_mass[i]
+        A.w[3 * i + d] += half * A.torque[3 * i + d] * A.inv_inertia[i]
+        A.x[3 * i + d] += dt * A.v[3 * i + d]
+        q = A.x[3 * i + d] - A.x_ref[3 * i + d]
+        s += q * q
+    A.moved[i] = s
+
+
+cdef inline void pair_step(const HM* p, const Arrays* A, Py_ssize_t c) noexcept nogil:
+    cdef Py_ssize_t i = A.pairs[2 * c], j = A.pairs[2 * c + 1], d
+    cdef double* xi_ = &A.x[3 * i]
+    cdef double* xj_ = &A.x[3 * j]
+    cdef double dx = xi_[0] - xj_[0], dy = xi_[1] - xj_[1], dz = xi_[2] - xj_[2]
+    cdef double dist = sqrt(dx * dx + dy * dy + dz * dz)
+    cdef double ri = A.radius[i], rj = A.radius[j]
+    cdef double delta = ri + rj - dist
+    cdef double inv, nx, ny, nz, tx, ty, tz, vx, vy, vz
+    cdef double* wi = &A.w[3 * i]
+    cdef double* wj = &A.w[3 * j]
+    A.pair_ratio[c] = 0.0
+    if delta <= 0.0 or dist == 0.0:
+        for d in range(6):
+            A.pair_out[6 * c + d] = 0.0
+        A.xi[3 * c] = 0.0
+        A.xi[3 * c + 1] = 0.0
+        A.xi[3 * c + 2] = 0.0
+        return
+    inv = 1.0 / dist
+    nx = dx * inv
+    ny = dy * inv
+    nz = dz * inv
+    # relative velocity of the contact points: v_i - v_j - (r_i w_i + r_j w_j) x n
+    tx = ri * wi[0] + rj * wj[0]
+    ty = ri * wi[1] + rj * wj[1]
+    tz = ri * wi[2] + rj * wj[2]
+    vx = A.v[3 * i] - A.v[3 * j] - (ty * nz - tz * ny)
+    vy = A.v[3 * i + 1] - A.v[3 * j + 1] - (tz * nx - tx * nz)
+    vz = A.v[3 * i + 2] - A.v[3 * j + 2] - (tx * ny - ty * nx)
+    contact_force(p, delta, ri * rj / (ri + rj), 1.0 / (A.inv_mass[i] + A.inv_mass[j]), nx, ny, nz,
+                  vx, vy, vz, &A.xi[3 * c], &A.pair_out[6 * c], &A.pair_ratio[c])
+
+
+cdef inline int reduce_kick(const HM* p, const Arrays* A, Py_ssize_t i, double dt,
+                            double half_skin_sq) noexcept nogil:
+    """Sum the forces on particle i (its pairs in CSR order, walls, gravity) and kick it.
+    Returns a status bit set: 1 moved more than half the skin, 2 a contact too stiff for dt,
+    4 a non-finite state."""
+    cdef double half = 0.5 * dt
+    cdef double m = A.weight_mass[i]
+    cdef double fx = m * A.gravity[0], fy = m * A.gravity[1], fz = m * A.gravity[2]
+    cdef double tx = 0.0, ty = 0.0, tz = 0.0, worst = 0.0
+    cdef double ri = A.radius[i], nx, ny, nz, dist_w, delta, vx, vy, vz
+    cdef Py_ssize_t k, c, e, d
+    cdef double* po
+    cdef double* sc = &A.scratch[7 * i]
+    cdef double* wv = &A.w[3 * i]
+    for k in range(A.csr_ptr[i], A.csr_ptr[i + 1]):
+        c = A.csr_pair[k]
+        po = &A.pair_out[6 * c]
+        if A.pair_ratio[c] > worst:
+            worst = A.pair_ratio[c]
+        if A.csr_side[k] == 0:
+            fx += po[0]
+            fy += po[1]
+            fz += po[2]
+        else:
+            fx -= po[0]
+            fy -= po[1]
+            fz -= po[2]
+        # torque -r (n x F_t) on both bodies
+        tx -= ri * po[3]
+        ty -= ri * po[4]
+        tz -= ri * po[5]
+    for e in range(A.nw):
+        nx = A.wall_normal[3 * e]
+        ny = A.wall_normal[3 * e + 1]
+        nz = A.wall_normal[3 * e + 2]
+        dist_w = ((A.x[3 * i] - A.wall_point[3 * e]) * nx + (A.x[3 * i + 1] - A.wall_point[3 * e + 1]) * ny
+                  + (A.x[3 * i + 2] - A.wall_point[3 * e + 2]) * nz)
+        delta = ri - dist_w
+        if delta <= 0.0:
+            A.wall_xi[3 * (A.nw * i + e)] = 0.0
+            A.wall_xi[3 * (A.nw * i + e) + 1] = 0.0
+            A.wall_xi[3 * (A.nw * i + e) + 2] = 0.0
+            continue
+        vx = A.v[3 * i] - A.wall_velocity[3 * e] - ri * (wv[1] * nz - wv[2] * ny)
+        vy = A.v[3 * i + 1] - A.wall_velocity[3 * e + 1] - ri * (wv[2] * nx - wv[0] * nz)
+        vz = A.v[3 * i + 2] - A.wall_velocity[3 * e + 2] - ri * (wv[0] * ny - wv[1] * nx)
+        contact_force(p, delta, ri, 1.0 / A.inv_mass[i], nx, ny, nz, vx, vy, vz,
+                      &A.wall_xi[3 * (A.nw * i + e)], sc, &sc[6])
+        fx += sc[0]
+        fy += sc[1]
+        fz += sc[2]
+        tx -= ri * sc[3]
+        ty -= ri * sc[4]
+        tz -= ri * sc[5]
+        if sc[6] > worst:
+            worst = sc[6]
+    A.part_ratio[i] = worst
+    A.force[3 * i] = fx
+    A.force[3 * i + 1] = fy
+    A.force[3 * i + 2] = fz
+    A.torque[3 * i] = tx
+    A.torque[3 * i + 1] = ty
+    A.torque[3 * i + 2] = tz
+    cdef int status = 0
+    for d in range(3):
+        A.v[3 * i + d] += half * A.force[3 * i + d] * A.inv_mass[i]
+        A.w[3 * i + d] += half * A.torque[3 * i + d] * A.inv_inertia[i]
+        if not (isfinite(A.x[3 * i + d]) and isfinite(A.v[3 * i + d])):
+            status = 4
+    if worst > 4.0:
+        status = status | 2
+    if A.moved[i] > half_skin_sq:
+        status = status | 1
+    return status
+
+
+def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, double half_skin_sq,
+            double[:, ::1] x, double[:, ::1] v, double[:, ::1] w, double[:, ::1] x_ref,
+            const double[::1] radius, const double[::1] inv_mass, const double[::1] inv_inertia,
+            const double[::1] weight_mass,
+            const long[:, ::1] pairs, double[:, ::1] xi, double[:, ::1] pair_out, double[::1] pair_ratio,
+            const long[::1] csr_ptr, const long[::1] csr_pair, const signed char[::1] csr_side,
+            double[:, ::1] wall_point, const double[:, ::1] wall_normal,
+            const double[:, ::1] wall_velocity, double[:, ::1] wall_xi, double[::1] part_ratio,
+            double[:, ::1] force, double[:, ::1] torque, double[::1] moved, double[:, ::1] scratch,
+            int num_threads=1):
+    """Run up to n_steps steps. Returns (steps_done, status): status 0 = done, 1 = rebuild needed,
+    2 = a contact is too stiff for dt (see pair_ratio / part_ratio > 4), 3 = a non-finite state."""
+    cdef Py_ssize_t n = x.shape[0], m = pairs.shape[0], nw = wall_point.shape[0]
+    cdef Py_ssize_t i, c, e, d
+    cdef HM p
+    cdef Arrays A
+    cdef double dummy[8]
+    cdef long ldummy[2]
+    cdef signed char cdummy[1]
+    p.y_star = params[0]
+    p.g_star = params[1]
+    p.beta = params[2]
+    p.mu = params[3]
+    p.dt = dt
+    A.x = &x[0, 0]
+    A.v = &v[0, 0]
+    A.w = &w[0, 0]
+    A.x_ref = &x_ref[0, 0]
+    A.radius = &radius[0]
+    A.inv_mass = &inv_mass[0]
+    A.inv_inertia = &inv_inertia[0]
+    A.weight_mass = &weight_mass[0]
+    A.pairs = &pairs[0, 0] if m > 0 else ldummy
+    A.xi = &xi[0, 0] if m > 0 else dummy
+    A.pair_out = &pair_out[0, 0] if m > 0 else dummy
+    A.pair_ratio = &pair_ratio[0] if m > 0 else dummy
+    A.csr_ptr = &csr_ptr[0]
+    A.csr_pair = &csr_pair[0] if m > 0 else ldummy
+    A.csr_side = &csr_side[0] if m > 0 else cdummy
+    A.wall_point = &wall_point[0, 0] if nw > 0 else dummy
+    A.wall_normal = &wall_normal[0, 0] if nw > 0 else dummy
+    A.wall_velocity = &wall_velocity[0, 0] if nw > 0 else dummy
+    A.wall_xi = &wall_xi[0, 0] if nw > 0 else dummy
+    A.part_ratio = &part_ratio[0]
+    A.force = &force[0, 0]
+    A.torque = &torque[0, 0]
+    A.moved = &moved[0]
+    A.scratch = &scratch[0, 0]
+    A.gravity = &gravity[0]
+    A.nw = nw
+    cdef int step, worst_status
+    cdef long any_flag = 0
+    cdef unsigned char[::1] flags = bytearray(n)
+    if num_threads < 1:
+        num_threads = 1
+    for step in range(n_steps):
+        any_flag = 0
+        with nogil:
+            # 1. half kick + drift
+            for i in prange(n, schedule="static", num_threads=num_threads):
+                kick_drift(&A, i, dt)
+        for e in range(nw):          # walls with a prescribed velocity move with the particles
+            for d in range(3):
+                wall_point[e, d] = wall_point[e, d] + dt * wall_velocity[e, d]
+        with nogil:
+            # 2. pair forces
+            for c in prange(m, schedule="static", num_threads=num_threads):
+                pair_step(&p, &A, c)
+            # 3. reduction in CSR order, walls, gravity; 4. second half kick
+            for i in prange(n, schedule="static", num_threads=num_threads):
+                flags[i] = reduce_kick(&p, &A, i, dt, half_skin_sq)
+                any_flag += flags[i]
+        if any_flag:                 # rare: find the most serious condition (serial)
+            worst_status = 0
+            for i in range(n):
+                if flags[i] & 4:
+                    return step + 1, 3
+                if flags[i] & 2:
+                    worst_status = 2
+                elif flags[i] & 1 and worst_status == 0:
+                    worst_status = 1
+            return step + 1, worst_status
+    return n_steps, 0

@@ -1,0 +1,14 @@
+"""The DEM engine: particle state, neighbour search, walls, compiled time stepping."""
+
+from .neighbours import brute_force_pairs, verlet_pairs
+from .simulation import (
+    InstabilityError,
+    ParticleState,
+    PlaneWall,
+    Simulation,
+    critical_time_step,
+    open_box,
+)
+
+__all__ = ["InstabilityError", "ParticleState", "PlaneWall", "Simulation", "brute_force_pairs",
+           "critical_time_step", "open_box", "verlet_pairs"]

@@ -1,0 +1,348 @@
+"""The time-stepping engine: particles, plane walls, Verlet list, compiled velocity-Verlet steps.
+
+One ``Simulation.run`` calls the compiled ``advance`` once per recorder interval (never once per
+step); ``advance`` returns early only when the Verlet list must be rebuilt (a particle moved more
+than half the skin) or when the run has gone unstable, which stops it with a diagnostic naming
+the contact and the time step against its critical value.
+
+Mass scaling (PHYSICS D12): inertia (mass and moment of inertia) is multiplied by S, gravity acts
+on the true mass. Only the Hertz-Mindlin law runs in the engine so far.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import _validate as v
+from ..contacts.hertz_mindlin import HertzMindlin
+from .neighbours import verlet_pairs
+
+__all__ = ["ParticleState", "PlaneWall", "Simulation", "InstabilityError", "critical_time_step",
+           "open_box"]
+
+
+class InstabilityError(FloatingPointError):
+    """The explicit integration would diverge; the message names the contact and dt."""
+
+
+@dataclass
+class ParticleState:
+    """Solid spheres as a structure of float64 arrays (SI units).
+
+    x, v, omega (n, 3); radius (n,) contact radius; density [kg/m^3]; mass_scaling S >= ... (> 0)
+    multiplies the inertial mass and moment of inertia (I = 2/5 m r^2), not the weight.
+    """
+
+    x: np.ndarray
+    radius: np.ndarray
+    density: float = 2650.0
+    mass_scaling: float = 1.0
+    v: np.ndarray | None = None
+    omega: np.ndarray | None = None
+    mass: np.ndarray = field(init=False)
+    inertial_mass: np.ndarray = field(init=False)
+    inertia: np.ndarray = field(init=False)
+
+    def __post_init__(self):
+        self.x = np.ascontiguousarray(v.finite_array("x", self.x, shape=(None, 3)))
+        n = self.x.shape[0]
+        self.radius = np.ascontiguousarray(v.finite_array("radius", self.radius, shape=(n,)))
+        if np.any(self.radius <= 0):
+            k = int(np.argmin(self.radius))
+            raise ValueError(f"radius[{k}] = {self.radius[k]:g} is outside the valid range (0, inf)")
+        self.density = v.positive("density", self.density)
+        self.mass_scaling = v.positive("mass_scaling", self.mass_scaling)
+        self.v = np.zeros((n, 3)) if self.v is None else np.ascontiguousarray(
+            v.finite_array("v", self.v, shape=(n, 3)))
+        self.omega = np.zeros((n, 3)) if self.omega is None else np.ascontiguousarray(
+            v.finite_array("omega", self.omega, shape=(n, 3)))
+        self.mass = self.density * 4.0 / 3.0 * math.pi * self.radius**3
+        self.inertial_mass = self.mass_scaling * self.mass
+        self.inertia = 0.4 * self.inertial_mass * self.radius**2
+
+    @property
+    def n(self) -> int:
+        return self.x.shape[0]
+
+
+@dataclass
+class PlaneWall:
+    """An infinite plane through ``point`` with unit ``normal`` pointing into the domain, moving
+    with a prescribed constant ``velocity`` [m/s]."""
+
+    point: tuple = (0.0, 0.0, 0.0)
+    normal: tuple = (0.0, 0.0, 1.0)
+    velocity: tuple = (0.0, 0.0, 0.0)
+
+    def __post_init__(self):
+        p = v.finite_array("point", self.point, shape=(3,))
+        n = v.finite_array("normal", self.normal, shape=(3,))
+        length = float(np.linalg.norm(n))
+        if length == 0.0:
+            raise ValueError("normal = (0, 0, 0) is not a direction (valid: any non-zero vector)")
+        self.point = p
+        self.normal = n / length
+        self.velocity = v.finite_array("velocity", self.velocity, shape=(3,))
+
+
+def open_box(width: float, depth: float | None = None) -> list[PlaneWall]:
+    """Floor z = 0 and four side walls at x = 0, width and y = 0, depth (no lid)."""
+    w = v.positive("width", width)
+    d = w if depth is None else v.positive("depth", depth)
+    return [PlaneWall((0, 0, 0), (0, 0, 1)), PlaneWall((0, 0, 0), (1, 0, 0)),
+            PlaneWall((w, 0, 0), (-1, 0, 0)), PlaneWall((0, 0, 0), (0, 1, 0)),
+            PlaneWall((0, d, 0), (0, -1, 0))]
+
+
+def critical_time_step(state: ParticleState, law: HertzMindlin, max_overlap_ratio: float = 0.01):
+    """Time-step estimates [s] for the stiffest expected contact (PHYSICS §10.1).
+
+    rayleigh: pi r sqrt(rho_inertial / G) / (0.1631 nu + 0.8766) for the smallest particle;
+    stiffness: 2 sqrt(m* / k) with k = 2 Y* sqrt(R* delta) at delta = max_overlap_ratio * r
+    (the smallest pair of equal spheres). The explicit scheme diverges beyond ``stiffness``.
+    """
+    r = float(state.radius.min())
+    k = int(np.argmin(state.radius))
+    g = law.youngs_modulus / (2 * (1 + law.poisson_ratio))
+    rho = state.density * state.mass_scaling
+    rayleigh = math.pi * r * math.sqrt(rho / g) / (0.1631 * law.poisson_ratio + 0.8766)
+    m_eff = 0.5 * state.inertial_mass[k]
+    kn = 2 * law.y_star * math.sqrt(0.5 * r * max_overlap_ratio * r)
+    return {"rayleigh": rayleigh, "stiffness": 2 * math.sqrt(m_eff / kn)}
+
+
+class Simulation:
+    """Particles + Hertz-Mindlin law + plane walls, advanced by compiled velocity-Verlet steps.
+
+    dt [s] > 0; gravity (3,) [m/s^2]; skin [m] of the Verlet list (default 0.1 of the smallest
+    radius); num_threads (default: the package setting). Results do not depend on num_threads.
+    """
+
+    def __init__(self, state: ParticleState, law: HertzMindlin, *, dt: float, walls=(),
+                 gravity=(0.0, 0.0, -9.81), skin: float | None = None, num_threads: int | None = None):
+        from .._core import get_num_threads
+
+        if not isinstance(law, HertzMindlin):
+            raise ValueError(f"law must be a HertzMindlin (the engine's only law so far), got {law!r}")
+        self.state = state
+        self.law = law
+        self.dt = v.positive("dt", dt)
+        limit = critical_time_step(state, law)["stiffness"]
+        if self.dt > limit:
+            raise ValueError(
+                f"dt = {self.dt:.3g} s is outside the valid range (0, {limit:.3g}] s: the critical "
+                "time step 2 sqrt(m*/k) of the stiffest expected contact (the smallest particles at "
+                "an overlap of 1 % of their radius)")
+        self.gravity = v.finite_array("gravity", gravity, shape=(3,))
+        self.skin = v.positive("skin", 0.1 * float(state.radius.min()) if skin is None else skin)
+        self.num_threads = int(num_threads or get_num_threads())
+        if self.num_threads < 1:
+            raise ValueError(f"num_threads = {num_threads} is outside the valid range [1, inf)")
+        walls = list(walls)
+        for k, w in enumerate(walls):
+            if not isinstance(w, PlaneWall):
+                raise ValueError(f"walls[{k}] must be a PlaneWall, got {w!r}")
+        self.walls = walls
+        nw = len(walls)
+        self._wall_point = np.ascontiguousarray([w.point for w in walls], dtype=float).reshape(nw, 3)
+        self._wall_normal = np.ascontiguousarray([w.normal for w in walls], dtype=float).reshape(nw, 3)
+        self._wall_velocity = np.ascontiguousarray([w.velocity for w in walls],
+                                                   dtype=float).reshape(nw, 3)
+        n = state.n
+        self.wall_xi = np.zeros((n, 3 * nw))
+        self.force = np.zeros((n, 3))
+        self.torque = np.zeros((n, 3))
+        self._moved = np.zeros(n)
+        self._scratch = np.zeros((n, 7))
+        self._part_ratio = np.zeros(n)
+        self.step_count = 0
+        self.time = 0.0
+        self.rebuilds = 0
+        self.pairs = np.zeros((0, 2), dtype=np.int64)
+        self.xi = np.zeros((0, 3))
+        self._rebuild()
+        self._compute_initial_forces()
+
+    # --- neighbour list and contact history ------------------------------------------------------
+    def _rebuild(self):
+        from .._core import _neighbours
+
+        s = self.state
+        new = verlet_pairs(s.x, s.radius, self.skin)
+        xi = np.zeros((new.shape[0], 3))
+        # a persisting contact keeps its spring, bit for bit (linear merge of the sorted lists)
+        _neighbours.carry_history(self.pairs, self.xi, new, xi)
+        self.pairs, self.xi = np.ascontiguousarray(new), xi
+        self._rebuild_csr_only()
+        self._x_ref = s.x.copy()
+
+    def _compute_initial_forces(self):
+        # forces at the initial positions: a zero-length step (dt = 0) of the same kernel
+        dt, self.dt = self.dt, 0.0
+        try:
+            self._advance(1)
+        finally:
+            self.dt = dt
+        self.step_count = 0
+        self.time = 0.0
+
+    def _advance(self, n_steps: int):
+        from .._core import _hertz_mindlin
+
+        s = self.state
+        return _hertz_mindlin.advance(
+            int(n_steps), self.dt, self.law.kernel_parameters(), self.gravity, (0.5 * self.skin) ** 2,
+            s.x, s.v, s.omega, self._x_ref, s.radius, 1.0 / s.inertial_mass, 1.0 / s.inertia, s.mass,
+            self.pairs, self.xi, self._pair_out, self._pair_ratio, self._csr_ptr, self._csr_pair,
+            self._csr_side, self._wall_point, self._wall_normal, self._wall_velocity, self.wall_xi,
+            self._part_ratio, self.force, self.torque, self._moved, self._scratch, self.num_threads)
+
+    # --- running -----------------------------------------------------------------------------------
+    def advance(self, n_steps: int) -> None:
+        """Exactly n_steps steps, rebuilding the Verlet list when needed."""
+        left = int(n_steps)
+        if left < 0:
+            raise ValueError(f"n_steps = {n_steps} is outside the valid range [0, inf)")
+        while left > 0:
+            done, status = self._advance(left)
+            left -= done
+            self.step_count += done
+            self.time = self.step_count * self.dt
+            if status == 1:
+                self._rebuild()
+            elif status == 2:
+                self._raise_unstable()
+            elif status == 3:
+                s = self.state
+                bad = np.flatnonzero(~(np.isfinite(s.x).all(axis=1) & np.isfinite(s.v).all(axis=1)))
+                raise InstabilityError(f"particle {int(bad[0])} has a non-finite state at step "
+                                       f"{self.step_count} (dt = {self.dt:g} s)")
+
+    def _raise_unstable(self):
+        ratio_p = self._pair_ratio
+        ratio_w = self._part_ratio
+        if ratio_p.size and ratio_p.max() >= ratio_w.max(initial=0.0):
+            c = int(np.argmax(ratio_p))
+            i, j = (int(q) for q in self.pairs[c])
+            what, ratio = f"contact {c} between particles {i} and {j}", ratio_p[c]
+        else:
+            i = int(np.argmax(ratio_w))
+            what, ratio = f"a wall contact of particle {i}", ratio_w[i]
+        crit = 2.0 * self.dt / math.sqrt(ratio)
+        raise InstabilityError(
+            f"{what} is too stiff for the time step at step {self.step_count}: dt = {self.dt:.3g} s "
+            f"> its critical 2 sqrt(m*/k) = {crit:.3g} s; reduce dt (or raise mass scaling)")
+
+    def run(self, steps: int | None = None, *, duration: float | None = None, record_every: int = 100,
+            recorders: dict | None = None, progress: bool = True) -> dict:
+        """Run ``steps`` steps (or ``duration`` seconds), calling each recorder (name -> function of
+        the simulation) every ``record_every`` steps; returns the records as arrays (with "time")."""
+        if (steps is None) == (duration is None):
+            raise ValueError("give exactly one of steps and duration")
+        if duration is not None:
+            steps = int(round(v.positive("duration", duration) / self.dt))
+        steps = int(steps)
+        if steps < 0:
+            raise ValueError(f"steps = {steps} is outside the valid range [0, inf)")
+        record_every = int(record_every)
+        if record_every < 1:
+            raise ValueError(f"record_every = {record_every} is outside the valid range [1, inf)")
+        recorders = dict(recorders or {})
+        records = {"time": [self.time], **{k: [f(self)] for k, f in recorders.items()}}
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=steps, desc="steps", disable=None if progress else True, unit="step")
+        left = steps
+        while left > 0:
+            k = min(record_every, left)
+            self.advance(k)
+            left -= k
+            bar.update(k)
+            records["time"].append(self.time)
+            for name, f in recorders.items():
+                records[name].append(f(self))
+        bar.close()
+        return {k: np.asarray(val) for k, val in records.items()}
+
+    # --- energy ----------------------------------------------------------------------------------------
+    def energy(self) -> dict:
+        """Kinetic (inertial masses), rotational, gravitational (true masses, relative to z = 0
+        along -gravity) and elastic normal energy (8/15) Y* sqrt(R*) d^{5/2} of every contact [J]."""
+        s = self.state
+        kin = 0.5 * float(np.sum(s.inertial_mass * np.sum(s.v**2, axis=1)))
+        rot = 0.5 * float(np.sum(s.inertia * np.sum(s.omega**2, axis=1)))
+        pot = -float(np.sum(s.mass * (s.x @ self.gravity)))
+        el = 0.0
+        if self.pairs.shape[0]:
+            i, j = self.pairs[:, 0], self.pairs[:, 1]
+            d = s.radius[i] + s.radius[j] - np.linalg.norm(s.x[i] - s.x[j], axis=1)
+            r_eff = s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j])
+            d = np.maximum(d, 0.0)
+            el += float(np.sum(8 / 15 * self.law.y_star * np.sqrt(r_eff) * d**2.5))
+        for e in range(len(self.walls)):
+            d = np.maximum(s.radius - (s.x - self._wall_point[e]) @ self._wall_normal[e], 0.0)
+            el += float(np.sum(8 / 15 * self.law.y_star * np.sqrt(s.radius) * d**2.5))
+        return {"kinetic": kin, "rotational": rot, "gravity": pot, "elastic": el,
+                "total": kin + rot + pot + el}
+
+    # --- checkpoints --------------------------------------------------------------------------------------
+    def save_checkpoint(self, path) -> None:
+        s = self.state
+        np.savez(path, x=s.x, v=s.v, omega=s.omega, radius=s.radius, density=s.density,
+                 mass_scaling=s.mass_scaling, pairs=self.pairs, xi=self.xi, wall_xi=self.wall_xi,
+                 x_ref=self._x_ref, force=self.force, torque=self.torque, wall_point=self._wall_point,
+                 step_count=self.step_count, dt=self.dt, gravity=self.gravity, skin=self.skin,
+                 rebuilds=self.rebuilds)
+
+    @classmethod
+    def load_checkpoint(cls, path, law: HertzMindlin, walls=(),
+                        num_threads: int | None = None) -> Simulation:
+        """Resume exactly: the same end state, bit for bit, as a run that was never interrupted."""
+        z = np.load(path)
+        state = ParticleState(z["x"], z["radius"], float(z["density"]), float(z["mass_scaling"]),
+                              v=z["v"], omega=z["omega"])
+        sim = cls.__new__(cls)
+        from .._core import get_num_threads
+
+        sim.state, sim.law, sim.dt = state, law, float(z["dt"])
+        sim.gravity, sim.skin = z["gravity"].copy(), float(z["skin"])
+        sim.num_threads = int(num_threads or get_num_threads())
+        sim.walls = list(walls)
+        nw = len(sim.walls)
+        sim._wall_point = np.ascontiguousarray(z["wall_point"]).reshape(nw, 3).copy()
+        sim._wall_normal = np.ascontiguousarray([w.normal for w in walls], dtype=float).reshape(nw, 3)
+        sim._wall_velocity = np.ascontiguousarray([w.velocity for w in walls],
+                                                  dtype=float).reshape(nw, 3)
+        sim.wall_xi = z["wall_xi"].copy()
+        sim.force, sim.torque = z["force"].copy(), z["torque"].copy()
+        n = state.n
+        sim._moved, sim._scratch, sim._part_ratio = np.zeros(n), np.zeros((n, 7)), np.zeros(n)
+        sim.step_count = int(z["step_count"])
+        sim.time = sim.step_count * sim.dt
+        sim.rebuilds = int(z["rebuilds"]) - 1
+        sim.pairs = np.zeros((0, 2), dtype=np.int64)
+        # rebuild the CSR for the saved pair list and history, then restore the reference positions
+        saved_pairs, saved_xi, x_ref = z["pairs"], z["xi"], z["x_ref"]
+        x_now = state.x.copy()
+        state.x[:] = x_ref
+        sim.pairs, sim.xi = saved_pairs.copy(), saved_xi.copy()
+        sim._rebuild_csr_only()
+        state.x[:] = x_now
+        sim._x_ref = x_ref.copy()
+        return sim
+
+    def _rebuild_csr_only(self):
+        from .._core import _neighbours
+
+        m = self.pairs.shape[0]
+        n = self.state.n
+        self._csr_ptr = np.zeros(n + 1, dtype=np.int64)
+        self._csr_pair = np.zeros(2 * m, dtype=np.int64)
+        self._csr_side = np.zeros(2 * m, dtype=np.int8)
+        _neighbours.build_csr(self.pairs, self._csr_ptr, self._csr_pair, self._csr_side)
+        self._pair_out = np.zeros((m, 6))
+        self._pair_ratio = np.zeros(m)
+        self.rebuilds += 1

@@ -1,0 +1,238 @@
+"""The engine with the Hertz-Mindlin law against analytic references (PHYSICS §11.1) and hard cases."""
+
+import math
+
+import numpy as np
+import pytest
+
+from dem_asphalt._core import openmp_enabled
+from dem_asphalt.contacts.hertz_mindlin import HertzMindlin
+from dem_asphalt.engine import (
+    InstabilityError,
+    ParticleState,
+    PlaneWall,
+    Simulation,
+    brute_force_pairs,
+    open_box,
+    verlet_pairs,
+)
+
+R = 2e-3
+
+
+def two_spheres(v0, law, dt, gap=1e-5):
+    st = ParticleState(np.array([[0, 0, 0], [2 * R + gap, 0, 0.0]]), np.array([R, R]), density=2700,
+                       v=np.array([[v0 / 2, 0, 0], [-v0 / 2, 0, 0]]))
+    return Simulation(st, law, dt=dt, gravity=(0, 0, 0), skin=1e-4)
+
+
+def test_cell_list_equals_brute_force(rng):
+    # size ratio 10 (1 mm and 10 mm) in a loose random cloud
+    n = 600
+    r = np.where(rng.random(n) < 0.9, 1e-3, 10e-3)
+    x = rng.uniform(0, 0.15, size=(n, 3))
+    for skin in (0.0, 2e-4, 3e-3):
+        np.testing.assert_array_equal(verlet_pairs(x, r, skin), brute_force_pairs(x, r, skin))
+
+
+def test_hertz_impact_duration_and_restitution():
+    v0, dt = 0.5, 1e-7
+    elastic = HertzMindlin(restitution=1.0, friction=0.0)
+    sim = two_spheres(v0, elastic, dt)
+    m_eff = sim.state.mass[0] / 2
+    tc = elastic.contact_duration(m_eff, R / 2, v0)
+    rec = sim.run(steps=int(2 * tc / dt), record_every=1, progress=False,
+                  recorders={"d": lambda s: 2 * R - np.linalg.norm(s.state.x[0] - s.state.x[1])})
+    touching = np.flatnonzero(rec["d"] > 0)
+    duration = (touching[-1] - touching[0] + 1) * dt
+    assert duration == pytest.approx(tc, rel=0.01)          # 2.87 (m*^2/(R* Y*^2 v))^{1/5}, 1 %
+    for e in (0.3, 0.5, 0.9):
+        sim = two_spheres(v0, HertzMindlin(restitution=e, friction=0.0), dt)
+        sim.run(steps=int(3 * tc / dt), record_every=10_000, progress=False)
+        v_out = sim.state.v[1, 0] - sim.state.v[0, 0]
+        assert v_out / v0 == pytest.approx(e, rel=0.01)      # the damping law's restitution
+
+
+def test_elastic_frictionless_energy_drift_over_1e5_steps():
+    # one sphere bouncing between two walls, no gravity, no damping, no friction
+    law = HertzMindlin(restitution=1.0, friction=0.0)
+    st = ParticleState(np.array([[0.01, 0, 0.0]]), np.array([R]), density=2700, v=np.array([[1.0, 0, 0]]))
+    walls = [PlaneWall((0, 0, 0), (1, 0, 0)), PlaneWall((0.02, 0, 0), (-1, 0, 0))]
+    sim = Simulation(st, law, dt=1e-7, walls=walls, gravity=(0, 0, 0))
+    e0 = sim.energy()["total"]
+    rec = sim.run(steps=100_000, record_every=50, progress=False,
+                  recorders={"E": lambda s: s.energy()["total"]})
+    assert np.abs(rec["E"] - e0).max() / e0 <= 1e-6
+    # it did bounce: 1e5 steps of 1e-7 s at 1 m/s cross the 16 mm gap 0.6 times; check a wall hit
+    assert sim.state.v[0, 0] < 0
+
+
+def test_trajectory_converges_at_second_order():
+    # elastic: velocity Verlet is second order. (With damping the dashpot sees the half-step
+    # velocity, as in LIGGGHTS, which is first order in dt.)
+    law = HertzMindlin(restitution=1.0, friction=0.0)
+    t_end = 2.5e-4
+    ends = []
+    for dt in (4e-7, 2e-7, 1e-7, 5e-8):
+        sim = two_spheres(0.5, law, dt)
+        sim.advance(int(round(t_end / dt)))
+        ends.append(sim.state.x[0, 0])
+    ends = np.array(ends)
+    diffs = np.abs(np.diff(ends))               # successive differences: Richardson estimate
+    orders = np.log2(diffs[:-1] / diffs[1:])
+    assert np.all((orders > 1.8) & (orders < 2.3)), orders
+
+
+@pytest.mark.parametrize("angle_deg, mu, slides", [(20.0, 0.5, False), (35.0, 0.5, True)])
+def test_block_on_incline_sticks_or_slides(angle_deg, mu, slides):
+    # a sphere resting on an inclined plane with its spin locked by heavy rotational inertia is a
+    # sliding block: it sticks below atan(mu) = 26.6 deg and slides above
+    th = math.radians(angle_deg)
+    g = 9.81 * np.array([math.sin(th), 0.0, -math.cos(th)])
+    law = HertzMindlin(restitution=0.5, friction=mu)
+    st = ParticleState(np.array([[0, 0, R - 1e-6]]), np.array([R]), density=2700)
+    st.inertia *= 1e8                        # no rolling: the contact must stick or slip
+    sim = Simulation(st, law, dt=1e-6, walls=[PlaneWall((0, 0, 0), (0, 0, 1))], gravity=g)
+    sim.advance(50_000)                      # 50 ms
+    vx = sim.state.v[0, 0]
+    if slides:
+        # a = g (sin - mu cos) once sliding (after the short settling transient)
+        assert vx == pytest.approx(9.81 * (math.sin(th) - mu * math.cos(th)) * 0.05, rel=0.05)
+    else:
+        assert abs(vx) < 1e-4
+
+
+def test_rolling_without_slip_accelerates_at_five_sevenths_g_sin():
+    th = math.radians(10.0)
+    g = 9.81 * np.array([math.sin(th), 0.0, -math.cos(th)])
+    law = HertzMindlin(restitution=0.5, friction=0.9)
+    st = ParticleState(np.array([[0, 0, R - 1e-6]]), np.array([R]), density=2700)
+    sim = Simulation(st, law, dt=1e-6, walls=[PlaneWall((0, 0, 0), (0, 0, 1))], gravity=g)
+    sim.advance(20_000)
+    v1 = sim.state.v[0, 0]
+    sim.advance(40_000)
+    a = (sim.state.v[0, 0] - v1) / 0.04
+    # a solid sphere rolling without slip: a = 5/7 g sin(theta); 1 % for the contact's elasticity
+    assert a == pytest.approx(5 / 7 * 9.81 * math.sin(th), rel=0.01)
+    # and it really rolls: v = omega r
+    assert sim.state.omega[0, 1] * R == pytest.approx(sim.state.v[0, 0], rel=0.01)
+
+
+def _pour(n=300, steps=3000, threads=1, seed=3):
+    rng = np.random.default_rng(seed)
+    side = int(math.ceil(n ** (1 / 3)))
+    grid = np.stack(np.meshgrid(*[np.arange(side)] * 3, indexing="ij"), -1).reshape(-1, 3)[:n]
+    x = (grid + 0.5) * 8.4e-3 + rng.uniform(-2e-4, 2e-4, (n, 3))
+    r = rng.uniform(2e-3, 4e-3, n)
+    w = side * 8.4e-3
+    walls = open_box(w)
+    st = ParticleState(x, r, density=2700)
+    sim = Simulation(st, HertzMindlin(), dt=1e-5, walls=walls, skin=8e-4, num_threads=threads)
+    sim.advance(steps)
+    return sim, w
+
+
+@pytest.mark.skipif(not openmp_enabled(), reason="built without OpenMP")
+def test_one_and_two_threads_are_bitwise_identical():
+    a, _ = _pour(threads=1)
+    b, _ = _pour(threads=2)
+    assert a.rebuilds > 1
+    np.testing.assert_array_equal(a.state.x, b.state.x)
+    np.testing.assert_array_equal(a.state.omega, b.state.omega)
+    np.testing.assert_array_equal(a.xi, b.xi)
+
+
+def test_no_particle_escapes_the_box():
+    sim, w = _pour(n=300, steps=6000)
+    x, r = sim.state.x, sim.state.radius
+    assert np.all(x[:, 2] > 0) and np.all((x[:, 0] > 0) & (x[:, 0] < w) & (x[:, 1] > 0) & (x[:, 1] < w))
+    assert np.all(x[:, 2] - r > -0.2 * r)          # wall overlaps stay small
+
+
+def test_history_survives_rebuilds():
+    law = HertzMindlin(restitution=0.5, friction=0.5)
+    def shear(force_rebuilds):
+        st = ParticleState(np.array([[0, 0, 0], [2 * R - 2e-5, 0, 0.0]]), np.array([R, R]), density=2700,
+                           v=np.array([[0, 0.01, 0], [0, -0.01, 0]]))
+        sim = Simulation(st, law, dt=1e-7, gravity=(0, 0, 0), skin=1e-3)
+        for _ in range(20):
+            sim.advance(50)
+            if force_rebuilds:
+                sim._rebuild()
+        return sim
+    a, b = shear(False), shear(True)
+    assert np.any(a.xi != 0)
+    np.testing.assert_array_equal(a.state.x, b.state.x)
+    np.testing.assert_array_equal(a.xi, b.xi)
+
+
+def test_checkpoint_resume_is_bitwise(tmp_path):
+    sim, _ = _pour(n=200, steps=1000)
+    ref, _ = _pour(n=200, steps=2000)
+    sim.save_checkpoint(tmp_path / "cp.npz")
+    resumed = Simulation.load_checkpoint(tmp_path / "cp.npz", sim.law, sim.walls)
+    resumed.advance(1000)
+    np.testing.assert_array_equal(resumed.state.x, ref.state.x)
+    np.testing.assert_array_equal(resumed.state.v, ref.state.v)
+
+
+def test_particle_in_a_corner_of_three_walls():
+    walls = [PlaneWall((0, 0, 0), n) for n in ((1, 0, 0), (0, 1, 0), (0, 0, 1))]
+    st = ParticleState(np.array([[R, R, R]]) * 1.001, np.array([R]), density=2700)
+    sim = Simulation(st, HertzMindlin(), dt=1e-6, walls=walls, gravity=(-5.0, -5.0, -9.81))
+    sim.advance(100_000)
+    assert np.all(sim.state.x[0] > 0.99 * R)      # held by all three walls
+    assert np.abs(sim.state.v).max() < 1e-3
+
+
+def test_a_step_twice_the_critical_is_refused_or_stopped_with_a_diagnostic():
+    law = HertzMindlin(restitution=0.5, friction=0.5)
+    # two spheres stacked on the floor, at rest under gravity
+    st = ParticleState(np.array([[0, 0, R], [0, 0, 3 * R]]) * 0.9999, np.array([R, R]), density=2700)
+    sim = Simulation(st, law, dt=1e-6, walls=[PlaneWall()], skin=1e-4)
+    sim.advance(50_000)
+    d = 2 * R - np.linalg.norm(sim.state.x[0] - sim.state.x[1])
+    k = 2 * law.y_star * math.sqrt(R / 2 * d)
+    crit = 2 * math.sqrt(sim.state.mass[0] / 2 / k)
+    # refused up front when it exceeds the estimate for the stiffest expected contact
+    with pytest.raises(ValueError, match="dt = .* critical time step"):
+        Simulation(ParticleState(st.x.copy(), st.radius, density=2700), law, dt=1.0, walls=[PlaneWall()])
+    # and stopped in the run, naming the contact, when the actual contact is stiffer than that
+    sim.dt = 2.0 * crit
+    with pytest.raises(InstabilityError, match=r"particles 0 and 1.*dt = .* critical"):
+        sim.advance(10)
+    assert np.all(np.isfinite(sim.state.x))
+
+
+def test_walls_moving_fast_do_not_lose_particles():
+    # a lid moving down at 10x the gyratory rate scale, 10 mm/s... here 0.1 m/s onto a bed of 27
+    n = 27
+    grid = np.stack(np.meshgrid(*[np.arange(3)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    x = (grid + 0.5) * 4.2e-3
+    st = ParticleState(x, np.full(n, R), density=2700)
+    w = 3 * 4.2e-3
+    walls = open_box(w) + [PlaneWall((0, 0, w + 2e-3), (0, 0, -1), velocity=(0, 0, -0.1))]
+    sim = Simulation(st, HertzMindlin(youngs_modulus=1e9), dt=2e-7, walls=walls)
+    sim.advance(5_000)                                   # the lid travels 0.1 mm
+    assert np.all(sim.state.x[:, 2] < w + 2e-3 - 0.1e-3)
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    (dict(x=np.zeros((2, 3)), radius=np.array([1e-3, -1e-3])), r"radius\[1\]"),
+    (dict(x=np.zeros((2, 3)), radius=np.array([1e-3, 1e-3]), density=-1.0), "density"),
+    (dict(x=np.zeros((2, 3)), radius=np.array([1e-3, 1e-3]), mass_scaling=0.0), "mass_scaling"),
+    (dict(x=np.full((2, 3), np.nan), radius=np.array([1e-3, 1e-3])), "x"),
+])
+def test_bad_particles(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        ParticleState(**kwargs)
+
+
+def test_bad_simulation_input():
+    st = ParticleState(np.zeros((1, 3)), np.array([R]))
+    with pytest.raises(ValueError, match="dt"):
+        Simulation(st, HertzMindlin(), dt=0.0)
+    with pytest.raises(ValueError, match="normal"):
+        PlaneWall((0, 0, 0), (0, 0, 0))
+    with pytest.raises(ValueError, match="restitution"):
+        HertzMindlin(restitution=0.0)
