@@ -496,10 +496,161 @@ weibull_explorer()
 ]
 
 
+NB05 = [
+    md("""
+# 05 — The DEM engine: time step, stability, energy
+
+The engine advances particles with **velocity Verlet**: half kick, drift, forces at the new
+positions, half kick. Forces are computed pair by pair (each pair independent, in parallel), then
+summed per particle in a fixed order, so one and two threads give bitwise the same result. The
+Python loop calls one compiled `advance(k)` per recorder interval, never once per step.
+
+This notebook uses the plain **Hertz–Mindlin** law of the peers' benchmark (the binder-film law
+enters the engine in a later step of the project). *This is the engine's first part: mass scaling
+against quasi-static compression and packing an SMA11 mix come with the rest of the engine.*
+"""),
+    code("""
+%matplotlib inline
+import math
+import time
+import numpy as np
+from matplotlib.figure import Figure
+from dem_asphalt.contacts.hertz_mindlin import HertzMindlin
+from dem_asphalt.engine import InstabilityError, ParticleState, PlaneWall, Simulation, critical_time_step, open_box
+R = 2e-3
+def two_spheres(v0, law, dt):
+    st = ParticleState(np.array([[0, 0, 0], [2 * R + 1e-5, 0, 0.0]]), np.array([R, R]), density=2700,
+                       v=np.array([[v0 / 2, 0, 0], [-v0 / 2, 0, 0]]))
+    return Simulation(st, law, dt=dt, gravity=(0, 0, 0), skin=1e-4)
+"""),
+    md("""
+## 1. Two particles, step by step
+
+Two 2 mm spheres (Y = 100 MPa, ν = 0.3) meet at 0.5 m/s. For an elastic Hertz contact the
+duration is $2.87\\,(m^{*2}/(R^* Y^{*2} v))^{1/5}$; with damping the spheres leave at $e\\,v$.
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+dt = 1e-7
+records = {}
+for e in (1.0, 0.5):
+    law = HertzMindlin(restitution=e, friction=0.0)
+    sim = two_spheres(0.5, law, dt)
+    rec = sim.run(steps=4000, record_every=10, progress=False, recorders={
+        "overlap": lambda s: 2 * R - np.linalg.norm(s.state.x[0] - s.state.x[1]),
+        "force": lambda s: -s.force[0, 0],          # normal force, > 0 pushing apart
+        "v_rel": lambda s: s.state.v[1, 0] - s.state.v[0, 0]})
+    records[e] = rec
+    touching = np.flatnonzero(rec["overlap"] > 0)
+    print(f"e = {e}: contact lasted {(touching[-1] - touching[0] + 1) * 10 * dt * 1e6:.1f} us "
+          f"(formula {law.contact_duration(sim.state.mass[0] / 2, R / 2, 0.5) * 1e6:.1f} us for e = 1), "
+          f"exit speed / entry speed = {rec['v_rel'][-1] / 0.5:.4f}")
+"""),
+    code("""
+fig = Figure(figsize=(10, 3.5), layout="constrained")
+a1, a2 = fig.subplots(1, 2)
+for e, rec in records.items():
+    a1.plot(rec["time"] * 1e6, np.maximum(rec["overlap"], 0) * 1e6, label=f"e = {e}")
+    a2.plot(np.maximum(rec["overlap"], 0) * 1e6, rec["force"], label=f"e = {e}")
+a1.set_xlabel("time [µs]"); a1.set_ylabel("overlap [µm]"); a1.legend()
+a2.axhline(0, color="k", lw=0.5)
+a2.set_xlabel("overlap [µm]"); a2.set_ylabel("normal force [N]")
+a2.set_title("damping: a loop (a small pull at the end)")
+fig
+"""),
+    md("""
+## 2. The critical time step, and beyond it
+
+An explicit scheme is stable only while $\\Delta t < 2\\sqrt{m^*/k}$ for the stiffest contact,
+with the Hertz tangent stiffness $k = 2Y^*\\sqrt{R^*\\delta}$. The engine refuses a time step above
+its estimate for the stiffest expected contact, and a run whose actual contact gets stiffer than
+that stops with a diagnostic instead of writing NaN. Two spheres resting on a floor:
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+law = HertzMindlin(restitution=0.5, friction=0.5)
+st = ParticleState(np.array([[0, 0, R], [0, 0, 3 * R]]) * 0.9999, np.array([R, R]), density=2700)
+print({k: f"{v:.3g} s" for k, v in critical_time_step(st, law).items()})
+sim = Simulation(st, law, dt=1e-6, walls=[PlaneWall()], skin=1e-4)
+sim.advance(50_000)
+d = 2 * R - np.linalg.norm(sim.state.x[0] - sim.state.x[1])
+crit = 2 * math.sqrt(sim.state.mass[0] / 2 / (2 * law.y_star * math.sqrt(R / 2 * d)))
+print(f"resting pair overlap {d * 1e6:.2f} um, critical dt of that contact {crit:.3g} s")
+sim.dt = 2 * crit
+try:
+    sim.advance(10)
+except InstabilityError as err:
+    print("stopped:", str(err).split(": dt")[0], "...")
+print("positions finite:", bool(np.isfinite(sim.state.x).all()))
+"""),
+    md("""
+## 3. Speed against error: the time step
+
+The elastic collision conserves energy exactly in the continuum; the scheme's energy error during
+the contact falls as $\\Delta t^2$ while the cost grows as $1/\\Delta t$.
+"""),
+    code("""
+rows = []
+for dt in (8e-7, 4e-7, 2e-7, 1e-7, 5e-8):
+    sim = two_spheres(0.5, HertzMindlin(restitution=1.0, friction=0.0), dt)
+    e0 = sim.energy()["total"]
+    t0 = time.perf_counter()
+    rec = sim.run(steps=int(4e-4 / dt), record_every=max(1, int(2e-6 / dt)), progress=False,
+                  recorders={"E": lambda s: s.energy()["total"]})
+    rows.append((dt, np.abs(rec["E"] - e0).max() / e0, time.perf_counter() - t0))
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+for dt, err, _ in rows:
+    print(f"dt = {dt:.0e} s: max relative energy error during the contact {err:.1e}")
+"""),
+    code("""
+fig = Figure(figsize=(5, 3.5), layout="constrained")
+ax = fig.subplots()
+ax.loglog([r[2] for r in rows], [r[1] for r in rows], "o-")
+for dt, err, wall in rows:
+    ax.annotate(f"{dt:.0e} s", (wall, err), fontsize=7)
+ax.set_xlabel("wall time [s]"); ax.set_ylabel("max relative energy error")
+ax.set_title("velocity Verlet: error ∝ dt², cost ∝ 1/dt")
+fig
+"""),
+    md("""
+## 4. A small pour
+
+300 spheres (2–4 mm) dropped into an open box, the peers' benchmark scene in miniature
+(`python benchmarks/peers_pour.py` runs the full-size one against LIGGGHTS).
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+rng = np.random.default_rng(3)
+n, side = 300, 7
+grid = np.stack(np.meshgrid(*[np.arange(side)] * 3, indexing="ij"), -1).reshape(-1, 3)[:n]
+x = (grid + 0.5) * 8.4e-3 + rng.uniform(-2e-4, 2e-4, (n, 3))
+r = rng.uniform(2e-3, 4e-3, n)
+width = side * 8.4e-3
+pour = Simulation(ParticleState(x, r, density=2700), HertzMindlin(), dt=1e-5, walls=open_box(width), skin=8e-4)
+h0 = pour.state.x[:, 2].mean()
+pour.run(steps=20_000, record_every=1000, progress=False)
+print(f"mean height of the centres {h0 * 1e3:.1f} mm -> {pour.state.x[:, 2].mean() * 1e3:.1f} mm, "
+      f"{pour.rebuilds} neighbour-list builds, all inside the box: "
+      f"{bool(((pour.state.x[:, :2] > 0) & (pour.state.x[:, :2] < width)).all() and (pour.state.x[:, 2] > 0).all())}")
+"""),
+    code("""
+fig = Figure(figsize=(5, 4.5), layout="constrained")
+ax = fig.add_subplot(projection="3d")
+p = pour.state.x * 1e3
+ax.scatter(p[:, 0], p[:, 1], p[:, 2], s=(pour.state.radius * 1e3) ** 2 * 6, c=p[:, 2], cmap="viridis")
+ax.set_xlabel("x [mm]"); ax.set_ylabel("y [mm]"); ax.set_zlabel("z [mm]")
+ax.set_title("settled bed after 0.2 s")
+fig
+"""),
+]
+
+
 def main():
     for name, cells in (("01_lee_radok_single_contact", NB01), ("02_binder_film_and_stone", NB02),
                         ("03_weibull_fracture", NB03),
-                        ("04_mix_design_and_packing", NB04)):
+                        ("04_mix_design_and_packing", NB04), ("05_dem_engine", NB05)):
         nb = nbf.v4.new_notebook()
         nb.cells = cells
         nb.metadata["kernelspec"] = {"display_name": "Python 3", "language": "python", "name": "python3"}
