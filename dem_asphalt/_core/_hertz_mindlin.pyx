@@ -17,7 +17,7 @@ neighbour build (the caller rebuilds and calls again), or when a contact is too 
 """
 
 from cython.parallel cimport prange
-from libc.math cimport sqrt, isfinite
+from libc.math cimport sqrt
 
 cdef struct HM:
     double y_star, g_star, beta, mu, dt
@@ -88,49 +88,10 @@ cdef inline void contact_force(const HM* p, double delta, double r_eff, double m
     ratio[0] = p.dt * p.dt * s_n / m_eff
 
 
-cdef struct Arrays:
-    double* x
-    double* v
-    double* w
-    double* x_ref
-    const double* radius
-    const double* inv_mass
-    const double* inv_inertia
-    const double* weight_mass
-    const long* pairs
-    double* xi
-    double* pair_out
-    double* pair_ratio
-    const long* csr_ptr
-    const long* csr_pair
-    const signed char* csr_side
-    double* wall_point
-    const double* wall_normal
-    const double* wall_velocity
-    double* wall_xi
-    double* part_ratio
-    double* force
-    double* torque
-    double* moved
-    double* scratch
-    const double* gravity
-    Py_ssize_t nw
+include "_verlet.pxi"
 
 
-cdef inline void kick_drift(const Arrays* A, Py_ssize_t i, double dt) noexcept nogil:
-    cdef double half = 0.5 * dt
-    cdef Py_ssize_t d
-    cdef double s = 0.0, q
-    for d in range(3):
-        A.v[3 * i + d] += half * A.force[3 * i + d] * A.inv_mass[i]
-        A.w[3 * i + d] += half * A.torque[3 * i + d] * A.inv_inertia[i]
-        A.x[3 * i + d] += dt * A.v[3 * i + d]
-        q = A.x[3 * i + d] - A.x_ref[3 * i + d]
-        s += q * q
-    A.moved[i] = s
-
-
-cdef inline void pair_step(const HM* p, const Arrays* A, Py_ssize_t c) noexcept nogil:
+cdef inline void pair_step(const HM* p, const Arrays* A, double* xi, Py_ssize_t c) noexcept nogil:
     cdef Py_ssize_t i = A.pairs[2 * c], j = A.pairs[2 * c + 1], d
     cdef double* xi_ = &A.x[3 * i]
     cdef double* xj_ = &A.x[3 * j]
@@ -145,9 +106,9 @@ cdef inline void pair_step(const HM* p, const Arrays* A, Py_ssize_t c) noexcept 
     if delta <= 0.0 or dist == 0.0:
         for d in range(6):
             A.pair_out[6 * c + d] = 0.0
-        A.xi[3 * c] = 0.0
-        A.xi[3 * c + 1] = 0.0
-        A.xi[3 * c + 2] = 0.0
+        xi[3 * c] = 0.0
+        xi[3 * c + 1] = 0.0
+        xi[3 * c + 2] = 0.0
         return
     inv = 1.0 / dist
     nx = dx * inv
@@ -161,40 +122,18 @@ cdef inline void pair_step(const HM* p, const Arrays* A, Py_ssize_t c) noexcept 
     vy = A.v[3 * i + 1] - A.v[3 * j + 1] - (tz * nx - tx * nz)
     vz = A.v[3 * i + 2] - A.v[3 * j + 2] - (tx * ny - ty * nx)
     contact_force(p, delta, ri * rj / (ri + rj), 1.0 / (A.inv_mass[i] + A.inv_mass[j]), nx, ny, nz,
-                  vx, vy, vz, &A.xi[3 * c], &A.pair_out[6 * c], &A.pair_ratio[c])
+                  vx, vy, vz, &xi[3 * c], &A.pair_out[6 * c], &A.pair_ratio[c])
 
 
-cdef inline int reduce_kick(const HM* p, const Arrays* A, Py_ssize_t i, double dt,
+cdef inline int hm_particle(const HM* p, const Arrays* A, double* wall_xi, Py_ssize_t i, double dt,
                             double half_skin_sq) noexcept nogil:
-    """Sum the forces on particle i (its pairs in CSR order, walls, gravity) and kick it.
-    Returns a status bit set: 1 moved more than half the skin, 2 a contact too stiff for dt,
-    4 a non-finite state."""
-    cdef double half = 0.5 * dt
-    cdef double m = A.weight_mass[i]
-    cdef double fx = m * A.gravity[0], fy = m * A.gravity[1], fz = m * A.gravity[2]
-    cdef double tx = 0.0, ty = 0.0, tz = 0.0, worst = 0.0
+    """Plane-wall forces of particle i, then gravity, pairs and the kick (finish_particle)."""
+    cdef double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0, worst = 0.0
     cdef double ri = A.radius[i], nx, ny, nz, dist_w, delta, vx, vy, vz
-    cdef Py_ssize_t k, c, e, d
-    cdef double* po
+    cdef Py_ssize_t e
     cdef double* sc = &A.scratch[7 * i]
     cdef double* wv = &A.w[3 * i]
-    for k in range(A.csr_ptr[i], A.csr_ptr[i + 1]):
-        c = A.csr_pair[k]
-        po = &A.pair_out[6 * c]
-        if A.pair_ratio[c] > worst:
-            worst = A.pair_ratio[c]
-        if A.csr_side[k] == 0:
-            fx += po[0]
-            fy += po[1]
-            fz += po[2]
-        else:
-            fx -= po[0]
-            fy -= po[1]
-            fz -= po[2]
-        # torque -r (n x F_t) on both bodies
-        tx -= ri * po[3]
-        ty -= ri * po[4]
-        tz -= ri * po[5]
+    cdef double* hx
     for e in range(A.nw):
         nx = A.wall_normal[3 * e]
         ny = A.wall_normal[3 * e + 1]
@@ -202,16 +141,16 @@ cdef inline int reduce_kick(const HM* p, const Arrays* A, Py_ssize_t i, double d
         dist_w = ((A.x[3 * i] - A.wall_point[3 * e]) * nx + (A.x[3 * i + 1] - A.wall_point[3 * e + 1]) * ny
                   + (A.x[3 * i + 2] - A.wall_point[3 * e + 2]) * nz)
         delta = ri - dist_w
+        hx = &wall_xi[3 * (A.nw * i + e)]
         if delta <= 0.0:
-            A.wall_xi[3 * (A.nw * i + e)] = 0.0
-            A.wall_xi[3 * (A.nw * i + e) + 1] = 0.0
-            A.wall_xi[3 * (A.nw * i + e) + 2] = 0.0
+            hx[0] = 0.0
+            hx[1] = 0.0
+            hx[2] = 0.0
             continue
         vx = A.v[3 * i] - A.wall_velocity[3 * e] - ri * (wv[1] * nz - wv[2] * ny)
         vy = A.v[3 * i + 1] - A.wall_velocity[3 * e + 1] - ri * (wv[2] * nx - wv[0] * nz)
         vz = A.v[3 * i + 2] - A.wall_velocity[3 * e + 2] - ri * (wv[0] * ny - wv[1] * nx)
-        contact_force(p, delta, ri, 1.0 / A.inv_mass[i], nx, ny, nz, vx, vy, vz,
-                      &A.wall_xi[3 * (A.nw * i + e)], sc, &sc[6])
+        contact_force(p, delta, ri, 1.0 / A.inv_mass[i], nx, ny, nz, vx, vy, vz, hx, sc, &sc[6])
         fx += sc[0]
         fy += sc[1]
         fz += sc[2]
@@ -220,24 +159,7 @@ cdef inline int reduce_kick(const HM* p, const Arrays* A, Py_ssize_t i, double d
         tz -= ri * sc[5]
         if sc[6] > worst:
             worst = sc[6]
-    A.part_ratio[i] = worst
-    A.force[3 * i] = fx
-    A.force[3 * i + 1] = fy
-    A.force[3 * i + 2] = fz
-    A.torque[3 * i] = tx
-    A.torque[3 * i + 1] = ty
-    A.torque[3 * i + 2] = tz
-    cdef int status = 0
-    for d in range(3):
-        A.v[3 * i + d] += half * A.force[3 * i + d] * A.inv_mass[i]
-        A.w[3 * i + d] += half * A.torque[3 * i + d] * A.inv_inertia[i]
-        if not (isfinite(A.x[3 * i + d]) and isfinite(A.v[3 * i + d])):
-            status = 4
-    if worst > 4.0:
-        status = status | 2
-    if A.moved[i] > half_skin_sq:
-        status = status | 1
-    return status
+    return finish_particle(A, i, dt, half_skin_sq, fx, fy, fz, tx, ty, tz, worst)
 
 
 def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, double half_skin_sq,
@@ -264,33 +186,12 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
     p.beta = params[2]
     p.mu = params[3]
     p.dt = dt
-    A.x = &x[0, 0]
-    A.v = &v[0, 0]
-    A.w = &w[0, 0]
-    A.x_ref = &x_ref[0, 0]
-    A.radius = &radius[0]
-    A.inv_mass = &inv_mass[0]
-    A.inv_inertia = &inv_inertia[0]
-    A.weight_mass = &weight_mass[0]
-    A.pairs = &pairs[0, 0] if m > 0 else ldummy
-    A.xi = &xi[0, 0] if m > 0 else dummy
-    A.pair_out = &pair_out[0, 0] if m > 0 else dummy
-    A.pair_ratio = &pair_ratio[0] if m > 0 else dummy
-    A.csr_ptr = &csr_ptr[0]
-    A.csr_pair = &csr_pair[0] if m > 0 else ldummy
-    A.csr_side = &csr_side[0] if m > 0 else cdummy
-    A.wall_point = &wall_point[0, 0] if nw > 0 else dummy
-    A.wall_normal = &wall_normal[0, 0] if nw > 0 else dummy
-    A.wall_velocity = &wall_velocity[0, 0] if nw > 0 else dummy
-    A.wall_xi = &wall_xi[0, 0] if nw > 0 else dummy
-    A.part_ratio = &part_ratio[0]
-    A.force = &force[0, 0]
-    A.torque = &torque[0, 0]
-    A.moved = &moved[0]
-    A.scratch = &scratch[0, 0]
-    A.gravity = &gravity[0]
-    A.nw = nw
-    cdef int step, worst_status
+    fill_arrays(&A, x, v, w, x_ref, radius, inv_mass, inv_inertia, weight_mass, pairs, pair_out,
+                pair_ratio, csr_ptr, csr_pair, csr_side, wall_point, wall_normal, wall_velocity,
+                part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
+    cdef double* xi_p = &xi[0, 0] if m > 0 else dummy
+    cdef double* wxi_p = &wall_xi[0, 0] if nw > 0 else dummy
+    cdef int step
     cdef long any_flag = 0
     cdef unsigned char[::1] flags = bytearray(n)
     if num_threads < 1:
@@ -307,19 +208,11 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
         with nogil:
             # 2. pair forces
             for c in prange(m, schedule="static", num_threads=num_threads):
-                pair_step(&p, &A, c)
-            # 3. reduction in CSR order, walls, gravity; 4. second half kick
+                pair_step(&p, &A, xi_p, c)
+            # 3. walls, gravity, reduction in CSR order; 4. second half kick
             for i in prange(n, schedule="static", num_threads=num_threads):
-                flags[i] = reduce_kick(&p, &A, i, dt, half_skin_sq)
+                flags[i] = hm_particle(&p, &A, wxi_p, i, dt, half_skin_sq)
                 any_flag += flags[i]
-        if any_flag:                 # rare: find the most serious condition (serial)
-            worst_status = 0
-            for i in range(n):
-                if flags[i] & 4:
-                    return step + 1, 3
-                if flags[i] & 2:
-                    worst_status = 2
-                elif flags[i] & 1 and worst_status == 0:
-                    worst_status = 1
-            return step + 1, worst_status
+        if any_flag:                 # rare: report the most serious condition
+            return step + 1, first_status(flags)
     return n_steps, 0

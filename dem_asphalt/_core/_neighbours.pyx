@@ -110,3 +110,21 @@ def carry_history(const long[:, ::1] old_pairs, const double[:, ::1] old_h,
             b += 1
         else:
             b += 1
+
+
+def match_pairs(const long[:, ::1] old_pairs, const long[:, ::1] new_pairs, long[::1] index):
+    """index[b] = the row of new_pairs[b] in old_pairs, or -1 (both lists sorted by (i, j))."""
+    cdef Py_ssize_t a = 0, b = 0, na = old_pairs.shape[0], nb = new_pairs.shape[0]
+    for b in range(nb):
+        index[b] = -1
+    b = 0
+    while a < na and b < nb:
+        if old_pairs[a, 0] < new_pairs[b, 0] or (old_pairs[a, 0] == new_pairs[b, 0]
+                                                 and old_pairs[a, 1] < new_pairs[b, 1]):
+            a += 1
+        elif old_pairs[a, 0] == new_pairs[b, 0] and old_pairs[a, 1] == new_pairs[b, 1]:
+            index[b] = a
+            a += 1
+            b += 1
+        else:
+            b += 1

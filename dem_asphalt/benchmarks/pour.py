@@ -28,23 +28,37 @@ def read_scene(path):
 
 
 def run(scene, steps, *, threads=None, youngs=1e8, poisson=0.3, restitution=0.5, friction=0.5,
-        density=2700.0, dt=1e-5, skin=8e-4, progress=False):
+        density=2700.0, dt=1e-5, skin=8e-4, progress=False, law="hertz_mindlin", film=2e-4):
+    """law="binder_film" runs the same spheres with the binder-film law instead (stones of the
+    same E and nu, a film of thickness ``film`` inside each sphere, the PLACEHOLDER 150 C binder
+    scaled by phi_b = 0.43): the cost of the paper's law against plain DEM on one scene."""
+    from ..contacts import BinderFilmContact
     from ..contacts.hertz_mindlin import HertzMindlin
     from ..engine import ParticleState, Simulation, open_box
+    from ..materials import Binder, Stone
 
     x, r, w = read_scene(scene)
     walls = open_box(w)
-    law = HertzMindlin(youngs, poisson, restitution, friction)
-    sim = Simulation(ParticleState(x, r, density=density), law, dt=dt, walls=walls,
-                     gravity=(0, 0, -9.81), skin=skin, num_threads=threads)
+    if law == "hertz_mindlin":
+        contact = HertzMindlin(youngs, poisson, restitution, friction)
+        state = ParticleState(x, r, density=density)
+    elif law == "binder_film":
+        contact = BinderFilmContact(Stone(youngs, poisson, density), Binder.at_temperature(150).scaled(0.43),
+                                    film, friction=friction)
+        state = ParticleState.from_stones(x, r - film, film, density=density)
+    else:
+        raise ValueError(f"law = {law!r} is not one of ('hertz_mindlin', 'binder_film')")
+    sim = Simulation(state, contact, dt=dt, walls=walls, gravity=(0, 0, -9.81), skin=skin,
+                     num_threads=threads)
     t0 = time.perf_counter()
     sim.run(steps=steps, record_every=max(1, steps // 20), progress=progress)
     wall_time = time.perf_counter() - t0
     n = x.shape[0]
-    return {"code": "dem_asphalt", "N": n, "steps": steps, "threads": sim.num_threads,
+    return {"code": "dem_asphalt", "law": law, "N": n, "steps": steps, "threads": sim.num_threads,
             "wall_time_s": wall_time, "particle_steps_per_s": n * steps / wall_time,
             "mean_height_m": float(sim.state.x[:, 2].mean()), "rebuilds": sim.rebuilds,
             "contacts": int(np.count_nonzero(sim._pair_out[:, :3].any(axis=1)))}
+
 
 
 def main(argv=None):
@@ -59,11 +73,12 @@ def main(argv=None):
     p.add_argument("--friction", type=float, default=0.5)
     p.add_argument("--density", type=float, default=2700.0)
     p.add_argument("--dt", type=float, default=1e-5)
+    p.add_argument("--law", default="hertz_mindlin", choices=("hertz_mindlin", "binder_film"))
     p.add_argument("--json", default=None)
     a = p.parse_args(argv)
     out = run(a.scene, a.steps, threads=a.threads, youngs=a.youngs, poisson=a.poisson,
               restitution=a.restitution, friction=a.friction, density=a.density, dt=a.dt,
-              progress=sys.stderr.isatty())
+              progress=sys.stderr.isatty(), law=a.law)
     text = json.dumps(out)
     print(text)
     if a.json:

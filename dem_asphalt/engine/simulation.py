@@ -6,7 +6,8 @@ than half the skin) or when the run has gone unstable, which stops it with a dia
 the contact and the time step against its critical value.
 
 Mass scaling (PHYSICS D12): inertia (mass and moment of inertia) is multiplied by S, gravity acts
-on the true mass. Only the Hertz-Mindlin law runs in the engine so far.
+on the true mass. Laws: Hertz-Mindlin (the peers' benchmark) and the binder-film law (fracture
+factors psi = 1 inside the engine so far).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _validate as v
+from ..contacts.binder_film import BinderFilmContact
 from ..contacts.hertz_mindlin import HertzMindlin
 from .neighbours import verlet_pairs
 
@@ -32,8 +34,11 @@ class InstabilityError(FloatingPointError):
 class ParticleState:
     """Solid spheres as a structure of float64 arrays (SI units).
 
-    x, v, omega (n, 3); radius (n,) contact radius; density [kg/m^3]; mass_scaling S >= ... (> 0)
-    multiplies the inertial mass and moment of inertia (I = 2/5 m r^2), not the weight.
+    x, v, omega (n, 3); radius (n,) the contact (DEM) radius; stone_radius (n,) the stone inside it
+    (default: the whole particle; with the binder-film law radius = stone_radius + t); density
+    [kg/m^3] of the stones and film_density of the film shell (default: the stone density,
+    PLACEHOLDER); mass_scaling S > 0 multiplies the inertial mass and moment of inertia
+    (I = 2/5 m r^2), not the weight (PHYSICS D12).
     """
 
     x: np.ndarray
@@ -42,6 +47,8 @@ class ParticleState:
     mass_scaling: float = 1.0
     v: np.ndarray | None = None
     omega: np.ndarray | None = None
+    stone_radius: np.ndarray | None = None
+    film_density: float | None = None
     mass: np.ndarray = field(init=False)
     inertial_mass: np.ndarray = field(init=False)
     inertia: np.ndarray = field(init=False)
@@ -59,13 +66,28 @@ class ParticleState:
             v.finite_array("v", self.v, shape=(n, 3)))
         self.omega = np.zeros((n, 3)) if self.omega is None else np.ascontiguousarray(
             v.finite_array("omega", self.omega, shape=(n, 3)))
-        self.mass = self.density * 4.0 / 3.0 * math.pi * self.radius**3
+        if self.stone_radius is None:
+            self.stone_radius = self.radius.copy()
+        self.stone_radius = np.ascontiguousarray(
+            v.finite_array("stone_radius", self.stone_radius, shape=(n,)))
+        if np.any(self.stone_radius <= 0) or np.any(self.stone_radius > self.radius):
+            raise ValueError("stone_radius must lie in the valid range (0, radius]")
+        rho_f = self.density if self.film_density is None else v.positive("film_density", self.film_density)
+        vol_s = 4.0 / 3.0 * math.pi * self.stone_radius**3
+        self.mass = self.density * vol_s + rho_f * (4.0 / 3.0 * math.pi * self.radius**3 - vol_s)
         self.inertial_mass = self.mass_scaling * self.mass
         self.inertia = 0.4 * self.inertial_mass * self.radius**2
 
     @property
     def n(self) -> int:
         return self.x.shape[0]
+
+    @classmethod
+    def from_stones(cls, x, stone_radius, film_thickness: float, **kw) -> ParticleState:
+        """Particles of the binder-film model: DEM radius = stone radius + film thickness t."""
+        r = np.asarray(stone_radius, dtype=float)
+        t = v.non_negative("film_thickness", film_thickness)
+        return cls(x, r + t, stone_radius=r, **kw)
 
 
 @dataclass
@@ -97,20 +119,29 @@ def open_box(width: float, depth: float | None = None) -> list[PlaneWall]:
             PlaneWall((0, d, 0), (0, -1, 0))]
 
 
-def critical_time_step(state: ParticleState, law: HertzMindlin, max_overlap_ratio: float = 0.01):
+def _stone_moduli(law):
+    """(E, nu, pair E*) of the contact's elastic part, for either law."""
+    if isinstance(law, HertzMindlin):
+        return law.youngs_modulus, law.poisson_ratio, law.y_star
+    st = law.stone
+    return st.youngs_modulus, st.poisson_ratio, st.plane_strain_modulus / 2.0
+
+
+def critical_time_step(state: ParticleState, law, max_overlap_ratio: float = 0.01):
     """Time-step estimates [s] for the stiffest expected contact (PHYSICS §10.1).
 
     rayleigh: pi r sqrt(rho_inertial / G) / (0.1631 nu + 0.8766) for the smallest particle;
     stiffness: 2 sqrt(m* / k) with k = 2 Y* sqrt(R* delta) at delta = max_overlap_ratio * r
     (the smallest pair of equal spheres). The explicit scheme diverges beyond ``stiffness``.
     """
-    r = float(state.radius.min())
-    k = int(np.argmin(state.radius))
-    g = law.youngs_modulus / (2 * (1 + law.poisson_ratio))
+    e, nu, y_star = _stone_moduli(law)
+    k = int(np.argmin(state.stone_radius))
+    r = float(state.stone_radius[k])
+    g = e / (2 * (1 + nu))
     rho = state.density * state.mass_scaling
-    rayleigh = math.pi * r * math.sqrt(rho / g) / (0.1631 * law.poisson_ratio + 0.8766)
+    rayleigh = math.pi * r * math.sqrt(rho / g) / (0.1631 * nu + 0.8766)
     m_eff = 0.5 * state.inertial_mass[k]
-    kn = 2 * law.y_star * math.sqrt(0.5 * r * max_overlap_ratio * r)
+    kn = 2 * y_star * math.sqrt(0.5 * r * max_overlap_ratio * r)
     return {"rayleigh": rayleigh, "stiffness": 2 * math.sqrt(m_eff / kn)}
 
 
@@ -125,8 +156,14 @@ class Simulation:
                  gravity=(0.0, 0.0, -9.81), skin: float | None = None, num_threads: int | None = None):
         from .._core import get_num_threads
 
-        if not isinstance(law, HertzMindlin):
-            raise ValueError(f"law must be a HertzMindlin (the engine's only law so far), got {law!r}")
+        if not isinstance(law, (HertzMindlin, BinderFilmContact)):
+            raise ValueError(f"law must be a HertzMindlin or a BinderFilmContact, got {law!r}")
+        if isinstance(law, BinderFilmContact):
+            film = state.radius - state.stone_radius
+            if np.any(np.abs(film - law.film_thickness) > 1e-12 * state.radius):
+                raise ValueError("with the binder-film law every particle's radius must be its stone "
+                                 f"radius + film_thickness = {law.film_thickness:g} m "
+                                 "(use ParticleState.from_stones)")
         self.state = state
         self.law = law
         self.dt = v.positive("dt", dt)
@@ -163,6 +200,14 @@ class Simulation:
         self.rebuilds = 0
         self.pairs = np.zeros((0, 2), dtype=np.int64)
         self.xi = np.zeros((0, 3))
+        self._binder = isinstance(law, BinderFilmContact)
+        if self._binder:
+            self.pair_history = law.new_history(0)
+            self.pair_forces = np.zeros((0, 3))
+            self.pair_tangential = np.zeros((0, 3))
+            self.wall_history = law.new_history(n * nw)
+            self.wall_forces = np.zeros((n * nw, 3))
+            self.wall_tangential = np.zeros((n * nw, 3))
         self._rebuild()
         self._compute_initial_forces()
 
@@ -173,8 +218,19 @@ class Simulation:
         s = self.state
         new = verlet_pairs(s.x, s.radius, self.skin)
         xi = np.zeros((new.shape[0], 3))
-        # a persisting contact keeps its spring, bit for bit (linear merge of the sorted lists)
+        # a persisting contact keeps its history, bit for bit (linear merge of the sorted lists)
         _neighbours.carry_history(self.pairs, self.xi, new, xi)
+        if self._binder:
+            idx = np.empty(new.shape[0], dtype=np.int64)
+            _neighbours.match_pairs(self.pairs, new, idx)
+            hit = idx >= 0
+            fresh = self.law.new_history(new.shape[0])
+            for name, arr in vars(fresh).items():
+                arr[hit] = getattr(self.pair_history, name)[idx[hit]]
+            self.pair_history = fresh
+            forces, tang = np.zeros((new.shape[0], 3)), np.zeros((new.shape[0], 3))
+            forces[hit], tang[hit] = self.pair_forces[idx[hit]], self.pair_tangential[idx[hit]]
+            self.pair_forces, self.pair_tangential = forces, tang   # last step's forces, as recorded
         self.pairs, self.xi = np.ascontiguousarray(new), xi
         self._rebuild_csr_only()
         self._x_ref = s.x.copy()
@@ -190,6 +246,8 @@ class Simulation:
         self.time = 0.0
 
     def _advance(self, n_steps: int):
+        if self._binder:
+            return self._advance_binder(n_steps)
         from .._core import _hertz_mindlin
 
         s = self.state
@@ -199,6 +257,30 @@ class Simulation:
             self.pairs, self.xi, self._pair_out, self._pair_ratio, self._csr_ptr, self._csr_pair,
             self._csr_side, self._wall_point, self._wall_normal, self._wall_velocity, self.wall_xi,
             self._part_ratio, self.force, self.torque, self._moved, self._scratch, self.num_threads)
+
+    def _advance_binder(self, n_steps: int):
+        from .._core import _binder_engine
+        from ..contacts.binder_film import _kernel_parameters
+
+        s, law = self.state, self.law
+        e_i, phi_i = law.branch_factors(self.dt) if self.dt > 0 else (
+            np.ones(law.binder.n_branches), np.ones(law.binder.n_branches))
+        hp, hw = self.pair_history, self.wall_history
+
+        def flat(h):
+            return (h.q, h.u_prev, h.bonded, h.touching, h.t_inf,
+                    h.t_branch.reshape(h.t_branch.shape[0], 3 * h.t_branch.shape[1]), h.t_stone,
+                    h.normal_prev)
+
+        return _binder_engine.advance(
+            int(n_steps), self.dt, _kernel_parameters(law, False), _kernel_parameters(law, True),
+            law.binder.branch_moduli, law.binder.long_time_modulus, e_i, phi_i, self.gravity,
+            (0.5 * self.skin) ** 2, s.x, s.v, s.omega, self._x_ref, s.radius, s.stone_radius,
+            1.0 / s.inertial_mass, 1.0 / s.inertia, s.mass, self.pairs, self._pair_out,
+            self._pair_ratio, self._csr_ptr, self._csr_pair, self._csr_side, self._wall_point,
+            self._wall_normal, self._wall_velocity, self._part_ratio, self.force, self.torque,
+            self._moved, self._scratch, *flat(hp), self.pair_forces, self.pair_tangential,
+            *flat(hw), self.wall_forces, self.wall_tangential, self.num_threads)
 
     # --- running -----------------------------------------------------------------------------------
     def advance(self, n_steps: int) -> None:
@@ -276,6 +358,13 @@ class Simulation:
         rot = 0.5 * float(np.sum(s.inertia * np.sum(s.omega**2, axis=1)))
         pot = -float(np.sum(s.mass * (s.x @ self.gravity)))
         el = 0.0
+        if self._binder:     # the stones' Hertz energy (2/5) F delta; the films are viscoelastic
+            for h_arr, f in ((self._pair_overlaps(), self.pair_forces),
+                             (self._wall_overlaps(), self.wall_forces)):
+                gap = self.law.stone_gap(f is self.wall_forces)
+                el += float(np.sum(0.4 * f[:, 2] * np.maximum(h_arr - gap, 0.0)))
+            return {"kinetic": kin, "rotational": rot, "gravity": pot, "elastic_stones": el,
+                    "total_mechanical": kin + rot + pot + el}
         if self.pairs.shape[0]:
             i, j = self.pairs[:, 0], self.pairs[:, 1]
             d = s.radius[i] + s.radius[j] - np.linalg.norm(s.x[i] - s.x[j], axis=1)
@@ -288,8 +377,23 @@ class Simulation:
         return {"kinetic": kin, "rotational": rot, "gravity": pot, "elastic": el,
                 "total": kin + rot + pot + el}
 
+    def _pair_overlaps(self):
+        s = self.state
+        i, j = self.pairs[:, 0], self.pairs[:, 1]
+        return s.radius[i] + s.radius[j] - np.linalg.norm(s.x[i] - s.x[j], axis=1)
+
+    def _wall_overlaps(self):
+        s = self.state
+        out = np.empty((s.n, len(self.walls)))
+        for e in range(len(self.walls)):
+            out[:, e] = s.radius - (s.x - self._wall_point[e]) @ self._wall_normal[e]
+        return out.reshape(-1)
+
     # --- checkpoints --------------------------------------------------------------------------------------
     def save_checkpoint(self, path) -> None:
+        if self._binder:
+            raise NotImplementedError("checkpoints of binder-film runs are not written yet "
+                                      "(Hertz-Mindlin runs only)")
         s = self.state
         np.savez(path, x=s.x, v=s.v, omega=s.omega, radius=s.radius, density=s.density,
                  mass_scaling=s.mass_scaling, pairs=self.pairs, xi=self.xi, wall_xi=self.wall_xi,
@@ -324,6 +428,7 @@ class Simulation:
         sim.time = sim.step_count * sim.dt
         sim.rebuilds = int(z["rebuilds"]) - 1
         sim.pairs = np.zeros((0, 2), dtype=np.int64)
+        sim._binder = False
         # rebuild the CSR for the saved pair list and history, then restore the reference positions
         saved_pairs, saved_xi, x_ref = z["pairs"], z["xi"], z["x_ref"]
         x_now = state.x.copy()

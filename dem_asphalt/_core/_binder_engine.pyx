@@ -1,0 +1,227 @@
+# cython: boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
+"""Compiled time stepping with the binder-film law (the paper's model) for pairs and plane walls.
+
+The same velocity-Verlet structure as _hertz_mindlin.pyx (shared in _verlet.pxi); the contact law
+is contact_step of _binder_film_law.pxi, fed per pair with
+  h = R_i + R_j - |x_i - x_j| (R = stone radius + film thickness: the DEM radii),
+  n = (x_i - x_j)/|x_i - x_j|,  ds = [v_i - v_j - (R_i w_i + R_j w_j) x n] dt,
+and per particle-wall contact with h = R_i - (x_i - p).n_w. The force on i is F n - T (T is the
+stored tangential force along ds). Fracture factors psi are 1 here (intact stones).
+"""
+
+from cython.parallel cimport prange
+
+include "_binder_film_law.pxi"
+include "_verlet.pxi"
+
+
+cdef struct Hist:
+    double* q
+    double* u
+    unsigned char* bonded
+    unsigned char* touching
+    double* t_inf
+    double* t_branch
+    double* t_stone
+    double* n_prev
+    double* out3
+    double* ft
+
+
+cdef inline int binder_contact(const Law* L, const double* g_i, const double* e_i, const double* phi_i,
+                               const Hist* H, Py_ssize_t c, double h, double r_i, double r_j,
+                               double nx, double ny, double nz, double vx, double vy, double vz,
+                               double dt, double m_eff, double* f6, double* ratio) noexcept nogil:
+    """One binder-film contact: f6 = (force on the first body, n x its tangential part)."""
+    cdef double rad[2]
+    cdef double ps[2]
+    cdef double ds[3]
+    cdef double nk[3]
+    cdef Py_ssize_t nb = L.nb
+    cdef int bad
+    cdef double fn, tx, ty, tz, delta, rs, e_star
+    cdef Py_ssize_t d
+    if not h > 0.0 and H.u[c] == 0.0 and H.n_prev[3 * c] == 0.0 and H.n_prev[3 * c + 1] == 0.0 \
+            and H.n_prev[3 * c + 2] == 0.0 and H.bonded[c] == 1:
+        # out of contact and already reset: nothing to update (the common case near walls)
+        for d in range(6):
+            f6[d] = 0.0
+        ratio[0] = 0.0
+        return 0
+    rad[0] = r_i
+    rad[1] = r_j
+    ps[0] = 1.0
+    ps[1] = 1.0
+    ds[0] = vx * dt
+    ds[1] = vy * dt
+    ds[2] = vz * dt
+    nk[0] = nx
+    nk[1] = ny
+    nk[2] = nz
+    bad = contact_step(L, g_i, e_i, phi_i, h, rad, ps, ds, nk, &H.q[nb * c], &H.u[c], &H.bonded[c],
+                       &H.touching[c], &H.t_inf[3 * c], &H.t_branch[3 * nb * c], &H.t_stone[3 * c],
+                       &H.n_prev[3 * c], &H.out3[3 * c], &H.ft[3 * c])
+    fn = H.out3[3 * c]
+    tx = -H.ft[3 * c]
+    ty = -H.ft[3 * c + 1]
+    tz = -H.ft[3 * c + 2]
+    f6[0] = fn * nx + tx
+    f6[1] = fn * ny + ty
+    f6[2] = fn * nz + tz
+    f6[3] = ny * tz - nz * ty
+    f6[4] = nz * tx - nx * tz
+    f6[5] = nx * ty - ny * tx
+    ratio[0] = 0.0
+    delta = h - L.gap
+    if delta > 0.0:          # the stone contact sets the stable step: k = 2 E* sqrt(R0s delta)
+        rs = r_i if L.wall else r_i * r_j / (r_i + r_j)
+        e_star = 1.0 / (L.c_s + L.c_o)
+        ratio[0] = dt * dt * 2.0 * e_star * sqrt(rs * delta) / m_eff
+    if bad:
+        ratio[0] = 1e300     # a contact normal that flipped in one step: far too large a step
+    return bad
+
+
+cdef inline void pair_contact(const Law* L, const double* gp, const double* ep, const double* pp,
+                              const Hist* H, const Arrays* A, const double* stone_radius,
+                              Py_ssize_t c, double dt) noexcept nogil:
+    cdef Py_ssize_t i = A.pairs[2 * c], j = A.pairs[2 * c + 1]
+    cdef double dx = A.x[3 * i] - A.x[3 * j], dy = A.x[3 * i + 1] - A.x[3 * j + 1]
+    cdef double dz = A.x[3 * i + 2] - A.x[3 * j + 2]
+    cdef double dist = sqrt(dx * dx + dy * dy + dz * dz)
+    cdef double ri = A.radius[i], rj = A.radius[j]
+    cdef double h = ri + rj - dist
+    cdef double inv, nx, ny, nz, tx, ty, tz, vx, vy, vz
+    cdef double* wi = &A.w[3 * i]
+    cdef double* wj = &A.w[3 * j]
+    if dist == 0.0:
+        h = -1.0
+        dist = 1.0
+    inv = 1.0 / dist
+    nx = dx * inv
+    ny = dy * inv
+    nz = dz * inv
+    tx = ri * wi[0] + rj * wj[0]
+    ty = ri * wi[1] + rj * wj[1]
+    tz = ri * wi[2] + rj * wj[2]
+    vx = A.v[3 * i] - A.v[3 * j] - (ty * nz - tz * ny)
+    vy = A.v[3 * i + 1] - A.v[3 * j + 1] - (tz * nx - tx * nz)
+    vz = A.v[3 * i + 2] - A.v[3 * j + 2] - (tx * ny - ty * nx)
+    binder_contact(L, gp, ep, pp, H, c, h, stone_radius[i], stone_radius[j], nx, ny, nz, vx, vy, vz,
+                   dt, 1.0 / (A.inv_mass[i] + A.inv_mass[j]), &A.pair_out[6 * c], &A.pair_ratio[c])
+
+
+cdef inline int binder_particle(const Law* L, const double* gp, const double* ep, const double* pp,
+                                const Hist* H, const Arrays* A, const double* stone_radius,
+                                Py_ssize_t i, double dt, double half_skin_sq) noexcept nogil:
+    cdef double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0, worst = 0.0
+    cdef double ri = A.radius[i], nx, ny, nz, dist_w, h, vx, vy, vz
+    cdef Py_ssize_t e
+    cdef double* sc = &A.scratch[7 * i]
+    cdef double* wv = &A.w[3 * i]
+    for e in range(A.nw):
+        nx = A.wall_normal[3 * e]
+        ny = A.wall_normal[3 * e + 1]
+        nz = A.wall_normal[3 * e + 2]
+        dist_w = ((A.x[3 * i] - A.wall_point[3 * e]) * nx + (A.x[3 * i + 1] - A.wall_point[3 * e + 1]) * ny
+                  + (A.x[3 * i + 2] - A.wall_point[3 * e + 2]) * nz)
+        h = ri - dist_w
+        vx = A.v[3 * i] - A.wall_velocity[3 * e] - ri * (wv[1] * nz - wv[2] * ny)
+        vy = A.v[3 * i + 1] - A.wall_velocity[3 * e + 1] - ri * (wv[2] * nx - wv[0] * nz)
+        vz = A.v[3 * i + 2] - A.wall_velocity[3 * e + 2] - ri * (wv[0] * ny - wv[1] * nx)
+        binder_contact(L, gp, ep, pp, H, A.nw * i + e, h, stone_radius[i], 0.0, nx, ny, nz, vx, vy, vz,
+                       dt, 1.0 / A.inv_mass[i], sc, &sc[6])
+        fx += sc[0]
+        fy += sc[1]
+        fz += sc[2]
+        tx -= ri * sc[3]
+        ty -= ri * sc[4]
+        tz -= ri * sc[5]
+        if sc[6] > worst:
+            worst = sc[6]
+    return finish_particle(A, i, dt, half_skin_sq, fx, fy, fz, tx, ty, tz, worst)
+
+
+def advance(int n_steps, double dt, const double[::1] pair_params, const double[::1] wall_params,
+            const double[::1] g_i, double g_inf, const double[::1] e_i, const double[::1] phi_i,
+            double[::1] gravity, double half_skin_sq,
+            double[:, ::1] x, double[:, ::1] v, double[:, ::1] w, double[:, ::1] x_ref,
+            const double[::1] radius, const double[::1] stone_radius, const double[::1] inv_mass,
+            const double[::1] inv_inertia, const double[::1] weight_mass,
+            const long[:, ::1] pairs, double[:, ::1] pair_out, double[::1] pair_ratio,
+            const long[::1] csr_ptr, const long[::1] csr_pair, const signed char[::1] csr_side,
+            double[:, ::1] wall_point, const double[:, ::1] wall_normal,
+            const double[:, ::1] wall_velocity, double[::1] part_ratio,
+            double[:, ::1] force, double[:, ::1] torque, double[::1] moved, double[:, ::1] scratch,
+            double[:, ::1] pq, double[::1] pu, unsigned char[::1] pbond, unsigned char[::1] ptouch,
+            double[:, ::1] pt_inf, double[:, ::1] pt_branch, double[:, ::1] pt_stone,
+            double[:, ::1] pn_prev, double[:, ::1] pout3, double[:, ::1] pft,
+            double[:, ::1] wq, double[::1] wu, unsigned char[::1] wbond, unsigned char[::1] wtouch,
+            double[:, ::1] wt_inf, double[:, ::1] wt_branch, double[:, ::1] wt_stone,
+            double[:, ::1] wn_prev, double[:, ::1] wout3, double[:, ::1] wft,
+            int num_threads=1):
+    """Run up to n_steps steps; returns (steps_done, status) as _hertz_mindlin.advance.
+
+    Wall-contact histories are stored per (particle, wall) row k = n_walls * i + e."""
+    cdef Py_ssize_t n = x.shape[0], m = pairs.shape[0], nw = wall_point.shape[0]
+    cdef Py_ssize_t nb = g_i.shape[0]
+    cdef Py_ssize_t i, c, e, d
+    cdef Law LP, LW
+    cdef Hist HP, HW
+    cdef Arrays A
+    cdef double dummy[8]
+    cdef long ldummy[2]
+    cdef signed char cdummy[1]
+    cdef unsigned char bdummy[1]
+    fill_law(&LP, pair_params, g_inf, nb, 1)
+    fill_law(&LW, wall_params, g_inf, nb, 1)
+    fill_arrays(&A, x, v, w, x_ref, radius, inv_mass, inv_inertia, weight_mass, pairs, pair_out,
+                pair_ratio, csr_ptr, csr_pair, csr_side, wall_point, wall_normal, wall_velocity,
+                part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
+    HP.q = &pq[0, 0] if m > 0 and nb > 0 else dummy
+    HP.u = &pu[0] if m > 0 else dummy
+    HP.bonded = &pbond[0] if m > 0 else bdummy
+    HP.touching = &ptouch[0] if m > 0 else bdummy
+    HP.t_inf = &pt_inf[0, 0] if m > 0 else dummy
+    HP.t_branch = &pt_branch[0, 0] if m > 0 and nb > 0 else dummy
+    HP.t_stone = &pt_stone[0, 0] if m > 0 else dummy
+    HP.n_prev = &pn_prev[0, 0] if m > 0 else dummy
+    HP.out3 = &pout3[0, 0] if m > 0 else dummy
+    HP.ft = &pft[0, 0] if m > 0 else dummy
+    cdef Py_ssize_t mw = n * nw
+    HW.q = &wq[0, 0] if mw > 0 and nb > 0 else dummy
+    HW.u = &wu[0] if mw > 0 else dummy
+    HW.bonded = &wbond[0] if mw > 0 else bdummy
+    HW.touching = &wtouch[0] if mw > 0 else bdummy
+    HW.t_inf = &wt_inf[0, 0] if mw > 0 else dummy
+    HW.t_branch = &wt_branch[0, 0] if mw > 0 and nb > 0 else dummy
+    HW.t_stone = &wt_stone[0, 0] if mw > 0 else dummy
+    HW.n_prev = &wn_prev[0, 0] if mw > 0 else dummy
+    HW.out3 = &wout3[0, 0] if mw > 0 else dummy
+    HW.ft = &wft[0, 0] if mw > 0 else dummy
+    cdef const double* gp = &g_i[0] if nb > 0 else dummy
+    cdef const double* ep = &e_i[0] if nb > 0 else dummy
+    cdef const double* pp = &phi_i[0] if nb > 0 else dummy
+    cdef const double* srad = &stone_radius[0]
+    cdef int step
+    cdef long any_flag = 0
+    cdef unsigned char[::1] flags = bytearray(n)
+    if num_threads < 1:
+        num_threads = 1
+    for step in range(n_steps):
+        any_flag = 0
+        with nogil:
+            for i in prange(n, schedule="static", num_threads=num_threads):
+                kick_drift(&A, i, dt)
+        for e in range(nw):
+            for d in range(3):
+                wall_point[e, d] = wall_point[e, d] + dt * wall_velocity[e, d]
+        with nogil:
+            for c in prange(m, schedule="static", num_threads=num_threads):
+                pair_contact(&LP, gp, ep, pp, &HP, &A, srad, c, dt)
+            for i in prange(n, schedule="static", num_threads=num_threads):
+                flags[i] = binder_particle(&LW, gp, ep, pp, &HW, &A, srad, i, dt, half_skin_sq)
+                any_flag += flags[i]
+        if any_flag:
+            return step + 1, first_status(flags)
+    return n_steps, 0

@@ -1,0 +1,146 @@
+# Velocity-Verlet pieces shared by the engine kernels (included, not imported).
+# The array layout is documented in dem_asphalt/engine/simulation.py.
+
+from libc.math cimport isfinite
+
+
+cdef struct Arrays:
+    double* x
+    double* v
+    double* w
+    double* x_ref
+    const double* radius
+    const double* inv_mass
+    const double* inv_inertia
+    const double* weight_mass
+    const long* pairs
+    double* pair_out
+    double* pair_ratio
+    const long* csr_ptr
+    const long* csr_pair
+    const signed char* csr_side
+    double* wall_point
+    const double* wall_normal
+    const double* wall_velocity
+    double* part_ratio
+    double* force
+    double* torque
+    double* moved
+    double* scratch
+    const double* gravity
+    Py_ssize_t nw
+
+
+cdef inline void kick_drift(const Arrays* A, Py_ssize_t i, double dt) noexcept nogil:
+    cdef double half = 0.5 * dt
+    cdef Py_ssize_t d
+    cdef double s = 0.0, q
+    for d in range(3):
+        A.v[3 * i + d] += half * A.force[3 * i + d] * A.inv_mass[i]
+        A.w[3 * i + d] += half * A.torque[3 * i + d] * A.inv_inertia[i]
+        A.x[3 * i + d] += dt * A.v[3 * i + d]
+        q = A.x[3 * i + d] - A.x_ref[3 * i + d]
+        s += q * q
+    A.moved[i] = s
+
+
+cdef inline int finish_particle(const Arrays* A, Py_ssize_t i, double dt, double half_skin_sq,
+                                double fx, double fy, double fz, double tx, double ty, double tz,
+                                double worst) noexcept nogil:
+    """Add gravity and the pair forces of particle i (CSR order: a fixed order) to the wall
+    forces (fx, fy, fz) and torques given, store them, kick, and return a status bit set:
+    1 moved more than half the skin, 2 a contact too stiff for dt, 4 a non-finite state."""
+    cdef double half = 0.5 * dt
+    cdef double m = A.weight_mass[i], ri = A.radius[i]
+    cdef Py_ssize_t k, c, d
+    cdef double* po
+    cdef int status = 0
+    fx += m * A.gravity[0]
+    fy += m * A.gravity[1]
+    fz += m * A.gravity[2]
+    for k in range(A.csr_ptr[i], A.csr_ptr[i + 1]):
+        c = A.csr_pair[k]
+        po = &A.pair_out[6 * c]
+        if A.pair_ratio[c] > worst:
+            worst = A.pair_ratio[c]
+        if A.csr_side[k] == 0:
+            fx += po[0]
+            fy += po[1]
+            fz += po[2]
+        else:
+            fx -= po[0]
+            fy -= po[1]
+            fz -= po[2]
+        # torque -r (n x F_t) on both bodies, F_t the tangential force on the first body
+        tx -= ri * po[3]
+        ty -= ri * po[4]
+        tz -= ri * po[5]
+    A.part_ratio[i] = worst
+    A.force[3 * i] = fx
+    A.force[3 * i + 1] = fy
+    A.force[3 * i + 2] = fz
+    A.torque[3 * i] = tx
+    A.torque[3 * i + 1] = ty
+    A.torque[3 * i + 2] = tz
+    for d in range(3):
+        A.v[3 * i + d] += half * A.force[3 * i + d] * A.inv_mass[i]
+        A.w[3 * i + d] += half * A.torque[3 * i + d] * A.inv_inertia[i]
+        if not (isfinite(A.x[3 * i + d]) and isfinite(A.v[3 * i + d])):
+            status = 4
+    if worst > 4.0:
+        status = status | 2
+    if A.moved[i] > half_skin_sq:
+        status = status | 1
+    return status
+
+
+cdef inline void fill_arrays(Arrays* A, double[:, ::1] x, double[:, ::1] v, double[:, ::1] w,
+                             double[:, ::1] x_ref, const double[::1] radius,
+                             const double[::1] inv_mass, const double[::1] inv_inertia,
+                             const double[::1] weight_mass, const long[:, ::1] pairs,
+                             double[:, ::1] pair_out, double[::1] pair_ratio,
+                             const long[::1] csr_ptr, const long[::1] csr_pair,
+                             const signed char[::1] csr_side, double[:, ::1] wall_point,
+                             const double[:, ::1] wall_normal, const double[:, ::1] wall_velocity,
+                             double[::1] part_ratio, double[:, ::1] force, double[:, ::1] torque,
+                             double[::1] moved, double[:, ::1] scratch, const double[::1] gravity,
+                             double* dummy, long* ldummy, signed char* cdummy) noexcept:
+    cdef Py_ssize_t m = pairs.shape[0], nw = wall_point.shape[0]
+    A.x = &x[0, 0]
+    A.v = &v[0, 0]
+    A.w = &w[0, 0]
+    A.x_ref = &x_ref[0, 0]
+    A.radius = &radius[0]
+    A.inv_mass = &inv_mass[0]
+    A.inv_inertia = &inv_inertia[0]
+    A.weight_mass = &weight_mass[0]
+    A.pairs = &pairs[0, 0] if m > 0 else ldummy
+    A.pair_out = &pair_out[0, 0] if m > 0 else dummy
+    A.pair_ratio = &pair_ratio[0] if m > 0 else dummy
+    A.csr_ptr = &csr_ptr[0]
+    A.csr_pair = &csr_pair[0] if m > 0 else ldummy
+    A.csr_side = &csr_side[0] if m > 0 else cdummy
+    A.wall_point = &wall_point[0, 0] if nw > 0 else dummy
+    A.wall_normal = &wall_normal[0, 0] if nw > 0 else dummy
+    A.wall_velocity = &wall_velocity[0, 0] if nw > 0 else dummy
+    A.part_ratio = &part_ratio[0]
+    A.force = &force[0, 0]
+    A.torque = &torque[0, 0]
+    A.moved = &moved[0]
+    A.scratch = &scratch[0, 0]
+    A.gravity = &gravity[0]
+    A.nw = nw
+
+
+cdef inline int first_status(const unsigned char[::1] flags) noexcept:
+    """The most serious status among the particles: 3 non-finite, 2 too stiff, 1 rebuild."""
+    cdef Py_ssize_t i
+    cdef int worst = 0
+    for i in range(flags.shape[0]):
+        if flags[i] & 4:
+            return 3
+        if flags[i] & 2:
+            worst = 2
+        elif flags[i] & 1 and worst == 0:
+            worst = 1
+    return worst
