@@ -631,8 +631,8 @@ width = side * 8.4e-3
 pour = Simulation(ParticleState(x, r, density=2700), HertzMindlin(), dt=1e-5, walls=open_box(width), skin=8e-4)
 h0 = pour.state.x[:, 2].mean()
 pour.run(steps=20_000, record_every=1000, progress=False)
-print(f"mean height of the centres {h0 * 1e3:.1f} mm -> {pour.state.x[:, 2].mean() * 1e3:.1f} mm, "
-      f"{pour.rebuilds} neighbour-list builds, all inside the box: "
+print(f"mean height of the centres {h0 * 1e3:.0f} mm -> {pour.state.x[:, 2].mean() * 1e3:.0f} mm, "
+      f"all inside the box: "
       f"{bool(((pour.state.x[:, :2] > 0) & (pour.state.x[:, :2] < width)).all() and (pour.state.x[:, 2] > 0).all())}")
 """),
     code("""
