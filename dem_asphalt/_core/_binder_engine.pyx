@@ -86,60 +86,52 @@ cdef inline void pair_contact(const Law* L, const double* gp, const double* ep, 
                               const Hist* H, const Arrays* A, const double* stone_radius,
                               Py_ssize_t c, double dt) noexcept nogil:
     cdef Py_ssize_t i = A.pairs[2 * c], j = A.pairs[2 * c + 1]
-    cdef double dx = A.x[3 * i] - A.x[3 * j], dy = A.x[3 * i + 1] - A.x[3 * j + 1]
-    cdef double dz = A.x[3 * i + 2] - A.x[3 * j + 2]
-    cdef double dist = sqrt(dx * dx + dy * dy + dz * dz)
-    cdef double ri = A.radius[i], rj = A.radius[j]
-    cdef double h = ri + rj - dist
-    cdef double inv, nx, ny, nz, tx, ty, tz, vx, vy, vz
-    cdef double* wi = &A.w[3 * i]
-    cdef double* wj = &A.w[3 * j]
-    if dist == 0.0:
-        h = -1.0
-        dist = 1.0
-    inv = 1.0 / dist
-    nx = dx * inv
-    ny = dy * inv
-    nz = dz * inv
-    tx = ri * wi[0] + rj * wj[0]
-    ty = ri * wi[1] + rj * wj[1]
-    tz = ri * wi[2] + rj * wj[2]
-    vx = A.v[3 * i] - A.v[3 * j] - (ty * nz - tz * ny)
-    vy = A.v[3 * i + 1] - A.v[3 * j + 1] - (tz * nx - tx * nz)
-    vz = A.v[3 * i + 2] - A.v[3 * j + 2] - (tx * ny - ty * nx)
-    binder_contact(L, gp, ep, pp, H, c, h, stone_radius[i], stone_radius[j], nx, ny, nz, vx, vy, vz,
-                   dt, 1.0 / (A.inv_mass[i] + A.inv_mass[j]), &A.pair_out[6 * c], &A.pair_ratio[c])
+    cdef double g[6]
+    cdef double h = pair_geometry(A, i, j, g)
+    if h == -1.0:
+        g[0] = 1.0
+        g[1] = 0.0
+        g[2] = 0.0
+    binder_contact(L, gp, ep, pp, H, c, h, stone_radius[i], stone_radius[j], g[0], g[1], g[2], g[3],
+                   g[4], g[5], dt, 1.0 / (A.inv_mass[i] + A.inv_mass[j]), &A.pair_out[6 * c],
+                   &A.pair_ratio[c])
 
 
 cdef inline int binder_particle(const Law* L, const double* gp, const double* ep, const double* pp,
                                 const Hist* H, const Arrays* A, const double* stone_radius,
                                 Py_ssize_t i, double dt, double half_skin_sq) noexcept nogil:
-    cdef double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0, worst = 0.0
-    cdef double ri = A.radius[i], nx, ny, nz, dist_w, h, vx, vy, vz
-    cdef Py_ssize_t e
+    cdef double acc[6]
+    cdef double g[6]
+    cdef double worst = 0.0, h, ri = A.radius[i]
+    cdef Py_ssize_t e, d
     cdef double* sc = &A.scratch[7 * i]
-    cdef double* wv = &A.w[3 * i]
+    for d in range(6):
+        acc[d] = 0.0
     for e in range(A.nw):
-        nx = A.wall_normal[3 * e]
-        ny = A.wall_normal[3 * e + 1]
-        nz = A.wall_normal[3 * e + 2]
-        dist_w = ((A.x[3 * i] - A.wall_point[3 * e]) * nx + (A.x[3 * i + 1] - A.wall_point[3 * e + 1]) * ny
-                  + (A.x[3 * i + 2] - A.wall_point[3 * e + 2]) * nz)
-        h = ri - dist_w
-        vx = A.v[3 * i] - A.wall_velocity[3 * e] - ri * (wv[1] * nz - wv[2] * ny)
-        vy = A.v[3 * i + 1] - A.wall_velocity[3 * e + 1] - ri * (wv[2] * nx - wv[0] * nz)
-        vz = A.v[3 * i + 2] - A.wall_velocity[3 * e + 2] - ri * (wv[0] * ny - wv[1] * nx)
-        binder_contact(L, gp, ep, pp, H, A.nw * i + e, h, stone_radius[i], 0.0, nx, ny, nz, vx, vy, vz,
-                       dt, 1.0 / A.inv_mass[i], sc, &sc[6])
-        fx += sc[0]
-        fy += sc[1]
-        fz += sc[2]
-        tx -= ri * sc[3]
-        ty -= ri * sc[4]
-        tz -= ri * sc[5]
+        h = wall_geometry(A, i, e, g)
+        binder_contact(L, gp, ep, pp, H, A.nw * i + e, h, stone_radius[i], 0.0, g[0], g[1], g[2],
+                       g[3], g[4], g[5], dt, 1.0 / A.inv_mass[i], sc, &sc[6])
+        add_wall_force(sc, ri, acc)
         if sc[6] > worst:
             worst = sc[6]
-    return finish_particle(A, i, dt, half_skin_sq, fx, fy, fz, tx, ty, tz, worst)
+    return finish_particle(A, i, dt, half_skin_sq, acc[0], acc[1], acc[2], acc[3], acc[4], acc[5], worst)
+
+
+cdef inline void fill_hist(Hist* H, Py_ssize_t rows, Py_ssize_t nb, double[:, ::1] q, double[::1] u,
+                           unsigned char[::1] bonded, unsigned char[::1] touching,
+                           double[:, ::1] t_inf, double[:, ::1] t_branch, double[:, ::1] t_stone,
+                           double[:, ::1] n_prev, double[:, ::1] out3, double[:, ::1] ft,
+                           double* dummy, unsigned char* bdummy) noexcept:
+    H.q = &q[0, 0] if rows > 0 and nb > 0 else dummy
+    H.u = &u[0] if rows > 0 else dummy
+    H.bonded = &bonded[0] if rows > 0 else bdummy
+    H.touching = &touching[0] if rows > 0 else bdummy
+    H.t_inf = &t_inf[0, 0] if rows > 0 else dummy
+    H.t_branch = &t_branch[0, 0] if rows > 0 and nb > 0 else dummy
+    H.t_stone = &t_stone[0, 0] if rows > 0 else dummy
+    H.n_prev = &n_prev[0, 0] if rows > 0 else dummy
+    H.out3 = &out3[0, 0] if rows > 0 else dummy
+    H.ft = &ft[0, 0] if rows > 0 else dummy
 
 
 def advance(int n_steps, double dt, const double[::1] pair_params, const double[::1] wall_params,
@@ -178,27 +170,10 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
     fill_arrays(&A, x, v, w, x_ref, radius, inv_mass, inv_inertia, weight_mass, pairs, pair_out,
                 pair_ratio, csr_ptr, csr_pair, csr_side, wall_point, wall_normal, wall_velocity,
                 part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
-    HP.q = &pq[0, 0] if m > 0 and nb > 0 else dummy
-    HP.u = &pu[0] if m > 0 else dummy
-    HP.bonded = &pbond[0] if m > 0 else bdummy
-    HP.touching = &ptouch[0] if m > 0 else bdummy
-    HP.t_inf = &pt_inf[0, 0] if m > 0 else dummy
-    HP.t_branch = &pt_branch[0, 0] if m > 0 and nb > 0 else dummy
-    HP.t_stone = &pt_stone[0, 0] if m > 0 else dummy
-    HP.n_prev = &pn_prev[0, 0] if m > 0 else dummy
-    HP.out3 = &pout3[0, 0] if m > 0 else dummy
-    HP.ft = &pft[0, 0] if m > 0 else dummy
-    cdef Py_ssize_t mw = n * nw
-    HW.q = &wq[0, 0] if mw > 0 and nb > 0 else dummy
-    HW.u = &wu[0] if mw > 0 else dummy
-    HW.bonded = &wbond[0] if mw > 0 else bdummy
-    HW.touching = &wtouch[0] if mw > 0 else bdummy
-    HW.t_inf = &wt_inf[0, 0] if mw > 0 else dummy
-    HW.t_branch = &wt_branch[0, 0] if mw > 0 and nb > 0 else dummy
-    HW.t_stone = &wt_stone[0, 0] if mw > 0 else dummy
-    HW.n_prev = &wn_prev[0, 0] if mw > 0 else dummy
-    HW.out3 = &wout3[0, 0] if mw > 0 else dummy
-    HW.ft = &wft[0, 0] if mw > 0 else dummy
+    fill_hist(&HP, m, nb, pq, pu, pbond, ptouch, pt_inf, pt_branch, pt_stone, pn_prev, pout3, pft,
+              dummy, bdummy)
+    fill_hist(&HW, n * nw, nb, wq, wu, wbond, wtouch, wt_inf, wt_branch, wt_stone, wn_prev, wout3, wft,
+              dummy, bdummy)
     cdef const double* gp = &g_i[0] if nb > 0 else dummy
     cdef const double* ep = &e_i[0] if nb > 0 else dummy
     cdef const double* pp = &phi_i[0] if nb > 0 else dummy

@@ -93,73 +93,46 @@ include "_verlet.pxi"
 
 cdef inline void pair_step(const HM* p, const Arrays* A, double* xi, Py_ssize_t c) noexcept nogil:
     cdef Py_ssize_t i = A.pairs[2 * c], j = A.pairs[2 * c + 1], d
-    cdef double* xi_ = &A.x[3 * i]
-    cdef double* xj_ = &A.x[3 * j]
-    cdef double dx = xi_[0] - xj_[0], dy = xi_[1] - xj_[1], dz = xi_[2] - xj_[2]
-    cdef double dist = sqrt(dx * dx + dy * dy + dz * dz)
+    cdef double g[6]
+    cdef double delta = pair_geometry(A, i, j, g)
     cdef double ri = A.radius[i], rj = A.radius[j]
-    cdef double delta = ri + rj - dist
-    cdef double inv, nx, ny, nz, tx, ty, tz, vx, vy, vz
-    cdef double* wi = &A.w[3 * i]
-    cdef double* wj = &A.w[3 * j]
     A.pair_ratio[c] = 0.0
-    if delta <= 0.0 or dist == 0.0:
+    if delta <= 0.0:
         for d in range(6):
             A.pair_out[6 * c + d] = 0.0
         xi[3 * c] = 0.0
         xi[3 * c + 1] = 0.0
         xi[3 * c + 2] = 0.0
         return
-    inv = 1.0 / dist
-    nx = dx * inv
-    ny = dy * inv
-    nz = dz * inv
-    # relative velocity of the contact points: v_i - v_j - (r_i w_i + r_j w_j) x n
-    tx = ri * wi[0] + rj * wj[0]
-    ty = ri * wi[1] + rj * wj[1]
-    tz = ri * wi[2] + rj * wj[2]
-    vx = A.v[3 * i] - A.v[3 * j] - (ty * nz - tz * ny)
-    vy = A.v[3 * i + 1] - A.v[3 * j + 1] - (tz * nx - tx * nz)
-    vz = A.v[3 * i + 2] - A.v[3 * j + 2] - (tx * ny - ty * nx)
-    contact_force(p, delta, ri * rj / (ri + rj), 1.0 / (A.inv_mass[i] + A.inv_mass[j]), nx, ny, nz,
-                  vx, vy, vz, &xi[3 * c], &A.pair_out[6 * c], &A.pair_ratio[c])
+    contact_force(p, delta, ri * rj / (ri + rj), 1.0 / (A.inv_mass[i] + A.inv_mass[j]), g[0], g[1],
+                  g[2], g[3], g[4], g[5], &xi[3 * c], &A.pair_out[6 * c], &A.pair_ratio[c])
 
 
 cdef inline int hm_particle(const HM* p, const Arrays* A, double* wall_xi, Py_ssize_t i, double dt,
                             double half_skin_sq) noexcept nogil:
     """Plane-wall forces of particle i, then gravity, pairs and the kick (finish_particle)."""
-    cdef double fx = 0.0, fy = 0.0, fz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0, worst = 0.0
-    cdef double ri = A.radius[i], nx, ny, nz, dist_w, delta, vx, vy, vz
-    cdef Py_ssize_t e
+    cdef double acc[6]
+    cdef double g[6]
+    cdef double worst = 0.0, delta, ri = A.radius[i]
+    cdef Py_ssize_t e, d
     cdef double* sc = &A.scratch[7 * i]
-    cdef double* wv = &A.w[3 * i]
     cdef double* hx
+    for d in range(6):
+        acc[d] = 0.0
     for e in range(A.nw):
-        nx = A.wall_normal[3 * e]
-        ny = A.wall_normal[3 * e + 1]
-        nz = A.wall_normal[3 * e + 2]
-        dist_w = ((A.x[3 * i] - A.wall_point[3 * e]) * nx + (A.x[3 * i + 1] - A.wall_point[3 * e + 1]) * ny
-                  + (A.x[3 * i + 2] - A.wall_point[3 * e + 2]) * nz)
-        delta = ri - dist_w
+        delta = wall_geometry(A, i, e, g)
         hx = &wall_xi[3 * (A.nw * i + e)]
         if delta <= 0.0:
             hx[0] = 0.0
             hx[1] = 0.0
             hx[2] = 0.0
             continue
-        vx = A.v[3 * i] - A.wall_velocity[3 * e] - ri * (wv[1] * nz - wv[2] * ny)
-        vy = A.v[3 * i + 1] - A.wall_velocity[3 * e + 1] - ri * (wv[2] * nx - wv[0] * nz)
-        vz = A.v[3 * i + 2] - A.wall_velocity[3 * e + 2] - ri * (wv[0] * ny - wv[1] * nx)
-        contact_force(p, delta, ri, 1.0 / A.inv_mass[i], nx, ny, nz, vx, vy, vz, hx, sc, &sc[6])
-        fx += sc[0]
-        fy += sc[1]
-        fz += sc[2]
-        tx -= ri * sc[3]
-        ty -= ri * sc[4]
-        tz -= ri * sc[5]
+        contact_force(p, delta, ri, 1.0 / A.inv_mass[i], g[0], g[1], g[2], g[3], g[4], g[5], hx, sc,
+                      &sc[6])
+        add_wall_force(sc, ri, acc)
         if sc[6] > worst:
             worst = sc[6]
-    return finish_particle(A, i, dt, half_skin_sq, fx, fy, fz, tx, ty, tz, worst)
+    return finish_particle(A, i, dt, half_skin_sq, acc[0], acc[1], acc[2], acc[3], acc[4], acc[5], worst)
 
 
 def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, double half_skin_sq,

@@ -1,7 +1,7 @@
 # Velocity-Verlet pieces shared by the engine kernels (included, not imported).
 # The array layout is documented in dem_asphalt/engine/simulation.py.
 
-from libc.math cimport isfinite
+from libc.math cimport isfinite, sqrt
 
 
 cdef struct Arrays:
@@ -42,6 +42,55 @@ cdef inline void kick_drift(const Arrays* A, Py_ssize_t i, double dt) noexcept n
         q = A.x[3 * i + d] - A.x_ref[3 * i + d]
         s += q * q
     A.moved[i] = s
+
+
+cdef inline double pair_geometry(const Arrays* A, Py_ssize_t i, Py_ssize_t j, double* g) noexcept nogil:
+    """Overlap R_i + R_j - |x_i - x_j| of a pair; g = (n, v_rel): the unit normal from j to i and
+    the relative velocity of the contact points v_i - v_j - (R_i w_i + R_j w_j) x n.
+    Coincident centres return -1 (treated as no contact)."""
+    cdef double dx = A.x[3 * i] - A.x[3 * j], dy = A.x[3 * i + 1] - A.x[3 * j + 1]
+    cdef double dz = A.x[3 * i + 2] - A.x[3 * j + 2]
+    cdef double dist = sqrt(dx * dx + dy * dy + dz * dz)
+    cdef double ri = A.radius[i], rj = A.radius[j], inv, tx, ty, tz
+    cdef double* wi = &A.w[3 * i]
+    cdef double* wj = &A.w[3 * j]
+    if dist == 0.0:
+        return -1.0
+    inv = 1.0 / dist
+    g[0] = dx * inv
+    g[1] = dy * inv
+    g[2] = dz * inv
+    tx = ri * wi[0] + rj * wj[0]
+    ty = ri * wi[1] + rj * wj[1]
+    tz = ri * wi[2] + rj * wj[2]
+    g[3] = A.v[3 * i] - A.v[3 * j] - (ty * g[2] - tz * g[1])
+    g[4] = A.v[3 * i + 1] - A.v[3 * j + 1] - (tz * g[0] - tx * g[2])
+    g[5] = A.v[3 * i + 2] - A.v[3 * j + 2] - (tx * g[1] - ty * g[0])
+    return ri + rj - dist
+
+
+cdef inline double wall_geometry(const Arrays* A, Py_ssize_t i, Py_ssize_t e, double* g) noexcept nogil:
+    """Overlap R_i - (x_i - p_e).n_e with plane wall e; g = (n_e, v_i - v_wall - R_i w_i x n_e)."""
+    cdef double ri = A.radius[i]
+    cdef double* wv = &A.w[3 * i]
+    g[0] = A.wall_normal[3 * e]
+    g[1] = A.wall_normal[3 * e + 1]
+    g[2] = A.wall_normal[3 * e + 2]
+    g[3] = A.v[3 * i] - A.wall_velocity[3 * e] - ri * (wv[1] * g[2] - wv[2] * g[1])
+    g[4] = A.v[3 * i + 1] - A.wall_velocity[3 * e + 1] - ri * (wv[2] * g[0] - wv[0] * g[2])
+    g[5] = A.v[3 * i + 2] - A.wall_velocity[3 * e + 2] - ri * (wv[0] * g[1] - wv[1] * g[0])
+    return ri - ((A.x[3 * i] - A.wall_point[3 * e]) * g[0] + (A.x[3 * i + 1] - A.wall_point[3 * e + 1]) * g[1]
+                 + (A.x[3 * i + 2] - A.wall_point[3 * e + 2]) * g[2])
+
+
+cdef inline void add_wall_force(const double* f6, double ri, double* acc) noexcept nogil:
+    """acc (force 3, torque 3) += the wall contact f6 = (F, n x F_t): torque -R (n x F_t)."""
+    acc[0] += f6[0]
+    acc[1] += f6[1]
+    acc[2] += f6[2]
+    acc[3] -= ri * f6[3]
+    acc[4] -= ri * f6[4]
+    acc[5] -= ri * f6[5]
 
 
 cdef inline int finish_particle(const Arrays* A, Py_ssize_t i, double dt, double half_skin_sq,
