@@ -27,6 +27,11 @@ py.install_sources(
   subdir: 'dem_asphalt/engine')
 
 py.install_sources(
+  'scenes/__init__.py',
+  'scenes/packing.py',
+  subdir: 'dem_asphalt/scenes')
+
+py.install_sources(
   'benchmarks/__init__.py',
   'benchmarks/pour.py',
   subdir: 'dem_asphalt/benchmarks')

@@ -290,8 +290,8 @@ binder-phase film thickness $t$ from Eq (1):
 
 $$\\frac{4\\pi}{3}\\sum_i\\left[(r_i+t)^3 - r_i^3\\right] = V_\\text{fines} + V_\\text{binder}$$
 
-This first half goes from the sieve curve to a set of stones and their film. (The second half,
-packing the stones into a container, comes with the DEM engine.)
+The first half goes from the sieve curve to a set of stones and their film; the second packs the
+stones into a container with the DEM engine.
 
 > **Placeholder data.** The AC11 and SMA11 envelopes are **PLACEHOLDER** curves (PHYSICS §1.4):
 > the paper's tables were not available. `SMA11S_DE` is a sourced German SMA 11 S mix design.
@@ -389,8 +389,43 @@ viz.film_thickness_figure({"SMA11, 6 % binder": ([c * 1e3 for c, *_ in rows], [t
 """),
     md("""
 The number of particles grows steeply as the cut-off falls: the count, not the mass, is what a
-DEM run pays for. The full-size sample of the paper is `MixDesign(...).sample(n=5000, rng=...)`;
-the second half of this notebook (packing into a container) arrives with the engine.
+DEM run pays for. The full-size sample of the paper is `MixDesign(...).sample(n=5000, rng=...)`.
+
+## 7. Packing: gas → settled bed
+
+The paper builds its samples as a random "gas" at 30 % packing density that settles under
+gravity. Here 80 SMA11 stones with their films (DEM radius $r + t$) in a 30 mm box, the binder-film
+law with the **PLACEHOLDER** 150 °C binder scaled by $\varphi_b$, mass scaling $S = 100$ (inertia
+only) and local damping 0.2 while settling (a settling aid, **PLACEHOLDER**), until the kinetic
+energy is below $10^{-5}\sum m g z$. A full-size sample: `n=5000` in the CFT box or the gyratory
+mould (the scenes that come next).
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+from dem_asphalt.contacts import BinderFilmContact
+from dem_asphalt.engine import ParticleState, Simulation, open_box
+from dem_asphalt.scenes import random_gas, settle
+stones, t_p, v_p = MixDesign(sma["SMA11 mean"], 0.06).sample(n=80, rng=1)
+law = BinderFilmContact(Stone(), Binder.at_temperature(150).scaled(v_p.binder_volume_fraction), t_p)
+gas, gas_height = random_gas(stones + t_p, 0.03, rng=1, packing_fraction=0.3)
+bed = Simulation(ParticleState.from_stones(gas.copy(), stones, t_p, density=2650, mass_scaling=100),
+                 law, dt=5e-6, walls=open_box(0.03), skin=5e-4)
+result = settle(bed, threshold=1e-5, check_every=2000, max_steps=800_000, progress=False)
+top = float(np.max(bed.state.x[:, 2] + bed.state.radius))
+print(f"gas height {gas_height*1e3:.0f} mm -> bed height {top*1e3:.0f} mm after {result.time:.2f} s; "
+      f"settled: {result.settled}")
+"""),
+    code("""
+from matplotlib.figure import Figure
+fig = Figure(figsize=(9, 4.5), layout="constrained")
+for k, (pos, title) in enumerate(((gas, "gas at 30 %"), (bed.state.x, "settled bed"))):
+    ax = fig.add_subplot(1, 2, k + 1, projection="3d")
+    p = pos * 1e3
+    ax.scatter(p[:, 0], p[:, 1], p[:, 2], s=((stones + t_p) * 1e3 * 5.5) ** 2, c=stones * 1e3, cmap="viridis",
+               alpha=0.85, edgecolors="k", linewidths=0.3)
+    ax.set_zlim(0, gas_height * 1e3)
+    ax.set_title(title); ax.set_xlabel("x [mm]"); ax.set_ylabel("y [mm]"); ax.set_zlabel("z [mm]")
+fig
 """),
 ]
 
@@ -639,7 +674,8 @@ print(f"mean height of the centres {h0 * 1e3:.0f} mm -> {pour.state.x[:, 2].mean
 fig = Figure(figsize=(5, 4.5), layout="constrained")
 ax = fig.add_subplot(projection="3d")
 p = pour.state.x * 1e3
-ax.scatter(p[:, 0], p[:, 1], p[:, 2], s=(pour.state.radius * 1e3) ** 2 * 6, c=p[:, 2], cmap="viridis")
+ax.scatter(p[:, 0], p[:, 1], p[:, 2], s=(pour.state.radius * 1e3 * 4) ** 2, c=p[:, 2], cmap="viridis",
+           edgecolors="k", linewidths=0.3)
 ax.set_xlabel("x [mm]"); ax.set_ylabel("y [mm]"); ax.set_zlabel("z [mm]")
 ax.set_title("settled bed after 0.2 s")
 fig

@@ -151,7 +151,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
             double[:, ::1] wq, double[::1] wu, unsigned char[::1] wbond, unsigned char[::1] wtouch,
             double[:, ::1] wt_inf, double[:, ::1] wt_branch, double[:, ::1] wt_stone,
             double[:, ::1] wn_prev, double[:, ::1] wout3, double[:, ::1] wft,
-            int num_threads=1):
+            double damping=0.0, int num_threads=1):
     """Run up to n_steps steps; returns (steps_done, status) as _hertz_mindlin.advance.
 
     Wall-contact histories are stored per (particle, wall) row k = n_walls * i + e."""
@@ -170,6 +170,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
     fill_arrays(&A, x, v, w, x_ref, radius, inv_mass, inv_inertia, weight_mass, pairs, pair_out,
                 pair_ratio, csr_ptr, csr_pair, csr_side, wall_point, wall_normal, wall_velocity,
                 part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
+    A.damping = damping
     fill_hist(&HP, m, nb, pq, pu, pbond, ptouch, pt_inf, pt_branch, pt_stone, pn_prev, pout3, pft,
               dummy, bdummy)
     fill_hist(&HW, n * nw, nb, wq, wu, wbond, wtouch, wt_inf, wt_branch, wt_stone, wn_prev, wout3, wft,

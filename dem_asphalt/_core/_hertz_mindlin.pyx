@@ -144,7 +144,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
             double[:, ::1] wall_point, const double[:, ::1] wall_normal,
             const double[:, ::1] wall_velocity, double[:, ::1] wall_xi, double[::1] part_ratio,
             double[:, ::1] force, double[:, ::1] torque, double[::1] moved, double[:, ::1] scratch,
-            int num_threads=1):
+            double damping=0.0, int num_threads=1):
     """Run up to n_steps steps. Returns (steps_done, status): status 0 = done, 1 = rebuild needed,
     2 = a contact is too stiff for dt (see pair_ratio / part_ratio > 4), 3 = a non-finite state."""
     cdef Py_ssize_t n = x.shape[0], m = pairs.shape[0], nw = wall_point.shape[0]
@@ -162,6 +162,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
     fill_arrays(&A, x, v, w, x_ref, radius, inv_mass, inv_inertia, weight_mass, pairs, pair_out,
                 pair_ratio, csr_ptr, csr_pair, csr_side, wall_point, wall_normal, wall_velocity,
                 part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
+    A.damping = damping
     cdef double* xi_p = &xi[0, 0] if m > 0 else dummy
     cdef double* wxi_p = &wall_xi[0, 0] if nw > 0 else dummy
     cdef int step

@@ -29,6 +29,7 @@ cdef struct Arrays:
     double* scratch
     const double* gravity
     Py_ssize_t nw
+    double damping
 
 
 cdef inline void kick_drift(const Arrays* A, Py_ssize_t i, double dt) noexcept nogil:
@@ -93,6 +94,10 @@ cdef inline void add_wall_force(const double* f6, double ri, double* acc) noexce
     acc[5] -= ri * f6[5]
 
 
+cdef inline double _sgn(double a) noexcept nogil:
+    return 1.0 if a > 0.0 else (-1.0 if a < 0.0 else 0.0)
+
+
 cdef inline int finish_particle(const Arrays* A, Py_ssize_t i, double dt, double half_skin_sq,
                                 double fx, double fy, double fz, double tx, double ty, double tz,
                                 double worst) noexcept nogil:
@@ -124,6 +129,15 @@ cdef inline int finish_particle(const Arrays* A, Py_ssize_t i, double dt, double
         tx -= ri * po[3]
         ty -= ri * po[4]
         tz -= ri * po[5]
+    if A.damping > 0.0:
+        # local (Cundall) damping for settling: each component loses a share of its magnitude
+        # against the motion; off (0) in every physical test
+        fx -= A.damping * _sgn(A.v[3 * i]) * (fx if fx > 0.0 else -fx)
+        fy -= A.damping * _sgn(A.v[3 * i + 1]) * (fy if fy > 0.0 else -fy)
+        fz -= A.damping * _sgn(A.v[3 * i + 2]) * (fz if fz > 0.0 else -fz)
+        tx -= A.damping * _sgn(A.w[3 * i]) * (tx if tx > 0.0 else -tx)
+        ty -= A.damping * _sgn(A.w[3 * i + 1]) * (ty if ty > 0.0 else -ty)
+        tz -= A.damping * _sgn(A.w[3 * i + 2]) * (tz if tz > 0.0 else -tz)
     A.part_ratio[i] = worst
     A.force[3 * i] = fx
     A.force[3 * i + 1] = fy
@@ -179,6 +193,7 @@ cdef inline void fill_arrays(Arrays* A, double[:, ::1] x, double[:, ::1] v, doub
     A.scratch = &scratch[0, 0]
     A.gravity = &gravity[0]
     A.nw = nw
+    A.damping = 0.0
 
 
 cdef inline int first_status(const unsigned char[::1] flags) noexcept:

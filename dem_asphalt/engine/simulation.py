@@ -198,6 +198,7 @@ class Simulation:
         self.step_count = 0
         self.time = 0.0
         self.rebuilds = 0
+        self.damping = 0.0      # local damping share in [0, 1): settling only (PHYSICS §9.1)
         self.pairs = np.zeros((0, 2), dtype=np.int64)
         self.xi = np.zeros((0, 3))
         self._binder = isinstance(law, BinderFilmContact)
@@ -256,7 +257,8 @@ class Simulation:
             s.x, s.v, s.omega, self._x_ref, s.radius, 1.0 / s.inertial_mass, 1.0 / s.inertia, s.mass,
             self.pairs, self.xi, self._pair_out, self._pair_ratio, self._csr_ptr, self._csr_pair,
             self._csr_side, self._wall_point, self._wall_normal, self._wall_velocity, self.wall_xi,
-            self._part_ratio, self.force, self.torque, self._moved, self._scratch, self.num_threads)
+            self._part_ratio, self.force, self.torque, self._moved, self._scratch, self.damping,
+            self.num_threads)
 
     def _advance_binder(self, n_steps: int):
         from .._core import _binder_engine
@@ -280,7 +282,7 @@ class Simulation:
             self._pair_ratio, self._csr_ptr, self._csr_pair, self._csr_side, self._wall_point,
             self._wall_normal, self._wall_velocity, self._part_ratio, self.force, self.torque,
             self._moved, self._scratch, *flat(hp), self.pair_forces, self.pair_tangential,
-            *flat(hw), self.wall_forces, self.wall_tangential, self.num_threads)
+            *flat(hw), self.wall_forces, self.wall_tangential, self.damping, self.num_threads)
 
     # --- running -----------------------------------------------------------------------------------
     def advance(self, n_steps: int) -> None:
@@ -424,6 +426,7 @@ class Simulation:
         sim.force, sim.torque = z["force"].copy(), z["torque"].copy()
         n = state.n
         sim._moved, sim._scratch, sim._part_ratio = np.zeros(n), np.zeros((n, 7)), np.zeros(n)
+        sim.damping = 0.0
         sim.step_count = int(z["step_count"])
         sim.time = sim.step_count * sim.dt
         sim.rebuilds = int(z["rebuilds"]) - 1

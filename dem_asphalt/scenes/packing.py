@@ -1,0 +1,119 @@
+"""Sample generation (PHYSICS §9.1): a random non-overlapping "gas" of the mix's particles at a
+given packing fraction (paper: 30 %) in a box, then gravity settling until the kinetic energy
+falls below a threshold.
+
+* ``random_gas``: random sequential insertion, largest particles first, into a box whose height
+  is chosen so that sum (4 pi/3) R^3 / V_box = packing_fraction; each try is checked against
+  the particles already placed with a cell grid; refused after ``max_tries`` per particle.
+* ``settle``: runs a Simulation with local damping (a settling aid only, PLACEHOLDER 0.2) until
+  E_kin < threshold * sum m g z (true masses; PLACEHOLDER 1e-6, PHYSICS §9.1), then switches
+  damping off.
+
+Only the box container exists so far (the cylinder comes with the cylinder wall).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import _validate as v
+from ..mix import _rng
+
+__all__ = ["random_gas", "settle", "SettleResult"]
+
+
+def random_gas(radii, width: float, depth: float | None = None, *, packing_fraction: float = 0.3,
+               rng, max_tries: int = 10_000):
+    """Centres (n, 3) [m] of non-overlapping spheres of ``radii`` in a box width x depth x H,
+    and H, with H set by the packing fraction. Returns (x, height)."""
+    r = v.finite_array("radii", radii, ndim=1)
+    if r.size == 0 or np.any(r <= 0):
+        raise ValueError("radii must be a non-empty array of values > 0 (valid range (0, inf))")
+    w = v.positive("width", width)
+    d = w if depth is None else v.positive("depth", depth)
+    phi = v.in_range("packing_fraction", packing_fraction, 0.0, 0.5, lo_open=True)
+    if 2 * r.max() >= min(w, d):
+        raise ValueError(f"the largest particle (diameter {2 * r.max():g} m) does not fit the box "
+                         f"({w:g} x {d:g} m)")
+    gen = _rng(rng)
+    volume = 4.0 / 3.0 * math.pi * float(np.sum(r**3))
+    height = volume / (phi * w * d)
+    cell = 2.0 * r.max()
+    dims = np.maximum(1, np.floor(np.array([w, d, height]) / cell).astype(int))
+    grid: dict = {}
+    x = np.zeros((r.size, 3))
+    order = np.argsort(-r, kind="stable")
+    lo = r[:, None]
+    for k in order:
+        rk = r[k]
+        for _ in range(int(max_tries)):
+            p = gen.uniform(lo[k], [w - rk, d - rk, height - rk])
+            c = np.minimum((p / cell).astype(int), dims - 1)
+            ok = True
+            for a in range(c[0] - 1, c[0] + 2):
+                for b in range(c[1] - 1, c[1] + 2):
+                    for e in range(c[2] - 1, c[2] + 2):
+                        for q in grid.get((a, b, e), ()):
+                            if np.sum((x[q] - p) ** 2) < (r[q] + rk) ** 2:
+                                ok = False
+                                break
+                        if not ok:
+                            break
+                    if not ok:
+                        break
+                if not ok:
+                    break
+            if ok:
+                x[k] = p
+                grid.setdefault(tuple(c), []).append(k)
+                break
+        else:
+            raise ValueError(f"could not place particle {k} (radius {rk:g} m) in {max_tries} tries: "
+                             f"packing_fraction = {phi:g} is too high for random insertion here")
+    return x, height
+
+
+@dataclass
+class SettleResult:
+    steps: int
+    time: float
+    kinetic_energy: float
+    threshold: float
+    settled: bool
+
+
+def settle(sim, *, threshold: float = 1e-6, damping: float = 0.2, check_every: int = 1000,
+           max_steps: int = 2_000_000, progress: bool = True) -> SettleResult:
+    """Run ``sim`` with local damping until E_kin < threshold * sum m g z (z above the floor).
+
+    The criterion is applied only after the time a particle needs to fall from the top of the
+    gas to the floor, slowed by the damping: sqrt(2 z_max / ((1 - damping) g)) (a gas released
+    at rest has no kinetic energy at the start)."""
+    threshold = v.positive("threshold", threshold)
+    sim.damping = v.in_range("damping", damping, 0.0, 1.0, hi_open=True)
+    s = sim.state
+    g = float(np.linalg.norm(sim.gravity))
+    if g == 0.0:
+        raise ValueError("settling needs gravity (|gravity| = 0)")
+    from tqdm.auto import tqdm
+
+    bar = tqdm(total=int(max_steps), desc="settling", disable=None if progress else True, unit="step")
+    steps = 0
+    t_fall = math.sqrt(2.0 * float(s.x[:, 2].max()) / ((1.0 - sim.damping) * g))
+    min_steps = int(math.ceil(t_fall / sim.dt))
+    try:
+        while steps < max_steps:
+            sim.advance(check_every)
+            steps += check_every
+            bar.update(check_every)
+            kin = 0.5 * float(np.sum(s.mass * np.sum(s.v**2, axis=1)))   # true masses
+            scale = float(np.sum(s.mass * g * s.x[:, 2]))
+            if steps >= min_steps and kin < threshold * scale:
+                return SettleResult(steps, sim.time, kin, threshold * scale, True)
+        return SettleResult(steps, sim.time, kin, threshold * scale, False)
+    finally:
+        sim.damping = 0.0
+        bar.close()

@@ -1,0 +1,56 @@
+"""Sample generation: the random gas and gravity settling (PHYSICS §9.1)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from dem_asphalt.contacts import BinderFilmContact
+from dem_asphalt.engine import ParticleState, Simulation, brute_force_pairs, open_box
+from dem_asphalt.materials import Binder, Stone
+from dem_asphalt.mix import Gradation, MixDesign
+from dem_asphalt.scenes import random_gas, settle
+
+
+def _mix(n):
+    mix = MixDesign(Gradation.preset("SMA11"), 0.06)
+    stones, t, vol = mix.sample(n=n, rng=1)
+    return stones, t, vol
+
+
+def test_gas_has_no_overlaps_and_the_requested_packing_fraction():
+    stones, t, _ = _mix(400)
+    r = stones + t
+    x, height = random_gas(r, 0.06, rng=7, packing_fraction=0.3)
+    assert brute_force_pairs(x, r, 0.0).shape[0] == 0                 # independent check
+    assert np.all(x - r[:, None] >= 0) and np.all(x[:, :2] + r[:, None] <= 0.06)
+    assert np.all(x[:, 2] + r <= height)
+    phi = 4 / 3 * math.pi * np.sum(r**3) / (0.06 * 0.06 * height)
+    assert phi == pytest.approx(0.3, rel=1e-12)
+    x2, _ = random_gas(r, 0.06, rng=7, packing_fraction=0.3)
+    np.testing.assert_array_equal(x, x2)                               # seeded
+
+
+def test_gas_rejects_impossible_requests():
+    with pytest.raises(ValueError, match="packing_fraction"):
+        random_gas(np.full(10, 1e-3), 0.05, rng=1, packing_fraction=0.6)
+    with pytest.raises(ValueError, match="does not fit"):
+        random_gas(np.full(10, 3e-2), 0.05, rng=1)
+    with pytest.raises(ValueError, match="radii"):
+        random_gas(np.array([1e-3, -1e-3]), 0.05, rng=1)
+    with pytest.raises(ValueError, match="could not place"):
+        random_gas(np.full(300, 4e-3), 0.03, rng=1, packing_fraction=0.49, max_tries=50)
+
+
+def test_a_binder_gas_settles_into_the_box():
+    stones, t, vol = _mix(80)
+    law = BinderFilmContact(Stone(), Binder.at_temperature(150).scaled(vol.binder_volume_fraction), t)
+    x, height = random_gas(stones + t, 0.03, rng=1)
+    st = ParticleState.from_stones(x, stones, t, density=2650, mass_scaling=100)
+    sim = Simulation(st, law, dt=5e-6, walls=open_box(0.03), skin=5e-4)
+    res = settle(sim, threshold=1e-5, check_every=2000, max_steps=800_000, progress=False)
+    assert res.settled and res.kinetic_energy < res.threshold
+    assert sim.damping == 0.0                                          # settling aid switched off
+    s = sim.state
+    assert s.x[:, 2].max() < 0.8 * height                              # it fell and packed
+    assert np.all(s.x[:, 2] > 0) and np.all((s.x[:, :2] > 0) & (s.x[:, :2] < 0.03))
