@@ -395,9 +395,9 @@ DEM run pays for. The full-size sample of the paper is `MixDesign(...).sample(n=
 
 The paper builds its samples as a random "gas" at 30 % packing density that settles under
 gravity. Here 80 SMA11 stones with their films (DEM radius $r + t$) in a 30 mm box, the binder-film
-law with the **PLACEHOLDER** 150 °C binder scaled by $\varphi_b$, mass scaling $S = 100$ (inertia
+law with the **PLACEHOLDER** 150 °C binder scaled by $\\varphi_b$, mass scaling $S = 100$ (inertia
 only) and local damping 0.2 while settling (a settling aid, **PLACEHOLDER**), until the kinetic
-energy is below $10^{-5}\sum m g z$. A full-size sample: `n=5000` in the CFT box or the gyratory
+energy is below $10^{-5}\\sum m g z$. A full-size sample: `n=5000` in the CFT box or the gyratory
 mould (the scenes that come next).
 """),
     code("""
