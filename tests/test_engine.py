@@ -8,6 +8,7 @@ import pytest
 from dem_asphalt._core import openmp_enabled
 from dem_asphalt.contacts.hertz_mindlin import HertzMindlin
 from dem_asphalt.engine import (
+    CylinderWall,
     InstabilityError,
     ParticleState,
     PlaneWall,
@@ -236,3 +237,41 @@ def test_bad_simulation_input():
         PlaneWall((0, 0, 0), (0, 0, 0))
     with pytest.raises(ValueError, match="restitution"):
         HertzMindlin(restitution=0.0)
+
+
+def test_cylinder_wall_holds_a_particle_at_the_hertz_overlap():
+    # sideways gravity presses one sphere against the inside of a vertical cylinder (no floor)
+    law = HertzMindlin(restitution=0.3, friction=0.0)
+    rc = 0.05
+    st = ParticleState(np.array([[rc - R - 1e-5, 0.0, 0.0]]), np.array([R]), density=2700)
+    sim = Simulation(st, law, dt=1e-6, walls=[CylinderWall((0, 0, 0), (0, 0, 1), rc)], gravity=(9.81, 0, 0))
+    sim.advance(100_000)
+    # (4/3) Y* sqrt(R) delta^{3/2} = m g with the flat-wall law (curvature neglected)
+    delta = (3 * st.mass[0] * 9.81 / (4 * law.y_star * math.sqrt(R))) ** (2 / 3)
+    rho = np.linalg.norm(sim.state.x[0, :2])
+    assert rho - (rc - R) == pytest.approx(delta, rel=1e-3)
+
+
+def test_nothing_leaves_a_cylindrical_mould():
+    rng = np.random.default_rng(2)
+    rc, layers = 0.025, 25
+    ring = [(0.0, 0.0)] + [(0.012 * np.cos(a), 0.012 * np.sin(a)) for a in np.arange(5) * 2 * np.pi / 5]
+    x = np.array([[px, py, 4e-3 + 7e-3 * k] for k in range(layers) for px, py in ring])
+    x[:, :2] += rng.uniform(-1e-3, 1e-3, (x.shape[0], 2))       # no two spheres overlap at start
+    n = x.shape[0]
+    r = rng.uniform(2e-3, 3e-3, n)
+    top = x[:, 2].max()
+    st = ParticleState(x, r, density=2700)
+    walls = [PlaneWall((0, 0, 0), (0, 0, 1)), CylinderWall((0, 0, 0), (0, 0, 1), rc)]
+    sim = Simulation(st, HertzMindlin(youngs_modulus=1e8), dt=1e-5, walls=walls, skin=5e-4)
+    sim.advance(40_000)
+    rho = np.linalg.norm(sim.state.x[:, :2], axis=1)
+    assert np.all(rho + r < rc + 0.2 * r) and np.all(sim.state.x[:, 2] > 0)
+    assert sim.state.x[:, 2].max() < 0.5 * top                        # it fell and packed
+
+
+def test_cylinder_rejects_bad_input():
+    with pytest.raises(ValueError, match="axis"):
+        CylinderWall((0, 0, 0), (0, 0, 0), 0.05)
+    with pytest.raises(ValueError, match="radius"):
+        CylinderWall((0, 0, 0), (0, 0, 1), -0.05)

@@ -143,7 +143,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
             const long[:, ::1] pairs, double[:, ::1] pair_out, double[::1] pair_ratio,
             const long[::1] csr_ptr, const long[::1] csr_pair, const signed char[::1] csr_side,
             double[:, ::1] wall_point, const double[:, ::1] wall_normal,
-            const double[:, ::1] wall_velocity, double[::1] part_ratio,
+            const double[:, ::1] wall_velocity, const double[::1] wall_radius, double[::1] part_ratio,
             double[:, ::1] force, double[:, ::1] torque, double[::1] moved, double[:, ::1] scratch,
             double[:, ::1] pq, double[::1] pu, unsigned char[::1] pbond, unsigned char[::1] ptouch,
             double[:, ::1] pt_inf, double[:, ::1] pt_branch, double[:, ::1] pt_stone,
@@ -169,7 +169,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
     fill_law(&LW, wall_params, g_inf, nb, 1)
     fill_arrays(&A, x, v, w, x_ref, radius, inv_mass, inv_inertia, weight_mass, pairs, pair_out,
                 pair_ratio, csr_ptr, csr_pair, csr_side, wall_point, wall_normal, wall_velocity,
-                part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
+                wall_radius, part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
     A.damping = damping
     fill_hist(&HP, m, nb, pq, pu, pbond, ptouch, pt_inf, pt_branch, pt_stone, pn_prev, pout3, pft,
               dummy, bdummy)

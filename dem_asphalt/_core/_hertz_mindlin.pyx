@@ -142,7 +142,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
             const long[:, ::1] pairs, double[:, ::1] xi, double[:, ::1] pair_out, double[::1] pair_ratio,
             const long[::1] csr_ptr, const long[::1] csr_pair, const signed char[::1] csr_side,
             double[:, ::1] wall_point, const double[:, ::1] wall_normal,
-            const double[:, ::1] wall_velocity, double[:, ::1] wall_xi, double[::1] part_ratio,
+            const double[:, ::1] wall_velocity, const double[::1] wall_radius, double[:, ::1] wall_xi, double[::1] part_ratio,
             double[:, ::1] force, double[:, ::1] torque, double[::1] moved, double[:, ::1] scratch,
             double damping=0.0, int num_threads=1):
     """Run up to n_steps steps. Returns (steps_done, status): status 0 = done, 1 = rebuild needed,
@@ -161,7 +161,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
     p.dt = dt
     fill_arrays(&A, x, v, w, x_ref, radius, inv_mass, inv_inertia, weight_mass, pairs, pair_out,
                 pair_ratio, csr_ptr, csr_pair, csr_side, wall_point, wall_normal, wall_velocity,
-                part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
+                wall_radius, part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
     A.damping = damping
     cdef double* xi_p = &xi[0, 0] if m > 0 else dummy
     cdef double* wxi_p = &wall_xi[0, 0] if nw > 0 else dummy

@@ -22,6 +22,7 @@ cdef struct Arrays:
     double* wall_point
     const double* wall_normal
     const double* wall_velocity
+    const double* wall_radius
     double* part_ratio
     double* force
     double* torque
@@ -71,17 +72,44 @@ cdef inline double pair_geometry(const Arrays* A, Py_ssize_t i, Py_ssize_t j, do
 
 
 cdef inline double wall_geometry(const Arrays* A, Py_ssize_t i, Py_ssize_t e, double* g) noexcept nogil:
-    """Overlap R_i - (x_i - p_e).n_e with plane wall e; g = (n_e, v_i - v_wall - R_i w_i x n_e)."""
-    cdef double ri = A.radius[i]
+    """Overlap of particle i with wall e and g = (n, v_i - v_wall - R_i w_i x n), n the unit
+    normal from the wall to the particle.
+    Plane (wall_radius 0): point p, normal n_e:   overlap R_i - (x_i - p).n_e, n = n_e.
+    Cylinder, particles inside (wall_radius Rc > 0): axis through p along the unit a = n_e;
+    rho = |(x_i - p) - ((x_i - p).a) a|:  overlap R_i - (Rc - rho), n = -(radial unit vector)."""
+    cdef double ri = A.radius[i], rc = A.wall_radius[e], overlap, ax, ay, az, dx, dy, dz, s, rho
     cdef double* wv = &A.w[3 * i]
-    g[0] = A.wall_normal[3 * e]
-    g[1] = A.wall_normal[3 * e + 1]
-    g[2] = A.wall_normal[3 * e + 2]
+    dx = A.x[3 * i] - A.wall_point[3 * e]
+    dy = A.x[3 * i + 1] - A.wall_point[3 * e + 1]
+    dz = A.x[3 * i + 2] - A.wall_point[3 * e + 2]
+    ax = A.wall_normal[3 * e]
+    ay = A.wall_normal[3 * e + 1]
+    az = A.wall_normal[3 * e + 2]
+    if rc > 0.0:
+        s = dx * ax + dy * ay + dz * az
+        dx -= s * ax
+        dy -= s * ay
+        dz -= s * az
+        rho = sqrt(dx * dx + dy * dy + dz * dz)
+        if rho == 0.0:
+            g[0] = 1.0
+            g[1] = 0.0
+            g[2] = 0.0
+            overlap = ri - rc
+        else:
+            g[0] = -dx / rho
+            g[1] = -dy / rho
+            g[2] = -dz / rho
+            overlap = ri - (rc - rho)
+    else:
+        g[0] = ax
+        g[1] = ay
+        g[2] = az
+        overlap = ri - (dx * ax + dy * ay + dz * az)
     g[3] = A.v[3 * i] - A.wall_velocity[3 * e] - ri * (wv[1] * g[2] - wv[2] * g[1])
     g[4] = A.v[3 * i + 1] - A.wall_velocity[3 * e + 1] - ri * (wv[2] * g[0] - wv[0] * g[2])
     g[5] = A.v[3 * i + 2] - A.wall_velocity[3 * e + 2] - ri * (wv[0] * g[1] - wv[1] * g[0])
-    return ri - ((A.x[3 * i] - A.wall_point[3 * e]) * g[0] + (A.x[3 * i + 1] - A.wall_point[3 * e + 1]) * g[1]
-                 + (A.x[3 * i + 2] - A.wall_point[3 * e + 2]) * g[2])
+    return overlap
 
 
 cdef inline void add_wall_force(const double* f6, double ri, double* acc) noexcept nogil:
@@ -165,7 +193,7 @@ cdef inline void fill_arrays(Arrays* A, double[:, ::1] x, double[:, ::1] v, doub
                              const long[::1] csr_ptr, const long[::1] csr_pair,
                              const signed char[::1] csr_side, double[:, ::1] wall_point,
                              const double[:, ::1] wall_normal, const double[:, ::1] wall_velocity,
-                             double[::1] part_ratio, double[:, ::1] force, double[:, ::1] torque,
+                             const double[::1] wall_radius, double[::1] part_ratio, double[:, ::1] force, double[:, ::1] torque,
                              double[::1] moved, double[:, ::1] scratch, const double[::1] gravity,
                              double* dummy, long* ldummy, signed char* cdummy) noexcept:
     cdef Py_ssize_t m = pairs.shape[0], nw = wall_point.shape[0]
@@ -186,6 +214,7 @@ cdef inline void fill_arrays(Arrays* A, double[:, ::1] x, double[:, ::1] v, doub
     A.wall_point = &wall_point[0, 0] if nw > 0 else dummy
     A.wall_normal = &wall_normal[0, 0] if nw > 0 else dummy
     A.wall_velocity = &wall_velocity[0, 0] if nw > 0 else dummy
+    A.wall_radius = &wall_radius[0] if nw > 0 else dummy
     A.part_ratio = &part_ratio[0]
     A.force = &force[0, 0]
     A.torque = &torque[0, 0]

@@ -2,6 +2,7 @@
 
 from .neighbours import brute_force_pairs, verlet_pairs
 from .simulation import (
+    CylinderWall,
     InstabilityError,
     ParticleState,
     PlaneWall,
@@ -10,5 +11,5 @@ from .simulation import (
     open_box,
 )
 
-__all__ = ["InstabilityError", "ParticleState", "PlaneWall", "Simulation", "brute_force_pairs",
-           "critical_time_step", "open_box", "verlet_pairs"]
+__all__ = ["CylinderWall", "InstabilityError", "ParticleState", "PlaneWall", "Simulation",
+           "brute_force_pairs", "critical_time_step", "open_box", "verlet_pairs"]

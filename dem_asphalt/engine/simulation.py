@@ -22,8 +22,8 @@ from ..contacts.binder_film import BinderFilmContact
 from ..contacts.hertz_mindlin import HertzMindlin
 from .neighbours import verlet_pairs
 
-__all__ = ["ParticleState", "PlaneWall", "Simulation", "InstabilityError", "critical_time_step",
-           "open_box"]
+__all__ = ["ParticleState", "PlaneWall", "CylinderWall", "Simulation", "InstabilityError",
+           "critical_time_step", "open_box"]
 
 
 class InstabilityError(FloatingPointError):
@@ -110,6 +110,42 @@ class PlaneWall:
         self.velocity = v.finite_array("velocity", self.velocity, shape=(3,))
 
 
+@dataclass
+class CylinderWall:
+    """The inside of a circular cylinder: axis through ``point`` along ``axis``, radius [m];
+    particles live inside. Contacts use the flat-wall law (the mould's curvature, R_c >> r, is
+    neglected: a PLACEHOLDER approximation, about r/R_c on the contact radius)."""
+
+    point: tuple = (0.0, 0.0, 0.0)
+    axis: tuple = (0.0, 0.0, 1.0)
+    radius: float = 0.05
+    velocity: tuple = (0.0, 0.0, 0.0)
+
+    def __post_init__(self):
+        self.point = v.finite_array("point", self.point, shape=(3,))
+        a = v.finite_array("axis", self.axis, shape=(3,))
+        length = float(np.linalg.norm(a))
+        if length == 0.0:
+            raise ValueError("axis = (0, 0, 0) is not a direction (valid: any non-zero vector)")
+        self.axis = a / length
+        self.radius = v.positive("radius", self.radius)
+        self.velocity = v.finite_array("velocity", self.velocity, shape=(3,))
+
+    @property
+    def normal(self):        # the kernels read the axis where a plane keeps its normal
+        return self.axis
+
+
+def _wall_arrays(walls):
+    nw = len(walls)
+    point = np.ascontiguousarray([w.point for w in walls], dtype=float).reshape(nw, 3)
+    normal = np.ascontiguousarray([w.normal for w in walls], dtype=float).reshape(nw, 3)
+    velocity = np.ascontiguousarray([w.velocity for w in walls], dtype=float).reshape(nw, 3)
+    radius = np.ascontiguousarray([getattr(w, "radius", 0.0) if isinstance(w, CylinderWall) else 0.0
+                                   for w in walls], dtype=float).reshape(nw)
+    return point, normal, velocity, radius
+
+
 def open_box(width: float, depth: float | None = None) -> list[PlaneWall]:
     """Floor z = 0 and four side walls at x = 0, width and y = 0, depth (no lid)."""
     w = v.positive("width", width)
@@ -180,14 +216,11 @@ class Simulation:
             raise ValueError(f"num_threads = {num_threads} is outside the valid range [1, inf)")
         walls = list(walls)
         for k, w in enumerate(walls):
-            if not isinstance(w, PlaneWall):
-                raise ValueError(f"walls[{k}] must be a PlaneWall, got {w!r}")
+            if not isinstance(w, (PlaneWall, CylinderWall)):
+                raise ValueError(f"walls[{k}] must be a PlaneWall or a CylinderWall, got {w!r}")
         self.walls = walls
         nw = len(walls)
-        self._wall_point = np.ascontiguousarray([w.point for w in walls], dtype=float).reshape(nw, 3)
-        self._wall_normal = np.ascontiguousarray([w.normal for w in walls], dtype=float).reshape(nw, 3)
-        self._wall_velocity = np.ascontiguousarray([w.velocity for w in walls],
-                                                   dtype=float).reshape(nw, 3)
+        self._wall_point, self._wall_normal, self._wall_velocity, self._wall_radius = _wall_arrays(walls)
         n = state.n
         self.wall_xi = np.zeros((n, 3 * nw))
         self.force = np.zeros((n, 3))
@@ -256,7 +289,8 @@ class Simulation:
             int(n_steps), self.dt, self.law.kernel_parameters(), self.gravity, (0.5 * self.skin) ** 2,
             s.x, s.v, s.omega, self._x_ref, s.radius, 1.0 / s.inertial_mass, 1.0 / s.inertia, s.mass,
             self.pairs, self.xi, self._pair_out, self._pair_ratio, self._csr_ptr, self._csr_pair,
-            self._csr_side, self._wall_point, self._wall_normal, self._wall_velocity, self.wall_xi,
+            self._csr_side, self._wall_point, self._wall_normal, self._wall_velocity,
+            self._wall_radius, self.wall_xi,
             self._part_ratio, self.force, self.torque, self._moved, self._scratch, self.damping,
             self.num_threads)
 
@@ -280,7 +314,8 @@ class Simulation:
             (0.5 * self.skin) ** 2, s.x, s.v, s.omega, self._x_ref, s.radius, s.stone_radius,
             1.0 / s.inertial_mass, 1.0 / s.inertia, s.mass, self.pairs, self._pair_out,
             self._pair_ratio, self._csr_ptr, self._csr_pair, self._csr_side, self._wall_point,
-            self._wall_normal, self._wall_velocity, self._part_ratio, self.force, self.torque,
+            self._wall_normal, self._wall_velocity, self._wall_radius, self._part_ratio, self.force,
+            self.torque,
             self._moved, self._scratch, *flat(hp), self.pair_forces, self.pair_tangential,
             *flat(hw), self.wall_forces, self.wall_tangential, self.damping, self.num_threads)
 
@@ -373,9 +408,8 @@ class Simulation:
             r_eff = s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j])
             d = np.maximum(d, 0.0)
             el += float(np.sum(8 / 15 * self.law.y_star * np.sqrt(r_eff) * d**2.5))
-        for e in range(len(self.walls)):
-            d = np.maximum(s.radius - (s.x - self._wall_point[e]) @ self._wall_normal[e], 0.0)
-            el += float(np.sum(8 / 15 * self.law.y_star * np.sqrt(s.radius) * d**2.5))
+        d = np.maximum(self._wall_overlaps().reshape(s.n, -1), 0.0)
+        el += float(np.sum(8 / 15 * self.law.y_star * np.sqrt(s.radius)[:, None] * d**2.5))
         return {"kinetic": kin, "rotational": rot, "gravity": pot, "elastic": el,
                 "total": kin + rot + pot + el}
 
@@ -388,7 +422,13 @@ class Simulation:
         s = self.state
         out = np.empty((s.n, len(self.walls)))
         for e in range(len(self.walls)):
-            out[:, e] = s.radius - (s.x - self._wall_point[e]) @ self._wall_normal[e]
+            d = s.x - self._wall_point[e]
+            a = self._wall_normal[e]
+            if self._wall_radius[e] > 0.0:      # cylinder: R - (R_c - rho)
+                rho = np.linalg.norm(d - np.outer(d @ a, a), axis=1)
+                out[:, e] = s.radius - (self._wall_radius[e] - rho)
+            else:
+                out[:, e] = s.radius - d @ a
         return out.reshape(-1)
 
     # --- checkpoints --------------------------------------------------------------------------------------
@@ -418,10 +458,8 @@ class Simulation:
         sim.num_threads = int(num_threads or get_num_threads())
         sim.walls = list(walls)
         nw = len(sim.walls)
+        _, sim._wall_normal, sim._wall_velocity, sim._wall_radius = _wall_arrays(sim.walls)
         sim._wall_point = np.ascontiguousarray(z["wall_point"]).reshape(nw, 3).copy()
-        sim._wall_normal = np.ascontiguousarray([w.normal for w in walls], dtype=float).reshape(nw, 3)
-        sim._wall_velocity = np.ascontiguousarray([w.velocity for w in walls],
-                                                  dtype=float).reshape(nw, 3)
         sim.wall_xi = z["wall_xi"].copy()
         sim.force, sim.torque = z["force"].copy(), z["torque"].copy()
         n = state.n
