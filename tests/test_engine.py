@@ -275,3 +275,31 @@ def test_cylinder_rejects_bad_input():
         CylinderWall((0, 0, 0), (0, 0, 0), 0.05)
     with pytest.raises(ValueError, match="radius"):
         CylinderWall((0, 0, 0), (0, 0, 1), -0.05)
+
+
+def test_force_controlled_plate_reaches_the_applied_load_at_rest():
+    # a bed of 27 spheres in a box under a lid of mass 10 g pressed with 2 N: at rest the bed
+    # carries exactly the applied force (+ the lid's zero weight: no gravity on walls)
+    n = 27
+    grid = np.stack(np.meshgrid(*[np.arange(3)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    x = (grid + 0.5) * 4.2e-3
+    st = ParticleState(x, np.full(n, R), density=2700)
+    w = 3 * 4.2e-3
+    applied = 2.0
+    lid = PlaneWall((0, 0, w + 0.5e-3), (0, 0, -1), mass=0.01, force=(0, 0, -applied))
+    sim = Simulation(st, HertzMindlin(restitution=0.3, friction=0.3), dt=1e-6,
+                     walls=open_box(w) + [lid], gravity=(0, 0, -9.81))
+    sim.damping = 0.3
+    sim.advance(150_000)
+    sim.damping = 0.0
+    sim.advance(20_000)
+    on_lid = sim.wall_force(5)[2]
+    assert on_lid == pytest.approx(applied, rel=0.02)             # the plate holds the load
+    assert abs(sim.wall_velocity(5)[2]) < 1e-3
+    # the floor carries the load plus the weight of the bed
+    assert sim.wall_force(0)[2] == pytest.approx(-(applied + st.mass.sum() * 9.81), rel=0.02)
+
+
+def test_wall_rejects_bad_mass():
+    with pytest.raises(ValueError, match="mass"):
+        PlaneWall((0, 0, 0), (0, 0, 1), mass=-1.0)

@@ -111,7 +111,7 @@ cdef inline int binder_particle(const Law* L, const double* gp, const double* ep
         h = wall_geometry(A, i, e, g)
         binder_contact(L, gp, ep, pp, H, A.nw * i + e, h, stone_radius[i], 0.0, g[0], g[1], g[2],
                        g[3], g[4], g[5], dt, 1.0 / A.inv_mass[i], sc, &sc[6])
-        add_wall_force(sc, ri, acc)
+        add_wall_force(sc, ri, acc, &A.wall_pp[3 * (A.nw * i + e)])
         if sc[6] > worst:
             worst = sc[6]
     return finish_particle(A, i, dt, half_skin_sq, acc[0], acc[1], acc[2], acc[3], acc[4], acc[5], worst)
@@ -143,7 +143,8 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
             const long[:, ::1] pairs, double[:, ::1] pair_out, double[::1] pair_ratio,
             const long[::1] csr_ptr, const long[::1] csr_pair, const signed char[::1] csr_side,
             double[:, ::1] wall_point, const double[:, ::1] wall_normal,
-            const double[:, ::1] wall_velocity, const double[::1] wall_radius, double[::1] part_ratio,
+            double[:, ::1] wall_velocity, const double[::1] wall_radius,
+            double[:, ::1] wall_pp, const double[::1] wall_inv_mass, const double[:, ::1] wall_applied, double[::1] part_ratio,
             double[:, ::1] force, double[:, ::1] torque, double[::1] moved, double[:, ::1] scratch,
             double[:, ::1] pq, double[::1] pu, unsigned char[::1] pbond, unsigned char[::1] ptouch,
             double[:, ::1] pt_inf, double[:, ::1] pt_branch, double[:, ::1] pt_stone,
@@ -169,7 +170,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
     fill_law(&LW, wall_params, g_inf, nb, 1)
     fill_arrays(&A, x, v, w, x_ref, radius, inv_mass, inv_inertia, weight_mass, pairs, pair_out,
                 pair_ratio, csr_ptr, csr_pair, csr_side, wall_point, wall_normal, wall_velocity,
-                wall_radius, part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
+                wall_radius, wall_pp, part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
     A.damping = damping
     fill_hist(&HP, m, nb, pq, pu, pbond, ptouch, pt_inf, pt_branch, pt_stone, pn_prev, pout3, pft,
               dummy, bdummy)
@@ -198,6 +199,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
             for i in prange(n, schedule="static", num_threads=num_threads):
                 flags[i] = binder_particle(&LW, gp, ep, pp, &HW, &A, srad, i, dt, half_skin_sq)
                 any_flag += flags[i]
+        move_force_walls(&A, n, dt, wall_inv_mass, wall_applied)
         if any_flag:
             return step + 1, first_status(flags)
     return n_steps, 0

@@ -126,10 +126,13 @@ cdef inline int hm_particle(const HM* p, const Arrays* A, double* wall_xi, Py_ss
             hx[0] = 0.0
             hx[1] = 0.0
             hx[2] = 0.0
+            A.wall_pp[3 * (A.nw * i + e)] = 0.0
+            A.wall_pp[3 * (A.nw * i + e) + 1] = 0.0
+            A.wall_pp[3 * (A.nw * i + e) + 2] = 0.0
             continue
         contact_force(p, delta, ri, 1.0 / A.inv_mass[i], g[0], g[1], g[2], g[3], g[4], g[5], hx, sc,
                       &sc[6])
-        add_wall_force(sc, ri, acc)
+        add_wall_force(sc, ri, acc, &A.wall_pp[3 * (A.nw * i + e)])
         if sc[6] > worst:
             worst = sc[6]
     return finish_particle(A, i, dt, half_skin_sq, acc[0], acc[1], acc[2], acc[3], acc[4], acc[5], worst)
@@ -142,7 +145,8 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
             const long[:, ::1] pairs, double[:, ::1] xi, double[:, ::1] pair_out, double[::1] pair_ratio,
             const long[::1] csr_ptr, const long[::1] csr_pair, const signed char[::1] csr_side,
             double[:, ::1] wall_point, const double[:, ::1] wall_normal,
-            const double[:, ::1] wall_velocity, const double[::1] wall_radius, double[:, ::1] wall_xi, double[::1] part_ratio,
+            double[:, ::1] wall_velocity, const double[::1] wall_radius,
+            double[:, ::1] wall_pp, const double[::1] wall_inv_mass, const double[:, ::1] wall_applied, double[:, ::1] wall_xi, double[::1] part_ratio,
             double[:, ::1] force, double[:, ::1] torque, double[::1] moved, double[:, ::1] scratch,
             double damping=0.0, int num_threads=1):
     """Run up to n_steps steps. Returns (steps_done, status): status 0 = done, 1 = rebuild needed,
@@ -161,7 +165,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
     p.dt = dt
     fill_arrays(&A, x, v, w, x_ref, radius, inv_mass, inv_inertia, weight_mass, pairs, pair_out,
                 pair_ratio, csr_ptr, csr_pair, csr_side, wall_point, wall_normal, wall_velocity,
-                wall_radius, part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
+                wall_radius, wall_pp, part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
     A.damping = damping
     cdef double* xi_p = &xi[0, 0] if m > 0 else dummy
     cdef double* wxi_p = &wall_xi[0, 0] if nw > 0 else dummy
@@ -187,6 +191,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
             for i in prange(n, schedule="static", num_threads=num_threads):
                 flags[i] = hm_particle(&p, &A, wxi_p, i, dt, half_skin_sq)
                 any_flag += flags[i]
+        move_force_walls(&A, n, dt, wall_inv_mass, wall_applied)
         if any_flag:                 # rare: report the most serious condition
             return step + 1, first_status(flags)
     return n_steps, 0

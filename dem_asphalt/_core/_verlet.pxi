@@ -21,8 +21,9 @@ cdef struct Arrays:
     const signed char* csr_side
     double* wall_point
     const double* wall_normal
-    const double* wall_velocity
+    double* wall_velocity
     const double* wall_radius
+    double* wall_pp
     double* part_ratio
     double* force
     double* torque
@@ -112,8 +113,12 @@ cdef inline double wall_geometry(const Arrays* A, Py_ssize_t i, Py_ssize_t e, do
     return overlap
 
 
-cdef inline void add_wall_force(const double* f6, double ri, double* acc) noexcept nogil:
-    """acc (force 3, torque 3) += the wall contact f6 = (F, n x F_t): torque -R (n x F_t)."""
+cdef inline void add_wall_force(const double* f6, double ri, double* acc, double* pp) noexcept nogil:
+    """acc (force 3, torque 3) += the wall contact f6 = (F, n x F_t): torque -R (n x F_t);
+    pp (3) keeps F, the force of this wall on the particle (for force-controlled walls)."""
+    pp[0] = f6[0]
+    pp[1] = f6[1]
+    pp[2] = f6[2]
     acc[0] += f6[0]
     acc[1] += f6[1]
     acc[2] += f6[2]
@@ -192,8 +197,8 @@ cdef inline void fill_arrays(Arrays* A, double[:, ::1] x, double[:, ::1] v, doub
                              double[:, ::1] pair_out, double[::1] pair_ratio,
                              const long[::1] csr_ptr, const long[::1] csr_pair,
                              const signed char[::1] csr_side, double[:, ::1] wall_point,
-                             const double[:, ::1] wall_normal, const double[:, ::1] wall_velocity,
-                             const double[::1] wall_radius, double[::1] part_ratio, double[:, ::1] force, double[:, ::1] torque,
+                             const double[:, ::1] wall_normal, double[:, ::1] wall_velocity,
+                             const double[::1] wall_radius, double[:, ::1] wall_pp, double[::1] part_ratio, double[:, ::1] force, double[:, ::1] torque,
                              double[::1] moved, double[:, ::1] scratch, const double[::1] gravity,
                              double* dummy, long* ldummy, signed char* cdummy) noexcept:
     cdef Py_ssize_t m = pairs.shape[0], nw = wall_point.shape[0]
@@ -215,6 +220,7 @@ cdef inline void fill_arrays(Arrays* A, double[:, ::1] x, double[:, ::1] v, doub
     A.wall_normal = &wall_normal[0, 0] if nw > 0 else dummy
     A.wall_velocity = &wall_velocity[0, 0] if nw > 0 else dummy
     A.wall_radius = &wall_radius[0] if nw > 0 else dummy
+    A.wall_pp = &wall_pp[0, 0] if nw > 0 else dummy
     A.part_ratio = &part_ratio[0]
     A.force = &force[0, 0]
     A.torque = &torque[0, 0]
@@ -237,3 +243,27 @@ cdef inline int first_status(const unsigned char[::1] flags) noexcept:
         elif flags[i] & 1 and worst == 0:
             worst = 1
     return worst
+
+
+cdef inline void move_force_walls(const Arrays* A, Py_ssize_t n, double dt,
+                                  const double[::1] inv_mass, const double[:, ::1] applied) noexcept:
+    """Walls with a mass: m a = (F_applied + F_particles) . n along their normal n, integrated by
+    symplectic Euler (the position follows in the next drift). F_particles is summed over the
+    particles in index order (a fixed order)."""
+    cdef Py_ssize_t e, i, d
+    cdef double fx, fy, fz, an
+    for e in range(A.nw):
+        if inv_mass[e] == 0.0:
+            continue
+        fx = applied[e, 0]
+        fy = applied[e, 1]
+        fz = applied[e, 2]
+        for i in range(n):
+            fx -= A.wall_pp[3 * (A.nw * i + e)]
+            fy -= A.wall_pp[3 * (A.nw * i + e) + 1]
+            fz -= A.wall_pp[3 * (A.nw * i + e) + 2]
+        an = (fx * A.wall_normal[3 * e] + fy * A.wall_normal[3 * e + 1] + fz * A.wall_normal[3 * e + 2]) * inv_mass[e]
+        an = an * dt + (A.wall_velocity[3 * e] * A.wall_normal[3 * e] + A.wall_velocity[3 * e + 1] * A.wall_normal[3 * e + 1]
+                        + A.wall_velocity[3 * e + 2] * A.wall_normal[3 * e + 2])
+        for d in range(3):
+            A.wall_velocity[3 * e + d] = an * A.wall_normal[3 * e + d]

@@ -92,12 +92,18 @@ class ParticleState:
 
 @dataclass
 class PlaneWall:
-    """An infinite plane through ``point`` with unit ``normal`` pointing into the domain, moving
-    with a prescribed constant ``velocity`` [m/s]."""
+    """An infinite plane through ``point`` with unit ``normal`` pointing into the domain.
+
+    Prescribed motion: a constant ``velocity`` [m/s] (mass None). Force control: give it a
+    ``mass`` [kg] and an applied ``force`` [N] (e.g. pressure x area x normal, pressing on the
+    particles); it then moves along its normal under m a = (F_applied + F_particles) . n.
+    """
 
     point: tuple = (0.0, 0.0, 0.0)
     normal: tuple = (0.0, 0.0, 1.0)
     velocity: tuple = (0.0, 0.0, 0.0)
+    mass: float | None = None
+    force: tuple = (0.0, 0.0, 0.0)
 
     def __post_init__(self):
         p = v.finite_array("point", self.point, shape=(3,))
@@ -108,6 +114,9 @@ class PlaneWall:
         self.point = p
         self.normal = n / length
         self.velocity = v.finite_array("velocity", self.velocity, shape=(3,))
+        if self.mass is not None:
+            self.mass = v.positive("mass", self.mass)
+        self.force = v.finite_array("force", self.force, shape=(3,))
 
 
 @dataclass
@@ -144,6 +153,15 @@ def _wall_arrays(walls):
     radius = np.ascontiguousarray([getattr(w, "radius", 0.0) if isinstance(w, CylinderWall) else 0.0
                                    for w in walls], dtype=float).reshape(nw)
     return point, normal, velocity, radius
+
+
+def _wall_controls(walls):
+    """1/mass (0: prescribed motion) and the applied force of each wall."""
+    nw = len(walls)
+    inv = np.array([1.0 / w.mass if getattr(w, "mass", None) else 0.0 for w in walls], dtype=float)
+    applied = np.ascontiguousarray([getattr(w, "force", np.zeros(3)) for w in walls],
+                                   dtype=float).reshape(nw, 3)
+    return inv.reshape(nw), applied
 
 
 def open_box(width: float, depth: float | None = None) -> list[PlaneWall]:
@@ -221,6 +239,8 @@ class Simulation:
         self.walls = walls
         nw = len(walls)
         self._wall_point, self._wall_normal, self._wall_velocity, self._wall_radius = _wall_arrays(walls)
+        self._wall_inv_mass, self._wall_applied = _wall_controls(walls)
+        self._wall_pp = np.zeros((state.n, 3 * nw))
         n = state.n
         self.wall_xi = np.zeros((n, 3 * nw))
         self.force = np.zeros((n, 3))
@@ -290,7 +310,7 @@ class Simulation:
             s.x, s.v, s.omega, self._x_ref, s.radius, 1.0 / s.inertial_mass, 1.0 / s.inertia, s.mass,
             self.pairs, self.xi, self._pair_out, self._pair_ratio, self._csr_ptr, self._csr_pair,
             self._csr_side, self._wall_point, self._wall_normal, self._wall_velocity,
-            self._wall_radius, self.wall_xi,
+            self._wall_radius, self._wall_pp, self._wall_inv_mass, self._wall_applied, self.wall_xi,
             self._part_ratio, self.force, self.torque, self._moved, self._scratch, self.damping,
             self.num_threads)
 
@@ -314,8 +334,8 @@ class Simulation:
             (0.5 * self.skin) ** 2, s.x, s.v, s.omega, self._x_ref, s.radius, s.stone_radius,
             1.0 / s.inertial_mass, 1.0 / s.inertia, s.mass, self.pairs, self._pair_out,
             self._pair_ratio, self._csr_ptr, self._csr_pair, self._csr_side, self._wall_point,
-            self._wall_normal, self._wall_velocity, self._wall_radius, self._part_ratio, self.force,
-            self.torque,
+            self._wall_normal, self._wall_velocity, self._wall_radius, self._wall_pp,
+            self._wall_inv_mass, self._wall_applied, self._part_ratio, self.force, self.torque,
             self._moved, self._scratch, *flat(hp), self.pair_forces, self.pair_tangential,
             *flat(hw), self.wall_forces, self.wall_tangential, self.damping, self.num_threads)
 
@@ -386,6 +406,18 @@ class Simulation:
         bar.close()
         return {k: np.asarray(val) for k, val in records.items()}
 
+    # --- walls -------------------------------------------------------------------------------------
+    def wall_force(self, k: int) -> np.ndarray:
+        """Total force of the particles on wall k [N] (3,), from the last step."""
+        nw = len(self.walls)
+        return -self._wall_pp.reshape(self.state.n, nw, 3)[:, k, :].sum(axis=0)
+
+    def wall_position(self, k: int) -> np.ndarray:
+        return self._wall_point[k].copy()
+
+    def wall_velocity(self, k: int) -> np.ndarray:
+        return self._wall_velocity[k].copy()
+
     # --- energy ----------------------------------------------------------------------------------------
     def energy(self) -> dict:
         """Kinetic (inertial masses), rotational, gravitational (true masses, relative to z = 0
@@ -440,6 +472,7 @@ class Simulation:
         np.savez(path, x=s.x, v=s.v, omega=s.omega, radius=s.radius, density=s.density,
                  mass_scaling=s.mass_scaling, pairs=self.pairs, xi=self.xi, wall_xi=self.wall_xi,
                  x_ref=self._x_ref, force=self.force, torque=self.torque, wall_point=self._wall_point,
+                 wall_velocity=self._wall_velocity, wall_pp=self._wall_pp,
                  step_count=self.step_count, dt=self.dt, gravity=self.gravity, skin=self.skin,
                  rebuilds=self.rebuilds)
 
@@ -458,8 +491,11 @@ class Simulation:
         sim.num_threads = int(num_threads or get_num_threads())
         sim.walls = list(walls)
         nw = len(sim.walls)
-        _, sim._wall_normal, sim._wall_velocity, sim._wall_radius = _wall_arrays(sim.walls)
+        _, sim._wall_normal, _, sim._wall_radius = _wall_arrays(sim.walls)
+        sim._wall_inv_mass, sim._wall_applied = _wall_controls(sim.walls)
         sim._wall_point = np.ascontiguousarray(z["wall_point"]).reshape(nw, 3).copy()
+        sim._wall_velocity = np.ascontiguousarray(z["wall_velocity"]).reshape(nw, 3).copy()
+        sim._wall_pp = z["wall_pp"].copy()
         sim.wall_xi = z["wall_xi"].copy()
         sim.force, sim.torque = z["force"].copy(), z["torque"].copy()
         n = state.n
