@@ -205,13 +205,15 @@ def test_a_step_twice_the_critical_is_refused_or_stopped_with_a_diagnostic():
     assert np.all(np.isfinite(sim.state.x))
 
 
-def test_walls_moving_fast_do_not_lose_particles():
-    # a lid moving down at 10x the gyratory rate scale, 10 mm/s... here 0.1 m/s onto a bed of 27
-    n = 27
+def _bed27():
+    """27 spheres on a 3 x 3 x 3 lattice in a box of width w (no overlaps): (state, w)."""
     grid = np.stack(np.meshgrid(*[np.arange(3)] * 3, indexing="ij"), -1).reshape(-1, 3)
-    x = (grid + 0.5) * 4.2e-3
-    st = ParticleState(x, np.full(n, R), density=2700)
-    w = 3 * 4.2e-3
+    return ParticleState((grid + 0.5) * 4.2e-3, np.full(27, R), density=2700), 3 * 4.2e-3
+
+
+def test_walls_moving_fast_do_not_lose_particles():
+    # a lid moving down at 0.1 m/s (400x the CFT strip's 15 mm/min) onto a bed of 27
+    st, w = _bed27()
     walls = open_box(w) + [PlaneWall((0, 0, w + 2e-3), (0, 0, -1), velocity=(0, 0, -0.1))]
     sim = Simulation(st, HertzMindlin(youngs_modulus=1e9), dt=2e-7, walls=walls)
     sim.advance(5_000)                                   # the lid travels 0.1 mm
@@ -280,11 +282,7 @@ def test_cylinder_rejects_bad_input():
 def test_force_controlled_plate_reaches_the_applied_load_at_rest():
     # a bed of 27 spheres in a box under a lid of mass 10 g pressed with 2 N: at rest the bed
     # carries exactly the applied force (+ the lid's zero weight: no gravity on walls)
-    n = 27
-    grid = np.stack(np.meshgrid(*[np.arange(3)] * 3, indexing="ij"), -1).reshape(-1, 3)
-    x = (grid + 0.5) * 4.2e-3
-    st = ParticleState(x, np.full(n, R), density=2700)
-    w = 3 * 4.2e-3
+    st, w = _bed27()
     applied = 2.0
     lid = PlaneWall((0, 0, w + 0.5e-3), (0, 0, -1), mass=0.01, force=(0, 0, -applied))
     sim = Simulation(st, HertzMindlin(restitution=0.3, friction=0.3), dt=1e-6,

@@ -188,11 +188,8 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
     for step in range(n_steps):
         any_flag = 0
         with nogil:
-            for i in prange(n, schedule="static", num_threads=num_threads):
-                kick_drift(&A, i, dt)
-        for e in range(nw):
-            for d in range(3):
-                wall_point[e, d] = wall_point[e, d] + dt * wall_velocity[e, d]
+            # 1. half kick + drift, walls with a velocity move
+            drift_all(&A, n, dt, num_threads)
         with nogil:
             for c in prange(m, schedule="static", num_threads=num_threads):
                 pair_contact(&LP, gp, ep, pp, &HP, &A, srad, c, dt)

@@ -177,12 +177,8 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
     for step in range(n_steps):
         any_flag = 0
         with nogil:
-            # 1. half kick + drift
-            for i in prange(n, schedule="static", num_threads=num_threads):
-                kick_drift(&A, i, dt)
-        for e in range(nw):          # walls with a prescribed velocity move with the particles
-            for d in range(3):
-                wall_point[e, d] = wall_point[e, d] + dt * wall_velocity[e, d]
+            # 1. half kick + drift, walls with a velocity move
+            drift_all(&A, n, dt, num_threads)
         with nogil:
             # 2. pair forces
             for c in prange(m, schedule="static", num_threads=num_threads):
