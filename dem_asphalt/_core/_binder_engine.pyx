@@ -188,8 +188,10 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
     for step in range(n_steps):
         any_flag = 0
         with nogil:
-            # 1. half kick + drift, walls with a velocity move
-            drift_all(&A, n, dt, num_threads)
+            # 1. half kick + drift (parallel), then walls with a velocity move
+            for i in prange(n, schedule="static", num_threads=num_threads):
+                kick_drift(&A, i, dt)
+            move_prescribed_walls(&A, dt)
         with nogil:
             for c in prange(m, schedule="static", num_threads=num_threads):
                 pair_contact(&LP, gp, ep, pp, &HP, &A, srad, c, dt)

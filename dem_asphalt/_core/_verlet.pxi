@@ -1,7 +1,6 @@
 # Velocity-Verlet pieces shared by the engine kernels (included, not imported).
 # The array layout is documented in dem_asphalt/engine/simulation.py.
 
-from cython.parallel cimport prange
 from libc.math cimport isfinite, sqrt
 
 
@@ -270,12 +269,9 @@ cdef inline void move_force_walls(const Arrays* A, Py_ssize_t n, double dt,
             A.wall_velocity[3 * e + d] = an * A.wall_normal[3 * e + d]
 
 
-cdef inline void drift_all(const Arrays* A, Py_ssize_t n, double dt, int num_threads) noexcept nogil:
-    """Step 1 of velocity Verlet for every particle (parallel), then the walls with a velocity
-    move with them (serial, few)."""
-    cdef Py_ssize_t i, e, d
-    for i in prange(n, schedule="static", num_threads=num_threads):
-        kick_drift(A, i, dt)
+cdef inline void move_prescribed_walls(const Arrays* A, double dt) noexcept nogil:
+    """Walls with a velocity move with the particles (serial: there are few)."""
+    cdef Py_ssize_t e, d
     for e in range(A.nw):
         for d in range(3):
             A.wall_point[3 * e + d] += dt * A.wall_velocity[3 * e + d]
