@@ -301,3 +301,17 @@ def test_force_controlled_plate_reaches_the_applied_load_at_rest():
 def test_wall_rejects_bad_mass():
     with pytest.raises(ValueError, match="mass"):
         PlaneWall((0, 0, 0), (0, 0, 1), mass=-1.0)
+
+
+def test_prescribed_gyration_gives_the_commanded_tilt_at_every_step():
+    tilt, omega = math.radians(1.0), math.pi          # 1 degree at 0.5 rev/s (PHYSICS §9.3)
+    st, w = _bed27()
+    plate = PlaneWall((0, 0, w + 1e-3), (0, 0, -1), gyration=(tilt, omega, 0.0))
+    sim = Simulation(st, HertzMindlin(), dt=1e-5, walls=open_box(w) + [plate])
+    rec = sim.run(steps=2000, record_every=1, progress=False, recorders={"n": lambda s: s.wall_normal(5)})
+    t = rec["time"]
+    expected = -np.stack([math.sin(tilt) * np.cos(omega * t), math.sin(tilt) * np.sin(omega * t),
+                          np.full_like(t, math.cos(tilt))], axis=1)
+    np.testing.assert_allclose(rec["n"], expected, atol=1e-15)
+    angle = np.degrees(np.arccos(-rec["n"][:, 2]))
+    np.testing.assert_allclose(angle, 1.0, atol=1e-9)

@@ -142,7 +142,8 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
             const double[::1] inv_inertia, const double[::1] weight_mass,
             const long[:, ::1] pairs, double[:, ::1] pair_out, double[::1] pair_ratio,
             const long[::1] csr_ptr, const long[::1] csr_pair, const signed char[::1] csr_side,
-            double[:, ::1] wall_point, const double[:, ::1] wall_normal,
+            double[:, ::1] wall_point, double[:, ::1] wall_normal,
+            const double[:, ::1] wall_gyration, long step0,
             double[:, ::1] wall_velocity, const double[::1] wall_radius,
             double[:, ::1] wall_pp, const double[::1] wall_inv_mass, const double[:, ::1] wall_applied, double[::1] part_ratio,
             double[:, ::1] force, double[:, ::1] torque, double[::1] moved, double[:, ::1] scratch,
@@ -170,7 +171,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
     fill_law(&LW, wall_params, g_inf, nb, 1)
     fill_arrays(&A, x, v, w, x_ref, radius, inv_mass, inv_inertia, weight_mass, pairs, pair_out,
                 pair_ratio, csr_ptr, csr_pair, csr_side, wall_point, wall_normal, wall_velocity,
-                wall_radius, wall_pp, part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
+                wall_gyration, wall_radius, wall_pp, part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
     A.damping = damping
     fill_hist(&HP, m, nb, pq, pu, pbond, ptouch, pt_inf, pt_branch, pt_stone, pn_prev, pout3, pft,
               dummy, bdummy)
@@ -191,6 +192,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
             # 1. half kick + drift (parallel), then walls with a velocity move
             for i in prange(n, schedule="static", num_threads=num_threads):
                 kick_drift(&A, i, dt)
+            A.time = (step0 + step + 1) * dt     # the same value however the run is chunked
             move_prescribed_walls(&A, dt)
         with nogil:
             for c in prange(m, schedule="static", num_threads=num_threads):

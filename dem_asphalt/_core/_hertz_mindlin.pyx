@@ -144,7 +144,8 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
             const double[::1] weight_mass,
             const long[:, ::1] pairs, double[:, ::1] xi, double[:, ::1] pair_out, double[::1] pair_ratio,
             const long[::1] csr_ptr, const long[::1] csr_pair, const signed char[::1] csr_side,
-            double[:, ::1] wall_point, const double[:, ::1] wall_normal,
+            double[:, ::1] wall_point, double[:, ::1] wall_normal,
+            const double[:, ::1] wall_gyration, long step0,
             double[:, ::1] wall_velocity, const double[::1] wall_radius,
             double[:, ::1] wall_pp, const double[::1] wall_inv_mass, const double[:, ::1] wall_applied, double[:, ::1] wall_xi, double[::1] part_ratio,
             double[:, ::1] force, double[:, ::1] torque, double[::1] moved, double[:, ::1] scratch,
@@ -165,7 +166,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
     p.dt = dt
     fill_arrays(&A, x, v, w, x_ref, radius, inv_mass, inv_inertia, weight_mass, pairs, pair_out,
                 pair_ratio, csr_ptr, csr_pair, csr_side, wall_point, wall_normal, wall_velocity,
-                wall_radius, wall_pp, part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
+                wall_gyration, wall_radius, wall_pp, part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
     A.damping = damping
     cdef double* xi_p = &xi[0, 0] if m > 0 else dummy
     cdef double* wxi_p = &wall_xi[0, 0] if nw > 0 else dummy
@@ -180,6 +181,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
             # 1. half kick + drift (parallel), then walls with a velocity move
             for i in prange(n, schedule="static", num_threads=num_threads):
                 kick_drift(&A, i, dt)
+            A.time = (step0 + step + 1) * dt     # the same value however the run is chunked
             move_prescribed_walls(&A, dt)
         with nogil:
             # 2. pair forces

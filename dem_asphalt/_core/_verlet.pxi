@@ -1,7 +1,7 @@
 # Velocity-Verlet pieces shared by the engine kernels (included, not imported).
 # The array layout is documented in dem_asphalt/engine/simulation.py.
 
-from libc.math cimport isfinite, sqrt
+from libc.math cimport isfinite, sqrt, sin, cos
 
 
 cdef struct Arrays:
@@ -20,7 +20,9 @@ cdef struct Arrays:
     const long* csr_pair
     const signed char* csr_side
     double* wall_point
-    const double* wall_normal
+    double* wall_normal
+    const double* wall_gyration
+    double time
     double* wall_velocity
     const double* wall_radius
     double* wall_pp
@@ -197,8 +199,8 @@ cdef inline void fill_arrays(Arrays* A, double[:, ::1] x, double[:, ::1] v, doub
                              double[:, ::1] pair_out, double[::1] pair_ratio,
                              const long[::1] csr_ptr, const long[::1] csr_pair,
                              const signed char[::1] csr_side, double[:, ::1] wall_point,
-                             const double[:, ::1] wall_normal, double[:, ::1] wall_velocity,
-                             const double[::1] wall_radius, double[:, ::1] wall_pp, double[::1] part_ratio, double[:, ::1] force, double[:, ::1] torque,
+                             double[:, ::1] wall_normal, double[:, ::1] wall_velocity,
+                             const double[:, ::1] wall_gyration, const double[::1] wall_radius, double[:, ::1] wall_pp, double[::1] part_ratio, double[:, ::1] force, double[:, ::1] torque,
                              double[::1] moved, double[:, ::1] scratch, const double[::1] gravity,
                              double* dummy, long* ldummy, signed char* cdummy) noexcept:
     cdef Py_ssize_t m = pairs.shape[0], nw = wall_point.shape[0]
@@ -218,6 +220,8 @@ cdef inline void fill_arrays(Arrays* A, double[:, ::1] x, double[:, ::1] v, doub
     A.csr_side = &csr_side[0] if m > 0 else cdummy
     A.wall_point = &wall_point[0, 0] if nw > 0 else dummy
     A.wall_normal = &wall_normal[0, 0] if nw > 0 else dummy
+    A.wall_gyration = &wall_gyration[0, 0] if nw > 0 else dummy
+    A.time = 0.0
     A.wall_velocity = &wall_velocity[0, 0] if nw > 0 else dummy
     A.wall_radius = &wall_radius[0] if nw > 0 else dummy
     A.wall_pp = &wall_pp[0, 0] if nw > 0 else dummy
@@ -270,8 +274,18 @@ cdef inline void move_force_walls(const Arrays* A, Py_ssize_t n, double dt,
 
 
 cdef inline void move_prescribed_walls(const Arrays* A, double dt) noexcept nogil:
-    """Walls with a velocity move with the particles (serial: there are few)."""
+    """Walls with a velocity move with the particles, and gyrating plates turn their normal to
+    n(t) = s (sin a cos(w t + p), sin a sin(w t + p), cos a) at the new time A.time
+    (wall_gyration rows: tilt a, angular speed w, phase p, sign s; a < 0: no gyration)."""
     cdef Py_ssize_t e, d
+    cdef double a, ph, sg
     for e in range(A.nw):
         for d in range(3):
             A.wall_point[3 * e + d] += dt * A.wall_velocity[3 * e + d]
+        a = A.wall_gyration[4 * e]
+        if a >= 0.0:
+            ph = A.wall_gyration[4 * e + 1] * A.time + A.wall_gyration[4 * e + 2]
+            sg = A.wall_gyration[4 * e + 3]
+            A.wall_normal[3 * e] = sg * sin(a) * cos(ph)
+            A.wall_normal[3 * e + 1] = sg * sin(a) * sin(ph)
+            A.wall_normal[3 * e + 2] = sg * cos(a)

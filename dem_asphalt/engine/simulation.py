@@ -97,6 +97,9 @@ class PlaneWall:
     Prescribed motion: a constant ``velocity`` [m/s] (mass None). Force control: give it a
     ``mass`` [kg] and an applied ``force`` [N] (e.g. pressure x area x normal, pressing on the
     particles); it then moves along its normal under m a = (F_applied + F_particles) . n.
+    Gyration (a plate whose normal is near +-z): ``gyration = (tilt [rad], angular speed [rad/s],
+    phase [rad])`` prescribes n(t) = s (sin a cos(w t + p), sin a sin(w t + p), cos a), s the sign
+    of the normal's z component (PHYSICS §9.3).
     """
 
     point: tuple = (0.0, 0.0, 0.0)
@@ -104,6 +107,7 @@ class PlaneWall:
     velocity: tuple = (0.0, 0.0, 0.0)
     mass: float | None = None
     force: tuple = (0.0, 0.0, 0.0)
+    gyration: tuple | None = None
 
     def __post_init__(self):
         p = v.finite_array("point", self.point, shape=(3,))
@@ -117,6 +121,14 @@ class PlaneWall:
         if self.mass is not None:
             self.mass = v.positive("mass", self.mass)
         self.force = v.finite_array("force", self.force, shape=(3,))
+        if self.gyration is not None:
+            g = v.finite_array("gyration", self.gyration, shape=(3,))
+            v.in_range("gyration tilt", g[0], 0.0, math.pi / 2, hi_open=True)
+            sign = 1.0 if self.normal[2] >= 0 else -1.0
+            a, ph = g[0], g[2]
+            self.normal = sign * np.array([math.sin(a) * math.cos(ph), math.sin(a) * math.sin(ph),
+                                           math.cos(a)])
+            self.gyration = g
 
 
 @dataclass
@@ -153,6 +165,18 @@ def _wall_arrays(walls):
     radius = np.ascontiguousarray([getattr(w, "radius", 0.0) if isinstance(w, CylinderWall) else 0.0
                                    for w in walls], dtype=float).reshape(nw)
     return point, normal, velocity, radius
+
+
+def _wall_gyration(walls) -> np.ndarray:
+    """Rows (tilt, angular speed, phase, sign of n_z); tilt -1 for walls that do not gyrate."""
+    rows = []
+    for w in walls:
+        g = getattr(w, "gyration", None)
+        if g is None:
+            rows.append((-1.0, 0.0, 0.0, 1.0))
+        else:
+            rows.append((g[0], g[1], g[2], 1.0 if w.normal[2] >= 0 else -1.0))
+    return np.ascontiguousarray(rows, dtype=float).reshape(len(walls), 4)
 
 
 def _wall_controls(walls):
@@ -240,6 +264,7 @@ class Simulation:
         nw = len(walls)
         self._wall_point, self._wall_normal, self._wall_velocity, self._wall_radius = _wall_arrays(walls)
         self._wall_inv_mass, self._wall_applied = _wall_controls(walls)
+        self._wall_gyration = _wall_gyration(walls)
         self._wall_pp = np.zeros((state.n, 3 * nw))
         n = state.n
         self.wall_xi = np.zeros((n, 3 * nw))
@@ -309,8 +334,9 @@ class Simulation:
             int(n_steps), self.dt, self.law.kernel_parameters(), self.gravity, (0.5 * self.skin) ** 2,
             s.x, s.v, s.omega, self._x_ref, s.radius, 1.0 / s.inertial_mass, 1.0 / s.inertia, s.mass,
             self.pairs, self.xi, self._pair_out, self._pair_ratio, self._csr_ptr, self._csr_pair,
-            self._csr_side, self._wall_point, self._wall_normal, self._wall_velocity,
-            self._wall_radius, self._wall_pp, self._wall_inv_mass, self._wall_applied, self.wall_xi,
+            self._csr_side, self._wall_point, self._wall_normal, self._wall_gyration, self.step_count,
+            self._wall_velocity, self._wall_radius, self._wall_pp, self._wall_inv_mass,
+            self._wall_applied, self.wall_xi,
             self._part_ratio, self.force, self.torque, self._moved, self._scratch, self.damping,
             self.num_threads)
 
@@ -334,7 +360,8 @@ class Simulation:
             (0.5 * self.skin) ** 2, s.x, s.v, s.omega, self._x_ref, s.radius, s.stone_radius,
             1.0 / s.inertial_mass, 1.0 / s.inertia, s.mass, self.pairs, self._pair_out,
             self._pair_ratio, self._csr_ptr, self._csr_pair, self._csr_side, self._wall_point,
-            self._wall_normal, self._wall_velocity, self._wall_radius, self._wall_pp,
+            self._wall_normal, self._wall_gyration, self.step_count, self._wall_velocity,
+            self._wall_radius, self._wall_pp,
             self._wall_inv_mass, self._wall_applied, self._part_ratio, self.force, self.torque,
             self._moved, self._scratch, *flat(hp), self.pair_forces, self.pair_tangential,
             *flat(hw), self.wall_forces, self.wall_tangential, self.damping, self.num_threads)
@@ -418,6 +445,9 @@ class Simulation:
     def wall_velocity(self, k: int) -> np.ndarray:
         return self._wall_velocity[k].copy()
 
+    def wall_normal(self, k: int) -> np.ndarray:
+        return self._wall_normal[k].copy()
+
     # --- energy ----------------------------------------------------------------------------------------
     def energy(self) -> dict:
         """Kinetic (inertial masses), rotational, gravitational (true masses, relative to z = 0
@@ -473,6 +503,7 @@ class Simulation:
                  mass_scaling=s.mass_scaling, pairs=self.pairs, xi=self.xi, wall_xi=self.wall_xi,
                  x_ref=self._x_ref, force=self.force, torque=self.torque, wall_point=self._wall_point,
                  wall_velocity=self._wall_velocity, wall_pp=self._wall_pp,
+                 wall_normal=self._wall_normal,
                  step_count=self.step_count, dt=self.dt, gravity=self.gravity, skin=self.skin,
                  rebuilds=self.rebuilds)
 
@@ -493,8 +524,10 @@ class Simulation:
         nw = len(sim.walls)
         _, sim._wall_normal, _, sim._wall_radius = _wall_arrays(sim.walls)
         sim._wall_inv_mass, sim._wall_applied = _wall_controls(sim.walls)
+        sim._wall_gyration = _wall_gyration(sim.walls)
         sim._wall_point = np.ascontiguousarray(z["wall_point"]).reshape(nw, 3).copy()
         sim._wall_velocity = np.ascontiguousarray(z["wall_velocity"]).reshape(nw, 3).copy()
+        sim._wall_normal = np.ascontiguousarray(z["wall_normal"]).reshape(nw, 3).copy()
         sim._wall_pp = z["wall_pp"].copy()
         sim.wall_xi = z["wall_xi"].copy()
         sim.force, sim.torque = z["force"].copy(), z["torque"].copy()
