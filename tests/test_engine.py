@@ -41,7 +41,8 @@ def test_hertz_impact_duration_and_restitution():
     elastic = HertzMindlin(restitution=1.0, friction=0.0)
     sim = two_spheres(v0, elastic, dt)
     m_eff = sim.state.mass[0] / 2
-    tc = elastic.contact_duration(m_eff, R / 2, v0)
+    y_star = 1e8 / (2 * (1 - 0.3**2))                        # Y* of two equal bodies
+    tc = 2.87 * (m_eff**2 / (R / 2 * y_star**2 * v0)) ** 0.2  # PHYSICS §11.1
     rec = sim.run(steps=int(2 * tc / dt), record_every=1, progress=False,
                   recorders={"d": lambda s: 2 * R - np.linalg.norm(s.state.x[0] - s.state.x[1])})
     touching = np.flatnonzero(rec["d"] > 0)
@@ -64,7 +65,7 @@ def test_elastic_frictionless_energy_drift_over_1e5_steps():
     rec = sim.run(steps=100_000, record_every=50, progress=False,
                   recorders={"E": lambda s: s.energy()["total"]})
     assert np.abs(rec["E"] - e0).max() / e0 <= 1e-6
-    # it did bounce: 1e5 steps of 1e-7 s at 1 m/s cross the 16 mm gap 0.6 times; check a wall hit
+    # it did bounce: in 10 ms at 1 m/s it reaches the right wall (8 mm away) and turns back
     assert sim.state.v[0, 0] < 0
 
 
@@ -315,3 +316,44 @@ def test_prescribed_gyration_gives_the_commanded_tilt_at_every_step():
     np.testing.assert_allclose(rec["n"], expected, atol=1e-15)
     angle = np.degrees(np.arccos(-rec["n"][:, 2]))
     np.testing.assert_allclose(angle, 1.0, atol=1e-9)
+
+
+def test_kernel_matches_a_python_verlet_with_the_reference_pair_force():
+    # an oblique, spinning, frictional, damped impact: the compiled kernel against a plain Python
+    # velocity-Verlet loop that calls HertzMindlin.pair_force (the readable reference) every step
+    law = HertzMindlin(restitution=0.5, friction=0.3)
+    dt, steps = 1e-7, 3000
+    x = np.array([[0.0, 0, 0], [2 * R + 1e-6, 1.2e-3, 0]])
+    v = np.array([[0.3, 0.1, 0], [-0.3, -0.1, 0.05]])
+    w = np.array([[0, 0, 50.0], [10.0, 0, 0]])
+    st = ParticleState(x.copy(), np.array([R, R]), density=2700, v=v.copy(), omega=w.copy())
+    sim = Simulation(st, law, dt=dt, gravity=(0, 0, 0), skin=1e-3)
+    sim.advance(steps)
+
+    m, inertia = st.mass, st.inertia
+    f, t = np.zeros((2, 3)), np.zeros((2, 3))
+    xi = np.zeros(3)
+
+    def forces(x, v, w, xi):
+        d = x[0] - x[1]
+        dist = np.linalg.norm(d)
+        n = d / dist
+        vr = v[0] - v[1] - np.cross(R * w[0] + R * w[1], n)
+        fc, xi = law.pair_force(2 * R - dist, R / 2, m[0] / 2, n, vr, xi, dt)
+        ft = fc - (fc @ n) * n
+        tq = -R * np.cross(n, ft)
+        return np.array([fc, -fc]), np.array([tq, tq]), xi
+
+    for _ in range(steps):
+        v = v + 0.5 * dt * f / m[:, None]
+        w = w + 0.5 * dt * t / inertia[:, None]
+        x = x + dt * v
+        f, t, xi = forces(x, v, w, xi)
+        v = v + 0.5 * dt * f / m[:, None]
+        w = w + 0.5 * dt * t / inertia[:, None]
+    # the impact happened and friction acted: velocities and spins changed
+    assert np.abs(v[0] - [0.3, 0.1, 0]).max() > 0.01 and np.abs(w[0] - [0, 0, 50.0]).max() > 1.0
+    # same operations in a different order: agreement to 1e-9
+    np.testing.assert_allclose(sim.state.x, x, rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(sim.state.v, v, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(sim.state.omega, w, rtol=1e-9, atol=1e-9)

@@ -94,24 +94,6 @@ def build_csr(const long[:, ::1] pairs, long[::1] ptr, long[::1] csr_pair, signe
         fill[p] = k + 1
 
 
-def carry_history(const long[:, ::1] old_pairs, const double[:, ::1] old_h,
-                  const long[:, ::1] new_pairs, double[:, ::1] new_h):
-    """Copy the history rows of pairs present in both sorted lists (a linear merge)."""
-    cdef Py_ssize_t a = 0, b = 0, na = old_pairs.shape[0], nb = new_pairs.shape[0], d
-    cdef Py_ssize_t width = new_h.shape[1]
-    while a < na and b < nb:
-        if old_pairs[a, 0] < new_pairs[b, 0] or (old_pairs[a, 0] == new_pairs[b, 0]
-                                                 and old_pairs[a, 1] < new_pairs[b, 1]):
-            a += 1
-        elif old_pairs[a, 0] == new_pairs[b, 0] and old_pairs[a, 1] == new_pairs[b, 1]:
-            for d in range(width):
-                new_h[b, d] = old_h[a, d]
-            a += 1
-            b += 1
-        else:
-            b += 1
-
-
 def match_pairs(const long[:, ::1] old_pairs, const long[:, ::1] new_pairs, long[::1] index):
     """index[b] = the row of new_pairs[b] in old_pairs, or -1 (both lists sorted by (i, j))."""
     cdef Py_ssize_t a = 0, b = 0, na = old_pairs.shape[0], nb = new_pairs.shape[0]

@@ -296,13 +296,13 @@ class Simulation:
 
         s = self.state
         new = verlet_pairs(s.x, s.radius, self.skin)
-        xi = np.zeros((new.shape[0], 3))
         # a persisting contact keeps its history, bit for bit (linear merge of the sorted lists)
-        _neighbours.carry_history(self.pairs, self.xi, new, xi)
+        idx = np.empty(new.shape[0], dtype=np.int64)
+        _neighbours.match_pairs(self.pairs, new, idx)
+        hit = idx >= 0
+        xi = np.zeros((new.shape[0], 3))
+        xi[hit] = self.xi[idx[hit]]
         if self._binder:
-            idx = np.empty(new.shape[0], dtype=np.int64)
-            _neighbours.match_pairs(self.pairs, new, idx)
-            hit = idx >= 0
             fresh = self.law.new_history(new.shape[0])
             for name, arr in vars(fresh).items():
                 arr[hit] = getattr(self.pair_history, name)[idx[hit]]
@@ -458,9 +458,9 @@ class Simulation:
         pot = -float(np.sum(s.mass * (s.x @ self.gravity)))
         el = 0.0
         if self._binder:     # the stones' Hertz energy (2/5) F delta; the films are viscoelastic
-            for h_arr, f in ((self._pair_overlaps(), self.pair_forces),
-                             (self._wall_overlaps(), self.wall_forces)):
-                gap = self.law.stone_gap(f is self.wall_forces)
+            for h_arr, f, wall in ((self._pair_overlaps(), self.pair_forces, False),
+                                   (self._wall_overlaps(), self.wall_forces, True)):
+                gap = self.law.stone_gap(wall)
                 el += float(np.sum(0.4 * f[:, 2] * np.maximum(h_arr - gap, 0.0)))
             return {"kinetic": kin, "rotational": rot, "gravity": pot, "elastic_stones": el,
                     "total_mechanical": kin + rot + pot + el}
@@ -536,17 +536,11 @@ class Simulation:
         sim.damping = 0.0
         sim.step_count = int(z["step_count"])
         sim.time = sim.step_count * sim.dt
-        sim.rebuilds = int(z["rebuilds"]) - 1
-        sim.pairs = np.zeros((0, 2), dtype=np.int64)
         sim._binder = False
-        # rebuild the CSR for the saved pair list and history, then restore the reference positions
-        saved_pairs, saved_xi, x_ref = z["pairs"], z["xi"], z["x_ref"]
-        x_now = state.x.copy()
-        state.x[:] = x_ref
-        sim.pairs, sim.xi = saved_pairs.copy(), saved_xi.copy()
+        # the saved Verlet list, its history and reference positions: the same rebuild schedule
+        sim.pairs, sim.xi, sim._x_ref = z["pairs"].copy(), z["xi"].copy(), z["x_ref"].copy()
+        sim.rebuilds = int(z["rebuilds"]) - 1          # _rebuild_csr_only counts one
         sim._rebuild_csr_only()
-        state.x[:] = x_now
-        sim._x_ref = x_ref.copy()
         return sim
 
     def _rebuild_csr_only(self):
