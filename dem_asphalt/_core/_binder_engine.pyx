@@ -6,13 +6,17 @@ is contact_step of _binder_film_law.pxi, fed per pair with
   h = R_i + R_j - |x_i - x_j| (R = stone radius + film thickness: the DEM radii),
   n = (x_i - x_j)/|x_i - x_j|,  ds = [v_i - v_j - (R_i w_i + R_j w_j) x n] dt,
 and per particle-wall contact with h = R_i - (x_i - p).n_w. The force on i is F n - T (T is the
-stored tangential force along ds). Fracture factors psi are 1 here (intact stones).
+stored tangential force along ds). Fracture factors (PHYSICS §6.3): a stone whose row of
+frac_normal is the unit plane normal n_f (zero: intact, or its plane is closed) has
+psi = max(|n . n_f|^p, psi_min) at each contact of normal n, else psi = 1.
 """
 
 from cython.parallel cimport prange
 
 include "_binder_film_law.pxi"
 include "_verlet.pxi"
+
+from libc.math cimport pow
 
 
 cdef struct Hist:
@@ -28,8 +32,25 @@ cdef struct Hist:
     double* ft
 
 
+cdef struct Frac:
+    const double* nf
+    double p
+    double psi_min
+
+
+cdef inline double psi_of(const Frac* F, Py_ssize_t i, double nx, double ny, double nz) noexcept nogil:
+    cdef const double* q = &F.nf[3 * i]
+    cdef double c
+    if q[0] == 0.0 and q[1] == 0.0 and q[2] == 0.0:
+        return 1.0
+    c = nx * q[0] + ny * q[1] + nz * q[2]
+    c = pow(c if c > 0.0 else -c, F.p)
+    return c if c > F.psi_min else F.psi_min
+
+
 cdef inline int binder_contact(const Law* L, const double* g_i, const double* e_i, const double* phi_i,
                                const Hist* H, Py_ssize_t c, double h, double r_i, double r_j,
+                               double psi_i, double psi_j,
                                double nx, double ny, double nz, double vx, double vy, double vz,
                                double dt, double m_eff, double* f6, double* ratio) noexcept nogil:
     """One binder-film contact: f6 = (force on the first body, n x its tangential part)."""
@@ -50,8 +71,8 @@ cdef inline int binder_contact(const Law* L, const double* g_i, const double* e_
         return 0
     rad[0] = r_i
     rad[1] = r_j
-    ps[0] = 1.0
-    ps[1] = 1.0
+    ps[0] = psi_i
+    ps[1] = psi_j
     ds[0] = vx * dt
     ds[1] = vy * dt
     ds[2] = vz * dt
@@ -84,7 +105,7 @@ cdef inline int binder_contact(const Law* L, const double* g_i, const double* e_
 
 cdef inline void pair_contact(const Law* L, const double* gp, const double* ep, const double* pp,
                               const Hist* H, const Arrays* A, const double* stone_radius,
-                              Py_ssize_t c, double dt) noexcept nogil:
+                              const Frac* F, Py_ssize_t c, double dt) noexcept nogil:
     cdef Py_ssize_t i = A.pairs[2 * c], j = A.pairs[2 * c + 1]
     cdef double g[6]
     cdef double h = pair_geometry(A, i, j, g)
@@ -92,14 +113,15 @@ cdef inline void pair_contact(const Law* L, const double* gp, const double* ep, 
         g[0] = 1.0
         g[1] = 0.0
         g[2] = 0.0
-    binder_contact(L, gp, ep, pp, H, c, h, stone_radius[i], stone_radius[j], g[0], g[1], g[2], g[3],
+    binder_contact(L, gp, ep, pp, H, c, h, stone_radius[i], stone_radius[j],
+                   psi_of(F, i, g[0], g[1], g[2]), psi_of(F, j, g[0], g[1], g[2]), g[0], g[1], g[2], g[3],
                    g[4], g[5], dt, 1.0 / (A.inv_mass[i] + A.inv_mass[j]), &A.pair_out[6 * c],
                    &A.pair_ratio[c])
 
 
 cdef inline int binder_particle(const Law* L, const double* gp, const double* ep, const double* pp,
                                 const Hist* H, const Arrays* A, const double* stone_radius,
-                                Py_ssize_t i, double dt, double half_skin_sq) noexcept nogil:
+                                const Frac* F, Py_ssize_t i, double dt, double half_skin_sq) noexcept nogil:
     cdef double acc[6]
     cdef double g[6]
     cdef double worst = 0.0, h, ri = A.radius[i]
@@ -109,7 +131,8 @@ cdef inline int binder_particle(const Law* L, const double* gp, const double* ep
         acc[d] = 0.0
     for e in range(A.nw):
         h = wall_geometry(A, i, e, g)
-        binder_contact(L, gp, ep, pp, H, A.nw * i + e, h, stone_radius[i], 0.0, g[0], g[1], g[2],
+        binder_contact(L, gp, ep, pp, H, A.nw * i + e, h, stone_radius[i], 0.0,
+                       psi_of(F, i, g[0], g[1], g[2]), 1.0, g[0], g[1], g[2],
                        g[3], g[4], g[5], dt, 1.0 / A.inv_mass[i], sc, &sc[6])
         add_wall_force(sc, ri, acc, &A.wall_pp[3 * (A.nw * i + e)])
         if sc[6] > worst:
@@ -144,7 +167,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
             const long[::1] csr_ptr, const long[::1] csr_pair, const signed char[::1] csr_side,
             double[:, ::1] wall_point, double[:, ::1] wall_normal,
             const double[:, ::1] wall_gyration, long step0,
-            double[:, ::1] wall_velocity, const double[::1] wall_radius,
+            double[:, ::1] wall_velocity, const double[:, ::1] wall_shape,
             double[:, ::1] wall_pp, const double[::1] wall_inv_mass, const double[:, ::1] wall_applied, double[::1] part_ratio,
             double[:, ::1] force, double[:, ::1] torque, double[::1] moved, double[:, ::1] scratch,
             double[:, ::1] pq, double[::1] pu, unsigned char[::1] pbond, unsigned char[::1] ptouch,
@@ -153,6 +176,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
             double[:, ::1] wq, double[::1] wu, unsigned char[::1] wbond, unsigned char[::1] wtouch,
             double[:, ::1] wt_inf, double[:, ::1] wt_branch, double[:, ::1] wt_stone,
             double[:, ::1] wn_prev, double[:, ::1] wout3, double[:, ::1] wft,
+            const double[:, ::1] frac_normal, double frac_p, double psi_min,
             double damping=0.0, int num_threads=1):
     """Run up to n_steps steps; returns (steps_done, status) as _hertz_mindlin.advance.
 
@@ -171,7 +195,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
     fill_law(&LW, wall_params, g_inf, nb, 1)
     fill_arrays(&A, x, v, w, x_ref, radius, inv_mass, inv_inertia, weight_mass, pairs, pair_out,
                 pair_ratio, csr_ptr, csr_pair, csr_side, wall_point, wall_normal, wall_velocity,
-                wall_gyration, wall_radius, wall_pp, part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
+                wall_gyration, wall_shape, wall_pp, part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
     A.damping = damping
     fill_hist(&HP, m, nb, pq, pu, pbond, ptouch, pt_inf, pt_branch, pt_stone, pn_prev, pout3, pft,
               dummy, bdummy)
@@ -181,6 +205,10 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
     cdef const double* ep = &e_i[0] if nb > 0 else dummy
     cdef const double* pp = &phi_i[0] if nb > 0 else dummy
     cdef const double* srad = &stone_radius[0]
+    cdef Frac F
+    F.nf = &frac_normal[0, 0]
+    F.p = frac_p
+    F.psi_min = psi_min
     cdef int step
     cdef long any_flag = 0
     cdef unsigned char[::1] flags = bytearray(n)
@@ -196,9 +224,9 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
             move_prescribed_walls(&A, dt)
         with nogil:
             for c in prange(m, schedule="static", num_threads=num_threads):
-                pair_contact(&LP, gp, ep, pp, &HP, &A, srad, c, dt)
+                pair_contact(&LP, gp, ep, pp, &HP, &A, srad, &F, c, dt)
             for i in prange(n, schedule="static", num_threads=num_threads):
-                flags[i] = binder_particle(&LW, gp, ep, pp, &HW, &A, srad, i, dt, half_skin_sq)
+                flags[i] = binder_particle(&LW, gp, ep, pp, &HW, &A, srad, &F, i, dt, half_skin_sq)
                 any_flag += flags[i]
         move_force_walls(&A, n, dt, wall_inv_mass, wall_applied)
         if any_flag:

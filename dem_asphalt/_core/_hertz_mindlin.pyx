@@ -146,7 +146,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
             const long[::1] csr_ptr, const long[::1] csr_pair, const signed char[::1] csr_side,
             double[:, ::1] wall_point, double[:, ::1] wall_normal,
             const double[:, ::1] wall_gyration, long step0,
-            double[:, ::1] wall_velocity, const double[::1] wall_radius,
+            double[:, ::1] wall_velocity, const double[:, ::1] wall_shape,
             double[:, ::1] wall_pp, const double[::1] wall_inv_mass, const double[:, ::1] wall_applied, double[:, ::1] wall_xi, double[::1] part_ratio,
             double[:, ::1] force, double[:, ::1] torque, double[::1] moved, double[:, ::1] scratch,
             double damping=0.0, int num_threads=1):
@@ -166,7 +166,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
     p.dt = dt
     fill_arrays(&A, x, v, w, x_ref, radius, inv_mass, inv_inertia, weight_mass, pairs, pair_out,
                 pair_ratio, csr_ptr, csr_pair, csr_side, wall_point, wall_normal, wall_velocity,
-                wall_gyration, wall_radius, wall_pp, part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
+                wall_gyration, wall_shape, wall_pp, part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
     A.damping = damping
     cdef double* xi_p = &xi[0, 0] if m > 0 else dummy
     cdef double* wxi_p = &wall_xi[0, 0] if nw > 0 else dummy

@@ -24,7 +24,7 @@ cdef struct Arrays:
     const double* wall_gyration
     double time
     double* wall_velocity
-    const double* wall_radius
+    const double* wall_shape
     double* wall_pp
     double* part_ratio
     double* force
@@ -76,11 +76,15 @@ cdef inline double pair_geometry(const Arrays* A, Py_ssize_t i, Py_ssize_t j, do
 
 cdef inline double wall_geometry(const Arrays* A, Py_ssize_t i, Py_ssize_t e, double* g) noexcept nogil:
     """Overlap of particle i with wall e and g = (n, v_i - v_wall - R_i w_i x n), n the unit
-    normal from the wall to the particle.
-    Plane (wall_radius 0): point p, normal n_e:   overlap R_i - (x_i - p).n_e, n = n_e.
-    Cylinder, particles inside (wall_radius Rc > 0): axis through p along the unit a = n_e;
-    rho = |(x_i - p) - ((x_i - p).a) a|:  overlap R_i - (Rc - rho), n = -(radial unit vector)."""
-    cdef double ri = A.radius[i], rc = A.wall_radius[e], overlap, ax, ay, az, dx, dy, dz, s, rho
+    normal from the wall to the particle. wall_shape rows (9): (Rc, u1 (3), u2 (3), a1, a2).
+    Plane (Rc = 0, a1 = 0): point p, normal n_e:   overlap R_i - (x_i - p).n_e, n = n_e.
+    Cylinder, particles inside (Rc > 0): axis through p along the unit a = n_e;
+    rho = |(x_i - p) - ((x_i - p).a) a|:  overlap R_i - (Rc - rho), n = -(radial unit vector).
+    Rectangle (a1 > 0): centre p, in-plane unit axes u1, u2, half sides a1, a2; the closest point
+    q = p + clamp((x_i - p).u1, +-a1) u1 + clamp((x_i - p).u2, +-a2) u2 (faces, edges and corners
+    alike): overlap R_i - |x_i - q|, n = (x_i - q)/|x_i - q| (on the face: n_e)."""
+    cdef const double* sh = &A.wall_shape[9 * e]
+    cdef double ri = A.radius[i], rc = sh[0], overlap, ax, ay, az, dx, dy, dz, s, rho, s1, s2
     cdef double* wv = &A.w[3 * i]
     dx = A.x[3 * i] - A.wall_point[3 * e]
     dy = A.x[3 * i + 1] - A.wall_point[3 * e + 1]
@@ -104,6 +108,24 @@ cdef inline double wall_geometry(const Arrays* A, Py_ssize_t i, Py_ssize_t e, do
             g[1] = -dy / rho
             g[2] = -dz / rho
             overlap = ri - (rc - rho)
+    elif sh[7] > 0.0:
+        s1 = dx * sh[1] + dy * sh[2] + dz * sh[3]
+        s2 = dx * sh[4] + dy * sh[5] + dz * sh[6]
+        s1 = sh[7] if s1 > sh[7] else (-sh[7] if s1 < -sh[7] else s1)
+        s2 = sh[8] if s2 > sh[8] else (-sh[8] if s2 < -sh[8] else s2)
+        dx -= s1 * sh[1] + s2 * sh[4]
+        dy -= s1 * sh[2] + s2 * sh[5]
+        dz -= s1 * sh[3] + s2 * sh[6]
+        rho = sqrt(dx * dx + dy * dy + dz * dz)
+        if rho == 0.0:            # centre on the rectangle itself: push along its normal
+            g[0] = ax
+            g[1] = ay
+            g[2] = az
+        else:
+            g[0] = dx / rho
+            g[1] = dy / rho
+            g[2] = dz / rho
+        overlap = ri - rho
     else:
         g[0] = ax
         g[1] = ay
@@ -200,7 +222,7 @@ cdef inline void fill_arrays(Arrays* A, double[:, ::1] x, double[:, ::1] v, doub
                              const long[::1] csr_ptr, const long[::1] csr_pair,
                              const signed char[::1] csr_side, double[:, ::1] wall_point,
                              double[:, ::1] wall_normal, double[:, ::1] wall_velocity,
-                             const double[:, ::1] wall_gyration, const double[::1] wall_radius, double[:, ::1] wall_pp, double[::1] part_ratio, double[:, ::1] force, double[:, ::1] torque,
+                             const double[:, ::1] wall_gyration, const double[:, ::1] wall_shape, double[:, ::1] wall_pp, double[::1] part_ratio, double[:, ::1] force, double[:, ::1] torque,
                              double[::1] moved, double[:, ::1] scratch, const double[::1] gravity,
                              double* dummy, long* ldummy, signed char* cdummy) noexcept:
     cdef Py_ssize_t m = pairs.shape[0], nw = wall_point.shape[0]
@@ -223,7 +245,7 @@ cdef inline void fill_arrays(Arrays* A, double[:, ::1] x, double[:, ::1] v, doub
     A.wall_gyration = &wall_gyration[0, 0] if nw > 0 else dummy
     A.time = 0.0
     A.wall_velocity = &wall_velocity[0, 0] if nw > 0 else dummy
-    A.wall_radius = &wall_radius[0] if nw > 0 else dummy
+    A.wall_shape = &wall_shape[0, 0] if nw > 0 else dummy
     A.wall_pp = &wall_pp[0, 0] if nw > 0 else dummy
     A.part_ratio = &part_ratio[0]
     A.force = &force[0, 0]
@@ -253,9 +275,11 @@ cdef inline void move_force_walls(const Arrays* A, Py_ssize_t n, double dt,
                                   const double[::1] inv_mass, const double[:, ::1] applied) noexcept:
     """Walls with a mass: m a = (F_applied + F_particles) . n along their normal n, integrated by
     symplectic Euler (the position follows in the next drift). F_particles is summed over the
-    particles in index order (a fixed order)."""
+    particles in index order (a fixed order). A gyrating plate moves along the vertical (its
+    gyration axis), not along its tilted normal."""
     cdef Py_ssize_t e, i, d
     cdef double fx, fy, fz, an
+    cdef double mv[3]
     for e in range(A.nw):
         if inv_mass[e] == 0.0:
             continue
@@ -266,11 +290,19 @@ cdef inline void move_force_walls(const Arrays* A, Py_ssize_t n, double dt,
             fx -= A.wall_pp[3 * (A.nw * i + e)]
             fy -= A.wall_pp[3 * (A.nw * i + e) + 1]
             fz -= A.wall_pp[3 * (A.nw * i + e) + 2]
-        an = (fx * A.wall_normal[3 * e] + fy * A.wall_normal[3 * e + 1] + fz * A.wall_normal[3 * e + 2]) * inv_mass[e]
-        an = an * dt + (A.wall_velocity[3 * e] * A.wall_normal[3 * e] + A.wall_velocity[3 * e + 1] * A.wall_normal[3 * e + 1]
-                        + A.wall_velocity[3 * e + 2] * A.wall_normal[3 * e + 2])
+        if A.wall_gyration[4 * e] >= 0.0:      # a gyrating plate moves along the vertical
+            mv[0] = 0.0
+            mv[1] = 0.0
+            mv[2] = A.wall_gyration[4 * e + 3]
+        else:
+            mv[0] = A.wall_normal[3 * e]
+            mv[1] = A.wall_normal[3 * e + 1]
+            mv[2] = A.wall_normal[3 * e + 2]
+        an = (fx * mv[0] + fy * mv[1] + fz * mv[2]) * inv_mass[e]
+        an = an * dt + (A.wall_velocity[3 * e] * mv[0] + A.wall_velocity[3 * e + 1] * mv[1]
+                        + A.wall_velocity[3 * e + 2] * mv[2])
         for d in range(3):
-            A.wall_velocity[3 * e + d] = an * A.wall_normal[3 * e + d]
+            A.wall_velocity[3 * e + d] = an * mv[d]
 
 
 cdef inline void move_prescribed_walls(const Arrays* A, double dt) noexcept nogil:

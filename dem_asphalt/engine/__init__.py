@@ -6,10 +6,12 @@ from .simulation import (
     InstabilityError,
     ParticleState,
     PlaneWall,
+    RectangleWall,
     Simulation,
     critical_time_step,
     open_box,
 )
 
-__all__ = ["CylinderWall", "InstabilityError", "ParticleState", "PlaneWall", "Simulation",
+__all__ = ["CylinderWall", "InstabilityError", "ParticleState", "PlaneWall", "RectangleWall",
+           "Simulation",
            "brute_force_pairs", "critical_time_step", "open_box", "verlet_pairs"]

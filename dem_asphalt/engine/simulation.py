@@ -20,10 +20,11 @@ import numpy as np
 from .. import _validate as v
 from ..contacts.binder_film import BinderFilmContact
 from ..contacts.hertz_mindlin import HertzMindlin
+from ..fracture import FractureState, StoneFracture
 from .neighbours import verlet_pairs
 
-__all__ = ["ParticleState", "PlaneWall", "CylinderWall", "Simulation", "InstabilityError",
-           "critical_time_step", "open_box"]
+__all__ = ["ParticleState", "PlaneWall", "CylinderWall", "RectangleWall", "Simulation",
+           "InstabilityError", "critical_time_step", "open_box"]
 
 
 class InstabilityError(FloatingPointError):
@@ -157,14 +158,59 @@ class CylinderWall:
         return self.axis
 
 
+@dataclass
+class RectangleWall:
+    """A finite rectangle (a loading strip): centre ``point``, unit ``normal`` towards the
+    particles, in-plane ``axis`` (made orthogonal to the normal), side lengths ``size`` = (along
+    axis, along normal x axis) [m]; moved with a constant ``velocity``. Particles touch its face,
+    edges and corners (closest point on the rectangle); it has no thickness, so it pushes from
+    the side its normal points to."""
+
+    point: tuple = (0.0, 0.0, 0.0)
+    normal: tuple = (0.0, 0.0, -1.0)
+    axis: tuple = (1.0, 0.0, 0.0)
+    size: tuple = (0.05, 0.1)
+    velocity: tuple = (0.0, 0.0, 0.0)
+
+    def __post_init__(self):
+        self.point = v.finite_array("point", self.point, shape=(3,))
+        n = v.finite_array("normal", self.normal, shape=(3,))
+        if float(np.linalg.norm(n)) == 0.0:
+            raise ValueError("normal = (0, 0, 0) is not a direction (valid: any non-zero vector)")
+        n = n / np.linalg.norm(n)
+        a = v.finite_array("axis", self.axis, shape=(3,))
+        a = a - (a @ n) * n
+        if float(np.linalg.norm(a)) < 1e-12:
+            raise ValueError(f"axis = {tuple(self.axis)} is parallel to the normal (valid: any "
+                             "direction not parallel to it)")
+        self.normal, self.axis = n, a / np.linalg.norm(a)
+        size = v.finite_array("size", self.size, shape=(2,))
+        if np.any(size <= 0):
+            raise ValueError(f"size = {tuple(size)} is outside the valid range (0, inf) x (0, inf) m")
+        self.size = size
+        self.velocity = v.finite_array("velocity", self.velocity, shape=(3,))
+
+    @property
+    def area(self) -> float:
+        return float(self.size[0] * self.size[1])
+
+
 def _wall_arrays(walls):
+    """Point, normal (cylinder: axis), velocity (nw, 3) and the shape rows (nw, 9):
+    (cylinder radius, u1 (3), u2 (3), half side 1, half side 2) of the kernels."""
     nw = len(walls)
     point = np.ascontiguousarray([w.point for w in walls], dtype=float).reshape(nw, 3)
     normal = np.ascontiguousarray([w.normal for w in walls], dtype=float).reshape(nw, 3)
     velocity = np.ascontiguousarray([w.velocity for w in walls], dtype=float).reshape(nw, 3)
-    radius = np.ascontiguousarray([getattr(w, "radius", 0.0) if isinstance(w, CylinderWall) else 0.0
-                                   for w in walls], dtype=float).reshape(nw)
-    return point, normal, velocity, radius
+    shape = np.zeros((nw, 9))
+    for k, w in enumerate(walls):
+        if isinstance(w, CylinderWall):
+            shape[k, 0] = w.radius
+        elif isinstance(w, RectangleWall):
+            shape[k, 1:4] = w.axis
+            shape[k, 4:7] = np.cross(w.normal, w.axis)
+            shape[k, 7:9] = 0.5 * w.size
+    return point, normal, velocity, shape
 
 
 def _wall_gyration(walls) -> np.ndarray:
@@ -231,7 +277,8 @@ class Simulation:
     """
 
     def __init__(self, state: ParticleState, law: HertzMindlin, *, dt: float, walls=(),
-                 gravity=(0.0, 0.0, -9.81), skin: float | None = None, num_threads: int | None = None):
+                 gravity=(0.0, 0.0, -9.81), skin: float | None = None, num_threads: int | None = None,
+                 fracture: StoneFracture | None = None, strength=None, fracture_every: int = 50):
         from .._core import get_num_threads
 
         if not isinstance(law, (HertzMindlin, BinderFilmContact)):
@@ -258,11 +305,12 @@ class Simulation:
             raise ValueError(f"num_threads = {num_threads} is outside the valid range [1, inf)")
         walls = list(walls)
         for k, w in enumerate(walls):
-            if not isinstance(w, (PlaneWall, CylinderWall)):
-                raise ValueError(f"walls[{k}] must be a PlaneWall or a CylinderWall, got {w!r}")
+            if not isinstance(w, (PlaneWall, CylinderWall, RectangleWall)):
+                raise ValueError(f"walls[{k}] must be a PlaneWall, CylinderWall or RectangleWall, "
+                                 f"got {w!r}")
         self.walls = walls
         nw = len(walls)
-        self._wall_point, self._wall_normal, self._wall_velocity, self._wall_radius = _wall_arrays(walls)
+        self._wall_point, self._wall_normal, self._wall_velocity, self._wall_shape = _wall_arrays(walls)
         self._wall_inv_mass, self._wall_applied = _wall_controls(walls)
         self._wall_gyration = _wall_gyration(walls)
         self._wall_pp = np.zeros((state.n, 3 * nw))
@@ -287,6 +335,26 @@ class Simulation:
             self.wall_history = law.new_history(n * nw)
             self.wall_forces = np.zeros((n * nw, 3))
             self.wall_tangential = np.zeros((n * nw, 3))
+        # fracture (binder-film law only; model only what a scene needs: None = no checks)
+        self.fracture = fracture
+        self.fracture_state = FractureState.intact(n)
+        self.fracture_events: list[tuple[int, int]] = []     # (step, stone)
+        self._frac_normal = np.zeros((n, 3))
+        self.fracture_every = int(fracture_every)
+        if fracture is not None:
+            if not self._binder:
+                raise ValueError("fracture needs the binder-film law (the Hertz-Mindlin kernel has "
+                                 "no fracture factors)")
+            if not isinstance(fracture, StoneFracture):
+                raise ValueError(f"fracture must be a StoneFracture, got {fracture!r}")
+            if strength is None:
+                raise ValueError("fracture needs strength: one Weibull strength [Pa] per particle")
+            self.strength = v.finite_array("strength", strength, shape=(n,))
+            if np.any(self.strength <= 0):
+                raise ValueError("strength must be > 0 for every particle (valid range (0, inf) Pa)")
+            if self.fracture_every < 1:
+                raise ValueError(f"fracture_every = {fracture_every} is outside the valid range "
+                                 "[1, inf)")
         self._rebuild()
         self._compute_initial_forces()
 
@@ -335,7 +403,7 @@ class Simulation:
             s.x, s.v, s.omega, self._x_ref, s.radius, 1.0 / s.inertial_mass, 1.0 / s.inertia, s.mass,
             self.pairs, self.xi, self._pair_out, self._pair_ratio, self._csr_ptr, self._csr_pair,
             self._csr_side, self._wall_point, self._wall_normal, self._wall_gyration, self.step_count,
-            self._wall_velocity, self._wall_radius, self._wall_pp, self._wall_inv_mass,
+            self._wall_velocity, self._wall_shape, self._wall_pp, self._wall_inv_mass,
             self._wall_applied, self.wall_xi,
             self._part_ratio, self.force, self.torque, self._moved, self._scratch, self.damping,
             self.num_threads)
@@ -361,19 +429,26 @@ class Simulation:
             1.0 / s.inertial_mass, 1.0 / s.inertia, s.mass, self.pairs, self._pair_out,
             self._pair_ratio, self._csr_ptr, self._csr_pair, self._csr_side, self._wall_point,
             self._wall_normal, self._wall_gyration, self.step_count, self._wall_velocity,
-            self._wall_radius, self._wall_pp,
+            self._wall_shape, self._wall_pp,
             self._wall_inv_mass, self._wall_applied, self._part_ratio, self.force, self.torque,
             self._moved, self._scratch, *flat(hp), self.pair_forces, self.pair_tangential,
-            *flat(hw), self.wall_forces, self.wall_tangential, self.damping, self.num_threads)
+            *flat(hw), self.wall_forces, self.wall_tangential, self._frac_normal,
+            float(self.fracture.p) if self.fracture else 2.0,
+            float(self.fracture.psi_min) if self.fracture else 1e-6, self.damping, self.num_threads)
 
     # --- running -----------------------------------------------------------------------------------
     def advance(self, n_steps: int) -> None:
-        """Exactly n_steps steps, rebuilding the Verlet list when needed."""
+        """Exactly n_steps steps, rebuilding the Verlet list when needed; with fracture, the
+        stones are checked every ``fracture_every`` steps (at step counts that are multiples of it,
+        so the result does not depend on how a run is chunked)."""
         left = int(n_steps)
         if left < 0:
             raise ValueError(f"n_steps = {n_steps} is outside the valid range [0, inf)")
         while left > 0:
-            done, status = self._advance(left)
+            k = left
+            if self.fracture is not None:
+                k = min(left, self.fracture_every - self.step_count % self.fracture_every)
+            done, status = self._advance(k)
             left -= done
             self.step_count += done
             self.time = self.step_count * self.dt
@@ -386,6 +461,54 @@ class Simulation:
                 bad = np.flatnonzero(~(np.isfinite(s.x).all(axis=1) & np.isfinite(s.v).all(axis=1)))
                 raise InstabilityError(f"particle {int(bad[0])} has a non-finite state at step "
                                        f"{self.step_count} (dt = {self.dt:g} s)")
+            if self.fracture is not None and self.step_count % self.fracture_every == 0:
+                self._check_fracture()
+
+    # --- fracture ------------------------------------------------------------------------------------
+    def _contacts_of(self):
+        """Every contact as rows: stone, offset to its contact point (3), force on it (3), F_stone,
+        R0s — pairs from both sides and walls (stone radii; the contact point at the stone surface
+        along the contact normal)."""
+        s = self.state
+        rs = s.stone_radius
+        i, j = self.pairs[:, 0], self.pairs[:, 1]
+        f = self._pair_out[:, :3]
+        d = s.x[i] - s.x[j]
+        n = d / np.maximum(np.linalg.norm(d, axis=1), 1e-300)[:, None]
+        r0 = rs[i] * rs[j] / (rs[i] + rs[j])
+        fs = self.pair_forces[:, 2]
+        nw = len(self.walls)
+        pp = self._wall_pp.reshape(s.n * nw, 3)
+        wf = self.wall_forces[:, 2]
+        k = np.flatnonzero(np.any(pp != 0.0, axis=1))
+        wi = k // max(nw, 1)
+        nrm = self._wall_geometry()[1].reshape(s.n * nw, 3)[k]
+        stone = np.concatenate([i, j, wi])
+        offset = np.concatenate([-n * rs[i, None], n * rs[j, None], -nrm * rs[wi, None]])
+        force = np.concatenate([f, -f, pp[k]])
+        return stone, offset, force, np.concatenate([fs, fs, wf[k]]), np.concatenate([r0, r0, rs[wi]])
+
+    def _check_fracture(self):
+        """Fracture stones whose stone contacts exceed sigma_F R0s^2 (Eq 8) and that have a
+        fracture direction (PHYSICS §6.3), then open or close the planes of fractured stones
+        (a plane under compression, n_f . sigma n_f < 0, is closed: psi = 1)."""
+        from ..fracture import particle_stress
+
+        st = self.fracture_state
+        stone, offset, force, fs, r0 = self._contacts_of()
+        ratio = np.where(fs > 0.0, fs / (self.strength[stone] * r0**2), 0.0)
+        over = np.unique(stone[ratio > 1.0])
+        cand = over[st.count[over] < self.fracture.max_fractures]
+        touched = set(int(q) for q in cand) | set(int(q) for q in np.flatnonzero(st.fractured))
+        for q in sorted(touched):
+            rows = stone == q
+            sigma = particle_stress(offset[rows], force[rows], float(self.state.stone_radius[q]))
+            if q in cand and self.fracture.check(st, q, sigma, fs[rows], r0[rows],
+                                                 float(self.strength[q])):
+                self.fracture_events.append((self.step_count, q))
+            nf = st.normal[q]
+            is_open = st.count[q] > 0 and float(nf @ sigma @ nf) >= 0.0
+            self._frac_normal[q] = nf if is_open else 0.0
 
     def _raise_unstable(self):
         ratio_p = self._pair_ratio
@@ -481,17 +604,34 @@ class Simulation:
         return s.radius[i] + s.radius[j] - np.linalg.norm(s.x[i] - s.x[j], axis=1)
 
     def _wall_overlaps(self):
+        return self._wall_geometry()[0].reshape(-1)
+
+    def _wall_geometry(self):
+        """Overlaps (n, nw) and unit normals from each wall to each particle (n, nw, 3), as the
+        kernels compute them (plane, cylinder, rectangle)."""
         s = self.state
-        out = np.empty((s.n, len(self.walls)))
-        for e in range(len(self.walls)):
+        nw = len(self.walls)
+        out, nrm = np.empty((s.n, nw)), np.empty((s.n, nw, 3))
+        for e in range(nw):
             d = s.x - self._wall_point[e]
             a = self._wall_normal[e]
-            if self._wall_radius[e] > 0.0:      # cylinder: R - (R_c - rho)
-                rho = np.linalg.norm(d - np.outer(d @ a, a), axis=1)
-                out[:, e] = s.radius - (self._wall_radius[e] - rho)
+            sh = self._wall_shape[e]
+            if sh[0] > 0.0:      # cylinder: R - (R_c - rho)
+                radial = d - np.outer(d @ a, a)
+                rho = np.linalg.norm(radial, axis=1)
+                out[:, e] = s.radius - (sh[0] - rho)
+                nrm[:, e] = -radial / np.maximum(rho, 1e-300)[:, None]
+            elif sh[7] > 0.0:    # rectangle: R - |x - closest point|
+                s1 = np.clip(d @ sh[1:4], -sh[7], sh[7])
+                s2 = np.clip(d @ sh[4:7], -sh[8], sh[8])
+                gap = d - np.outer(s1, sh[1:4]) - np.outer(s2, sh[4:7])
+                dist = np.linalg.norm(gap, axis=1)
+                out[:, e] = s.radius - dist
+                nrm[:, e] = np.where(dist[:, None] > 0, gap / np.maximum(dist, 1e-300)[:, None], a)
             else:
                 out[:, e] = s.radius - d @ a
-        return out.reshape(-1)
+                nrm[:, e] = a
+        return out, nrm
 
     # --- checkpoints --------------------------------------------------------------------------------------
     def save_checkpoint(self, path) -> None:
@@ -522,7 +662,7 @@ class Simulation:
         sim.num_threads = int(num_threads or get_num_threads())
         sim.walls = list(walls)
         nw = len(sim.walls)
-        _, sim._wall_normal, _, sim._wall_radius = _wall_arrays(sim.walls)
+        _, sim._wall_normal, _, sim._wall_shape = _wall_arrays(sim.walls)
         sim._wall_inv_mass, sim._wall_applied = _wall_controls(sim.walls)
         sim._wall_gyration = _wall_gyration(sim.walls)
         sim._wall_point = np.ascontiguousarray(z["wall_point"]).reshape(nw, 3).copy()
@@ -534,6 +674,8 @@ class Simulation:
         n = state.n
         sim._moved, sim._scratch, sim._part_ratio = np.zeros(n), np.zeros((n, 7)), np.zeros(n)
         sim.damping = 0.0
+        sim.fracture, sim.fracture_state, sim.fracture_events = None, FractureState.intact(n), []
+        sim._frac_normal, sim.fracture_every = np.zeros((n, 3)), 50
         sim.step_count = int(z["step_count"])
         sim.time = sim.step_count * sim.dt
         sim._binder = False
