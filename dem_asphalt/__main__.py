@@ -1,8 +1,10 @@
 """Command line: ``python -m dem_asphalt <scene> [options]``.
 
-Scenes available now: ``contact`` (one binder-film contact through load-hold-unload-pull
-histories). Every run writes a results folder (default ./results/<scene>-<timestamp>/) with
-parameters.json, CSV time series and PNG plots, and prints a summary table.
+Scenes: ``gyratory`` (the main job: a gyratory compaction from the mix design to air voids per
+gyration), ``cft`` (compaction flow test), ``creep`` (constant load), each ``--size quick`` or
+``paper``; ``contact`` (one binder-film contact through load-hold-unload-pull histories). Every
+run writes a results folder (default ./results/<scene>-<timestamp>/) with parameters.json, CSV
+time series and PNG plots (the scenes also VTK snapshots), and prints a summary table.
 """
 
 from __future__ import annotations
@@ -27,8 +29,14 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m dem_asphalt", description=__doc__.splitlines()[0])
     p.add_argument("--version", action="version", version=f"dem_asphalt {__version__}")
     sub = p.add_subparsers(dest="scene", required=True)
-    from . import cli_contact
+    from . import cli_contact, cli_scenes
 
+    helps = {"gyratory": "gyratory compaction (the main job)", "cft": "compaction flow test",
+             "creep": "constant-load creep"}
+    for scene in cli_scenes.SCENES:
+        ps = sub.add_parser(scene, help=helps[scene])
+        ps.add_argument("--out", type=Path, default=None, help="results folder")
+        cli_scenes.add_arguments(ps, scene)
     pc = sub.add_parser("contact", help="single binder-film contact histories (notebooks 01-02)")
     pc.add_argument("--out", type=Path, default=None, help="results folder")
     cli_contact.add_arguments(pc)
@@ -38,6 +46,19 @@ def main(argv=None) -> int:
     out = args.out or Path("results") / f"{args.scene}-{stamp}"
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
+    if args.scene in cli_scenes.SCENES:
+        rows, params = cli_scenes.run(args, out)
+        params.update({"version": __version__,
+                       "command_line": sys.argv[1:] if argv is None else list(argv),
+                       "arguments": {k: str(v) for k, v in vars(args).items()}})
+        from .io import write_parameters
+
+        write_parameters(out / "parameters.json", params)
+        print(f"\n{args.scene} ({args.size})")
+        cli_scenes.print_table(rows)
+        files = ", ".join(sorted(f.name for f in out.iterdir()))
+        print(f"\nwrote {out}/ ({files}) in {time.perf_counter() - t0:.1f} s")
+        return 0
     summary, summary_mix, params = cli_contact.run(args, out, _progress)
     params.update({"scene": args.scene, "version": __version__,
                    "command_line": sys.argv[1:] if argv is None else list(argv),

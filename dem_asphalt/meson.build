@@ -10,6 +10,9 @@ py.install_sources(
   'benchmarking.py',
   'mix.py',
   'fracture.py',
+  'analysis.py',
+  'io.py',
+  'cli_scenes.py',
   subdir: 'dem_asphalt')
 
 py.install_sources(
@@ -29,6 +32,10 @@ py.install_sources(
 py.install_sources(
   'scenes/__init__.py',
   'scenes/packing.py',
+  'scenes/sample.py',
+  'scenes/gyratory.py',
+  'scenes/creep.py',
+  'scenes/cft.py',
   subdir: 'dem_asphalt/scenes')
 
 py.install_sources(

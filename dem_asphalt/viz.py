@@ -12,7 +12,8 @@ from matplotlib.ticker import NullFormatter
 __all__ = ["relaxation_modulus_figure", "ramp_figure", "contact_history_figure",
            "speed_vs_error_figure", "regimes_figure", "tangential_figure", "gradation_figure",
            "mass_vs_number_figure", "film_thickness_figure", "weibull_figure", "strengths_figure",
-           "compression_figure"]
+           "compression_figure", "air_voids_figure", "force_distribution_figure",
+           "cft_figure", "creep_figure", "sample_figure"]
 
 
 def _fig(ncols=1, width=5.0, height=3.6):
@@ -270,4 +271,95 @@ def compression_figure(result, radius: float, neighbour_radius: float, film_thic
     a2.set_aspect("equal")
     a2.set_xlabel("load axis x [mm]")
     a2.set_ylabel("along the plane normal n_f [mm]")
+    return fig
+
+
+def air_voids_figure(curves: dict, *, change: bool = True) -> Figure:
+    """Air voids per gyration: label -> (gyrations, air voids); change=True plots Va - Va(0)
+    in percentage points, as the paper does."""
+    fig, (ax,) = _fig()
+    for label, (g, va) in curves.items():
+        va = np.asarray(va, dtype=float)
+        y = 100 * (va - va[0]) if change else 100 * va
+        ax.plot(g, y, "o-", ms=3, label=label)
+    ax.set_xlabel("gyration")
+    ax.set_ylabel("change of air voids [%-points]" if change else "air voids [%]")
+    ax.set_title("gyratory compaction")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def force_distribution_figure(distributions: dict) -> Figure:
+    """Cumulative distributions of F/R0s^2 (label -> ascending values [Pa]), log x."""
+    fig, (ax,) = _fig()
+    for label, f in distributions.items():
+        f = np.asarray(f, dtype=float)
+        if f.size == 0:
+            continue
+        ax.semilogx(f / 1e6, np.arange(1, f.size + 1) / f.size, label=label)
+    ax.set_xlabel("normalised contact force F / R$_{0s}^2$ [MPa]")
+    ax.set_ylabel("cumulative fraction of contacts")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def cft_figure(curves: dict) -> Figure:
+    """Compaction flow test: label -> (displacement, pressure, uplift) [m, Pa, m]; pressure and
+    uplift against the strip displacement, side by side."""
+    fig, (a, b) = _fig(2)
+    for label, (d, p, u) in curves.items():
+        a.plot(np.asarray(d) * 1e3, np.asarray(p) / 1e3, label=label)
+        b.plot(np.asarray(d) * 1e3, np.asarray(u) * 1e3, label=label)
+    a.set_xlabel("strip displacement [mm]")
+    a.set_ylabel("strip pressure [kPa]")
+    b.set_xlabel("strip displacement [mm]")
+    b.set_ylabel("uplift of the free surface [mm]")
+    for ax in (a, b):
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    return fig
+
+
+def creep_figure(curves: dict) -> Figure:
+    """Constant-load creep: label -> (time [s], vertical strain)."""
+    fig, (ax,) = _fig()
+    for label, (t, e) in curves.items():
+        ax.plot(t, 100 * np.asarray(e), label=label)
+    ax.set_xlabel("time from the start of loading [s]")
+    ax.set_ylabel("vertical strain [%]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def sample_figure(x, radius, *, color=None, title: str = "", clabel: str = "") -> Figure:
+    """A side view (x-z) and a top view (x-y) of the particles drawn as circles to scale [mm]."""
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Circle
+
+    x = np.asarray(x) * 1e3
+    r = np.asarray(radius) * 1e3
+    fig, axes = _fig(2, width=4.2, height=4.2)
+    for ax, (c0, c1), name in zip(axes, ((0, 2), (0, 1)), ("side view (x-z)", "top view (x-y)"),
+                                  strict=True):
+        order = np.argsort(x[:, 3 - c1 - c0 if c1 == 2 else 2])
+        patches = [Circle((x[k, c0], x[k, c1]), r[k]) for k in order]
+        coll = PatchCollection(patches, edgecolor="k", linewidth=0.2, cmap="viridis")
+        if color is not None:
+            coll.set_array(np.asarray(color, dtype=float)[order])
+        else:
+            coll.set_facecolor("0.7")
+        ax.add_collection(coll)
+        ax.set_xlim(x[:, c0].min() - r.max(), x[:, c0].max() + r.max())
+        ax.set_ylim(x[:, c1].min() - r.max(), x[:, c1].max() + r.max())
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [mm]")
+        ax.set_ylabel("z [mm]" if c1 == 2 else "y [mm]")
+        ax.set_title(name, fontsize=9)
+    if color is not None:
+        fig.colorbar(coll, ax=axes[-1], label=clabel, shrink=0.8)
+    if title:
+        fig.suptitle(title)
     return fig

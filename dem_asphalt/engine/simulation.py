@@ -562,6 +562,31 @@ class Simulation:
         nw = len(self.walls)
         return -self._wall_pp.reshape(self.state.n, nw, 3)[:, k, :].sum(axis=0)
 
+    def place_wall(self, k: int, point) -> None:
+        """Move wall k to ``point`` (its contact histories are kept; a wall moved into particles
+        would start overlapping them: place it clear of the sample)."""
+        self._wall_point[k] = v.finite_array("point", point, shape=(3,))
+
+    def set_wall_velocity(self, k: int, velocity) -> None:
+        self._wall_velocity[k] = v.finite_array("velocity", velocity, shape=(3,))
+
+    def set_wall_force(self, k: int, force) -> None:
+        """The applied force [N] of force-controlled wall k (one with a mass)."""
+        if self._wall_inv_mass[k] == 0.0:
+            raise ValueError(f"wall {k} has no mass: it is not force-controlled")
+        self._wall_applied[k] = v.finite_array("force", force, shape=(3,))
+
+    def set_wall_gyration(self, k: int, tilt: float, omega: float, phase: float) -> None:
+        """Prescribe n(t) = s (sin a cos(w t + p), sin a sin(w t + p), cos a) from now on
+        (t the simulation time; s the sign of the wall normal's z component)."""
+        v.in_range("tilt", tilt, 0.0, math.pi / 2, hi_open=True)
+        sign = self._wall_gyration[k, 3] if self._wall_gyration[k, 0] >= 0 else (
+            1.0 if self._wall_normal[k, 2] >= 0 else -1.0)
+        self._wall_gyration[k] = (tilt, v.real("omega", omega), v.real("phase", phase), sign)
+        ph = omega * self.time + phase
+        self._wall_normal[k] = sign * np.array([math.sin(tilt) * math.cos(ph),
+                                                math.sin(tilt) * math.sin(ph), math.cos(tilt)])
+
     def wall_position(self, k: int) -> np.ndarray:
         return self._wall_point[k].copy()
 

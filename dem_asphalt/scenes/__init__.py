@@ -1,5 +1,11 @@
-"""Scenes built on the engine: packing so far."""
+"""Scenes built on the engine: packing, and the paper's laboratory tests (PHYSICS §9)."""
 
+from .cft import CFTResult, CompactionFlowTest
+from .creep import CreepResult, CreepTest
+from .gyratory import GyratoryCompaction, GyratoryResult
 from .packing import SettleResult, random_gas, settle
+from .sample import Sample, inertial_number, prepare_sample, quasi_static_mass_scaling
 
-__all__ = ["SettleResult", "random_gas", "settle"]
+__all__ = ["CFTResult", "CompactionFlowTest", "CreepResult", "CreepTest", "GyratoryCompaction",
+           "GyratoryResult", "Sample", "SettleResult", "inertial_number", "prepare_sample",
+           "quasi_static_mass_scaling", "random_gas", "settle"]

@@ -9,7 +9,8 @@ falls below a threshold.
   E_kin < threshold * sum m g z (true masses; PLACEHOLDER 1e-6, PHYSICS §9.1), then switches
   damping off.
 
-Only the box container exists so far (the cylinder comes with the cylinder wall).
+Containers: a box [0, width] x [0, depth] x [0, H], or (``cylinder=True``) a cylinder of
+diameter ``width`` with its axis on the z axis (x^2 + y^2 <= (D/2)^2), 0 <= z <= H.
 """
 
 from __future__ import annotations
@@ -26,21 +27,23 @@ __all__ = ["random_gas", "settle", "SettleResult"]
 
 
 def random_gas(radii, width: float, depth: float | None = None, *, packing_fraction: float = 0.3,
-               rng, max_tries: int = 10_000):
-    """Centres (n, 3) [m] of non-overlapping spheres of ``radii`` in a box width x depth x H,
-    and H, with H set by the packing fraction. Returns (x, height)."""
+               rng, max_tries: int = 10_000, cylinder: bool = False):
+    """Centres (n, 3) [m] of non-overlapping spheres of ``radii`` in a box width x depth x H (or a
+    cylinder of diameter ``width``), and H, with H set by the packing fraction
+    sum (4 pi/3) R^3 / V = packing_fraction. Returns (x, height)."""
     r = v.finite_array("radii", radii, ndim=1)
     if r.size == 0 or np.any(r <= 0):
         raise ValueError("radii must be a non-empty array of values > 0 (valid range (0, inf))")
     w = v.positive("width", width)
-    d = w if depth is None else v.positive("depth", depth)
+    d = w if depth is None or cylinder else v.positive("depth", depth)
     phi = v.in_range("packing_fraction", packing_fraction, 0.0, 0.5, lo_open=True)
     if 2 * r.max() >= min(w, d):
-        raise ValueError(f"the largest particle (diameter {2 * r.max():g} m) does not fit the box "
-                         f"({w:g} x {d:g} m)")
+        raise ValueError(f"the largest particle (diameter {2 * r.max():g} m) does not fit the "
+                         f"container ({w:g} x {d:g} m)")
     gen = _rng(rng)
     volume = 4.0 / 3.0 * math.pi * float(np.sum(r**3))
-    height = volume / (phi * w * d)
+    height = volume / (phi * (math.pi / 4 * w * w if cylinder else w * d))
+    shift = np.array([0.5 * w, 0.5 * w, 0.0]) if cylinder else np.zeros(3)
     cell = 2.0 * r.max()
     dims = np.maximum(1, np.floor(np.array([w, d, height]) / cell).astype(int))
     grid: dict = {}
@@ -51,6 +54,8 @@ def random_gas(radii, width: float, depth: float | None = None, *, packing_fract
         rk = r[k]
         for _ in range(int(max_tries)):
             p = gen.uniform(lo[k], [w - rk, d - rk, height - rk])
+            if cylinder and (p[0] - 0.5 * w) ** 2 + (p[1] - 0.5 * w) ** 2 > (0.5 * w - rk) ** 2:
+                continue
             c = np.minimum((p / cell).astype(int), dims - 1)
             ok = True
             for a in range(c[0] - 1, c[0] + 2):
@@ -73,7 +78,7 @@ def random_gas(radii, width: float, depth: float | None = None, *, packing_fract
         else:
             raise ValueError(f"could not place particle {k} (radius {rk:g} m) in {max_tries} tries: "
                              f"packing_fraction = {phi:g} is too high for random insertion here")
-    return x, height
+    return x - shift, height
 
 
 @dataclass

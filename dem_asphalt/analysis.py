@@ -1,0 +1,53 @@
+"""Measures of a compacted sample: air voids, uplift, normal contact force distributions.
+
+* air voids (PHYSICS §9.3): Va = 1 - V_material / V_enclosure, V_material = sum (4 pi/3)(r + t)^3
+  (stones + binder + fines, Eq 1), V_enclosure = pi D^2/4 H for a cylinder of height H.
+* uplift (PHYSICS §9.2): the mean of the k = 10 highest material points z_i + R_i (R = r + t).
+* normal contact forces normalised as F / R0s^2 [Pa], R0s = r_i r_j / (r_i + r_j) the stone
+  radius of the contact (the quantity Eq 8 compares with the strength sigma_F).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import _validate as v
+
+__all__ = ["cylinder_air_voids", "top_surface", "normalised_contact_forces", "empirical_cdf"]
+
+
+def cylinder_air_voids(material_volume: float, diameter: float, height: float) -> float:
+    """1 - V_material / (pi D^2/4 H) (may be negative once films overlap strongly)."""
+    vm = v.positive("material_volume", material_volume)
+    d = v.positive("diameter", diameter)
+    h = v.positive("height", height)
+    return 1.0 - vm / (math.pi / 4.0 * d * d * h)
+
+
+def top_surface(z, radius, k: int = 10) -> float:
+    """Mean of the k largest z_i + R_i [m]."""
+    top = np.asarray(z, dtype=float) + np.asarray(radius, dtype=float)
+    if int(k) != k or not 1 <= k <= top.size:
+        raise ValueError(f"k = {k!r} is outside the valid range [1, {top.size}]")
+    return float(np.mean(np.sort(top)[-int(k):]))
+
+
+def normalised_contact_forces(sim) -> np.ndarray:
+    """F / R0s^2 [Pa] of every compressive particle-particle contact of a binder-film run,
+    ascending (the total normal force: binder and stone parts)."""
+    if not getattr(sim, "_binder", False):
+        raise ValueError("normalised_contact_forces needs a binder-film simulation")
+    f = sim.pair_forces[:, 0]
+    rs = sim.state.stone_radius
+    i, j = sim.pairs[:, 0], sim.pairs[:, 1]
+    r0 = rs[i] * rs[j] / (rs[i] + rs[j])
+    keep = f > 0.0
+    return np.sort(f[keep] / r0[keep] ** 2)
+
+
+def empirical_cdf(values):
+    """(sorted values, fraction <= value) for a cumulative distribution plot."""
+    x = np.sort(np.asarray(values, dtype=float))
+    return x, np.arange(1, x.size + 1) / max(x.size, 1)

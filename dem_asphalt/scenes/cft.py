@@ -1,0 +1,158 @@
+"""Compaction flow test (PHYSICS §9.2).
+
+A box L x W (paper: 150 x 100 mm, filled to about 100 mm) holds the settled sample; a loading
+strip (a finite rectangle, 50 x 100 mm, the full width) at the end x in [0, 50 mm] moves down at
+15 mm/min. Records the strip pressure (strip force / strip area) against the strip displacement and the
+uplift: the increase of the mean of the 10 highest material points z_i + R_i of the whole sample.
+The strip is placed 0.1 mm above the highest material point under it and approaches at 10x the
+test speed until it first touches the sample (a settled sample with a viscoelastic binder still
+creeps under its own weight); displacement and uplift count from that instant.
+
+Sizes: ``quick`` (300 stones in a 60 x 40 mm box, 20 mm strip, 5 mm travel: the start of the
+test only, where the paper sees compression before uplift) and ``paper`` (5000 stones, the
+paper's box and strip, 40 mm travel: a PLACEHOLDER, the paper's axis range is not known).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import _validate as v
+from ..analysis import top_surface
+from ..engine import RectangleWall
+from ..mix import MixDesign
+from .sample import Sample, check_size, inertial_number, prepare_sample, quasi_static_mass_scaling
+
+__all__ = ["CompactionFlowTest", "CFTResult"]
+
+SIZES = {"quick": {"length": 0.06, "width": 0.04, "strip_length": 0.02, "n_stones": 300,
+                   "travel": 0.005},
+         "paper": {"length": 0.15, "width": 0.10, "strip_length": 0.05, "n_stones": 5000,
+                   "travel": 0.04}}
+
+
+@dataclass
+class CFTResult:
+    """``displacement`` [m] of the strip, ``pressure`` [Pa] under it, ``uplift`` [m];
+    ``time`` [s] from the start of loading; ``parameters``, ``checks``."""
+
+    time: np.ndarray
+    displacement: np.ndarray
+    pressure: np.ndarray
+    uplift: np.ndarray
+    parameters: dict
+    checks: dict
+    sample: Sample = field(repr=False)
+    wall_time: float = 0.0
+
+
+class CompactionFlowTest:
+    """``CompactionFlowTest(mix, 150).run()``. speed [m/s] of the strip (15 mm/min); travel [m];
+    mass_scaling None: from the inertial number at the strip's strain rate v / H and a pressure
+    of 10 kPa (the early test, PHYSICS §10.2)."""
+
+    def __init__(self, mix: MixDesign, temperature_c: float = 150.0, *, size: str = "quick",
+                 length: float | None = None, width: float | None = None,
+                 strip_length: float | None = None, n_stones: int | None = None,
+                 speed: float = 0.25e-3, travel: float | None = None,
+                 mass_scaling: float | None = None, dt: float | None = None, seed: int = 2019,
+                 binder: bool = True, fracture: bool = True, inertial_target: float = 1e-3,
+                 num_threads: int | None = None):
+        if not isinstance(mix, MixDesign):
+            raise ValueError(f"mix must be a MixDesign, got {mix!r}")
+        d = SIZES[check_size(size)]
+        self.mix, self.temperature_c, self.size = mix, v.real("temperature_c", temperature_c), size
+        self.length = v.positive("length", d["length"] if length is None else length)
+        self.width = v.positive("width", d["width"] if width is None else width)
+        self.strip_length = v.positive("strip_length",
+                                       d["strip_length"] if strip_length is None else strip_length)
+        if self.strip_length >= self.length:
+            raise ValueError(f"strip_length = {self.strip_length:g} m is outside the valid range "
+                             f"(0, {self.length:g}) m (the box length)")
+        self.n_stones = int(d["n_stones"] if n_stones is None else n_stones)
+        self.speed = v.positive("speed", speed)
+        self.travel = v.positive("travel", d["travel"] if travel is None else travel)
+        self.mass_scaling = None if mass_scaling is None else v.positive("mass_scaling", mass_scaling)
+        self.dt = None if dt is None else v.positive("dt", dt)
+        self.seed, self.binder, self.fracture = seed, binder, fracture
+        self.inertial_target = v.positive("inertial_target", inertial_target)
+        self.num_threads = num_threads
+
+    @property
+    def strip_area(self) -> float:
+        return self.strip_length * self.width
+
+    def run(self, progress: bool = True) -> CFTResult:
+        from tqdm.auto import tqdm
+
+        t_start = time.perf_counter()
+        d_mean = 2.0 * float(np.mean(self.mix.sample(n=2000, rng=self.seed)[0]))
+        # the strain rate v/H with H about the box length's worth of sample (PHYSICS §10.2)
+        rate = self.speed / (0.5 * self.length)
+        s = self.mass_scaling or quasi_static_mass_scaling(rate, d_mean, self.mix.stone.density,
+                                                           1e4, self.inertial_target)
+        strip = RectangleWall((0.5 * self.strip_length, 0.5 * self.width, 10.0), (0, 0, -1),
+                              (1, 0, 0), size=(self.strip_length, self.width))
+        smp = prepare_sample(self.mix, temperature_c=self.temperature_c, n_stones=self.n_stones,
+                             container=("box", self.length, self.width), mass_scaling=s,
+                             seed=self.seed, extra_walls=[strip], binder=self.binder,
+                             fracture=self.fracture, dt=self.dt, num_threads=self.num_threads,
+                             progress=progress)
+        sim, k = smp.sim, smp.extra_walls[0]
+        st = sim.state
+        under = st.x[:, 0] - st.radius < self.strip_length
+        z_strip = float(np.max(st.x[under, 2] + st.radius[under])) + 1e-4
+        sim.place_wall(k, (0.5 * self.strip_length, 0.5 * self.width, z_strip))
+        # approach at 10x the test speed until the strip first touches the sample
+        sim.set_wall_velocity(k, (0.0, 0.0, -10.0 * self.speed))
+        probe = max(1, int(round(1e-5 / (10.0 * self.speed * sim.dt))))     # every 0.01 mm
+        t_placed = sim.time
+        while float(sim.wall_force(k)[2]) == 0.0:
+            if z_strip - float(sim.wall_position(k)[2]) > z_strip:
+                raise RuntimeError("the strip reached the floor without touching the sample")
+            sim.advance(probe)
+        z_strip = float(sim.wall_position(k)[2])
+        approach = sim.time - t_placed
+        sim.set_wall_velocity(k, (0.0, 0.0, -self.speed))
+        top0 = top_surface(st.x[:, 2], st.radius)
+        steps = int(round(self.travel / (self.speed * sim.dt)))
+        chunk = max(1, int(round(1e-4 / (self.speed * sim.dt))))     # a record every 0.1 mm
+        rec = {"time": [0.0], "displacement": [0.0], "pressure": [0.0], "uplift": [0.0]}
+        t0 = sim.time
+        bar = tqdm(total=steps, desc="cft", unit="step", disable=None if progress else True)
+        left = steps
+        strip_sum_error = 0.0
+        while left > 0:
+            n = min(chunk, left)
+            sim.advance(n)
+            left -= n
+            bar.update(n)
+            rec["time"].append(sim.time - t0)
+            rec["displacement"].append(z_strip - float(sim.wall_position(k)[2]))
+            f = float(sim.wall_force(k)[2])
+            rec["pressure"].append(f / self.strip_area)
+            rec["uplift"].append(top_surface(st.x[:, 2], st.radius) - top0)
+            # the strip force is the sum of the particle-strip contact forces (a check)
+            nw = len(sim.walls)
+            direct = float(np.sum(sim.wall_forces.reshape(st.n, nw, 3)[:, k, 0]))
+            strip_sum_error = max(strip_sum_error, abs(direct - f) / max(abs(f), 1e-12))
+        bar.close()
+        out = {key: np.asarray(val) for key, val in rec.items()}
+        lo = np.array([0.0, 0.0, 0.0])
+        hi = np.array([self.length, self.width, z_strip + 1.0])
+        outside = int(np.count_nonzero(np.any((st.x < lo) | (st.x > hi), axis=1)))
+        checks = {"inertial_number_early": inertial_number(rate, d_mean, s * self.mix.stone.density, 1e4),
+                  "strip_force_vs_contact_sum": strip_sum_error, "particles_outside_box": outside}
+        params = {"scene": "cft", "size": self.size, "length_m": self.length, "width_m": self.width,
+                  "strip_length_m": self.strip_length, "strip_area_m2": self.strip_area,
+                  "speed_m_s": self.speed, "travel_m": self.travel,
+                  "approach_speed_m_s": 10.0 * self.speed, "approach_time_s": approach,
+                  "travel_placeholder": self.size == "paper", "strip_start_height_m": z_strip,
+                  "inertial_target": self.inertial_target, "mean_stone_diameter_m": d_mean,
+                  **smp.parameters}
+        return CFTResult(out["time"], out["displacement"], out["pressure"], out["uplift"], params,
+                         checks, smp, time.perf_counter() - t_start)

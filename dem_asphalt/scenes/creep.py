@@ -1,0 +1,98 @@
+"""Constant-load creep (PHYSICS §9.4): the gyratory sample under a flat plate, P = 600 kPa ramped
+over 1 s (PLACEHOLDER ramp, as in the gyratory test) and held for 200 s, no gyration.
+
+Records the vertical strain (H0 - H(t)) / H0, H0 the plate height when it is placed on the
+sample (0.1 mm above its highest point) and H(t) the plate height. The paper: with the new model
+a rapid deformation in the first ~2 s, then essentially constant; with Burgers nearly linear
+growth after the rapid part.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import _validate as v
+from .gyratory import GyratoryCompaction, _outside, place_plate, ramp_plate
+from .sample import Sample
+
+__all__ = ["CreepTest", "CreepResult"]
+
+HOLD = {"quick": 4.0, "paper": 200.0}
+
+
+@dataclass
+class CreepResult:
+    """``time`` [s] from the start of loading, ``strain`` (H0 - H)/H0, ``height`` [m],
+    ``pressure`` [Pa] on the plate; ``parameters``, ``checks``."""
+
+    time: np.ndarray
+    strain: np.ndarray
+    height: np.ndarray
+    pressure: np.ndarray
+    parameters: dict
+    checks: dict
+    sample: Sample = field(repr=False)
+    wall_time: float = 0.0
+
+
+class CreepTest:
+    """``CreepTest(mix, 150).run()``: the options of GyratoryCompaction (the same sample) plus
+    ``hold_time`` [s] (quick 4 s, paper 200 s)."""
+
+    def __init__(self, mix, temperature_c: float = 150.0, *, size: str = "quick",
+                 hold_time: float | None = None, **kw):
+        for bad in ("gyrations", "tilt_deg", "speed_rev_s", "force_gyrations"):
+            if bad in kw:
+                raise ValueError(f"{bad} is not an option of the creep test")
+        self._g = GyratoryCompaction(mix, temperature_c, size=size, **kw)
+        self.size = size
+        self.hold_time = v.positive("hold_time", HOLD[size] if hold_time is None else hold_time)
+
+    def run(self, progress: bool = True) -> CreepResult:
+        from tqdm.auto import tqdm
+
+        g = self._g
+        t_start = time.perf_counter()
+        smp = g._prepare(progress, tilt=0.0)
+        sim, k = smp.sim, smp.extra_walls[0]
+        area = math.pi / 4.0 * g.diameter**2
+        place_plate(smp, g.diameter, 0.0)
+        h0 = float(sim.wall_position(k)[2])
+        chunk = max(1, int(round(0.01 / sim.dt)))              # a record every 10 ms
+        hold = int(round(self.hold_time / sim.dt))
+        ramp = int(round(g.ramp_time / sim.dt))
+        rec = {"time": [0.0], "height": [h0], "pressure": [0.0]}
+        t0 = sim.time
+
+        def record(_applied=None):
+            rec["time"].append(sim.time - t0)
+            rec["height"].append(float(sim.wall_position(k)[2]))
+            rec["pressure"].append(float(sim.wall_force(k)[2]) / area)
+
+        bar = tqdm(total=ramp + hold, desc="creep", unit="step", disable=None if progress else True)
+        ramp_plate(sim, k, g.pressure, area, g.ramp_time, chunk, bar, record)
+        left = hold
+        while left > 0:
+            n = min(chunk, left)
+            sim.advance(n)
+            left -= n
+            bar.update(n)
+            record()
+        bar.close()
+        out = {key: np.asarray(val) for key, val in rec.items()}
+        held = out["time"] > g.ramp_time + 0.5
+        p_dev = out["pressure"][held] / g.pressure - 1.0
+        checks = {"inertial_number": smp.parameters["inertial_number"],
+                  "pressure_mean_deviation": float(np.mean(p_dev)) if p_dev.size else 0.0,
+                  "particles_outside_mould": _outside(sim, g.diameter, out["height"][-1])}
+        params = {"scene": "creep", "size": self.size, "diameter_m": g.diameter,
+                  "diameter_placeholder": True, "pressure_pa": g.pressure, "ramp_time_s": g.ramp_time,
+                  "ramp_placeholder": True, "hold_time_s": self.hold_time,
+                  "plate_mass_kg": 1.0 / sim._wall_inv_mass[k], "plate_mass_placeholder": True,
+                  "initial_height_m": h0, **smp.parameters}
+        return CreepResult(out["time"], (h0 - out["height"]) / h0, out["height"], out["pressure"],
+                           params, checks, smp, time.perf_counter() - t_start)

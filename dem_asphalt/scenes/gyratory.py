@@ -1,0 +1,238 @@
+"""Gyratory compaction (PHYSICS §9.3).
+
+After settling (§9.1) a plate tilted 1 degree is placed on the sample; the vertical pressure P
+(600 kPa) is ramped linearly over 1 s with the tilt fixed, then the tilt turns at 0.5 rev/s:
+
+    n(t) = -(sin a cos w(t - t1), sin a sin w(t - t1), cos a),   w = 2 pi x 0.5 rev/s,
+
+while the plate is force-controlled vertically (m z'' = -P A + F_particles,z). The mould (floor
+and cylinder) is fixed. After every gyration (2 s) the air voids
+Va = 1 - V_material / (pi D^2/4 H) are recorded, H the plate height at the axis; also the number of
+fractured stones and, at chosen gyrations, the distribution of F/R0s^2 over the contacts.
+
+Sizes: ``quick`` (300 stones in a 50 mm mould, 5 gyrations: a couple of minutes on 2 cores)
+and ``paper`` (5000 stones in the 100 mm mould, 100 gyrations). The mould diameter of the paper
+is not stated: 100 mm is a PLACEHOLDER (PHYSICS §9.3). The plate's mass is a PLACEHOLDER: the
+sample's inertial (scaled) mass, so that the plate is as slow as the sample.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import _validate as v
+from ..analysis import cylinder_air_voids, normalised_contact_forces
+from ..engine import PlaneWall
+from ..mix import MixDesign
+from .sample import Sample, check_size, inertial_number, prepare_sample, quasi_static_mass_scaling
+
+__all__ = ["GyratoryCompaction", "GyratoryResult"]
+
+SIZES = {"quick": {"diameter": 0.05, "n_stones": 300, "gyrations": 5},
+         "paper": {"diameter": 0.10, "n_stones": 5000, "gyrations": 100}}
+
+
+@dataclass
+class GyratoryResult:
+    """Per gyration (index 0 = after the ramp, before gyrating): ``gyration``, ``air_voids``,
+    ``height`` [m], ``fractured``; the time series ``series`` (time, height, pressure);
+    ``force_distributions`` {gyration: ascending F/R0s^2 [Pa]}; ``parameters`` (every value used)
+    and ``checks`` (inertial number, kinetic/elastic energy ratio, pressure hold)."""
+
+    gyration: np.ndarray
+    air_voids: np.ndarray
+    height: np.ndarray
+    fractured: np.ndarray
+    series: dict
+    force_distributions: dict
+    parameters: dict
+    checks: dict
+    sample: Sample = field(repr=False)
+    wall_time: float = 0.0
+
+    @property
+    def air_void_change(self) -> np.ndarray:
+        """Va - Va(gyration 0), as the paper plots it."""
+        return self.air_voids - self.air_voids[0]
+
+
+class GyratoryCompaction:
+    """The gyratory compactor as a scene: ``GyratoryCompaction(mix, 150).run()``.
+
+    mix: a MixDesign; temperature_c: binder temperature [°C] (PLACEHOLDER binder sets). Every
+    option has the paper's value or a labelled PLACEHOLDER; size picks the defaults of diameter,
+    n_stones and gyrations. mass_scaling None: chosen from the inertial number (§10.2) for the
+    gyration's shear rate 2 w a, the mean stone diameter and P.
+    """
+
+    def __init__(self, mix: MixDesign, temperature_c: float = 150.0, *, size: str = "quick",
+                 diameter: float | None = None, n_stones: int | None = None,
+                 gyrations: int | None = None, pressure: float = 600e3, ramp_time: float = 1.0,
+                 tilt_deg: float = 1.0, speed_rev_s: float = 0.5, mass_scaling: float | None = None,
+                 dt: float | None = None, seed: int = 2019, binder: bool = True,
+                 friction: float | None = None, fracture: bool = True, force_gyrations=None,
+                 inertial_target: float = 1e-3, num_threads: int | None = None):
+        if not isinstance(mix, MixDesign):
+            raise ValueError(f"mix must be a MixDesign, got {mix!r}")
+        d = SIZES[check_size(size)]
+        self.mix, self.temperature_c, self.size = mix, v.real("temperature_c", temperature_c), size
+        self.diameter = v.positive("diameter", d["diameter"] if diameter is None else diameter)
+        self.n_stones = int(d["n_stones"] if n_stones is None else n_stones)
+        self.gyrations = d["gyrations"] if gyrations is None else gyrations
+        if int(self.gyrations) != self.gyrations or self.gyrations < 1:
+            raise ValueError(f"gyrations = {gyrations!r} is outside the valid range: integers >= 1")
+        self.gyrations = int(self.gyrations)
+        self.pressure = v.positive("pressure", pressure)
+        self.ramp_time = v.positive("ramp_time", ramp_time)
+        self.tilt = math.radians(v.in_range("tilt_deg", tilt_deg, 0.0, 10.0, lo_open=True))
+        self.speed = v.positive("speed_rev_s", speed_rev_s)
+        self.mass_scaling = None if mass_scaling is None else v.positive("mass_scaling", mass_scaling)
+        self.dt = None if dt is None else v.positive("dt", dt)
+        self.seed, self.binder, self.friction, self.fracture = seed, binder, friction, fracture
+        self.inertial_target = v.positive("inertial_target", inertial_target)
+        self.num_threads = num_threads
+        fg = (1, self.gyrations) if force_gyrations is None else tuple(force_gyrations)
+        for g in fg:
+            if int(g) != g or not 0 <= g <= self.gyrations:
+                raise ValueError(f"force_gyrations contains {g!r}: valid range integers "
+                                 f"[0, {self.gyrations}]")
+        self.force_gyrations = tuple(sorted({int(g) for g in fg}))
+
+    @property
+    def omega(self) -> float:
+        return 2.0 * math.pi * self.speed
+
+    def strain_rate(self) -> float:
+        """Shear rate of the gyration, 2 w a (PHYSICS §10.2: about 0.11 /s)."""
+        return 2.0 * self.omega * self.tilt
+
+    def _prepare(self, progress, tilt=None):
+        tilt = self.tilt if tilt is None else tilt
+        d_mean = 2.0 * float(np.mean(self.mix.sample(n=2000, rng=self.seed)[0]))
+        s = self.mass_scaling or quasi_static_mass_scaling(self.strain_rate(), d_mean,
+                                                           self.mix.stone.density, self.pressure,
+                                                           self.inertial_target)
+        plate = PlaneWall((0, 0, 10.0), (0, 0, -1), mass=1.0,
+                          gyration=(tilt, 0.0, 0.0) if tilt > 0 else None)
+        smp = prepare_sample(self.mix, temperature_c=self.temperature_c, n_stones=self.n_stones,
+                             container=("cylinder", self.diameter), mass_scaling=s, seed=self.seed,
+                             extra_walls=[plate], binder=self.binder, friction=self.friction,
+                             fracture=self.fracture, dt=self.dt, num_threads=self.num_threads,
+                             progress=progress)
+        if 2 * float(smp.sim.state.radius.max()) >= self.diameter:
+            raise ValueError("the largest particle does not fit the mould")
+        smp.parameters["inertial_number"] = inertial_number(self.strain_rate(), d_mean,
+                                                            s * self.mix.stone.density, self.pressure)
+        smp.parameters["mean_stone_diameter_m"] = d_mean
+        return smp
+
+    def run(self, progress: bool = True) -> GyratoryResult:
+        from tqdm.auto import tqdm
+
+        t_start = time.perf_counter()
+        smp = self._prepare(progress)
+        sim = smp.sim
+        k = smp.extra_walls[0]
+        area = math.pi / 4.0 * self.diameter**2
+        place_plate(smp, self.diameter, self.tilt)
+        dt = sim.dt
+        per_gyr = int(round(1.0 / (self.speed * dt)))
+        chunk = max(1, per_gyr // 100)
+        ramp_steps = int(round(self.ramp_time / dt))
+        total = ramp_steps + self.gyrations * per_gyr
+        series = {"time": [], "height": [], "pressure": [], "applied_pressure": []}
+        vm = smp.material_volume
+
+        def record(applied):
+            series["time"].append(sim.time)
+            series["height"].append(float(sim.wall_position(k)[2]))
+            series["pressure"].append(float(sim.wall_force(k)[2]) / area)
+            series["applied_pressure"].append(applied)
+
+        def voids():
+            return cylinder_air_voids(vm, self.diameter, float(sim.wall_position(k)[2]))
+
+        bar = tqdm(total=total, desc="gyratory", unit="step", disable=None if progress else True)
+        t0 = sim.time
+        ramp_plate(sim, k, self.pressure, area, self.ramp_time, chunk, bar, record)
+        sim.set_wall_force(k, (0.0, 0.0, -self.pressure * area))
+        # 2. gyration: the tilt turns from phase 0 at this instant
+        sim.set_wall_gyration(k, self.tilt, self.omega, -self.omega * sim.time)
+        gyr, va, height = [0], [voids()], [float(sim.wall_position(k)[2])]
+        frac = [int(np.count_nonzero(sim.fracture_state.fractured))]
+        forces = {0: normalised_contact_forces(sim)} if 0 in self.force_gyrations and self.binder else {}
+        ke_ratio = []
+        for g in range(1, self.gyrations + 1):
+            left = per_gyr
+            while left > 0:
+                n = min(chunk, left)
+                sim.advance(n)
+                left -= n
+                bar.update(n)
+                record(self.pressure)
+            e = sim.energy()
+            stored = e.get("elastic_stones", e.get("elastic", 0.0))
+            ke_ratio.append((e["kinetic"] + e["rotational"]) / stored if stored > 0 else math.inf)
+            gyr.append(g)
+            va.append(voids())
+            height.append(float(sim.wall_position(k)[2]))
+            frac.append(int(np.count_nonzero(sim.fracture_state.fractured)))
+            if g in self.force_gyrations and self.binder:
+                forces[g] = normalised_contact_forces(sim)
+        bar.close()
+        ser = {key: np.asarray(val) for key, val in series.items()}
+        gyrating = ser["time"] > t0 + self.ramp_time + 0.1 / self.speed
+        p_dev = ser["pressure"][gyrating] / self.pressure - 1.0
+        checks = {"inertial_number": smp.parameters["inertial_number"],
+                  "kinetic_to_elastic_max": float(np.max(ke_ratio)),
+                  "pressure_mean_deviation": float(np.mean(p_dev)) if p_dev.size else 0.0,
+                  "pressure_rms_deviation": float(np.sqrt(np.mean(p_dev**2))) if p_dev.size else 0.0,
+                  "particles_outside_mould": _outside(sim, self.diameter, height[-1])}
+        params = {"scene": "gyratory", "size": self.size, "diameter_m": self.diameter,
+                  "diameter_placeholder": True, "gyrations": self.gyrations, "pressure_pa": self.pressure,
+                  "ramp_time_s": self.ramp_time, "tilt_deg": math.degrees(self.tilt),
+                  "speed_rev_s": self.speed, "plate_mass_kg": 1.0 / sim._wall_inv_mass[k],
+                  "plate_mass_placeholder": True, "steps_per_gyration": per_gyr,
+                  "inertial_target": self.inertial_target, **smp.parameters}
+        return GyratoryResult(np.asarray(gyr), np.asarray(va), np.asarray(height), np.asarray(frac),
+                              ser, forces, params, checks, smp, time.perf_counter() - t_start)
+
+
+def place_plate(smp: Sample, diameter: float, tilt: float) -> None:
+    """Give the scene's plate its mass (PLACEHOLDER: the sample's inertial mass) and place it
+    clear of the sample: its lowest rim point 0.1 mm above the highest material point."""
+    sim, k = smp.sim, smp.extra_walls[0]
+    sim._wall_inv_mass[k] = 1.0 / float(np.sum(sim.state.inertial_mass))
+    sim.place_wall(k, (0.0, 0.0, smp.top() + 0.5 * diameter * math.tan(tilt) + 1e-4))
+    sim.set_wall_velocity(k, (0.0, 0.0, 0.0))
+
+
+def ramp_plate(sim, k: int, pressure: float, area: float, ramp_time: float, chunk: int, bar,
+               record) -> None:
+    """Ramp the plate's applied pressure linearly from 0 to ``pressure`` over ``ramp_time``
+    (piecewise constant over chunks of ``chunk`` steps, each at its mid-time value), calling
+    record(applied pressure) after every chunk; ends with the full pressure applied."""
+    dt, t0 = sim.dt, sim.time
+    steps = int(round(ramp_time / dt))
+    done = 0
+    while done < steps:
+        n = min(chunk, steps - done)
+        p_now = pressure * min(1.0, (sim.time + 0.5 * n * dt - t0) / ramp_time)
+        sim.set_wall_force(k, (0.0, 0.0, -p_now * area))
+        sim.advance(n)
+        done += n
+        bar.update(n)
+        record(p_now)
+    sim.set_wall_force(k, (0.0, 0.0, -pressure * area))
+
+
+def _outside(sim, diameter, plate_height) -> int:
+    """Particles whose centre has left the mould (radially, below the floor or above the plate)."""
+    x = sim.state.x
+    rho = np.hypot(x[:, 0], x[:, 1])
+    bad = (rho > 0.5 * diameter) | (x[:, 2] < 0.0) | (x[:, 2] > plate_height + 1e-3)
+    return int(np.count_nonzero(bad))

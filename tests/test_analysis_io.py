@@ -1,0 +1,73 @@
+"""Analysis measures and result files against hand-computed values."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from dem_asphalt import io
+from dem_asphalt.analysis import cylinder_air_voids, empirical_cdf, top_surface
+from dem_asphalt.scenes import inertial_number, quasi_static_mass_scaling
+
+
+def test_cylinder_air_voids_by_hand():
+    # 1 litre of material in a 100 mm mould filled to 150 mm: 1 - 1e-3 / (pi/4 0.1^2 0.15)
+    assert cylinder_air_voids(1e-3, 0.1, 0.15) == pytest.approx(1 - 1e-3 / 1.1780972450961724e-3,
+                                                                rel=1e-14)
+    with pytest.raises(ValueError, match="height"):
+        cylinder_air_voids(1e-3, 0.1, -0.1)
+
+
+def test_top_surface_is_the_mean_of_the_k_highest_points():
+    z = np.arange(20.0)
+    r = np.full(20, 0.5)
+    assert top_surface(z, r, k=10) == pytest.approx(np.mean(np.arange(10, 20)) + 0.5)
+    with pytest.raises(ValueError, match="k = 30"):
+        top_surface(z, r, k=30)
+
+
+def test_empirical_cdf_ends_at_one():
+    x, p = empirical_cdf([3.0, 1.0, 2.0])
+    np.testing.assert_array_equal(x, [1, 2, 3])
+    np.testing.assert_allclose(p, [1 / 3, 2 / 3, 1])
+
+
+def test_inertial_number_reproduces_the_physics_table():
+    # PHYSICS §10.2 table: gyratory (0.11 /s, 600 kPa, d = 8 mm): I = 5.9e-5 at S = 1, 5.9e-4 at
+    # S = 100 (two digits in the table)
+    assert inertial_number(0.11, 8e-3, 2650, 600e3) == pytest.approx(5.9e-5, rel=1e-2)
+    assert inertial_number(0.11, 8e-3, 2650 * 100, 600e3) == pytest.approx(5.9e-4, rel=1e-2)
+    # CFT early (5e-3 /s, 10 kPa): 2.1e-5 at S = 1
+    assert inertial_number(5e-3, 8e-3, 2650, 1e4) == pytest.approx(2.1e-5, rel=3e-2)
+
+
+def test_mass_scaling_is_the_largest_one_digit_value_under_the_target():
+    # S_max = (1e-3 / (0.11 x 0.008))^2 x 600e3 / 2650 = 292.4 -> 200 (one digit, rounded down)
+    s_max = (1e-3 / (0.11 * 0.008)) ** 2 * 600e3 / 2650
+    assert 292 < s_max < 293
+    assert quasi_static_mass_scaling(0.11, 8e-3, 2650, 600e3) == 200.0
+    assert inertial_number(0.11, 8e-3, 2650 * 200, 600e3) <= 1e-3
+    assert quasi_static_mass_scaling(10.0, 8e-3, 2650, 1e3) == 1.0      # never below 1
+    with pytest.raises(ValueError, match="pressure"):
+        quasi_static_mass_scaling(0.11, 8e-3, 2650, 0.0)
+
+
+def test_vtk_file_lists_every_particle(tmp_path):
+    x = np.array([[0.0, 0, 0], [1e-3, 2e-3, 3e-3]])
+    io.write_vtk(tmp_path / "a.vtk", x, [1e-3, 2e-3], velocity=np.zeros((2, 3)),
+                 fields={"fractured": [0, 1]})
+    text = (tmp_path / "a.vtk").read_text().splitlines()
+    assert text[0] == "# vtk DataFile Version 3.0" and "POINTS 2 double" in text
+    k = text.index("POINTS 2 double")
+    np.testing.assert_allclose([float(q) for q in text[k + 2].split()], x[1])
+    assert "SCALARS fractured double 1" in text and "VECTORS velocity double" in text
+
+
+def test_csv_and_parameters_round_trip(tmp_path):
+    io.write_csv(tmp_path / "a.csv", {"gyration": [0, 1], "air_voids": [0.2, 0.19]})
+    assert (tmp_path / "a.csv").read_text().splitlines() == ["gyration,air_voids", "0,0.2", "1,0.19"]
+    with pytest.raises(ValueError, match="equal lengths"):
+        io.write_csv(tmp_path / "b.csv", {"a": [1], "b": [1, 2]})
+    io.write_parameters(tmp_path / "p.json", {"s": np.float64(2.0), "a": np.arange(2), "m": math.pi})
+    assert json.loads((tmp_path / "p.json").read_text()) == {"s": 2.0, "a": [0, 1], "m": math.pi}
