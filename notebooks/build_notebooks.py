@@ -540,9 +540,8 @@ positions, half kick. Forces are computed pair by pair (each pair independent, i
 summed per particle in a fixed order, so one and two threads give bitwise the same result. The
 Python loop calls one compiled `advance(k)` per recorder interval, never once per step.
 
-This notebook uses the plain **Hertz–Mindlin** law of the peers' benchmark (the binder-film law
-enters the engine in a later step of the project). *This is the engine's first part: mass scaling
-against quasi-static compression and packing an SMA11 mix come with the rest of the engine.*
+Sections 1–4 use the plain **Hertz–Mindlin** law of the peers' benchmark; section 5 runs the
+paper's binder-film law in the engine and asks what mass scaling does to a slow compression.
 """),
     code("""
 %matplotlib inline
@@ -680,13 +679,200 @@ ax.set_xlabel("x [mm]"); ax.set_ylabel("y [mm]"); ax.set_zlabel("z [mm]")
 ax.set_title("settled bed after 0.2 s")
 fig
 """),
+    md("""
+## 5. Mass scaling against a slow compression (binder-film law)
+
+The laboratory tests last 100–200 s while the stone contacts need $\\Delta t \\sim 10^{-6}$ s.
+Scaling the inertia (mass and moment of inertia, **not** the weight) by $S$ lets the time step grow
+as $\\sqrt{S}$. It is harmless while inertia does not matter: the inertial number
+$I = \\dot\\gamma\\, d\\sqrt{S\\rho/P}$ stays below about $10^{-3}$ (PHYSICS §10.2). The binder's
+relaxation times are *not* scaled: loading rates stay physical.
+
+Here: 60 stones of an SMA11 mix (6 % binder, 150 °C PLACEHOLDER binder) settled in a
+30 × 30 mm box, then a lid moved down at 2 mm/s (quasi-static for this bed) for 1.5 mm, with
+S from 1 to 10⁴ and $\\Delta t$ = 0.2 × the stable step for each S. The lid force is compared with
+the S = 1 run at the same lid travel.
+"""),
+    code("""
+from dem_asphalt.engine import RectangleWall
+from dem_asphalt.mix import Gradation, MixDesign
+from dem_asphalt.scenes import prepare_sample
+mix = MixDesign(Gradation.preset("SMA11"), 0.06, cutoff=4e-3)
+lid = PlaneWall((0, 0, 1.0), (0, 0, -1))
+bed = prepare_sample(mix, temperature_c=150, n_stones=60, container=("box", 0.03, 0.03), mass_scaling=100,
+                     seed=4, extra_walls=[lid], fracture=False, progress=False)
+x0, law, film = bed.sim.state.x.copy(), bed.law, bed.film_thickness
+top = bed.top()
+curves = {}
+for S in (1, 10, 100, 1000, 10000):
+    st = ParticleState.from_stones(x0, bed.stone_radii, film, density=2650, mass_scaling=S,
+                                   film_density=bed.parameters["film_density"])
+    dt = 0.2 * critical_time_step(st, law)["stiffness"]
+    sim = Simulation(st, law, dt=dt, walls=open_box(0.03) + [PlaneWall((0, 0, top), (0, 0, -1), velocity=(0, 0, -2e-3))])
+    t0 = time.perf_counter()
+    rec = sim.run(duration=0.75, record_every=max(1, int(0.005 / dt)), progress=False,
+                  recorders={"f": lambda s: s.wall_force(5)[2]})
+    curves[S] = (rec["time"] * 2e-3, rec["f"], time.perf_counter() - t0, dt)
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+d_ref, f_ref, wall_ref, _ = curves[1]
+for S, (d, f, wall, dt) in curves.items():
+    dev = np.max(np.abs(np.interp(d_ref, d, f) - f_ref)) / np.max(np.abs(f_ref))
+    print(f"S = {S:>5}: dt = {dt:.1e} s, max deviation from S = 1: {100 * dev:5.1f} % of the peak force, "
+          f"wall time / S=1: {wall / wall_ref:.2f}")
+"""),
+    code("""
+fig = Figure(figsize=(10, 3.5), layout="constrained")
+a1, a2 = fig.subplots(1, 2)
+for S, (d, f, wall, dt) in curves.items():
+    a1.plot(d * 1e3, f, label=f"S = {S}")
+devs = [np.max(np.abs(np.interp(d_ref, d, f) - f_ref)) / np.max(np.abs(f_ref)) for d, f, _, _ in curves.values()]
+walls = [c[2] for c in curves.values()]
+a2.loglog(walls, np.maximum(devs, 1e-4), "o-")
+for S, w, e in zip(curves, walls, devs):
+    a2.annotate(f"S={S}", (w, max(e, 1e-4)), fontsize=8)
+a1.set_xlabel("lid travel [mm]"); a1.set_ylabel("lid force [N]"); a1.legend(fontsize=8)
+a2.set_xlabel("wall time [s]"); a2.set_ylabel("max deviation from S = 1")
+a2.set_title("mass scaling: speed against error")
+fig
+"""),
+    md("""
+The scenes choose S from the inertial number of their own loading (`quasi_static_mass_scaling`)
+and report it with the results; notebook 07 and `benchmarks/gyratory_mass_scaling.py` check the
+choice on the gyratory test by halving S.
+"""),
+]
+
+
+SCENE_SETUP = """
+%matplotlib inline
+import numpy as np
+from dem_asphalt import viz
+from dem_asphalt.mix import Gradation, MixDesign
+from dem_asphalt.scenes import CompactionFlowTest, GyratoryCompaction
+"""
+
+NB06 = [
+    md("""
+# 06 — The compaction flow test (CFT)
+
+The CFT of Ghafoori Roozbahany et al. squeezes loose hot mix out from under a loading strip: a
+box of 150 × 100 mm holds the sample, a 50 × 100 mm strip at one end moves down at 15 mm/min, and
+the test records the **strip pressure** against the strip displacement and the **uplift** of the
+free surface (the rise of the mean of the 10 highest material points). The paper simulates it
+with about 5000 particles and reports a maximum uplift of 9 mm (4 % binder) and 6 mm (6 %), with
+an initial compression before any uplift.
+
+Here: a **quick** run (300 stones in a 60 × 40 mm box with a 20 mm strip, 5 mm of travel — the
+start of the test only) at 4 % and 6 % binder. Everything runs from the mix design: stones drawn
+from the gradation, film thickness from Eq (1), a gas at 30 % settled under gravity, then the
+strip. The mass scaling is chosen by the scene from the inertial number (PHYSICS §10.2).
+
+> **Placeholders.** The binder data (150 °C set), the SMA11 grading envelope and the quick-size
+> box are PLACEHOLDERs; the fines cut-off is 4 mm here instead of 2 mm to keep the run short.
+"""),
+    code(SCENE_SETUP),
+    code("""
+results = {}
+for b in (0.04, 0.06):
+    mix = MixDesign(Gradation.preset("SMA11"), b, cutoff=4e-3)
+    results[b] = CompactionFlowTest(mix, 150.0, size="quick").run(progress=False)
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+for b, r in results.items():
+    p = r.parameters
+    print(f"binder {100 * b:.0f} %: t = {p['film_thickness_m'] * 1e3:.3f} mm, S = {p['mass_scaling']:.0f}, "
+          f"I = {r.checks['inertial_number_early']:.1e}, "
+          f"pressure at 5 mm {r.pressure[-1] / 1e3:.0f} kPa")
+"""),
+    code("""
+viz.cft_figure({f"{100 * b:.0f} % binder": (r.displacement, r.pressure, r.uplift) for b, r in results.items()})
+"""),
+    md("""
+More binder gives thicker films (Eq 1) and a softer, more viscous binder phase: the strip meets a
+more compliant sample. The deformed sample after 5 mm (colour: height):
+"""),
+    code("""
+st = results[0.06].sample.sim.state
+viz.sample_figure(st.x, st.radius, color=st.x[:, 2] * 1e3, clabel="z [mm]", title="6 % binder after 5 mm")
+"""),
+    md("""
+## The full-size test
+
+`python -m dem_asphalt cft --size paper` runs the paper's box (5000 stones, 40 mm of travel, a
+PLACEHOLDER range) and writes pressure, uplift, plots and VTK snapshots to `results/`. On two
+cores this is a long run (hours); see the README for measured costs.
+"""),
+]
+
+NB07 = [
+    md("""
+# 07 — Gyratory compaction
+
+The gyratory compactor presses the sample in a cylindrical mould with a plate tilted 1° while the
+tilt turns at 0.5 rev/s (30 rpm). The paper ramps 600 kPa over 1 s, then gyrates with the plate
+force-controlled, and reports the change of air voids per gyration, the few stones that fracture
+(0–4 of 5000) and the distribution of the normalised contact forces F/R² (largest 35 MPa at
+gyration 100 with the new model).
+
+Here: **quick** runs (200 stones in a 50 mm mould, 3 gyrations) for two temperatures and two
+gradations. The full-size run is `python -m dem_asphalt gyratory --size paper` (5000 stones,
+100 mm mould, 100 gyrations).
+
+> **Placeholders.** Mould diameter (the paper does not state it), binder data at 130/150 °C,
+> the SMA11/AC11 envelopes, the plate mass and the fines cut-off of 4 mm (instead of 2 mm, to keep
+> the run short) are PLACEHOLDERs.
+"""),
+    code(SCENE_SETUP),
+    code("""
+runs = {}
+for grading in ("SMA11", "AC11"):
+    for temp in (150.0, 130.0):
+        mix = MixDesign(Gradation.preset(grading), 0.06, cutoff=4e-3)
+        runs[grading, temp] = GyratoryCompaction(mix, temp, n_stones=200, gyrations=3).run(progress=False)
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+for (grading, temp), r in runs.items():
+    print(f"{grading} at {temp:.0f} °C: voids {100 * r.air_voids[0]:.1f} % -> {100 * r.air_voids[-1]:.1f} %, "
+          f"fractured {r.fractured[-1]}, plate pressure {600 * (1 + r.checks['pressure_mean_deviation']):.0f} kPa")
+"""),
+    code("""
+viz.air_voids_figure({f"{g} {t:.0f} °C": (r.gyration, r.air_voids) for (g, t), r in runs.items()})
+"""),
+    md("""
+The stiffer binder at 130 °C resists the gyration more, so the voids fall more slowly. The
+contact forces at the last gyration (cumulative distribution of F/R0s², R0s the stone radius of
+the contact — the quantity that Eq (8) compares with the Weibull strength):
+"""),
+    code("""
+viz.force_distribution_figure({f"{g} {t:.0f} °C": r.force_distributions[3] for (g, t), r in runs.items()})
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+r = runs["SMA11", 150.0]
+f = r.force_distributions[3]
+print(f"SMA11 150 °C, gyration 3: {f.size} compressive contacts, median F/R0s^2 {np.median(f) / 1e6:.2f} MPa, "
+      f"max {f[-1] / 1e6:.1f} MPa (the weakest stone strengths are ~100 MPa and more)")
+"""),
+    md("""
+## The full-size run and its cost
+
+`python -m dem_asphalt gyratory --size paper` writes the air voids per gyration, fractured
+stones, contact-force distributions, plots and VTK snapshots. The mass scaling S is chosen from
+the inertial number (PHYSICS §10.2) and reported; `benchmarks/gyratory_mass_scaling.py` shows how
+the air-void curve moves when S is halved.
+"""),
 ]
 
 
 def main():
     for name, cells in (("01_lee_radok_single_contact", NB01), ("02_binder_film_and_stone", NB02),
                         ("03_weibull_fracture", NB03),
-                        ("04_mix_design_and_packing", NB04), ("05_dem_engine", NB05)):
+                        ("04_mix_design_and_packing", NB04), ("05_dem_engine", NB05),
+                        ("06_compaction_flow_test", NB06), ("07_gyratory_compaction", NB07)):
         nb = nbf.v4.new_notebook()
         nb.cells = cells
         nb.metadata["kernelspec"] = {"display_name": "Python 3", "language": "python", "name": "python3"}

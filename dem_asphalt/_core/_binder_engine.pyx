@@ -177,7 +177,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
             double[:, ::1] wt_inf, double[:, ::1] wt_branch, double[:, ::1] wt_stone,
             double[:, ::1] wn_prev, double[:, ::1] wout3, double[:, ::1] wft,
             const double[:, ::1] frac_normal, double frac_p, double psi_min,
-            double damping=0.0, int num_threads=1):
+            double damping=0.0, int num_threads=1, int tangential=1):
     """Run up to n_steps steps; returns (steps_done, status) as _hertz_mindlin.advance.
 
     Wall-contact histories are stored per (particle, wall) row k = n_walls * i + e."""
@@ -191,8 +191,8 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
     cdef long ldummy[2]
     cdef signed char cdummy[1]
     cdef unsigned char bdummy[1]
-    fill_law(&LP, pair_params, g_inf, nb, 1)
-    fill_law(&LW, wall_params, g_inf, nb, 1)
+    fill_law(&LP, pair_params, g_inf, nb, tangential)
+    fill_law(&LW, wall_params, g_inf, nb, tangential)
     fill_arrays(&A, x, v, w, x_ref, radius, inv_mass, inv_inertia, weight_mass, pairs, pair_out,
                 pair_ratio, csr_ptr, csr_pair, csr_side, wall_point, wall_normal, wall_velocity,
                 wall_gyration, wall_shape, wall_pp, part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)

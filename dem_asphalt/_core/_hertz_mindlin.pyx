@@ -41,6 +41,17 @@ cdef inline void contact_force(const HM* p, double delta, double r_eff, double m
     cdef double g_t = -1.8257418583505538 * p.beta * sqrt(k_t * m_eff)
     cdef double vn = vx * nx + vy * ny + vz * nz
     cdef double f_n = k_n * delta - g_n * vn
+    # stability: tangent stiffness dF/d delta = 2 Y* a = s_n
+    ratio[0] = p.dt * p.dt * s_n / m_eff
+    if p.mu == 0.0:
+        # frictionless: no tangential history, no torque (model only what a scene needs)
+        f[0] = f_n * nx
+        f[1] = f_n * ny
+        f[2] = f_n * nz
+        f[3] = 0.0
+        f[4] = 0.0
+        f[5] = 0.0
+        return
     cdef double tx = vx - vn * nx, ty = vy - vn * ny, tz = vz - vn * nz
     # rotate the history into the current tangent plane, keeping its magnitude
     cdef double mag0 = sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2])
@@ -84,8 +95,6 @@ cdef inline void contact_force(const HM* p, double delta, double r_eff, double m
     f[3] = ny * fz - nz * fy
     f[4] = nz * fx - nx * fz
     f[5] = nx * fy - ny * fx
-    # stability: tangent stiffness dF/d delta = 2 Y* a = s_n
-    ratio[0] = p.dt * p.dt * s_n / m_eff
 
 
 include "_verlet.pxi"

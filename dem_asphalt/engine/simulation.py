@@ -270,15 +270,20 @@ def critical_time_step(state: ParticleState, law, max_overlap_ratio: float = 0.0
 
 
 class Simulation:
-    """Particles + Hertz-Mindlin law + plane walls, advanced by compiled velocity-Verlet steps.
+    """Particles + a contact law (HertzMindlin or BinderFilmContact) + walls, advanced by compiled
+    velocity-Verlet steps.
 
     dt [s] > 0; gravity (3,) [m/s^2]; skin [m] of the Verlet list (default 0.1 of the smallest
     radius); num_threads (default: the package setting). Results do not depend on num_threads.
+    Binder-film law only: fracture (a StoneFracture) with strength (n,) [Pa], checked every
+    fracture_every steps; tangential=False for the normal law alone. Model only what a scene
+    needs: without fracture no checks run; HertzMindlin with friction 0 skips tangential work.
     """
 
     def __init__(self, state: ParticleState, law: HertzMindlin, *, dt: float, walls=(),
                  gravity=(0.0, 0.0, -9.81), skin: float | None = None, num_threads: int | None = None,
-                 fracture: StoneFracture | None = None, strength=None, fracture_every: int = 50):
+                 fracture: StoneFracture | None = None, strength=None, fracture_every: int = 50,
+                 tangential: bool = True):
         from .._core import get_num_threads
 
         if not isinstance(law, (HertzMindlin, BinderFilmContact)):
@@ -328,6 +333,12 @@ class Simulation:
         self.pairs = np.zeros((0, 2), dtype=np.int64)
         self.xi = np.zeros((0, 3))
         self._binder = isinstance(law, BinderFilmContact)
+        # binder-film law: tangential=False runs the normal law only (no tangential state, no
+        # torques: a scene that needs no tangential physics does not pay for it)
+        self.tangential = bool(tangential)
+        if not self.tangential and not self._binder:
+            raise ValueError("tangential=False is for the binder-film law; give HertzMindlin "
+                             "friction=0 for a frictionless Hertz scene")
         if self._binder:
             self.pair_history = law.new_history(0)
             self.pair_forces = np.zeros((0, 3))
@@ -434,7 +445,8 @@ class Simulation:
             self._moved, self._scratch, *flat(hp), self.pair_forces, self.pair_tangential,
             *flat(hw), self.wall_forces, self.wall_tangential, self._frac_normal,
             float(self.fracture.p) if self.fracture else 2.0,
-            float(self.fracture.psi_min) if self.fracture else 1e-6, self.damping, self.num_threads)
+            float(self.fracture.psi_min) if self.fracture else 1e-6, self.damping, self.num_threads,
+            int(self.tangential))
 
     # --- running -----------------------------------------------------------------------------------
     def advance(self, n_steps: int) -> None:

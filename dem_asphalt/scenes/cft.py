@@ -4,7 +4,9 @@ A box L x W (paper: 150 x 100 mm, filled to about 100 mm) holds the settled samp
 strip (a finite rectangle, 50 x 100 mm, the full width) at the end x in [0, 50 mm] moves down at
 15 mm/min. Records the strip pressure (strip force / strip area) against the strip displacement and the
 uplift: the increase of the mean of the 10 highest material points z_i + R_i of the whole sample.
-The strip is placed 0.1 mm above the highest material point under it and approaches at 10x the
+The sample counts as settled when, besides the kinetic-energy criterion, its mean particle speed
+is below 10 % of the strip speed (a binder sample creeps under its own weight). The strip is
+placed 0.1 mm above the highest material point under it and approaches at 10x the
 test speed until it first touches the sample (a settled sample with a viscoelastic binder still
 creeps under its own weight); displacement and uplift count from that instant.
 
@@ -101,7 +103,7 @@ class CompactionFlowTest:
                              container=("box", self.length, self.width), mass_scaling=s,
                              seed=self.seed, extra_walls=[strip], binder=self.binder,
                              fracture=self.fracture, dt=self.dt, num_threads=self.num_threads,
-                             progress=progress)
+                             settle_speed=0.1 * self.speed, progress=progress)
         sim, k = smp.sim, smp.extra_walls[0]
         st = sim.state
         under = st.x[:, 0] - st.radius < self.strip_length

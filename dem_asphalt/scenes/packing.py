@@ -91,13 +91,18 @@ class SettleResult:
 
 
 def settle(sim, *, threshold: float = 1e-6, damping: float = 0.2, check_every: int = 1000,
-           max_steps: int = 2_000_000, progress: bool = True) -> SettleResult:
-    """Run ``sim`` with local damping until E_kin < threshold * sum m g z (z above the floor).
+           max_steps: int = 2_000_000, max_mean_speed: float | None = None,
+           progress: bool = True) -> SettleResult:
+    """Run ``sim`` with local damping until E_kin < threshold * sum m g z (z above the floor) and,
+    if ``max_mean_speed`` [m/s] is given, the mean particle speed is below it too (a sample with a
+    viscoelastic binder still creeps under its own weight when its kinetic energy is tiny).
 
     The criterion is applied only after the time a particle needs to fall from the top of the
     gas to the floor, slowed by the damping: sqrt(2 z_max / ((1 - damping) g)) (a gas released
     at rest has no kinetic energy at the start)."""
     threshold = v.positive("threshold", threshold)
+    if max_mean_speed is not None:
+        v.positive("max_mean_speed", max_mean_speed)
     sim.damping = v.in_range("damping", damping, 0.0, 1.0, hi_open=True)
     s = sim.state
     g = float(np.linalg.norm(sim.gravity))
@@ -116,7 +121,8 @@ def settle(sim, *, threshold: float = 1e-6, damping: float = 0.2, check_every: i
             bar.update(check_every)
             kin = 0.5 * float(np.sum(s.mass * np.sum(s.v**2, axis=1)))   # true masses
             scale = float(np.sum(s.mass * g * s.x[:, 2]))
-            if steps >= min_steps and kin < threshold * scale:
+            slow = max_mean_speed is None or float(np.mean(np.linalg.norm(s.v, axis=1))) < max_mean_speed
+            if steps >= min_steps and kin < threshold * scale and slow:
                 return SettleResult(steps, sim.time, kin, threshold * scale, True)
         return SettleResult(steps, sim.time, kin, threshold * scale, False)
     finally:

@@ -79,7 +79,8 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
                    mass_scaling: float, seed: int, extra_walls=(), binder: bool = True,
                    friction: float | None = None, fracture: bool = True, dt: float | None = None,
                    dt_safety: float = 0.2, settle_threshold: float = 1e-6,
-                   settle_damping: float = 0.2, surface_energy: float | None = None,
+                   settle_damping: float = 0.2, settle_speed: float | None = None,
+                   surface_energy: float | None = None,
                    num_threads: int | None = None, progress: bool = True) -> Sample:
     """Stones of ``mix`` -> gas at 30 % in ``container`` -> settled under gravity.
 
@@ -88,7 +89,8 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
     moves later (created now, so each has its contact history from the start). binder=False: the
     control case, Hertz-Mindlin on the bare stones (restitution 0.5, PLACEHOLDER) with
     ``friction`` (default 0.7 as between stones). dt: default dt_safety x the stiffness estimate
-    of ``critical_time_step`` (PHYSICS §10.1 suggests 0.1-0.2).
+    of ``critical_time_step`` (PHYSICS §10.1 suggests 0.1-0.2). settle_speed: also require the
+    mean particle speed below this [m/s] before the sample counts as settled.
     """
     if not isinstance(mix, MixDesign):
         raise ValueError(f"mix must be a MixDesign, got {mix!r}")
@@ -104,7 +106,7 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
               "film_thickness_m": film, "binder_volume_fraction": vols.binder_volume_fraction,
               "mass_scaling": mass_scaling, "binder": binder, "fracture": fracture and binder,
               "gas_packing_fraction": 0.3, "settle_threshold": settle_threshold,
-              "settle_damping": settle_damping}
+              "settle_damping": settle_damping, "settle_max_mean_speed": settle_speed}
     if binder:
         mat = Binder.at_temperature(temperature_c, interpolate=True).scaled(vols.binder_volume_fraction)
         kw = {} if surface_energy is None else {"surface_energy": surface_energy}
@@ -145,7 +147,8 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
     sim = Simulation(state, law, dt=dt, walls=all_walls, gravity=(0, 0, -9.81),
                      num_threads=num_threads,
                      fracture=StoneFracture() if strength is not None else None, strength=strength)
-    res = settle(sim, threshold=settle_threshold, damping=settle_damping, progress=progress)
+    res = settle(sim, threshold=settle_threshold, damping=settle_damping,
+                 max_mean_speed=settle_speed, max_steps=20_000_000, progress=progress)
     params["settle"] = {"steps": res.steps, "time_s": res.time, "settled": res.settled}
     if not res.settled:
         raise RuntimeError(f"the sample did not settle in {res.steps} steps (E_kin = "

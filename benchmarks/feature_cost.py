@@ -1,0 +1,90 @@
+"""What each physical feature costs the engine (model only what a scene needs).
+
+One scene, a bed of N particles (stones 2-4 mm, film 0.5 mm) falling into an open box from a
+jittered lattice, run for a fixed number of steps with each feature set; particle-steps per
+second and the cost relative to the plainest (frictionless Hertz) run. Features: friction and
+rotation (Hertz-Mindlin, mu = 0.5 vs 0), the binder film (Prony state, 2 branches; normal only
+vs with tangential stick), and Weibull fracture checks (every 50 steps; strengths so high that no
+stone breaks: the cost of checking alone).
+
+    python benchmarks/feature_cost.py [--particles 2000] [--steps 4000] [--threads 1 2]
+"""
+
+import argparse
+import time
+
+import _common
+import numpy as np
+
+from dem_asphalt.contacts import BinderFilmContact
+from dem_asphalt.contacts.hertz_mindlin import HertzMindlin
+from dem_asphalt.engine import ParticleState, Simulation, open_box
+from dem_asphalt.fracture import StoneFracture
+from dem_asphalt.materials import Binder, Stone
+
+T = 0.5e-3
+
+
+def bed(n, seed=0):
+    rng = np.random.default_rng(seed)
+    side = int(np.ceil(n ** (1 / 3)))
+    grid = np.stack(np.meshgrid(*[np.arange(side)] * 3, indexing="ij"), -1).reshape(-1, 3)[:n]
+    x = (grid + 0.5) * 10e-3 + rng.uniform(-3e-4, 3e-4, (n, 3))
+    return x, rng.uniform(2e-3, 4e-3, n), side * 10e-3
+
+
+def build(feature, n, threads):
+    x, r, width = bed(n)
+    walls = open_box(width)
+    stone = Stone()
+    if feature.startswith("hertz"):
+        mu = 0.5 if "friction" in feature else 0.0
+        law = HertzMindlin(youngs_modulus=stone.youngs_modulus, poisson_ratio=stone.poisson_ratio,
+                           friction=mu)
+        st = ParticleState(x, r + T, density=2650, mass_scaling=100)
+        return Simulation(st, law, dt=5e-6, walls=walls, num_threads=threads)
+    law = BinderFilmContact(stone, Binder.at_temperature(150).scaled(0.43), T)
+    st = ParticleState.from_stones(x, r, T, density=2650, mass_scaling=100)
+    kw = {}
+    if "fracture" in feature:
+        kw = {"fracture": StoneFracture(), "strength": np.full(n, 1e15)}
+    return Simulation(st, law, dt=5e-6, walls=walls, num_threads=threads,
+                      tangential="normal only" not in feature, **kw)
+
+
+FEATURES = ("hertz, frictionless", "hertz + friction", "binder film, normal only",
+            "binder film + tangential", "binder film + tangential + fracture checks")
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--particles", type=int, default=2000)
+    p.add_argument("--steps", type=int, default=4000)
+    p.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    a = p.parse_args(argv)
+    rows = []
+    for threads in a.threads:
+        base = None
+        for feature in FEATURES:
+            sim = build(feature, a.particles, threads)
+            sim.advance(200)                          # warm-up: first contacts, first rebuilds
+            t0 = time.perf_counter()
+            sim.advance(a.steps)
+            wall = time.perf_counter() - t0
+            rate = a.particles * a.steps / wall
+            base = base or rate
+            rows.append(dict(feature=feature, threads=threads, particle_steps_per_s=rate,
+                             cost_vs_plain=base / rate, contacts=int(sim.pairs.shape[0])))
+    lines = ["# Cost of each feature on one scene", "",
+             f"{a.particles} particles falling into a box, {a.steps} steps after a 200-step warm-up; "
+             f"environment: {_common.environment()}.", "",
+             "| feature set | threads | particle-steps / s | cost vs frictionless Hertz |",
+             "|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['feature']} | {r['threads']} | {r['particle_steps_per_s']:.3g} | "
+                     f"{r['cost_vs_plain']:.2f} |")
+    _common.write("feature_cost", rows, "\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,162 @@
+"""The laboratory scenes on small samples: conservation checks, the paper's trends, bad input.
+
+Each run is seeded; the sizes are the smallest that show the effect (about 20-40 s each on two
+cores). Tolerances are stated where they are used.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from dem_asphalt.mix import Gradation, MixDesign
+from dem_asphalt.scenes import CompactionFlowTest, CreepTest, GyratoryCompaction
+
+
+def sma(binder=0.06):
+    return MixDesign(Gradation.preset("SMA11"), binder, cutoff=4e-3)
+
+
+@pytest.fixture(scope="module")
+def gyr150():
+    return GyratoryCompaction(sma(), 150.0, n_stones=200, gyrations=3).run(progress=False)
+
+
+@pytest.fixture(scope="module")
+def gyr130():
+    return GyratoryCompaction(sma(), 130.0, n_stones=200, gyrations=3).run(progress=False)
+
+
+def test_gyratory_plate_holds_600_kpa_and_the_mould_keeps_every_particle(gyr150):
+    r = gyr150
+    t = r.series["time"]
+    t_gyr = t > t[0] + 1.0 + 0.2                    # after the ramp and the first 0.2 s
+    p = r.series["pressure"][t_gyr]
+    # the force-controlled plate: the particles' vertical force on it, averaged over each
+    # gyration, is the applied 600 kPa within 2 % (the spec's tolerance); single records
+    # oscillate with the plate's own dynamics (PLACEHOLDER plate mass)
+    per_gyr = np.array_split(p, 3)
+    for chunk in per_gyr:
+        assert np.mean(chunk) == pytest.approx(600e3, rel=0.02)
+    x = r.sample.sim.state.x
+    assert np.all(np.hypot(x[:, 0], x[:, 1]) < 0.025) and np.all(x[:, 2] > 0)
+    assert np.all(x[:, 2] < r.height[-1])
+    # voids: computed from the plate height (independent formula, PHYSICS §9.3)
+    vm = 4 / 3 * math.pi * np.sum((r.sample.stone_radii + r.sample.film_thickness) ** 3)
+    np.testing.assert_allclose(r.air_voids, 1 - vm / (math.pi / 4 * 0.05**2 * r.height), rtol=1e-12)
+    assert np.all(np.diff(r.air_voids) < 0)         # every gyration compacts the loose sample
+
+
+def test_gyratory_records_every_gyration_and_the_inertial_number(gyr150):
+    r = gyr150
+    np.testing.assert_array_equal(r.gyration, np.arange(4))
+    assert r.parameters["mass_scaling"] >= 1 and r.checks["inertial_number"] <= 1e-3
+    assert sorted(r.force_distributions) == [1, 3]
+    f = r.force_distributions[3]
+    assert f.size > 100 and np.all(np.diff(f) >= 0) and f[0] > 0
+
+
+def test_colder_binder_compacts_more_slowly(gyr150, gyr130):
+    # PHYSICS §9.3 / paper: lower temperature (stiffer binder) -> slower void reduction
+    # (the 130 °C PLACEHOLDER binder has a 4x larger G0 and longer relaxation times)
+    drop150 = gyr150.air_voids[0] - gyr150.air_voids[-1]
+    drop130 = gyr130.air_voids[0] - gyr130.air_voids[-1]
+    assert drop130 < 0.9 * drop150
+
+
+def _solid_fraction(x, radius, core_radius, z0, z1, points=100_000, seed=0):
+    """Monte Carlo volume fraction of the spheres inside the cylinder rho < core_radius,
+    z0 < z < z1 (points uniform in it; one point is solid if it lies in any sphere)."""
+    rng = np.random.default_rng(seed)
+    rr = core_radius * np.sqrt(rng.random(points))
+    a = 2 * np.pi * rng.random(points)
+    p = np.c_[rr * np.cos(a), rr * np.sin(a), z0 + (z1 - z0) * rng.random(points)]
+    solid = np.zeros(points, dtype=bool)
+    for k in range(0, points, 5000):
+        d2 = np.sum((p[k:k + 5000, None, :] - x[None, :, :]) ** 2, axis=2)
+        solid[k:k + 5000] = np.any(d2 < radius[None, :] ** 2, axis=1)
+    return solid.mean()
+
+
+def test_binder_free_frictionless_control_packs_near_random_close_packing():
+    # bare elastic spheres, no friction, no binder, under 600 kPa: the solid fraction of the core
+    # of the mould (one mean diameter away from the walls, floor and plate, where the wall
+    # ordering fades) lies in the random-close-packing range of polydisperse spheres, 0.60-0.68
+    # (Monte Carlo with 1e5 points: +-0.0015 statistical error)
+    r = GyratoryCompaction(sma(), 150.0, binder=False, friction=0.0, n_stones=300,
+                           gyrations=1).run(progress=False)
+    st = r.sample.sim.state
+    d = 2 * st.radius.mean()
+    phi = _solid_fraction(st.x, st.radius, 0.025 - d, d, r.height[-1] - d)
+    assert 0.60 < phi < 0.68
+
+
+@pytest.fixture(scope="module")
+def cft():
+    return {0.06: CompactionFlowTest(sma(0.06), 150.0, travel=3e-3).run(progress=False)}
+
+
+def test_cft_strip_force_balances_the_walls_and_the_weight(cft):
+    r = cft[0.06]
+    sim = r.sample.sim
+    # Newton's third law closes the books: pair forces cancel, so the net vertical force on all
+    # particles is the weight plus what the walls (box and strip) push; the strip force the scene
+    # reports must be the one that enters this balance (to round-off)
+    on_walls = sum(float(sim.wall_force(k)[2]) for k in range(len(sim.walls)))
+    weight = float(np.sum(sim.state.mass)) * 9.81
+    net = float(np.sum(sim.force[:, 2]))
+    strip = float(sim.wall_force(len(sim.walls) - 1)[2])
+    assert net == pytest.approx(-on_walls - weight, abs=1e-9 * abs(strip))
+    assert r.pressure[-1] * r.parameters["strip_area_m2"] == pytest.approx(strip, rel=1e-12)
+    # and the sample is nearly at rest: the net force is a small part of the strip force
+    assert abs(net) < 0.05 * abs(strip)
+    assert r.checks["particles_outside_box"] == 0
+
+
+@pytest.mark.slow
+def test_more_binder_gives_a_more_compliant_cft_and_less_uplift():
+    # paper: more binder -> a more compliant response and a smaller uplift. A quick box has only
+    # a handful of stones under its strip, whose arrangement decides the pressure, so this runs
+    # on a larger box (1200 stones, 100 x 60 mm, 30 mm strip): the mean strip pressure over
+    # 8 mm of travel and the final uplift, 6 % against 4 % binder
+    runs = {b: CompactionFlowTest(sma(b), 150.0, length=0.1, width=0.06, strip_length=0.03,
+                                  n_stones=1200, travel=8e-3).run(progress=False) for b in (0.04, 0.06)}
+    assert np.mean(runs[0.06].pressure) < np.mean(runs[0.04].pressure)
+    assert runs[0.06].uplift[-1] < runs[0.04].uplift[-1]
+
+
+def test_creep_deforms_fast_then_levels_off():
+    r = CreepTest(sma(), 150.0, n_stones=200, hold_time=3.0).run(progress=False)
+    e_ramp = np.interp(1.5, r.time, r.strain)
+    assert e_ramp > 0.01
+    # paper: with the new model the strain is essentially constant after the first ~2 s
+    assert r.strain[-1] - np.interp(2.0, r.time, r.strain) < 0.1 * e_ramp
+    assert r.checks["pressure_mean_deviation"] == pytest.approx(0.0, abs=0.02)
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    ({"pressure": -1.0}, "pressure"), ({"speed_rev_s": 0.0}, "speed_rev_s"),
+    ({"gyrations": 0}, "gyrations"), ({"diameter": -0.1}, "diameter"), ({"size": "huge"}, "size"),
+    ({"force_gyrations": (7,)}, "force_gyrations"), ({"tilt_deg": 0.0}, "tilt_deg")])
+def test_gyratory_rejects_bad_input(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        GyratoryCompaction(sma(), 150.0, **kwargs)
+
+
+def test_a_sample_that_does_not_fit_is_refused():
+    with pytest.raises(ValueError, match="does not fit"):
+        GyratoryCompaction(sma(), 150.0, diameter=0.012, n_stones=20, gyrations=1).run(progress=False)
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    ({"speed": -1e-3}, "speed"), ({"travel": 0.0}, "travel"), ({"strip_length": 0.2}, "strip_length")])
+def test_cft_rejects_bad_input(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        CompactionFlowTest(sma(), 150.0, **kwargs)
+
+
+def test_creep_rejects_gyration_options():
+    with pytest.raises(ValueError, match="gyrations"):
+        CreepTest(sma(), 150.0, gyrations=3)
+    with pytest.raises(ValueError, match="hold_time"):
+        CreepTest(sma(), 150.0, hold_time=-1.0)
