@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.ticker import NullFormatter
+from matplotlib.ticker import MaxNLocator, NullFormatter
 
 __all__ = ["relaxation_modulus_figure", "ramp_figure", "contact_history_figure",
            "speed_vs_error_figure", "regimes_figure", "tangential_figure", "gradation_figure",
@@ -283,6 +283,7 @@ def air_voids_figure(curves: dict, *, change: bool = True) -> Figure:
         y = 100 * (va - va[0]) if change else 100 * va
         ax.plot(g, y, "o-", ms=3, label=label)
     ax.set_xlabel("gyration")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_ylabel("change of air voids [%-points]" if change else "air voids [%]")
     ax.set_title("gyratory compaction")
     ax.grid(alpha=0.3)

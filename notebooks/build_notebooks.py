@@ -717,25 +717,36 @@ for S in (1, 10, 100, 1000, 10000):
     code("""
 # NBVAL_CHECK_OUTPUT
 d_ref, f_ref, wall_ref, _ = curves[1]
+work_ref = np.trapezoid(f_ref, d_ref)
+rows5 = {}
 for S, (d, f, wall, dt) in curves.items():
-    dev = np.max(np.abs(np.interp(d_ref, d, f) - f_ref)) / np.max(np.abs(f_ref))
-    print(f"S = {S:>5}: dt = {dt:.1e} s, max deviation from S = 1: {100 * dev:5.1f} % of the peak force, "
-          f"wall time / S=1: {wall / wall_ref:.2f}")
+    f_on_ref = np.interp(d_ref, d, f)
+    rms = np.sqrt(np.mean((f_on_ref - f_ref) ** 2)) / np.sqrt(np.mean(f_ref ** 2))
+    work = np.trapezoid(f, d) / work_ref - 1
+    rows5[S] = (rms, work, wall / wall_ref)
+    print(f"S = {S:>5}: dt = {dt:.1e} s, lid work {100 * work:+5.1f} %, rms force deviation {100 * rms:5.1f} % "
+          f"(both against S = 1), wall time / S=1: {wall / wall_ref:.2f}")
 """),
     code("""
 fig = Figure(figsize=(10, 3.5), layout="constrained")
 a1, a2 = fig.subplots(1, 2)
 for S, (d, f, wall, dt) in curves.items():
     a1.plot(d * 1e3, f, label=f"S = {S}")
-devs = [np.max(np.abs(np.interp(d_ref, d, f) - f_ref)) / np.max(np.abs(f_ref)) for d, f, _, _ in curves.values()]
-walls = [c[2] for c in curves.values()]
-a2.loglog(walls, np.maximum(devs, 1e-4), "o-")
-for S, w, e in zip(curves, walls, devs):
-    a2.annotate(f"S={S}", (w, max(e, 1e-4)), fontsize=8)
+S_list = [S for S in rows5 if S > 1]
+a2.loglog([rows5[S][2] for S in S_list], [abs(rows5[S][1]) for S in S_list], "o-", label="|lid work deviation|")
+a2.loglog([rows5[S][2] for S in S_list], [rows5[S][0] for S in S_list], "s--", label="rms force deviation")
+for S in S_list:
+    a2.annotate(f"S={S}", (rows5[S][2], rows5[S][0]), fontsize=8)
 a1.set_xlabel("lid travel [mm]"); a1.set_ylabel("lid force [N]"); a1.legend(fontsize=8)
-a2.set_xlabel("wall time [s]"); a2.set_ylabel("max deviation from S = 1")
+a2.set_xlabel("wall time / wall time at S = 1"); a2.set_ylabel("deviation from S = 1"); a2.legend(fontsize=8)
 a2.set_title("mass scaling: speed against error")
 fig
+"""),
+    md("""
+While only films are squeezed the curves lie close together (the binder is viscous, inertia hardly
+matters). The spikes are single stones reaching the lid through their film: a stone contact is
+three to four orders of magnitude stiffer, and the heavier the (scaled) stone, the harder it hits.
+The lid work, an integral, moves much less than the rms force, which the spikes dominate.
 """),
     md("""
 The scenes choose S from the inertial number of their own loading (`quasi_static_mass_scaling`)
@@ -791,12 +802,21 @@ for b, r in results.items():
 viz.cft_figure({f"{100 * b:.0f} % binder": (r.displacement, r.pressure, r.uplift) for b, r in results.items()})
 """),
     md("""
-More binder gives thicker films (Eq 1) and a softer, more viscous binder phase: the strip meets a
-more compliant sample. The deformed sample after 5 mm (colour: height):
+Both samples first **compress** — the free surface goes down, not up — as the paper's simulation
+does in the first millimetres. What the quick runs do *not* show is the paper's binder trend
+(more binder, a more compliant response and less uplift): under a 20 × 40 mm strip sit only a
+handful of stones, and whether one of them reaches stone contact with the strip decides the
+pressure. Which mix comes out stiffer changes with the seed at this size; the trend needs the
+larger box of the slow test `test_more_binder_gives_a_more_compliant_cft_and_less_uplift` or the
+paper size. The deformed 6 % sample after 5 mm (colour: height; red: the strip):
 """),
     code("""
-st = results[0.06].sample.sim.state
-viz.sample_figure(st.x, st.radius, color=st.x[:, 2] * 1e3, clabel="z [mm]", title="6 % binder after 5 mm")
+r6 = results[0.06]
+st = r6.sample.sim.state
+fig = viz.sample_figure(st.x, st.radius, color=st.x[:, 2] * 1e3, clabel="z [mm]", title="6 % binder after 5 mm")
+z_strip = (r6.parameters["strip_start_height_m"] - r6.displacement[-1]) * 1e3
+fig.axes[0].plot([0, r6.parameters["strip_length_m"] * 1e3], [z_strip, z_strip], "r-", lw=3)
+fig
 """),
     md("""
 ## The full-size test
@@ -855,7 +875,8 @@ viz.force_distribution_figure({f"{g} {t:.0f} °C": r.force_distributions[3] for 
 r = runs["SMA11", 150.0]
 f = r.force_distributions[3]
 print(f"SMA11 150 °C, gyration 3: {f.size} compressive contacts, median F/R0s^2 {np.median(f) / 1e6:.2f} MPa, "
-      f"max {f[-1] / 1e6:.1f} MPa (the weakest stone strengths are ~100 MPa and more)")
+      f"max {f[-1] / 1e6:.1f} MPa; the weakest of the {r.sample.sim.state.n} stones has "
+      f"sigma_F = {r.sample.sim.strength.min() / 1e6:.0f} MPa (Eq 7)")
 """),
     md("""
 ## The full-size run and its cost

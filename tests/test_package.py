@@ -55,5 +55,30 @@ def test_contact_command_rejects_bad_input(tmp_path):
         main(["contact", "--out", str(tmp_path), "--temperature", "200"])
 
 
+def test_gyratory_command_writes_a_results_folder(tmp_path, capsys):
+    matplotlib.use("Agg")
+    out = tmp_path / "gyr"
+    assert main(["gyratory", "--size", "quick", "--stones", "80", "--gyrations", "1", "--diameter", "40",
+                 "--out", str(out)]) == 0
+    for name in ("parameters.json", "gyratory.csv", "timeseries.csv", "air_voids.png",
+                 "contact_forces.png", "sample.png", "final.vtk", "contact_forces_gyration001.csv"):
+        assert (out / name).stat().st_size > 0, name
+    with open(out / "gyratory.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [r["gyration"] for r in rows] == ["0", "1"] and "air_voids" in rows[0]
+    params = json.loads((out / "parameters.json").read_text())
+    assert params["diameter_m"] == pytest.approx(0.04) and params["n_stones"] == 80
+    assert params["binder_placeholder"] is True and params["diameter_placeholder"] is True
+    assert params["mix"]["cutoff_m"] == pytest.approx(4e-3)          # the quick size's cut-off
+    assert "air voids after 1 gyrations" in capsys.readouterr().out
+
+
+def test_scene_commands_reject_bad_input(tmp_path):
+    with pytest.raises(ValueError, match="gyrations"):
+        main(["gyratory", "--out", str(tmp_path), "--gyrations", "0"])
+    with pytest.raises(ValueError, match="travel"):
+        main(["cft", "--out", str(tmp_path), "--travel", "-1"])
+
+
 def test_version():
     assert dem_asphalt.__version__ == "0.1.0"

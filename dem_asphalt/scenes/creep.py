@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _validate as v
-from .gyratory import GyratoryCompaction, _outside, place_plate, ramp_plate
+from .gyratory import GyratoryCompaction, _outside, advance_in_chunks, place_plate, ramp_plate
 from .sample import Sample
 
 __all__ = ["CreepTest", "CreepResult"]
@@ -75,13 +75,7 @@ class CreepTest:
 
         bar = tqdm(total=ramp + hold, desc="creep", unit="step", disable=None if progress else True)
         ramp_plate(sim, k, g.pressure, area, g.ramp_time, chunk, bar, record)
-        left = hold
-        while left > 0:
-            n = min(chunk, left)
-            sim.advance(n)
-            left -= n
-            bar.update(n)
-            record()
+        advance_in_chunks(sim, hold, chunk, bar, record)
         bar.close()
         out = {key: np.asarray(val) for key, val in rec.items()}
         held = out["time"] > g.ramp_time + 0.5

@@ -167,13 +167,7 @@ class GyratoryCompaction:
         forces = {0: normalised_contact_forces(sim)} if 0 in self.force_gyrations and self.binder else {}
         ke_ratio = []
         for g in range(1, self.gyrations + 1):
-            left = per_gyr
-            while left > 0:
-                n = min(chunk, left)
-                sim.advance(n)
-                left -= n
-                bar.update(n)
-                record(self.pressure)
+            advance_in_chunks(sim, per_gyr, chunk, bar, lambda: record(self.pressure))
             e = sim.energy()
             stored = e.get("elastic_stones", e.get("elastic", 0.0))
             ke_ratio.append((e["kinetic"] + e["rotational"]) / stored if stored > 0 else math.inf)
@@ -217,17 +211,29 @@ def ramp_plate(sim, k: int, pressure: float, area: float, ramp_time: float, chun
     (piecewise constant over chunks of ``chunk`` steps, each at its mid-time value), calling
     record(applied pressure) after every chunk; ends with the full pressure applied."""
     dt, t0 = sim.dt, sim.time
-    steps = int(round(ramp_time / dt))
-    done = 0
-    while done < steps:
-        n = min(chunk, steps - done)
-        p_now = pressure * min(1.0, (sim.time + 0.5 * n * dt - t0) / ramp_time)
-        sim.set_wall_force(k, (0.0, 0.0, -p_now * area))
-        sim.advance(n)
-        done += n
-        bar.update(n)
-        record(p_now)
+    applied = [0.0]
+
+    def set_force(n):
+        applied[0] = pressure * min(1.0, (sim.time + 0.5 * n * dt - t0) / ramp_time)
+        sim.set_wall_force(k, (0.0, 0.0, -applied[0] * area))
+
+    advance_in_chunks(sim, int(round(ramp_time / dt)), chunk, bar, lambda: record(applied[0]),
+                      before=set_force)
     sim.set_wall_force(k, (0.0, 0.0, -pressure * area))
+
+
+def advance_in_chunks(sim, steps: int, chunk: int, bar, record, before=None) -> None:
+    """Advance ``steps`` steps in chunks of at most ``chunk``: before(n) ahead of each chunk,
+    then the progress bar and record() after it."""
+    left = int(steps)
+    while left > 0:
+        n = min(chunk, left)
+        if before is not None:
+            before(n)
+        sim.advance(n)
+        left -= n
+        bar.update(n)
+        record()
 
 
 def _outside(sim, diameter, plate_height) -> int:
