@@ -1,13 +1,15 @@
 """What each physical feature costs the engine (model only what a scene needs).
 
-One scene, a bed of N particles (stones 2-4 mm, film 0.5 mm) falling into an open box from a
-jittered lattice, run for a fixed number of steps with each feature set; particle-steps per
-second and the cost relative to the plainest (frictionless Hertz) run. Features: friction and
-rotation (Hertz-Mindlin, mu = 0.5 vs 0), the binder film (Prony state, 2 branches; normal only
-vs with tangential stick), and Weibull fracture checks (every 50 steps; strengths so high that no
-stone breaks: the cost of checking alone).
+One scene, a dense bed of N particles (stones 3.8-4 mm, film 0.5 mm) on a cubic lattice in a box:
+every particle touching its six neighbours (binder-film law: films overlapping, h < 2t; Hertz:
+overlap 0.1 % of the radius), no gravity, the particles given small random velocities so that
+every contact changes in every step; run for a fixed number of steps with each feature set;
+particle-steps per second and the cost relative to the plainest (frictionless Hertz) run.
+Features: friction and rotation (Hertz-Mindlin, mu = 0.5 vs 0), the binder film (Prony state,
+2 branches; normal only vs with tangential stick), and Weibull fracture checks (every 50 steps;
+strengths so high that no stone breaks: the cost of checking alone).
 
-    python benchmarks/feature_cost.py [--particles 2000] [--steps 4000] [--threads 1 2]
+    python benchmarks/feature_cost.py [--particles 8000] [--steps 4000] [--threads 1 2]
 """
 
 import argparse
@@ -25,31 +27,37 @@ from dem_asphalt.materials import Binder, Stone
 T = 0.5e-3
 
 
-def bed(n, seed=0):
+def bed(n, film, seed=0):
+    """Cubic lattice of ~n particles: stone radii r in [3.8, 4] mm, spacing so that neighbours
+    overlap (binder: films by 0.97 of a film pair's reach; Hertz: 0.1 % of the radius)."""
     rng = np.random.default_rng(seed)
-    side = int(np.ceil(n ** (1 / 3)))
-    grid = np.stack(np.meshgrid(*[np.arange(side)] * 3, indexing="ij"), -1).reshape(-1, 3)[:n]
-    x = (grid + 0.5) * 10e-3 + rng.uniform(-3e-4, 3e-4, (n, 3))
-    return x, rng.uniform(2e-3, 4e-3, n), side * 10e-3
+    side = int(round(n ** (1 / 3)))
+    r = rng.uniform(3.8e-3, 4.0e-3, side**3)
+    spacing = 2 * (3.8e-3 + film) * (0.97 if film > 0 else 0.999)
+    grid = np.stack(np.meshgrid(*[np.arange(side)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    x = (grid + 0.5) * spacing
+    v = rng.normal(scale=1e-3, size=x.shape)
+    return x, r, v, side * spacing
 
 
 def build(feature, n, threads):
-    x, r, width = bed(n)
-    walls = open_box(width)
     stone = Stone()
     if feature.startswith("hertz"):
+        x, r, vel, width = bed(n, 0.0)
         mu = 0.5 if "friction" in feature else 0.0
         law = HertzMindlin(youngs_modulus=stone.youngs_modulus, poisson_ratio=stone.poisson_ratio,
                            friction=mu)
-        st = ParticleState(x, r + T, density=2650, mass_scaling=100)
-        return Simulation(st, law, dt=5e-6, walls=walls, num_threads=threads)
+        st = ParticleState(x, r, density=2650, mass_scaling=100, v=vel)
+        return Simulation(st, law, dt=5e-6, walls=open_box(width), num_threads=threads,
+                          gravity=(0, 0, 0))
+    x, r, vel, width = bed(n, T)
     law = BinderFilmContact(stone, Binder.at_temperature(150).scaled(0.43), T)
-    st = ParticleState.from_stones(x, r, T, density=2650, mass_scaling=100)
+    st = ParticleState.from_stones(x, r, T, density=2650, mass_scaling=100, v=vel)
     kw = {}
     if "fracture" in feature:
-        kw = {"fracture": StoneFracture(), "strength": np.full(n, 1e15)}
-    return Simulation(st, law, dt=5e-6, walls=walls, num_threads=threads,
-                      tangential="normal only" not in feature, **kw)
+        kw = {"fracture": StoneFracture(), "strength": np.full(st.n, 1e15)}
+    return Simulation(st, law, dt=5e-6, walls=open_box(width), num_threads=threads,
+                      gravity=(0, 0, 0), tangential="normal only" not in feature, **kw)
 
 
 FEATURES = ("hertz, frictionless", "hertz + friction", "binder film, normal only",
@@ -58,7 +66,7 @@ FEATURES = ("hertz, frictionless", "hertz + friction", "binder film, normal only
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--particles", type=int, default=2000)
+    p.add_argument("--particles", type=int, default=8000)
     p.add_argument("--steps", type=int, default=4000)
     p.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     a = p.parse_args(argv)
@@ -71,12 +79,13 @@ def main(argv=None):
             t0 = time.perf_counter()
             sim.advance(a.steps)
             wall = time.perf_counter() - t0
-            rate = a.particles * a.steps / wall
+            rate = sim.state.n * a.steps / wall
             base = base or rate
             rows.append(dict(feature=feature, threads=threads, particle_steps_per_s=rate,
                              cost_vs_plain=base / rate, contacts=int(sim.pairs.shape[0])))
     lines = ["# Cost of each feature on one scene", "",
-             f"{a.particles} particles falling into a box, {a.steps} steps after a 200-step warm-up; "
+             f"about {a.particles} particles in a dense lattice (6 contacts each), {a.steps} steps after "
+             "a 200-step warm-up; "
              f"environment: {_common.environment()}.", "",
              "| feature set | threads | particle-steps / s | cost vs frictionless Hertz |",
              "|---|---|---|---|"]

@@ -44,7 +44,7 @@ def write_csv(path, columns: dict) -> None:
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(names)
-        for row in zip(*arrays):
+        for row in zip(*arrays, strict=True):
             w.writerow([f"{float(x):.10g}" for x in row])
 
 

@@ -1,6 +1,6 @@
 """Write the teaching notebooks from their cell sources (run, then execute them to store outputs).
 
-    python notebooks/build_notebooks.py
+    python notebooks/build_notebooks.py [01 05 ...]     (all, or only these)
     jupyter nbconvert --to notebook --execute --inplace notebooks/0*.ipynb
 
 Cells whose printed numbers nbval checks start with ``# NBVAL_CHECK_OUTPUT``; the others only have
@@ -725,7 +725,11 @@ for S, (d, f, wall, dt) in curves.items():
     work = np.trapezoid(f, d) / work_ref - 1
     rows5[S] = (rms, work, wall / wall_ref)
     print(f"S = {S:>5}: dt = {dt:.1e} s, lid work {100 * work:+5.1f} %, rms force deviation {100 * rms:5.1f} % "
-          f"(both against S = 1), wall time / S=1: {wall / wall_ref:.2f}")
+          "(both against S = 1)")
+"""),
+    code("""
+for S, (rms, work, wall) in rows5.items():
+    print(f"S = {S:>5}: wall time / wall time at S = 1: {wall:.2f}")
 """),
     code("""
 fig = Figure(figsize=(10, 3.5), layout="constrained")
@@ -743,15 +747,23 @@ a2.set_title("mass scaling: speed against error")
 fig
 """),
     md("""
-While only films are squeezed the curves lie close together (the binder is viscous, inertia hardly
-matters). The spikes are single stones reaching the lid through their film: a stone contact is
-three to four orders of magnitude stiffer, and the heavier the (scaled) stone, the harder it hits.
-The lid work, an integral, moves much less than the rms force, which the spikes dominate.
+What the table and the figure show, read honestly:
+
+* Even S = 10 moves the lid work by tens of per cent, and the deviation does **not** fall steadily
+  as S comes down. Two things dominate this small bed. Each run starts from the settled positions
+  with fresh, force-free films, so the bed first sinks under its weight while the lid comes
+  down; gravity acts on the true mass and the inertia is S times larger, so how far it sinks
+  before the lid meets it depends on S. Then single stones reach the lid through their film (the
+  spikes): a stone contact is three to four orders of magnitude stiffer than a film, and the
+  heavier the scaled stone, the harder it hits.
+* So "S is harmless" is not a property of S alone: it has to be checked on the quantity a test
+  reports, on a sample large enough to average over stones. The scenes do this with the inertial
+  number; `benchmarks/gyratory_mass_scaling.py` halves and doubles S on the gyratory test and
+  reports the change of the air-void curve.
 """),
     md("""
 The scenes choose S from the inertial number of their own loading (`quasi_static_mass_scaling`)
-and report it with the results; notebook 07 and `benchmarks/gyratory_mass_scaling.py` check the
-choice on the gyratory test by halving S.
+and report it with the results.
 """),
 ]
 
@@ -889,11 +901,14 @@ the air-void curve moves when S is halved.
 ]
 
 
-def main():
+def main(only=()):
+    """Write every notebook, or only those whose names start with one of ``only``."""
     for name, cells in (("01_lee_radok_single_contact", NB01), ("02_binder_film_and_stone", NB02),
                         ("03_weibull_fracture", NB03),
                         ("04_mix_design_and_packing", NB04), ("05_dem_engine", NB05),
                         ("06_compaction_flow_test", NB06), ("07_gyratory_compaction", NB07)):
+        if only and not name.startswith(tuple(only)):
+            continue
         nb = nbf.v4.new_notebook()
         nb.cells = cells
         nb.metadata["kernelspec"] = {"display_name": "Python 3", "language": "python", "name": "python3"}
@@ -901,4 +916,6 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+
+    main(sys.argv[1:])

@@ -69,3 +69,59 @@ def test_binder_engine_rejects_inconsistent_particles():
     st = ParticleState(np.zeros((1, 3)), np.array([4e-3]))          # no film around the stone
     with pytest.raises(ValueError, match="from_stones"):
         Simulation(st, LAW, dt=1e-6)
+
+
+def test_binder_checkpoint_with_fracture_and_a_loaded_lid_resumes_bitwise(tmp_path):
+    from dem_asphalt.fracture import StoneFracture
+
+    def build():
+        rng = np.random.default_rng(6)
+        n, side = 64, 4
+        grid = np.stack(np.meshgrid(*[np.arange(side)] * 3, indexing="ij"), -1).reshape(-1, 3)
+        x = (grid + 0.5) * 9.5e-3 + rng.uniform(-2e-4, 2e-4, (n, 3))
+        r = rng.uniform(2.5e-3, 3.5e-3, n)
+        st = ParticleState.from_stones(x, r, T, density=2650, mass_scaling=100)
+        w = side * 9.5e-3
+        lid = PlaneWall((0, 0, w), (0, 0, -1), mass=0.05, force=(0, 0, -20.0))
+        # four weak stones (5 MPa) in the bottom layer fracture during the run
+        strength = np.full(n, 1e12)
+        strength[[0, 4, 8, 12]] = 5e6
+        return Simulation(st, LAW, dt=4e-6, walls=open_box(w) + [lid], skin=1e-3,
+                          fracture=StoneFracture(), strength=strength, fracture_every=20)
+
+    ref = build()
+    ref.advance(12_000)
+    part = build()
+    part.advance(6000)
+    part.save_checkpoint(tmp_path / "cp.npz")
+    resumed = Simulation.load_checkpoint(tmp_path / "cp.npz", LAW, part.walls, fracture=StoneFracture())
+    resumed.advance(6000)
+    assert len(ref.fracture_events) > 0 and ref.rebuilds > 1
+    np.testing.assert_array_equal(resumed.state.x, ref.state.x)
+    np.testing.assert_array_equal(resumed.pair_history.q, ref.pair_history.q)
+    np.testing.assert_array_equal(resumed.wall_velocity(5), ref.wall_velocity(5))
+    assert resumed.fracture_events == ref.fracture_events
+    assert resumed.energy()["work_walls"] == ref.energy()["work_walls"]
+
+
+def test_a_copy_runs_exactly_like_the_original_and_mass_scaling_can_change_mid_run():
+    rng = np.random.default_rng(7)
+    grid = np.stack(np.meshgrid(*[np.arange(3)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    x = (grid + 0.5) * 9.5e-3 + rng.uniform(-2e-4, 2e-4, (27, 3))
+    st = ParticleState.from_stones(x, rng.uniform(2.5e-3, 3.5e-3, 27), T, density=2650,
+                                   mass_scaling=100)
+    sim = Simulation(st, LAW, dt=1e-5, walls=open_box(3 * 9.5e-3), skin=1e-3)
+    sim.advance(2000)
+    twin = sim.copy()
+    sim.advance(1000)
+    twin.advance(1000)
+    np.testing.assert_array_equal(twin.state.x, sim.state.x)
+    # S x 4 -> dt x 2 (the stable step grows as sqrt(S)); the time runs on continuously
+    t = twin.time
+    twin.set_mass_scaling(400)
+    assert twin.dt == pytest.approx(2e-5, rel=1e-12)
+    np.testing.assert_allclose(twin.state.inertial_mass, 400 * twin.state.mass, rtol=1e-15)
+    twin.advance(10)
+    assert twin.time == pytest.approx(t + 10 * 2e-5, rel=1e-12)
+    with pytest.raises(ValueError, match="dt"):
+        twin.set_mass_scaling(400, dt=1.0)

@@ -136,3 +136,42 @@ def test_fracture_input_is_checked():
     st = ParticleState(np.array([[0.0, 0, R]]), np.array([R]))
     with pytest.raises(ValueError, match="binder-film"):
         Simulation(st, LAW, dt=1e-6, fracture=StoneFracture(), strength=np.array([1e8]))
+
+
+# --- energy bookkeeping ----------------------------------------------------------------------------
+def test_work_of_a_moving_wall_balances_the_energy_of_an_elastic_bed():
+    # frictionless elastic spheres (e = 1) between a fixed floor and a lid pushed down at a
+    # prescribed speed, no gravity: the lid's work equals the rise of kinetic + elastic energy
+    # (nothing dissipates); the trapezoidal work and velocity Verlet are second order, so the
+    # residual is small against the work (1e-3 tolerance)
+    rng = np.random.default_rng(3)
+    grid = np.stack(np.meshgrid(*[np.arange(3)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    x = (grid + 0.5) * 4.2e-3 + rng.uniform(-1e-4, 1e-4, (27, 3))
+    st = ParticleState(x, np.full(27, R), density=2700)
+    law = HertzMindlin(restitution=1.0, friction=0.0)
+    w = 3 * 4.2e-3
+    lid = PlaneWall((0, 0, w), (0, 0, -1), velocity=(0, 0, -0.05))
+    from dem_asphalt.engine import open_box
+
+    sim = Simulation(st, law, dt=2e-7, walls=open_box(w) + [lid], gravity=(0, 0, 0))
+    sim.advance(20_000)                           # 0.2 mm of lid travel
+    e = sim.energy()
+    assert e["work_walls"] > 1e-6
+    assert abs(e["dissipated"]) < 1e-3 * e["work_walls"]
+    # with damping (e = 0.3) the same loading dissipates a positive share of the work
+    damped = Simulation(ParticleState(x, np.full(27, R), density=2700),
+                        HertzMindlin(restitution=0.3, friction=0.0), dt=2e-7,
+                        walls=open_box(w) + [PlaneWall((0, 0, w), (0, 0, -1), velocity=(0, 0, -0.05))],
+                        gravity=(0, 0, 0))
+    damped.advance(20_000)
+    assert damped.energy()["dissipated"] > 0.01 * damped.energy()["work_walls"]
+
+
+def test_gravity_work_is_the_potential_energy_in_the_balance():
+    # a ball dropped on the floor with e = 1 and no walls moving: no wall work, total conserved
+    st = ParticleState(np.array([[0.0, 0.0, 5 * R]]), np.array([R]), density=2700)
+    sim = Simulation(st, HertzMindlin(restitution=1.0, friction=0.0), dt=1e-6, walls=[PlaneWall()])
+    sim.advance(40_000)                           # falls, bounces
+    e = sim.energy()
+    assert e["work_walls"] == 0.0
+    assert abs(e["dissipated"]) < 1e-6 * st.mass[0] * 9.81 * 5 * R

@@ -22,9 +22,9 @@ def gyr150():
     return GyratoryCompaction(sma(), 150.0, n_stones=200, gyrations=3).run(progress=False)
 
 
-@pytest.fixture(scope="module")
-def gyr130():
-    return GyratoryCompaction(sma(), 130.0, n_stones=200, gyrations=3).run(progress=False)
+def _void_drop(temperature, seed):
+    r = GyratoryCompaction(sma(), temperature, n_stones=200, gyrations=3, seed=seed).run(progress=False)
+    return r.air_voids[0] - r.air_voids[-1]
 
 
 def test_gyratory_plate_holds_600_kpa_and_the_mould_keeps_every_particle(gyr150):
@@ -56,12 +56,14 @@ def test_gyratory_records_every_gyration_and_the_inertial_number(gyr150):
     assert f.size > 100 and np.all(np.diff(f) >= 0) and f[0] > 0
 
 
-def test_colder_binder_compacts_more_slowly(gyr150, gyr130):
-    # PHYSICS §9.3 / paper: lower temperature (stiffer binder) -> slower void reduction
-    # (the 130 °C PLACEHOLDER binder has a 4x larger G0 and longer relaxation times)
-    drop150 = gyr150.air_voids[0] - gyr150.air_voids[-1]
-    drop130 = gyr130.air_voids[0] - gyr130.air_voids[-1]
-    assert drop130 < 0.9 * drop150
+def test_colder_binder_compacts_more_slowly(gyr150):
+    # PHYSICS §9.3 / paper: lower temperature (stiffer binder) -> slower void reduction (the
+    # 130 °C PLACEHOLDER binder has a 4x larger G0 and longer relaxation times). One quick sample
+    # is a handful of stone chains, and the drop over 3 gyrations moves by about a third from one
+    # sample to the next, so the test averages two samples (seeds) per temperature
+    drop150 = np.mean([gyr150.air_voids[0] - gyr150.air_voids[-1], _void_drop(150.0, 7)])
+    drop130 = np.mean([_void_drop(130.0, 2019), _void_drop(130.0, 7)])
+    assert drop130 < 0.8 * drop150
 
 
 def _solid_fraction(x, radius, core_radius, z0, z1, points=100_000, seed=0):

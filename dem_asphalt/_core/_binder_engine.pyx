@@ -166,9 +166,10 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
             const long[:, ::1] pairs, double[:, ::1] pair_out, double[::1] pair_ratio,
             const long[::1] csr_ptr, const long[::1] csr_pair, const signed char[::1] csr_side,
             double[:, ::1] wall_point, double[:, ::1] wall_normal,
-            const double[:, ::1] wall_gyration, long step0,
+            const double[:, ::1] wall_gyration, long step0, double t_off,
             double[:, ::1] wall_velocity, const double[:, ::1] wall_shape,
-            double[:, ::1] wall_pp, const double[::1] wall_inv_mass, const double[:, ::1] wall_applied, double[::1] part_ratio,
+            double[:, ::1] wall_pp, const double[::1] wall_inv_mass, const double[:, ::1] wall_applied,
+            double[:, ::1] wall_energy, double[::1] part_ratio,
             double[:, ::1] force, double[:, ::1] torque, double[::1] moved, double[:, ::1] scratch,
             double[:, ::1] pq, double[::1] pu, unsigned char[::1] pbond, unsigned char[::1] ptouch,
             double[:, ::1] pt_inf, double[:, ::1] pt_branch, double[:, ::1] pt_stone,
@@ -220,7 +221,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
             # 1. half kick + drift (parallel), then walls with a velocity move
             for i in prange(n, schedule="static", num_threads=num_threads):
                 kick_drift(&A, i, dt)
-            A.time = (step0 + step + 1) * dt     # the same value however the run is chunked
+            A.time = t_off + (step0 + step + 1) * dt   # the same value however the run is chunked
             move_prescribed_walls(&A, dt)
         with nogil:
             for c in prange(m, schedule="static", num_threads=num_threads):
@@ -228,7 +229,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
             for i in prange(n, schedule="static", num_threads=num_threads):
                 flags[i] = binder_particle(&LW, gp, ep, pp, &HW, &A, srad, &F, i, dt, half_skin_sq)
                 any_flag += flags[i]
-        move_force_walls(&A, n, dt, wall_inv_mass, wall_applied)
+        move_force_walls(&A, n, dt, wall_inv_mass, wall_applied, wall_energy)
         if any_flag:
             return step + 1, first_status(flags)
     return n_steps, 0

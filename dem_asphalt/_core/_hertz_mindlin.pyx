@@ -154,9 +154,10 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
             const long[:, ::1] pairs, double[:, ::1] xi, double[:, ::1] pair_out, double[::1] pair_ratio,
             const long[::1] csr_ptr, const long[::1] csr_pair, const signed char[::1] csr_side,
             double[:, ::1] wall_point, double[:, ::1] wall_normal,
-            const double[:, ::1] wall_gyration, long step0,
+            const double[:, ::1] wall_gyration, long step0, double t_off,
             double[:, ::1] wall_velocity, const double[:, ::1] wall_shape,
-            double[:, ::1] wall_pp, const double[::1] wall_inv_mass, const double[:, ::1] wall_applied, double[:, ::1] wall_xi, double[::1] part_ratio,
+            double[:, ::1] wall_pp, const double[::1] wall_inv_mass, const double[:, ::1] wall_applied,
+            double[:, ::1] wall_energy, double[:, ::1] wall_xi, double[::1] part_ratio,
             double[:, ::1] force, double[:, ::1] torque, double[::1] moved, double[:, ::1] scratch,
             double damping=0.0, int num_threads=1):
     """Run up to n_steps steps. Returns (steps_done, status): status 0 = done, 1 = rebuild needed,
@@ -190,7 +191,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
             # 1. half kick + drift (parallel), then walls with a velocity move
             for i in prange(n, schedule="static", num_threads=num_threads):
                 kick_drift(&A, i, dt)
-            A.time = (step0 + step + 1) * dt     # the same value however the run is chunked
+            A.time = t_off + (step0 + step + 1) * dt   # the same value however the run is chunked
             move_prescribed_walls(&A, dt)
         with nogil:
             # 2. pair forces
@@ -200,7 +201,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
             for i in prange(n, schedule="static", num_threads=num_threads):
                 flags[i] = hm_particle(&p, &A, wxi_p, i, dt, half_skin_sq)
                 any_flag += flags[i]
-        move_force_walls(&A, n, dt, wall_inv_mass, wall_applied)
+        move_force_walls(&A, n, dt, wall_inv_mass, wall_applied, wall_energy)
         if any_flag:                 # rare: report the most serious condition
             return step + 1, first_status(flags)
     return n_steps, 0

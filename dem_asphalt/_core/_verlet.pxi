@@ -272,24 +272,43 @@ cdef inline int first_status(const unsigned char[::1] flags) noexcept:
 
 
 cdef inline void move_force_walls(const Arrays* A, Py_ssize_t n, double dt,
-                                  const double[::1] inv_mass, const double[:, ::1] applied) noexcept:
+                                  const double[::1] inv_mass, const double[:, ::1] applied,
+                                  double[:, ::1] energy) noexcept:
     """Walls with a mass: m a = (F_applied + F_particles) . n along their normal n, integrated by
     symplectic Euler (the position follows in the next drift). F_particles is summed over the
     particles in index order (a fixed order). A gyrating plate moves along the vertical (its
-    gyration axis), not along its tilted normal."""
+    gyration axis), not along its tilted normal.
+
+    Work bookkeeping, every wall that moves: energy rows (F_prev (3), W): the wall's force on the
+    particles F = sum_i wall_pp_i and W += (F_prev + F)/2 . (v dt), v the velocity it moved with in
+    this step's drift (the trapezoidal rule, second order like the integrator). The work of a
+    gyrating plate's turning normal is not counted."""
     cdef Py_ssize_t e, i, d
-    cdef double fx, fy, fz, an
+    cdef double fx, fy, fz, an, px, py, pz, vx, vy, vz
     cdef double mv[3]
     for e in range(A.nw):
+        vx = A.wall_velocity[3 * e]
+        vy = A.wall_velocity[3 * e + 1]
+        vz = A.wall_velocity[3 * e + 2]
+        if inv_mass[e] == 0.0 and vx == 0.0 and vy == 0.0 and vz == 0.0:
+            continue
+        px = 0.0
+        py = 0.0
+        pz = 0.0
+        for i in range(n):
+            px += A.wall_pp[3 * (A.nw * i + e)]
+            py += A.wall_pp[3 * (A.nw * i + e) + 1]
+            pz += A.wall_pp[3 * (A.nw * i + e) + 2]
+        energy[e, 3] += 0.5 * dt * ((energy[e, 0] + px) * vx + (energy[e, 1] + py) * vy
+                                    + (energy[e, 2] + pz) * vz)
+        energy[e, 0] = px
+        energy[e, 1] = py
+        energy[e, 2] = pz
         if inv_mass[e] == 0.0:
             continue
-        fx = applied[e, 0]
-        fy = applied[e, 1]
-        fz = applied[e, 2]
-        for i in range(n):
-            fx -= A.wall_pp[3 * (A.nw * i + e)]
-            fy -= A.wall_pp[3 * (A.nw * i + e) + 1]
-            fz -= A.wall_pp[3 * (A.nw * i + e) + 2]
+        fx = applied[e, 0] - px
+        fy = applied[e, 1] - py
+        fz = applied[e, 2] - pz
         if A.wall_gyration[4 * e] >= 0.0:      # a gyrating plate moves along the vertical
             mv[0] = 0.0
             mv[1] = 0.0
@@ -299,8 +318,7 @@ cdef inline void move_force_walls(const Arrays* A, Py_ssize_t n, double dt,
             mv[1] = A.wall_normal[3 * e + 1]
             mv[2] = A.wall_normal[3 * e + 2]
         an = (fx * mv[0] + fy * mv[1] + fz * mv[2]) * inv_mass[e]
-        an = an * dt + (A.wall_velocity[3 * e] * mv[0] + A.wall_velocity[3 * e + 1] * mv[1]
-                        + A.wall_velocity[3 * e + 2] * mv[2])
+        an = an * dt + (vx * mv[0] + vy * mv[1] + vz * mv[2])
         for d in range(3):
             A.wall_velocity[3 * e + d] = an * mv[d]
 

@@ -319,6 +319,7 @@ class Simulation:
         self._wall_inv_mass, self._wall_applied = _wall_controls(walls)
         self._wall_gyration = _wall_gyration(walls)
         self._wall_pp = np.zeros((state.n, 3 * nw))
+        self._wall_energy = np.zeros((nw, 4))      # per wall: last force on the particles, work
         n = state.n
         self.wall_xi = np.zeros((n, 3 * nw))
         self.force = np.zeros((n, 3))
@@ -328,6 +329,7 @@ class Simulation:
         self._part_ratio = np.zeros(n)
         self.step_count = 0
         self.time = 0.0
+        self._t_offset = 0.0        # time = t_offset + step_count dt (dt may change: set_mass_scaling)
         self.rebuilds = 0
         self.damping = 0.0      # local damping share in [0, 1): settling only (PHYSICS §9.1)
         self.pairs = np.zeros((0, 2), dtype=np.int64)
@@ -368,6 +370,8 @@ class Simulation:
                                  "[1, inf)")
         self._rebuild()
         self._compute_initial_forces()
+        self._energy0 = None
+        self._energy0 = self.energy()
 
     # --- neighbour list and contact history ------------------------------------------------------
     def _rebuild(self):
@@ -414,8 +418,9 @@ class Simulation:
             s.x, s.v, s.omega, self._x_ref, s.radius, 1.0 / s.inertial_mass, 1.0 / s.inertia, s.mass,
             self.pairs, self.xi, self._pair_out, self._pair_ratio, self._csr_ptr, self._csr_pair,
             self._csr_side, self._wall_point, self._wall_normal, self._wall_gyration, self.step_count,
+            self._t_offset,
             self._wall_velocity, self._wall_shape, self._wall_pp, self._wall_inv_mass,
-            self._wall_applied, self.wall_xi,
+            self._wall_applied, self._wall_energy, self.wall_xi,
             self._part_ratio, self.force, self.torque, self._moved, self._scratch, self.damping,
             self.num_threads)
 
@@ -439,10 +444,10 @@ class Simulation:
             (0.5 * self.skin) ** 2, s.x, s.v, s.omega, self._x_ref, s.radius, s.stone_radius,
             1.0 / s.inertial_mass, 1.0 / s.inertia, s.mass, self.pairs, self._pair_out,
             self._pair_ratio, self._csr_ptr, self._csr_pair, self._csr_side, self._wall_point,
-            self._wall_normal, self._wall_gyration, self.step_count, self._wall_velocity,
+            self._wall_normal, self._wall_gyration, self.step_count, self._t_offset, self._wall_velocity,
             self._wall_shape, self._wall_pp,
-            self._wall_inv_mass, self._wall_applied, self._part_ratio, self.force, self.torque,
-            self._moved, self._scratch, *flat(hp), self.pair_forces, self.pair_tangential,
+            self._wall_inv_mass, self._wall_applied, self._wall_energy, self._part_ratio, self.force,
+            self.torque, self._moved, self._scratch, *flat(hp), self.pair_forces, self.pair_tangential,
             *flat(hw), self.wall_forces, self.wall_tangential, self._frac_normal,
             float(self.fracture.p) if self.fracture else 2.0,
             float(self.fracture.psi_min) if self.fracture else 1e-6, self.damping, self.num_threads,
@@ -463,7 +468,7 @@ class Simulation:
             done, status = self._advance(k)
             left -= done
             self.step_count += done
-            self.time = self.step_count * self.dt
+            self.time = self._t_offset + self.step_count * self.dt
             if status == 1:
                 self._rebuild()
             elif status == 2:
@@ -532,6 +537,12 @@ class Simulation:
         else:
             i = int(np.argmax(ratio_w))
             what, ratio = f"a wall contact of particle {i}", ratio_w[i]
+        if ratio >= 1e299:
+            raise InstabilityError(
+                f"{what}: its normal turned by 90 degrees or more in one step at step "
+                f"{self.step_count} (the particles passed through each other: dt = {self.dt:.3g} s "
+                "is far too large for the approach speed, or the contact has lost its stiffness, "
+                "e.g. fractured stones loaded along their planes)")
         crit = 2.0 * self.dt / math.sqrt(ratio)
         raise InstabilityError(
             f"{what} is too stiff for the time step at step {self.step_count}: dt = {self.dt:.3g} s "
@@ -611,7 +622,11 @@ class Simulation:
     # --- energy ----------------------------------------------------------------------------------------
     def energy(self) -> dict:
         """Kinetic (inertial masses), rotational, gravitational (true masses, relative to z = 0
-        along -gravity) and elastic normal energy (8/15) Y* sqrt(R*) d^{5/2} of every contact [J]."""
+        along -gravity) and elastic normal energy (8/15) Y* sqrt(R*) d^{5/2} of every contact [J]
+        (binder-film law: the stones' Hertz energy (2/5) F delta), their sum ``total``, the work
+        the moving walls did on the particles since the start (``work_walls``, trapezoidal rule
+        per step; a gyrating plate's turning is not counted) and the balance
+        dissipated = work_walls - (total - total at the start)."""
         s = self.state
         kin = 0.5 * float(np.sum(s.inertial_mass * np.sum(s.v**2, axis=1)))
         rot = 0.5 * float(np.sum(s.inertia * np.sum(s.omega**2, axis=1)))
@@ -622,8 +637,15 @@ class Simulation:
                                    (self._wall_overlaps(), self.wall_forces, True)):
                 gap = self.law.stone_gap(wall)
                 el += float(np.sum(0.4 * f[:, 2] * np.maximum(h_arr - gap, 0.0)))
-            return {"kinetic": kin, "rotational": rot, "gravity": pot, "elastic_stones": el,
-                    "total_mechanical": kin + rot + pot + el}
+            total = kin + rot + pot + el
+            work = float(np.sum(self._wall_energy[:, 3]))
+            out = {"kinetic": kin, "rotational": rot, "gravity": pot, "elastic_stones": el,
+                   "total_mechanical": total, "total": total, "work_walls": work}
+            if self._energy0 is not None:
+                # what the walls put in and the particles do not hold as motion, height or stone
+                # strain: dissipated in the films, or held in their Maxwell branches
+                out["dissipated_or_in_films"] = work - (total - self._energy0["total"])
+            return out
         if self.pairs.shape[0]:
             i, j = self.pairs[:, 0], self.pairs[:, 1]
             d = s.radius[i] + s.radius[j] - np.linalg.norm(s.x[i] - s.x[j], axis=1)
@@ -632,8 +654,13 @@ class Simulation:
             el += float(np.sum(8 / 15 * self.law.y_star * np.sqrt(r_eff) * d**2.5))
         d = np.maximum(self._wall_overlaps().reshape(s.n, -1), 0.0)
         el += float(np.sum(8 / 15 * self.law.y_star * np.sqrt(s.radius)[:, None] * d**2.5))
-        return {"kinetic": kin, "rotational": rot, "gravity": pot, "elastic": el,
-                "total": kin + rot + pot + el}
+        total = kin + rot + pot + el
+        work = float(np.sum(self._wall_energy[:, 3]))
+        out = {"kinetic": kin, "rotational": rot, "gravity": pot, "elastic": el, "total": total,
+               "work_walls": work}
+        if self._energy0 is not None:
+            out["dissipated"] = work - (total - self._energy0["total"])   # damping and friction
+        return out
 
     def _pair_overlaps(self):
         s = self.state
@@ -671,56 +698,109 @@ class Simulation:
         return out, nrm
 
     # --- checkpoints --------------------------------------------------------------------------------------
+    _SAVED = ("pairs", "xi", "wall_xi", "_x_ref", "force", "torque", "_wall_point", "_wall_velocity",
+              "_wall_pp", "_wall_normal", "_wall_energy", "_wall_applied", "_wall_inv_mass",
+              "_wall_gyration", "_frac_normal", "gravity")
+    _SAVED_BINDER = ("pair_forces", "pair_tangential", "wall_forces", "wall_tangential")
+
     def save_checkpoint(self, path) -> None:
-        if self._binder:
-            raise NotImplementedError("checkpoints of binder-film runs are not written yet "
-                                      "(Hertz-Mindlin runs only)")
+        """Everything a run needs to continue (particles, Verlet list, contact and wall histories,
+        wall motion and loads, fracture state) to an .npz file; ``load_checkpoint`` resumes it."""
         s = self.state
-        np.savez(path, x=s.x, v=s.v, omega=s.omega, radius=s.radius, density=s.density,
-                 mass_scaling=s.mass_scaling, pairs=self.pairs, xi=self.xi, wall_xi=self.wall_xi,
-                 x_ref=self._x_ref, force=self.force, torque=self.torque, wall_point=self._wall_point,
-                 wall_velocity=self._wall_velocity, wall_pp=self._wall_pp,
-                 wall_normal=self._wall_normal,
-                 step_count=self.step_count, dt=self.dt, gravity=self.gravity, skin=self.skin,
-                 rebuilds=self.rebuilds)
+        z = {"x": s.x, "v": s.v, "omega": s.omega, "radius": s.radius, "stone_radius": s.stone_radius,
+             "density": s.density, "mass_scaling": s.mass_scaling,
+             "film_density": np.nan if s.film_density is None else s.film_density,
+             "step_count": self.step_count, "dt": self.dt, "skin": self.skin, "rebuilds": self.rebuilds,
+             "t_offset": self._t_offset,
+             "damping": self.damping, "tangential": self.tangential, "binder": self._binder,
+             "fracture_every": self.fracture_every, "energy0_total": self._energy0["total"],
+             "fracture_normal": self.fracture_state.normal, "fracture_count": self.fracture_state.count,
+             "fracture_events": np.array(self.fracture_events, dtype=np.int64).reshape(-1, 2)}
+        z.update({"a" + k: getattr(self, k) for k in self._SAVED})
+        if self._binder:
+            z.update({"a" + k: getattr(self, k) for k in self._SAVED_BINDER})
+            for prefix, h in (("ph_", self.pair_history), ("wh_", self.wall_history)):
+                z.update({prefix + k: val for k, val in vars(h).items()})
+        if self.fracture is not None:
+            z["strength"] = self.strength
+        np.savez(path, **z)
 
     @classmethod
-    def load_checkpoint(cls, path, law: HertzMindlin, walls=(),
-                        num_threads: int | None = None) -> Simulation:
-        """Resume exactly: the same end state, bit for bit, as a run that was never interrupted."""
-        z = np.load(path)
-        state = ParticleState(z["x"], z["radius"], float(z["density"]), float(z["mass_scaling"]),
-                              v=z["v"], omega=z["omega"])
-        sim = cls.__new__(cls)
+    def load_checkpoint(cls, path, law, walls=(), num_threads: int | None = None,
+                        fracture: StoneFracture | None = None) -> Simulation:
+        """Resume exactly: the same end state, bit for bit, as a run that was never interrupted.
+        Give the same law, walls (their kinds and shapes; positions, velocities and loads come
+        from the file) and, if the run checked fractures, the same StoneFracture."""
         from .._core import get_num_threads
 
+        z = np.load(path)
+        fd = float(z["film_density"])
+        state = ParticleState(z["x"], z["radius"], float(z["density"]), float(z["mass_scaling"]),
+                              v=z["v"], omega=z["omega"], stone_radius=z["stone_radius"],
+                              film_density=None if np.isnan(fd) else fd)
+        sim = cls.__new__(cls)
         sim.state, sim.law, sim.dt = state, law, float(z["dt"])
-        sim.gravity, sim.skin = z["gravity"].copy(), float(z["skin"])
+        sim._binder = bool(z["binder"])
+        if sim._binder != isinstance(law, BinderFilmContact):
+            raise ValueError("law does not match the checkpoint's law")
+        sim.skin, sim.rebuilds = float(z["skin"]), int(z["rebuilds"]) - 1   # _rebuild_csr_only adds 1
         sim.num_threads = int(num_threads or get_num_threads())
         sim.walls = list(walls)
-        nw = len(sim.walls)
-        _, sim._wall_normal, _, sim._wall_shape = _wall_arrays(sim.walls)
-        sim._wall_inv_mass, sim._wall_applied = _wall_controls(sim.walls)
-        sim._wall_gyration = _wall_gyration(sim.walls)
-        sim._wall_point = np.ascontiguousarray(z["wall_point"]).reshape(nw, 3).copy()
-        sim._wall_velocity = np.ascontiguousarray(z["wall_velocity"]).reshape(nw, 3).copy()
-        sim._wall_normal = np.ascontiguousarray(z["wall_normal"]).reshape(nw, 3).copy()
-        sim._wall_pp = z["wall_pp"].copy()
-        sim.wall_xi = z["wall_xi"].copy()
-        sim.force, sim.torque = z["force"].copy(), z["torque"].copy()
+        _, _, _, sim._wall_shape = _wall_arrays(sim.walls)
+        for k in cls._SAVED + (cls._SAVED_BINDER if sim._binder else ()):
+            setattr(sim, k, np.ascontiguousarray(z["a" + k]).copy())
+        if sim._wall_point.shape[0] != len(sim.walls):
+            raise ValueError(f"walls: the checkpoint has {sim._wall_point.shape[0]} walls, got "
+                             f"{len(sim.walls)}")
         n = state.n
         sim._moved, sim._scratch, sim._part_ratio = np.zeros(n), np.zeros((n, 7)), np.zeros(n)
-        sim.damping = 0.0
-        sim.fracture, sim.fracture_state, sim.fracture_events = None, FractureState.intact(n), []
-        sim._frac_normal, sim.fracture_every = np.zeros((n, 3)), 50
-        sim.step_count = int(z["step_count"])
-        sim.time = sim.step_count * sim.dt
-        sim._binder = False
-        # the saved Verlet list, its history and reference positions: the same rebuild schedule
-        sim.pairs, sim.xi, sim._x_ref = z["pairs"].copy(), z["xi"].copy(), z["x_ref"].copy()
-        sim.rebuilds = int(z["rebuilds"]) - 1          # _rebuild_csr_only counts one
+        sim.damping, sim.tangential = float(z["damping"]), bool(z["tangential"])
+        sim._energy0 = {"total": float(z["energy0_total"])}
+        sim.fracture, sim.fracture_every = fracture, int(z["fracture_every"])
+        sim.fracture_state = FractureState(z["fracture_normal"].copy(), z["fracture_count"].copy())
+        sim.fracture_events = [tuple(int(q) for q in row) for row in z["fracture_events"]]
+        if fracture is not None:
+            sim.strength = z["strength"].copy()
+        if sim._binder:
+            for prefix, name, rows in (("ph_", "pair_history", sim.pairs.shape[0]),
+                                       ("wh_", "wall_history", n * len(sim.walls))):
+                h = law.new_history(rows)
+                for k in vars(h):
+                    setattr(h, k, z[prefix + k].copy())
+                setattr(sim, name, h)
+        sim.step_count, sim._t_offset = int(z["step_count"]), float(z["t_offset"])
+        sim.time = sim._t_offset + sim.step_count * sim.dt
         sim._rebuild_csr_only()
         return sim
+
+    def copy(self) -> Simulation:
+        """An independent simulation in exactly this state (through a checkpoint in memory)."""
+        import io
+
+        buf = io.BytesIO()
+        self.save_checkpoint(buf)
+        buf.seek(0)
+        return Simulation.load_checkpoint(buf, self.law, self.walls, self.num_threads, self.fracture)
+
+    def set_mass_scaling(self, mass_scaling: float, dt: float | None = None) -> None:
+        """Change S from now on (inertial mass and inertia; the weight stays the true weight).
+        dt: default the current dt x sqrt(S_new / S_old) (the stable step grows as sqrt(S));
+        refused above the critical step estimate as in the constructor."""
+        s = self.state
+        new = v.positive("mass_scaling", mass_scaling)
+        dt = self.dt * math.sqrt(new / s.mass_scaling) if dt is None else v.positive("dt", dt)
+        old = (s.mass_scaling, s.inertial_mass, s.inertia)
+        s.mass_scaling = new
+        s.inertial_mass = new * s.mass
+        s.inertia = 0.4 * s.inertial_mass * s.radius**2
+        limit = critical_time_step(s, self.law)["stiffness"]
+        if dt > limit:
+            s.mass_scaling, s.inertial_mass, s.inertia = old
+            raise ValueError(f"dt = {dt:.3g} s is outside the valid range (0, {limit:.3g}] s for "
+                             f"mass_scaling = {new:g}")
+        self.dt = dt
+        # the time stays continuous: later steps count from the current time at the new dt
+        self._t_offset = self.time - self.step_count * self.dt
 
     def _rebuild_csr_only(self):
         from .._core import _neighbours

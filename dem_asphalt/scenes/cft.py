@@ -17,7 +17,6 @@ paper's box and strip, 40 mm travel: a PLACEHOLDER, the paper's axis range is no
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 

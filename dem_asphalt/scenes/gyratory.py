@@ -130,11 +130,26 @@ class GyratoryCompaction:
         smp.parameters["mean_stone_diameter_m"] = d_mean
         return smp
 
-    def run(self, progress: bool = True) -> GyratoryResult:
+    def prepare(self, progress: bool = True) -> Sample:
+        """The settled sample with the plate parked above it (what ``run`` starts from)."""
+        return self._prepare(progress)
+
+    def run(self, progress: bool = True, sample: Sample | None = None) -> GyratoryResult:
+        """Prepare (or take ``sample`` from ``prepare``; it is used up) and run the test. With a
+        sample and an explicit mass_scaling, the test runs at that S (dt x sqrt(S / S_sample)):
+        the same settled sample at several S isolates what S does to the test itself."""
         from tqdm.auto import tqdm
 
         t_start = time.perf_counter()
-        smp = self._prepare(progress)
+        smp = self._prepare(progress) if sample is None else sample
+        s_new = self.mass_scaling
+        if sample is not None and s_new and s_new != smp.sim.state.mass_scaling:
+            smp.sim.set_mass_scaling(s_new)
+            par = smp.parameters
+            par["settle_mass_scaling"] = par["mass_scaling"]
+            par.update({"mass_scaling": s_new, "dt": smp.sim.dt, "inertial_number": inertial_number(
+                self.strain_rate(), par["mean_stone_diameter_m"], s_new * self.mix.stone.density,
+                self.pressure)})
         sim = smp.sim
         k = smp.extra_walls[0]
         area = math.pi / 4.0 * self.diameter**2
