@@ -1,8 +1,8 @@
 """What each physical feature costs the engine (model only what a scene needs).
 
-One scene, a dense bed of N particles (stones 3.8-4 mm, film 0.5 mm) on a cubic lattice in a box:
-every particle touching its six neighbours (binder-film law: films overlapping, h < 2t; Hertz:
-overlap 0.1 % of the radius), no gravity, the particles given small random velocities so that
+One scene, a dense bed of N equal particles (stone radius 3.9 mm + film 0.5 mm: R = 4.4 mm) on a
+cubic lattice in a box, every particle touching its six neighbours (binder-film law: films
+overlapping by h = 0.06 R < 2t; Hertz on the same spheres: overlap 0.2 % of R), no gravity, the particles given small random velocities so that
 every contact changes in every step; run for a fixed number of steps with each feature set;
 particle-steps per second and the cost relative to the plainest (frictionless Hertz) run.
 Features: friction and rotation (Hertz-Mindlin, mu = 0.5 vs 0), the binder film (Prony state,
@@ -27,30 +27,29 @@ from dem_asphalt.materials import Binder, Stone
 T = 0.5e-3
 
 
-def bed(n, film, seed=0):
-    """Cubic lattice of ~n particles: stone radii r in [3.8, 4] mm, spacing so that neighbours
-    overlap (binder: films by 0.97 of a film pair's reach; Hertz: 0.1 % of the radius)."""
+def bed(n, overlap, seed=0):
+    """Cubic lattice of ~n spheres of radius R = 3.9 mm + T, spacing 2 R (1 - overlap / 2)."""
     rng = np.random.default_rng(seed)
     side = int(round(n ** (1 / 3)))
-    r = rng.uniform(3.8e-3, 4.0e-3, side**3)
-    spacing = 2 * (3.8e-3 + film) * (0.97 if film > 0 else 0.999)
+    big = 3.9e-3 + T
+    spacing = 2 * big * (1 - 0.5 * overlap)
     grid = np.stack(np.meshgrid(*[np.arange(side)] * 3, indexing="ij"), -1).reshape(-1, 3)
     x = (grid + 0.5) * spacing
     v = rng.normal(scale=1e-3, size=x.shape)
-    return x, r, v, side * spacing
+    return x, np.full(side**3, 3.9e-3), v, side * spacing
 
 
 def build(feature, n, threads):
     stone = Stone()
     if feature.startswith("hertz"):
-        x, r, vel, width = bed(n, 0.0)
+        x, r, vel, width = bed(n, 0.002)
         mu = 0.5 if "friction" in feature else 0.0
         law = HertzMindlin(youngs_modulus=stone.youngs_modulus, poisson_ratio=stone.poisson_ratio,
                            friction=mu)
-        st = ParticleState(x, r, density=2650, mass_scaling=100, v=vel)
+        st = ParticleState(x, r + T, density=2650, mass_scaling=100, v=vel)
         return Simulation(st, law, dt=5e-6, walls=open_box(width), num_threads=threads,
                           gravity=(0, 0, 0))
-    x, r, vel, width = bed(n, T)
+    x, r, vel, width = bed(n, 0.06)
     law = BinderFilmContact(stone, Binder.at_temperature(150).scaled(0.43), T)
     st = ParticleState.from_stones(x, r, T, density=2650, mass_scaling=100, v=vel)
     kw = {}

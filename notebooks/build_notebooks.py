@@ -875,9 +875,13 @@ for (grading, temp), r in runs.items():
 viz.air_voids_figure({f"{g} {t:.0f} °C": (r.gyration, r.air_voids) for (g, t), r in runs.items()})
 """),
     md("""
-The stiffer binder at 130 °C resists the gyration more, so the voids fall more slowly. The
-contact forces at the last gyration (cumulative distribution of F/R0s², R0s the stone radius of
-the contact — the quantity that Eq (8) compares with the Weibull strength):
+For each gradation the 130 °C sample ends the 1 s ramp looser (its stiffer binder resists the
+load) and loses its voids more slowly in the first gyrations — the paper's trend. How large the
+gap is varies from sample to sample at this size (a few hundred stones are a handful of stone
+chains; for SMA11 it nearly closes by gyration 3 here): `tests/test_scenes.py` averages two seeds
+per temperature. No stone fractures in these short runs. The contact forces at the last gyration
+(cumulative distribution of F/R0s², R0s the stone radius of the contact — the quantity that
+Eq (8) compares with the Weibull strength):
 """),
     code("""
 viz.force_distribution_figure({f"{g} {t:.0f} °C": r.force_distributions[3] for (g, t), r in runs.items()})
