@@ -2,9 +2,10 @@
 
 One scene, a dense bed of N equal particles (stone radius 3.9 mm + film 0.5 mm: R = 4.4 mm) on a
 cubic lattice in a box, every particle touching its six neighbours (binder-film law: films
-overlapping by h = 0.06 R < 2t; Hertz on the same spheres: overlap 0.2 % of R), no gravity, the particles given small random velocities so that
-every contact changes in every step; run for a fixed number of steps with each feature set;
-particle-steps per second and the cost relative to the plainest (frictionless Hertz) run.
+overlapping by h = 0.06 R < 2t; Hertz on the same spheres: overlap 0.2 % of R), no gravity, the
+particles given small random velocities so that every contact changes in every step; run for a
+fixed number of steps with each feature set; particle-steps per second and the cost relative to
+the plainest (frictionless Hertz) run.
 Features: friction and rotation (Hertz-Mindlin, mu = 0.5 vs 0), the binder film (Prony state,
 2 branches; normal only vs with tangential stick), and Weibull fracture checks (every 50 steps;
 strengths so high that no stone breaks: the cost of checking alone).
