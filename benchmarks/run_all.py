@@ -1,8 +1,16 @@
-"""Run every benchmark and write its tables to benchmarks/out/."""
+"""Run the benchmarks that need no peer codes and write their tables to benchmarks/out/.
 
+The side-by-side runs against LIGGGHTS and YADE are separate: ``python benchmarks/peers_pour.py``;
+the paper-size gyratory probe: ``python benchmarks/gyratory_mass_scaling.py --paper-probe``.
+"""
+
+import feature_cost
+import gyratory_mass_scaling
 import kernel_throughput
 import lee_radok_speed_error
 
 if __name__ == "__main__":
     kernel_throughput.main([])
     lee_radok_speed_error.main([])
+    feature_cost.main([])
+    gyratory_mass_scaling.main([])
