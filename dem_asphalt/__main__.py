@@ -47,13 +47,9 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     if args.scene in cli_scenes.SCENES:
-        rows, params = cli_scenes.run(args, out)
-        params.update({"version": __version__,
-                       "command_line": sys.argv[1:] if argv is None else list(argv),
-                       "arguments": {k: str(v) for k, v in vars(args).items()}})
-        from .io import write_parameters
-
-        write_parameters(out / "parameters.json", params)
+        extra = {"version": __version__, "command_line": sys.argv[1:] if argv is None else list(argv),
+                 "arguments": {k: str(v) for k, v in vars(args).items()}}
+        rows, params = cli_scenes.run(args, out, extra)
         print(f"\n{args.scene} ({args.size})")
         cli_scenes.print_table(rows)
         files = ", ".join(sorted(f.name for f in out.iterdir()))

@@ -13,7 +13,6 @@ from pathlib import Path
 
 import numpy as np
 
-from . import io, viz
 from .mix import Gradation, MixDesign
 
 SCENES = ("gyratory", "cft", "creep")
@@ -51,8 +50,9 @@ def _mix(args) -> MixDesign:
     return MixDesign(Gradation.preset(args.mix), args.binder_content, cutoff=cutoff * 1e-3)
 
 
-def run(args, out: Path):
-    """Run the scene of ``args``; write the results folder; return (summary rows, parameters)."""
+def run(args, out: Path, extra: dict):
+    """Run the scene of ``args``, write the results folder (the result's ``save``, with ``extra``
+    in parameters.json); return (summary rows, parameters)."""
     from .scenes import CompactionFlowTest, CreepTest, GyratoryCompaction
 
     mix = _mix(args)
@@ -62,16 +62,6 @@ def run(args, out: Path):
         res = GyratoryCompaction(mix, args.temperature, gyrations=args.gyrations,
                                  diameter=None if args.diameter is None else args.diameter * 1e-3,
                                  **common).run()
-        io.write_csv(out / "gyratory.csv", {"gyration": res.gyration, "air_voids": res.air_voids,
-                                            "air_void_change": res.air_void_change,
-                                            "height_m": res.height, "fractured_stones": res.fractured})
-        io.write_csv(out / "timeseries.csv", res.series)
-        for g, f in res.force_distributions.items():
-            io.write_csv(out / f"contact_forces_gyration{g:03d}.csv", {"F_over_R0s2_pa": f})
-        viz.air_voids_figure({"change of air voids": (res.gyration, res.air_voids)}).savefig(
-            out / "air_voids.png", dpi=120)
-        viz.force_distribution_figure({f"gyration {g}": f for g, f in res.force_distributions.items()}
-                                      ).savefig(out / "contact_forces.png", dpi=120)
         rows = [("air voids after the pressure ramp [%]", 100 * res.air_voids[0]),
                 (f"air voids after {res.gyration[-1]} gyrations [%]", 100 * res.air_voids[-1]),
                 ("change [%-points]", 100 * res.air_void_change[-1]),
@@ -86,29 +76,18 @@ def run(args, out: Path):
         res = CreepTest(mix, args.temperature, hold_time=args.hold,
                         diameter=None if args.diameter is None else args.diameter * 1e-3,
                         **common).run()
-        io.write_csv(out / "creep.csv", {"time_s": res.time, "strain": res.strain,
-                                         "height_m": res.height, "pressure_pa": res.pressure})
-        viz.creep_figure({"new model": (res.time, res.strain)}).savefig(out / "strain.png", dpi=120)
         rows = [("strain at the end of the ramp [%]", 100 * float(np.interp(1.0, res.time, res.strain))),
                 ("strain at the end [%]", 100 * res.strain[-1])]
     else:
         res = CompactionFlowTest(mix, args.temperature,
                                  travel=None if args.travel is None else args.travel * 1e-3,
-                                 **{k: val for k, val in common.items()}).run()
-        io.write_csv(out / "cft.csv", {"time_s": res.time, "displacement_m": res.displacement,
-                                       "pressure_pa": res.pressure, "uplift_m": res.uplift})
-        viz.cft_figure({"new model": (res.displacement, res.pressure, res.uplift)}).savefig(
-            out / "pressure_uplift.png", dpi=120)
+                                 **common).run()
         rows = [("strip travel [mm]", 1e3 * res.displacement[-1]),
                 ("final strip pressure [kPa]", res.pressure[-1] / 1e3),
                 ("max uplift [mm]", 1e3 * res.uplift.max()), ("min uplift [mm]", 1e3 * res.uplift.min())]
+    res.save(out, extra)
     smp = res.sample
-    st = smp.sim.state
-    io.write_vtk(out / "final.vtk", st.x, st.radius, stone_radius=st.stone_radius, velocity=st.v,
-                 fields={"fractured": smp.sim.fracture_state.count})
-    viz.sample_figure(st.x, st.radius, color=st.x[:, 2] * 1e3, clabel="z [mm]",
-                      title=f"{args.scene}: final state").savefig(out / "sample.png", dpi=120)
-    rows += [("stones", st.n), ("film thickness t [mm]", smp.film_thickness * 1e3),
+    rows += [("stones", smp.sim.state.n), ("film thickness t [mm]", smp.film_thickness * 1e3),
              ("mass scaling S", res.parameters["mass_scaling"]), ("time step dt [s]", smp.sim.dt),
              *((f"check: {k}", val) for k, val in res.checks.items()),
              ("wall time [s]", res.wall_time)]

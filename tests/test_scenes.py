@@ -56,6 +56,23 @@ def test_gyratory_records_every_gyration_and_the_inertial_number(gyr150):
     assert f.size > 100 and np.all(np.diff(f) >= 0) and f[0] > 0
 
 
+def test_a_result_saves_its_folder(gyr150, tmp_path):
+    import csv
+    import json
+
+    out = gyr150.save(tmp_path / "run", extra={"note": "api"})
+    for name in ("parameters.json", "gyratory.csv", "timeseries.csv", "air_voids.png", "final.vtk",
+                 "sample.png", "contact_forces.png", "contact_forces_gyration003.csv"):
+        assert (out / name).stat().st_size > 0, name
+    params = json.loads((out / "parameters.json").read_text())
+    assert params["note"] == "api" and params["seed"] == 2019
+    assert params["checks"]["particles_outside_mould"] == 0
+    with open(out / "gyratory.csv") as f:
+        rows = list(csv.DictReader(f))
+    # the CSV holds the result's own numbers (10 significant digits)
+    assert [float(r["air_voids"]) for r in rows] == pytest.approx(list(gyr150.air_voids), rel=1e-9)
+
+
 def test_colder_binder_compacts_more_slowly(gyr150):
     # PHYSICS §9.3 / paper: lower temperature (stiffer binder) -> slower void reduction (the
     # 130 °C PLACEHOLDER binder has a 4x larger G0 and longer relaxation times). One quick sample

@@ -26,7 +26,14 @@ from .. import _validate as v
 from ..analysis import top_surface
 from ..engine import RectangleWall
 from ..mix import MixDesign
-from .sample import Sample, check_size, inertial_number, prepare_sample, quasi_static_mass_scaling
+from .sample import (
+    Sample,
+    check_size,
+    inertial_number,
+    prepare_sample,
+    quasi_static_mass_scaling,
+    save_common,
+)
 
 __all__ = ["CompactionFlowTest", "CFTResult"]
 
@@ -49,6 +56,18 @@ class CFTResult:
     checks: dict
     sample: Sample = field(repr=False)
     wall_time: float = 0.0
+
+    def save(self, out_dir, extra: dict | None = None):
+        """parameters.json, cft.csv, pressure_uplift.png, final.vtk, sample.png; returns the
+        folder."""
+        from .. import io, viz
+
+        out = save_common(self, out_dir, "cft", extra)
+        io.write_csv(out / "cft.csv", {"time_s": self.time, "displacement_m": self.displacement,
+                                       "pressure_pa": self.pressure, "uplift_m": self.uplift})
+        viz.cft_figure({"new model": (self.displacement, self.pressure, self.uplift)}).savefig(
+            out / "pressure_uplift.png", dpi=120)
+        return out
 
 
 class CompactionFlowTest:

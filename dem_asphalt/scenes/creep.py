@@ -17,7 +17,7 @@ import numpy as np
 
 from .. import _validate as v
 from .gyratory import GyratoryCompaction, _outside, advance_in_chunks, place_plate, ramp_plate
-from .sample import Sample
+from .sample import Sample, save_common
 
 __all__ = ["CreepTest", "CreepResult"]
 
@@ -37,6 +37,16 @@ class CreepResult:
     checks: dict
     sample: Sample = field(repr=False)
     wall_time: float = 0.0
+
+    def save(self, out_dir, extra: dict | None = None):
+        """parameters.json, creep.csv, strain.png, final.vtk, sample.png; returns the folder."""
+        from .. import io, viz
+
+        out = save_common(self, out_dir, "creep", extra)
+        io.write_csv(out / "creep.csv", {"time_s": self.time, "strain": self.strain,
+                                         "height_m": self.height, "pressure_pa": self.pressure})
+        viz.creep_figure({"new model": (self.time, self.strain)}).savefig(out / "strain.png", dpi=120)
+        return out
 
 
 class CreepTest:

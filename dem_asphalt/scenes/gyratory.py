@@ -28,7 +28,14 @@ from .. import _validate as v
 from ..analysis import cylinder_air_voids, normalised_contact_forces
 from ..engine import PlaneWall
 from ..mix import MixDesign
-from .sample import Sample, check_size, inertial_number, prepare_sample, quasi_static_mass_scaling
+from .sample import (
+    Sample,
+    check_size,
+    inertial_number,
+    prepare_sample,
+    quasi_static_mass_scaling,
+    save_common,
+)
 
 __all__ = ["GyratoryCompaction", "GyratoryResult"]
 
@@ -58,6 +65,25 @@ class GyratoryResult:
     def air_void_change(self) -> np.ndarray:
         """Va - Va(gyration 0), as the paper plots it."""
         return self.air_voids - self.air_voids[0]
+
+    def save(self, out_dir, extra: dict | None = None):
+        """Write the results folder: parameters.json, gyratory.csv (gyration, air_voids, ...),
+        timeseries.csv, contact_forces_gyrationNNN.csv, air_voids.png, contact_forces.png,
+        final.vtk, sample.png. Returns the folder (a Path)."""
+        from .. import io, viz
+
+        out = save_common(self, out_dir, "gyratory", extra)
+        io.write_csv(out / "gyratory.csv", {"gyration": self.gyration, "air_voids": self.air_voids,
+                                            "air_void_change": self.air_void_change,
+                                            "height_m": self.height, "fractured_stones": self.fractured})
+        io.write_csv(out / "timeseries.csv", self.series)
+        for g, f in self.force_distributions.items():
+            io.write_csv(out / f"contact_forces_gyration{g:03d}.csv", {"F_over_R0s2_pa": f})
+        viz.air_voids_figure({"change of air voids": (self.gyration, self.air_voids)}).savefig(
+            out / "air_voids.png", dpi=120)
+        viz.force_distribution_figure({f"gyration {g}": f for g, f in self.force_distributions.items()}
+                                      ).savefig(out / "contact_forces.png", dpi=120)
+        return out
 
 
 class GyratoryCompaction:

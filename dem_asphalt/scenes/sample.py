@@ -156,5 +156,25 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
     return Sample(sim, radii, film, law, params, res, list(range(len(walls), len(all_walls))))
 
 
+def save_common(result, out_dir, scene: str, extra: dict | None = None):
+    """What every scene writes: parameters.json (every parameter, the checks, the wall time and
+    ``extra``), final.vtk (particles for ParaView) and sample.png; returns the folder."""
+    from pathlib import Path
+
+    from .. import io, viz
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    io.write_parameters(out / "parameters.json", {**result.parameters, "checks": result.checks,
+                                                  "wall_time_s": result.wall_time, **(extra or {})})
+    sim = result.sample.sim
+    st = sim.state
+    io.write_vtk(out / "final.vtk", st.x, st.radius, stone_radius=st.stone_radius, velocity=st.v,
+                 fields={"fractured": sim.fracture_state.count})
+    viz.sample_figure(st.x, st.radius, color=st.x[:, 2] * 1e3, clabel="z [mm]",
+                      title=f"{scene}: final state").savefig(out / "sample.png", dpi=120)
+    return out
+
+
 def check_size(size: str) -> str:
     return v.choice("size", size, SIZES)
