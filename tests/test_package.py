@@ -61,7 +61,8 @@ def test_gyratory_command_writes_a_results_folder(tmp_path, capsys):
     assert main(["gyratory", "--size", "quick", "--stones", "80", "--gyrations", "1", "--diameter", "40",
                  "--out", str(out)]) == 0
     for name in ("parameters.json", "gyratory.csv", "timeseries.csv", "air_voids.png",
-                 "contact_forces.png", "sample.png", "final.vtk", "contact_forces_gyration001.csv"):
+                 "contact_forces.png", "sample.png", "settled.vtk", "final.vtk",
+                 "contact_forces_gyration001.csv"):
         assert (out / name).stat().st_size > 0, name
     with open(out / "gyratory.csv") as f:
         rows = list(csv.DictReader(f))

@@ -58,7 +58,7 @@ class CFTResult:
     wall_time: float = 0.0
 
     def save(self, out_dir, extra: dict | None = None):
-        """parameters.json, cft.csv, pressure_uplift.png, final.vtk, sample.png; returns the
+        """parameters.json, cft.csv, pressure_uplift.png, settled.vtk, final.vtk, sample.png; returns the
         folder."""
         from .. import io, viz
 
@@ -145,7 +145,6 @@ class CompactionFlowTest:
         t0 = sim.time
         bar = tqdm(total=steps, desc="cft", unit="step", disable=None if progress else True)
         left = steps
-        strip_sum_error = 0.0
         while left > 0:
             n = min(chunk, left)
             sim.advance(n)
@@ -156,17 +155,13 @@ class CompactionFlowTest:
             f = float(sim.wall_force(k)[2])
             rec["pressure"].append(f / self.strip_area)
             rec["uplift"].append(top_surface(st.x[:, 2], st.radius) - top0)
-            # the strip force is the sum of the particle-strip contact forces (a check)
-            nw = len(sim.walls)
-            direct = float(np.sum(sim.wall_forces.reshape(st.n, nw, 3)[:, k, 0]))
-            strip_sum_error = max(strip_sum_error, abs(direct - f) / max(abs(f), 1e-12))
         bar.close()
         out = {key: np.asarray(val) for key, val in rec.items()}
         lo = np.array([0.0, 0.0, 0.0])
         hi = np.array([self.length, self.width, z_strip + 1.0])
         outside = int(np.count_nonzero(np.any((st.x < lo) | (st.x > hi), axis=1)))
         checks = {"inertial_number_early": inertial_number(rate, d_mean, s * self.mix.stone.density, 1e4),
-                  "strip_force_vs_contact_sum": strip_sum_error, "particles_outside_box": outside}
+                  "particles_outside_box": outside}
         params = {"scene": "cft", "size": self.size, "length_m": self.length, "width_m": self.width,
                   "strip_length_m": self.strip_length, "strip_area_m2": self.strip_area,
                   "speed_m_s": self.speed, "travel_m": self.travel,

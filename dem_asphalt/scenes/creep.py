@@ -39,7 +39,7 @@ class CreepResult:
     wall_time: float = 0.0
 
     def save(self, out_dir, extra: dict | None = None):
-        """parameters.json, creep.csv, strain.png, final.vtk, sample.png; returns the folder."""
+        """parameters.json, creep.csv, strain.png, settled.vtk, final.vtk, sample.png; returns it."""
         from .. import io, viz
 
         out = save_common(self, out_dir, "creep", extra)

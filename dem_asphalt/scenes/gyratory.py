@@ -69,7 +69,7 @@ class GyratoryResult:
     def save(self, out_dir, extra: dict | None = None):
         """Write the results folder: parameters.json, gyratory.csv (gyration, air_voids, ...),
         timeseries.csv, contact_forces_gyrationNNN.csv, air_voids.png, contact_forces.png,
-        final.vtk, sample.png. Returns the folder (a Path)."""
+        settled.vtk, final.vtk, sample.png. Returns the folder (a Path)."""
         from .. import io, viz
 
         out = save_common(self, out_dir, "gyratory", extra)

@@ -63,6 +63,7 @@ class Sample:
     parameters: dict
     settle: SettleResult
     extra_walls: list        # indices of the scene's walls in sim.walls
+    settled_x: np.ndarray | None = None     # positions at the end of settling
 
     @property
     def material_volume(self) -> float:
@@ -153,12 +154,14 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
     if not res.settled:
         raise RuntimeError(f"the sample did not settle in {res.steps} steps (E_kin = "
                            f"{res.kinetic_energy:.3g} J > {res.threshold:.3g} J)")
-    return Sample(sim, radii, film, law, params, res, list(range(len(walls), len(all_walls))))
+    return Sample(sim, radii, film, law, params, res, list(range(len(walls), len(all_walls))),
+                  sim.state.x.copy())
 
 
 def save_common(result, out_dir, scene: str, extra: dict | None = None):
     """What every scene writes: parameters.json (every parameter, the checks, the wall time and
-    ``extra``), final.vtk (particles for ParaView) and sample.png; returns the folder."""
+    ``extra``), settled.vtk and final.vtk (particles for ParaView) and sample.png; returns the
+    folder."""
     from pathlib import Path
 
     from .. import io, viz
@@ -169,6 +172,8 @@ def save_common(result, out_dir, scene: str, extra: dict | None = None):
                                                   "wall_time_s": result.wall_time, **(extra or {})})
     sim = result.sample.sim
     st = sim.state
+    if result.sample.settled_x is not None:
+        io.write_vtk(out / "settled.vtk", result.sample.settled_x, st.radius, stone_radius=st.stone_radius)
     io.write_vtk(out / "final.vtk", st.x, st.radius, stone_radius=st.stone_radius, velocity=st.v,
                  fields={"fractured": sim.fracture_state.count})
     viz.sample_figure(st.x, st.radius, color=st.x[:, 2] * 1e3, clabel="z [mm]",
