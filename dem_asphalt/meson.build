@@ -26,6 +26,7 @@ py.install_sources(
 py.install_sources(
   'engine/__init__.py',
   'engine/neighbours.py',
+  'engine/contact_table.py',
   'engine/simulation.py',
   subdir: 'dem_asphalt/engine')
 

@@ -1,5 +1,6 @@
 """The DEM engine: particle state, neighbour search, walls, compiled time stepping."""
 
+from .contact_table import ContactTable
 from .neighbours import brute_force_pairs, verlet_pairs
 from .simulation import (
     CylinderWall,
@@ -12,6 +13,6 @@ from .simulation import (
     open_box,
 )
 
-__all__ = ["CylinderWall", "InstabilityError", "ParticleState", "PlaneWall", "RectangleWall",
+__all__ = ["ContactTable", "CylinderWall", "InstabilityError", "ParticleState", "PlaneWall", "RectangleWall",
            "Simulation",
            "brute_force_pairs", "critical_time_step", "open_box", "verlet_pairs"]

@@ -23,30 +23,12 @@ def brute_force_pairs(x, radius, skin: float) -> np.ndarray:
     return np.stack([i, j], axis=1).astype(np.int64)
 
 
-def verlet_pairs(x, radius, skin: float) -> np.ndarray:
-    """Sorted (m, 2) int64 pairs by a cell list (compiled), equal to ``brute_force_pairs``."""
+def verlet_pairs(x, radius, skin: float, num_threads: int = 1) -> np.ndarray:
+    """Sorted (m, 2) int64 pairs by a cell list (compiled, parallel over particles), equal to
+    ``brute_force_pairs`` for any number of threads."""
     from .._core import _neighbours
 
     x = np.ascontiguousarray(v.finite_array("x", x, shape=(None, 3)))
     r = np.ascontiguousarray(v.finite_array("radius", radius, shape=(x.shape[0],)))
     skin = v.non_negative("skin", skin)
-    n = x.shape[0]
-    if n < 2:
-        return np.zeros((0, 2), dtype=np.int64)
-    edge = 2.0 * r.max() + skin
-    lo = x.min(axis=0)
-    cell_of = np.floor((x - lo) / edge).astype(np.int64)
-    dims = cell_of.max(axis=0) + 1
-    lin = (cell_of[:, 0] * dims[1] + cell_of[:, 1]) * dims[2] + cell_of[:, 2]
-    order = np.argsort(lin, kind="stable").astype(np.int64)
-    cell_start = np.zeros(int(np.prod(dims)) + 1, dtype=np.int64)
-    np.cumsum(np.bincount(lin, minlength=cell_start.size - 1), out=cell_start[1:])
-    cap = 16 * n
-    while True:
-        out = np.empty((cap, 2), dtype=np.int64)
-        count = _neighbours.cell_pairs(x, r, skin, cell_of, dims.astype(np.int64), order, cell_start, out)
-        if count >= 0:
-            break
-        cap *= 2
-    _neighbours.sort_pairs_by_row(out, count)
-    return out[:count].copy()
+    return _neighbours.build_pairs(x, r, float(skin), int(num_threads))

@@ -21,6 +21,7 @@ from .. import _validate as v
 from ..contacts.binder_film import BinderFilmContact
 from ..contacts.hertz_mindlin import HertzMindlin
 from ..fracture import FractureState, StoneFracture
+from .contact_table import ContactTable
 from .neighbours import verlet_pairs
 
 __all__ = ["ParticleState", "PlaneWall", "CylinderWall", "RectangleWall", "Simulation",
@@ -332,8 +333,6 @@ class Simulation:
         self._t_offset = 0.0        # time = t_offset + step_count dt (dt may change: set_mass_scaling)
         self.rebuilds = 0
         self.damping = 0.0      # local damping share in [0, 1): settling only (PHYSICS §9.1)
-        self.pairs = np.zeros((0, 2), dtype=np.int64)
-        self.xi = np.zeros((0, 3))
         self._binder = isinstance(law, BinderFilmContact)
         # binder-film law: tangential=False runs the normal law only (no tangential state, no
         # torques: a scene that needs no tangential physics does not pay for it)
@@ -341,10 +340,8 @@ class Simulation:
         if not self.tangential and not self._binder:
             raise ValueError("tangential=False is for the binder-film law; give HertzMindlin "
                              "friction=0 for a frictionless Hertz scene")
+        self.contacts = ContactTable(n, self._new_contact_rows)
         if self._binder:
-            self.pair_history = law.new_history(0)
-            self.pair_forces = np.zeros((0, 3))
-            self.pair_tangential = np.zeros((0, 3))
             self.wall_history = law.new_history(n * nw)
             self.wall_forces = np.zeros((n * nw, 3))
             self.wall_tangential = np.zeros((n * nw, 3))
@@ -374,28 +371,43 @@ class Simulation:
         self._energy0 = self.energy()
 
     # --- neighbour list and contact history ------------------------------------------------------
-    def _rebuild(self):
-        from .._core import _neighbours
-
-        s = self.state
-        new = verlet_pairs(s.x, s.radius, self.skin)
-        # a persisting contact keeps its history, bit for bit (linear merge of the sorted lists)
-        idx = np.empty(new.shape[0], dtype=np.int64)
-        _neighbours.match_pairs(self.pairs, new, idx)
-        hit = idx >= 0
-        xi = np.zeros((new.shape[0], 3))
-        xi[hit] = self.xi[idx[hit]]
+    def _new_contact_rows(self, k: int) -> dict:
+        """Fresh rows of k contacts: the law's history, and the engine's force record ``out``
+        (force on the first body (3), n x F_t (3)) and stability ratio dt^2 k / m*."""
+        rows = {"out": np.zeros((k, 6)), "ratio": np.zeros(k)}
         if self._binder:
-            fresh = self.law.new_history(new.shape[0])
-            for name, arr in vars(fresh).items():
-                arr[hit] = getattr(self.pair_history, name)[idx[hit]]
-            self.pair_history = fresh
-            forces, tang = np.zeros((new.shape[0], 3)), np.zeros((new.shape[0], 3))
-            forces[hit], tang[hit] = self.pair_forces[idx[hit]], self.pair_tangential[idx[hit]]
-            self.pair_forces, self.pair_tangential = forces, tang   # last step's forces, as recorded
-        self.pairs, self.xi = np.ascontiguousarray(new), xi
-        self._rebuild_csr_only()
+            rows.update(vars(self.law.new_history(k)))
+            rows["forces"] = np.zeros((k, 3))            # (F_binder, F_jkr, F_stone) as recorded
+            rows["tangential_force"] = np.zeros((k, 3))
+        else:
+            rows["xi"] = np.zeros((k, 3))                # Mindlin spring displacement
+        return rows
+
+    def _rebuild(self):
+        s = self.state
+        self.contacts.rebuild(verlet_pairs(s.x, s.radius, self.skin, self.num_threads))
         self._x_ref = s.x.copy()
+        self.rebuilds += 1
+
+    # the contact table's rows under the names the kernels and recorders use
+    pairs = property(lambda self: self.contacts.pairs, doc="(m, 2) pairs i < j of the Verlet list")
+    xi = property(lambda self: self.contacts["xi"], doc="Hertz-Mindlin tangential springs (m, 3)")
+    pair_forces = property(lambda self: self.contacts["forces"],
+                           doc="binder film: (F_binder, F_jkr, F_stone) of each pair (m, 3) [N]")
+    pair_tangential = property(lambda self: self.contacts["tangential_force"],
+                               doc="binder film: tangential force of each pair (m, 3) [N]")
+    _pair_out = property(lambda self: self.contacts["out"])
+    _pair_ratio = property(lambda self: self.contacts["ratio"])
+    _csr_ptr = property(lambda self: self.contacts.csr_ptr)
+    _csr_pair = property(lambda self: self.contacts.csr_pair)
+    _csr_side = property(lambda self: self.contacts.csr_side)
+
+    @property
+    def pair_history(self):
+        """binder film: the pairs' ContactHistory (views of the contact table's rows)."""
+        from ..contacts.binder_film import ContactHistory
+
+        return ContactHistory(**{k: self.contacts[k] for k in ContactHistory.__dataclass_fields__})
 
     def _compute_initial_forces(self):
         # forces at the initial positions: a zero-length step (dt = 0) of the same kernel
@@ -698,10 +710,10 @@ class Simulation:
         return out, nrm
 
     # --- checkpoints --------------------------------------------------------------------------------------
-    _SAVED = ("pairs", "xi", "wall_xi", "_x_ref", "force", "torque", "_wall_point", "_wall_velocity",
+    _SAVED = ("wall_xi", "_x_ref", "force", "torque", "_wall_point", "_wall_velocity",
               "_wall_pp", "_wall_normal", "_wall_energy", "_wall_applied", "_wall_inv_mass",
               "_wall_gyration", "_frac_normal", "gravity")
-    _SAVED_BINDER = ("pair_forces", "pair_tangential", "wall_forces", "wall_tangential")
+    _SAVED_BINDER = ("wall_forces", "wall_tangential")
 
     def save_checkpoint(self, path) -> None:
         """Everything a run needs to continue (particles, Verlet list, contact and wall histories,
@@ -719,8 +731,9 @@ class Simulation:
         z.update({"a" + k: getattr(self, k) for k in self._SAVED})
         if self._binder:
             z.update({"a" + k: getattr(self, k) for k in self._SAVED_BINDER})
-            for prefix, h in (("ph_", self.pair_history), ("wh_", self.wall_history)):
-                z.update({prefix + k: val for k, val in vars(h).items()})
+            z.update({"wh_" + k: val for k, val in vars(self.wall_history).items()})
+        z["pairs"] = self.contacts.pairs
+        z.update({"c_" + k: a for k, a in self.contacts.arrays.items()})
         if self.fracture is not None:
             z["strength"] = self.strength
         np.savez(path, **z)
@@ -743,7 +756,7 @@ class Simulation:
         sim._binder = bool(z["binder"])
         if sim._binder != isinstance(law, BinderFilmContact):
             raise ValueError("law does not match the checkpoint's law")
-        sim.skin, sim.rebuilds = float(z["skin"]), int(z["rebuilds"]) - 1   # _rebuild_csr_only adds 1
+        sim.skin, sim.rebuilds = float(z["skin"]), int(z["rebuilds"])
         sim.num_threads = int(num_threads or get_num_threads())
         sim.walls = list(walls)
         _, _, _, sim._wall_shape = _wall_arrays(sim.walls)
@@ -762,15 +775,14 @@ class Simulation:
         if fracture is not None:
             sim.strength = z["strength"].copy()
         if sim._binder:
-            for prefix, name, rows in (("ph_", "pair_history", sim.pairs.shape[0]),
-                                       ("wh_", "wall_history", n * len(sim.walls))):
-                h = law.new_history(rows)
-                for k in vars(h):
-                    setattr(h, k, z[prefix + k].copy())
-                setattr(sim, name, h)
+            h = law.new_history(n * len(sim.walls))
+            for k in vars(h):
+                setattr(h, k, z["wh_" + k].copy())
+            sim.wall_history = h
+        sim.contacts = ContactTable(n, sim._new_contact_rows)
+        sim.contacts.restore(z["pairs"], {k[2:]: z[k] for k in z.files if k.startswith("c_")})
         sim.step_count, sim._t_offset = int(z["step_count"]), float(z["t_offset"])
         sim.time = sim._t_offset + sim.step_count * sim.dt
-        sim._rebuild_csr_only()
         return sim
 
     def copy(self) -> Simulation:
@@ -801,16 +813,3 @@ class Simulation:
         self.dt = dt
         # the time stays continuous: later steps count from the current time at the new dt
         self._t_offset = self.time - self.step_count * self.dt
-
-    def _rebuild_csr_only(self):
-        from .._core import _neighbours
-
-        m = self.pairs.shape[0]
-        n = self.state.n
-        self._csr_ptr = np.zeros(n + 1, dtype=np.int64)
-        self._csr_pair = np.zeros(2 * m, dtype=np.int64)
-        self._csr_side = np.zeros(2 * m, dtype=np.int8)
-        _neighbours.build_csr(self.pairs, self._csr_ptr, self._csr_pair, self._csr_side)
-        self._pair_out = np.zeros((m, 6))
-        self._pair_ratio = np.zeros(m)
-        self.rebuilds += 1

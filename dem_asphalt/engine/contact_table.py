@@ -1,0 +1,99 @@
+"""The contact table: the Verlet list's pairs and one row of contact state per pair.
+
+Pairs are (i, j) with i < j, sorted by (i, j). Each law declares the per-pair rows it needs as a
+function ``new_rows(k) -> {name: array with k rows}`` giving the state of k contacts that have
+never touched (Hertz-Mindlin: the tangential spring xi; binder film: Prony states, bond flags,
+tangential branch forces, ...), plus the rows the engine writes every step (the force record).
+
+When the neighbour list is rebuilt, a pair that is in both lists keeps its rows bit for bit
+(matched by a linear merge of the two sorted lists); a new pair gets fresh rows. A pair that
+leaves the list was farther apart than the skin, so it was not in contact: its history is zero
+by construction (it ended when the films or stones separated), and dropping it loses nothing.
+
+The table also keeps, for each particle, the list of its pairs in ascending pair order with the
+side it is on (0: first, 1: second) -- the fixed order in which the engine sums pair forces, so
+that the sums do not depend on the number of threads.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+__all__ = ["ContactTable"]
+
+
+class ContactTable:
+    """Sorted pairs (m, 2) int64 and named per-pair arrays (m, ...), carried across rebuilds.
+
+    n_particles: the number of particles (for the per-particle lists); new_rows(k): fresh rows
+    for k contacts, one array per name, each with k rows.
+    """
+
+    def __init__(self, n_particles: int, new_rows: Callable[[int], dict]):
+        self.n_particles = int(n_particles)
+        self._new_rows = new_rows
+        self.pairs = np.zeros((0, 2), dtype=np.int64)
+        self.arrays = {k: np.ascontiguousarray(a) for k, a in new_rows(0).items()}
+        self._build_lists()
+
+    def __len__(self) -> int:
+        return self.pairs.shape[0]
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.arrays[name]
+
+    def __contains__(self, name: str) -> bool:
+        return name in self.arrays
+
+    def rebuild(self, new_pairs) -> int:
+        """Replace the pairs by ``new_pairs`` (sorted (i, j), i < j); returns how many pairs
+        kept their rows."""
+        from .._core import _neighbours
+
+        new = np.ascontiguousarray(new_pairs, dtype=np.int64).reshape(-1, 2)
+        m = new.shape[0]
+        idx = np.empty(m, dtype=np.int64)
+        _neighbours.match_pairs(self.pairs, new, idx)
+        miss = np.flatnonzero(idx < 0)
+        fresh = self._new_rows(miss.size)
+        if len(self) == 0:
+            arrays = self._new_rows(m)
+        else:
+            take = np.where(idx < 0, 0, idx)
+            arrays = {}
+            for name, a in self.arrays.items():
+                out = np.take(a, take, axis=0)
+                out[miss] = fresh[name]
+                arrays[name] = np.ascontiguousarray(out)
+        self.pairs = new
+        self.arrays = {k: np.ascontiguousarray(a) for k, a in arrays.items()}
+        self._build_lists()
+        return m - miss.size
+
+    def restore(self, pairs, arrays: dict) -> None:
+        """Set pairs and rows as saved (a checkpoint); every declared array must be given."""
+        pairs = np.ascontiguousarray(pairs, dtype=np.int64).reshape(-1, 2)
+        missing = set(self.arrays) - set(arrays)
+        if missing:
+            raise ValueError(f"arrays: missing {sorted(missing)}")
+        for name, a in arrays.items():
+            if name not in self.arrays:
+                raise ValueError(f"arrays: {name!r} is not a row of this table "
+                                 f"(valid: {sorted(self.arrays)})")
+            if a.shape[0] != pairs.shape[0]:
+                raise ValueError(f"arrays[{name!r}] has {a.shape[0]} rows, pairs has {pairs.shape[0]}")
+        self.pairs = pairs
+        self.arrays = {k: np.ascontiguousarray(a).copy() for k, a in arrays.items()}
+        self._build_lists()
+
+    def _build_lists(self):
+        from .._core import _neighbours
+
+        m = len(self)
+        self.csr_ptr = np.zeros(self.n_particles + 1, dtype=np.int64)
+        self.csr_pair = np.zeros(2 * m, dtype=np.int64)
+        self.csr_side = np.zeros(2 * m, dtype=np.int8)
+        if m:
+            _neighbours.build_csr(self.pairs, self.csr_ptr, self.csr_pair, self.csr_side)
