@@ -21,6 +21,7 @@ from libc.math cimport sqrt
 
 cdef struct HM:
     double y_star, g_star, beta, mu, dt
+    double c_n, c_t          # -2 sqrt(5/6) beta sqrt(2 Y*) and -2 sqrt(5/6) beta sqrt(8 G*)
 
 
 cdef inline void contact_force(const HM* p, double delta, double r_eff, double m_eff,
@@ -32,13 +33,14 @@ cdef inline void contact_force(const HM* p, double delta, double r_eff, double m
     S_n = 2 Y* sqrt(R* delta); xi += v_t dt (after rotation into the tangent plane with its
     magnitude kept), F_t = -k_t xi - g_t v_t, k_t = 8 G* sqrt(R* delta), S_t = k_t;
     |F_t| <= mu |F_n| with xi truncated to match (LAMMPS/LIGGGHTS convention).
+    Written for few square roots: sqrt(S_n m*) = sqrt(2 Y*) sqrt(a m*) with a = sqrt(R* delta)
+    (likewise for k_t); the rotation uses one root of a ratio; the Coulomb test compares squares.
     """
     cdef double a = sqrt(r_eff * delta)
     cdef double s_n = 2.0 * p.y_star * a
     cdef double k_n = 4.0 / 3.0 * p.y_star * a
-    cdef double g_n = -1.8257418583505538 * p.beta * sqrt(s_n * m_eff)      # 2 sqrt(5/6)
-    cdef double k_t = 8.0 * p.g_star * a
-    cdef double g_t = -1.8257418583505538 * p.beta * sqrt(k_t * m_eff)
+    cdef double sm = sqrt(a * m_eff)
+    cdef double g_n = p.c_n * sm
     cdef double vn = vx * nx + vy * ny + vz * nz
     cdef double f_n = k_n * delta - g_n * vn
     # stability: tangent stiffness dF/d delta = 2 Y* a = s_n
@@ -52,36 +54,39 @@ cdef inline void contact_force(const HM* p, double delta, double r_eff, double m
         f[4] = 0.0
         f[5] = 0.0
         return
+    cdef double k_t = 8.0 * p.g_star * a
+    cdef double g_t = p.c_t * sm
     cdef double tx = vx - vn * nx, ty = vy - vn * ny, tz = vz - vn * nz
     # rotate the history into the current tangent plane, keeping its magnitude
-    cdef double mag0 = sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2])
-    cdef double xn = xi[0] * nx + xi[1] * ny + xi[2] * nz
-    xi[0] -= xn * nx
-    xi[1] -= xn * ny
-    xi[2] -= xn * nz
-    cdef double mag1 = sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2])
-    cdef double sc
-    if mag1 > 0.0:
-        sc = mag0 / mag1
-        xi[0] *= sc
-        xi[1] *= sc
-        xi[2] *= sc
+    cdef double mag0 = xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]
+    cdef double xn, mag1, sc
+    if mag0 > 0.0:
+        xn = xi[0] * nx + xi[1] * ny + xi[2] * nz
+        xi[0] -= xn * nx
+        xi[1] -= xn * ny
+        xi[2] -= xn * nz
+        mag1 = xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]
+        if mag1 > 0.0:
+            sc = sqrt(mag0 / mag1)
+            xi[0] *= sc
+            xi[1] *= sc
+            xi[2] *= sc
     xi[0] += tx * p.dt
     xi[1] += ty * p.dt
     xi[2] += tz * p.dt
     cdef double fx = -k_t * xi[0] - g_t * tx
     cdef double fy = -k_t * xi[1] - g_t * ty
     cdef double fz = -k_t * xi[2] - g_t * tz
-    cdef double fs = sqrt(fx * fx + fy * fy + fz * fz)
+    cdef double fs2 = fx * fx + fy * fy + fz * fz
     cdef double cap = p.mu * (f_n if f_n > 0.0 else -f_n)
-    cdef double shrmag = sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2])
-    cdef double q
-    if fs > cap:
-        if shrmag > 0.0:
-            q = cap / fs
-            xi[0] = q * (xi[0] + g_t * tx / k_t) - g_t * tx / k_t
-            xi[1] = q * (xi[1] + g_t * ty / k_t) - g_t * ty / k_t
-            xi[2] = q * (xi[2] + g_t * tz / k_t) - g_t * tz / k_t
+    cdef double q, gk
+    if fs2 > cap * cap:
+        if xi[0] != 0.0 or xi[1] != 0.0 or xi[2] != 0.0:
+            q = cap / sqrt(fs2)
+            gk = g_t / k_t
+            xi[0] = q * (xi[0] + gk * tx) - gk * tx
+            xi[1] = q * (xi[1] + gk * ty) - gk * ty
+            xi[2] = q * (xi[2] + gk * tz) - gk * tz
             fx *= q
             fy *= q
             fz *= q
@@ -103,18 +108,27 @@ include "_verlet.pxi"
 cdef inline void pair_step(const HM* p, const Arrays* A, double* xi, Py_ssize_t c) noexcept nogil:
     cdef Py_ssize_t i = A.pairs[2 * c], j = A.pairs[2 * c + 1], d
     cdef double g[6]
-    cdef double delta = pair_geometry(A, i, j, g)
-    cdef double ri = A.radius[i], rj = A.radius[j]
-    A.pair_ratio[c] = 0.0
+    cdef double ri = A.radius[i], rj = A.radius[j], delta = -1.0
+    cdef double dx = A.x[3 * i] - A.x[3 * j], dy = A.x[3 * i + 1] - A.x[3 * j + 1]
+    cdef double dz = A.x[3 * i + 2] - A.x[3 * j + 2]
+    cdef double* po = &A.pair_out[6 * c]
+    cdef double* h = &xi[3 * c]
+    if dx * dx + dy * dy + dz * dz < (ri + rj) * (ri + rj):    # most list pairs do not touch
+        delta = pair_geometry(A, i, j, g)
     if delta <= 0.0:
-        for d in range(6):
-            A.pair_out[6 * c + d] = 0.0
-        xi[3 * c] = 0.0
-        xi[3 * c + 1] = 0.0
-        xi[3 * c + 2] = 0.0
+        # no contact: zero the record and the spring, unless they are zero already (a pair
+        # that has not touched since its row was zeroed: most of the list; no stores, no traffic)
+        if A.pair_ratio[c] != 0.0 or po[0] != 0.0 or po[1] != 0.0 or po[2] != 0.0 or h[0] != 0.0 \
+                or h[1] != 0.0 or h[2] != 0.0:
+            A.pair_ratio[c] = 0.0
+            for d in range(6):
+                po[d] = 0.0
+            h[0] = 0.0
+            h[1] = 0.0
+            h[2] = 0.0
         return
     contact_force(p, delta, ri * rj / (ri + rj), 1.0 / (A.inv_mass[i] + A.inv_mass[j]), g[0], g[1],
-                  g[2], g[3], g[4], g[5], &xi[3 * c], &A.pair_out[6 * c], &A.pair_ratio[c])
+                  g[2], g[3], g[4], g[5], h, po, &A.pair_ratio[c])
 
 
 cdef inline int hm_particle(const HM* p, const Arrays* A, double* wall_xi, Py_ssize_t i, double dt,
@@ -126,19 +140,24 @@ cdef inline int hm_particle(const HM* p, const Arrays* A, double* wall_xi, Py_ss
     cdef Py_ssize_t e, d
     cdef double* sc = &A.scratch[7 * i]
     cdef double* hx
+    cdef double* pw
     for d in range(6):
         acc[d] = 0.0
     for e in range(A.nw):
-        delta = wall_geometry(A, i, e, g)
+        delta = wall_overlap(A, i, e, g)
         hx = &wall_xi[3 * (A.nw * i + e)]
         if delta <= 0.0:
-            hx[0] = 0.0
-            hx[1] = 0.0
-            hx[2] = 0.0
-            A.wall_pp[3 * (A.nw * i + e)] = 0.0
-            A.wall_pp[3 * (A.nw * i + e) + 1] = 0.0
-            A.wall_pp[3 * (A.nw * i + e) + 2] = 0.0
+            pw = &A.wall_pp[3 * (A.nw * i + e)]
+            if pw[0] != 0.0 or pw[1] != 0.0 or pw[2] != 0.0 or hx[0] != 0.0 or hx[1] != 0.0 \
+                    or hx[2] != 0.0:        # a contact that just ended (most rows stay zero)
+                hx[0] = 0.0
+                hx[1] = 0.0
+                hx[2] = 0.0
+                pw[0] = 0.0
+                pw[1] = 0.0
+                pw[2] = 0.0
             continue
+        wall_contact_velocity(A, i, e, g)
         contact_force(p, delta, ri, 1.0 / A.inv_mass[i], g[0], g[1], g[2], g[3], g[4], g[5], hx, sc,
                       &sc[6])
         add_wall_force(sc, ri, acc, &A.wall_pp[3 * (A.nw * i + e)])
@@ -174,6 +193,8 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
     p.beta = params[2]
     p.mu = params[3]
     p.dt = dt
+    p.c_n = -1.8257418583505538 * p.beta * sqrt(2.0 * p.y_star)      # 2 sqrt(5/6)
+    p.c_t = -1.8257418583505538 * p.beta * sqrt(8.0 * p.g_star)
     fill_arrays(&A, x, v, w, x_ref, radius, inv_mass, inv_inertia, weight_mass, pairs, pair_out,
                 pair_ratio, csr_ptr, csr_pair, csr_side, wall_point, wall_normal, wall_velocity,
                 wall_gyration, wall_shape, wall_pp, part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)

@@ -3,15 +3,16 @@
 
 ``build_pairs`` (the engine's): particles are binned by a counting sort into cubic cells of edge
 >= the largest cut-off 2 max(r) + skin; each particle i then looks at the 27 cells around its own
-for partners j > i. Two passes over the particles, both parallel (prange): count each particle's
-partners, prefix-sum the counts into row offsets, fill and sort each row. Every row is written by
-one thread from data no thread changes, so the list is the same for any number of threads, sorted
-by (i, j). The oracle it is tested against is
+for partners j > i (the three cells along z are consecutive in the cell order, so each particle
+scans 9 ranges of slots, branch-free). One pass, parallel: the particles are split into contiguous
+blocks (8 per thread, handed out dynamically), each block's rows go to its own buffer, each row is sorted, and
+the buffers concatenated in block order are the list sorted by (i, j). Every row is written by
+one thread from data no thread changes, so the list is the same for any number of threads. The oracle it is tested against is
 dem_asphalt.engine.neighbours.brute_force_pairs.
 """
 
 from cython.parallel cimport prange
-from libc.math cimport floor, sqrt
+from libc.math cimport floor
 
 import numpy as np
 
@@ -26,9 +27,9 @@ cdef struct Grid:
 
 
 cdef inline long scan_row(const Grid* G, const double* x, const double* r, long i, long* out) noexcept nogil:
-    """Partners j > i of particle i (in cell order); written to out unless out is NULL (out must
-    have room for every candidate, not only the partners: each is written before it is tested)."""
-    cdef long a, b, c, q, q1, cnt = 0
+    """Partners j > i of particle i (in cell order) written to out, which must have room for every
+    candidate (``candidates``), not only the partners: each is written before it is tested."""
+    cdef long a, b, q, q1, cnt = 0
     cdef long ci = G.cell[3 * i], cj = G.cell[3 * i + 1], ck = G.cell[3 * i + 2], cell
     cdef double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2], ri = r[i] + G.skin
     cdef double dx, dy, dz, cut
@@ -37,29 +38,42 @@ cdef inline long scan_row(const Grid* G, const double* x, const double* r, long 
     cdef const long* order = G.order
     cdef const long* start = G.start
     cdef long nx = G.nx, ny = G.ny, nz = G.nz
+    cdef long c0 = ck - 1 if ck > 0 else 0, c1 = ck + 1 if ck + 1 < nz else nz - 1
+    cdef long j
     for a in range(ci - 1, ci + 2):
         if a < 0 or a >= nx:
             continue
         for b in range(cj - 1, cj + 2):
             if b < 0 or b >= ny:
                 continue
-            for c in range(ck - 1, ck + 2):
-                if c < 0 or c >= nz:
-                    continue
-                cell = (a * ny + b) * nz + c
-                q = start[cell]
-                q1 = start[cell + 1]
-                while q < q1 and order[q] <= i:     # a cell lists its particles by ascending i
-                    q += 1
-                while q < q1:                        # branch-free test: write, count the hits
-                    dx = xi - xr[4 * q]
-                    dy = yi - xr[4 * q + 1]
-                    dz = zi - xr[4 * q + 2]
-                    cut = ri + xr[4 * q + 3]
-                    if out != NULL:
-                        out[cnt] = order[q]
-                    cnt += (dx * dx + dy * dy + dz * dz < cut * cut)
-                    q += 1
+            # cells (a, b, c0..c1) are consecutive in the cell order: one range of slots
+            cell = (a * ny + b) * nz
+            q = start[cell + c0]
+            q1 = start[cell + c1 + 1]
+            while q < q1:                        # branch-free test: write, count the hits
+                dx = xi - xr[4 * q]
+                dy = yi - xr[4 * q + 1]
+                dz = zi - xr[4 * q + 2]
+                cut = ri + xr[4 * q + 3]
+                j = order[q]
+                out[cnt] = j
+                cnt += (j > i) & (dx * dx + dy * dy + dz * dz < cut * cut)
+                q += 1
+    return cnt
+
+
+cdef inline long candidates(const Grid* G, long i) noexcept nogil:
+    """How many slots scan_row looks at for particle i (the 9 ranges' lengths)."""
+    cdef long a, b, cell, cnt = 0, ck = G.cell[3 * i + 2]
+    cdef long c0 = ck - 1 if ck > 0 else 0, c1 = ck + 1 if ck + 1 < G.nz else G.nz - 1
+    for a in range(G.cell[3 * i] - 1, G.cell[3 * i] + 2):
+        if a < 0 or a >= G.nx:
+            continue
+        for b in range(G.cell[3 * i + 1] - 1, G.cell[3 * i + 1] + 2):
+            if b < 0 or b >= G.ny:
+                continue
+            cell = (a * G.ny + b) * G.nz
+            cnt += G.start[cell + c1 + 1] - G.start[cell + c0]
     return cnt
 
 
@@ -75,20 +89,18 @@ cdef inline void sort_row(long* row, long m) noexcept nogil:
 
 
 cdef void _scan_blocks(const Grid* G, const double* xp, const double* rp, long n, long T, long cap,
-                       long[:, ::1] buf, long[::1] count, long[::1] filled) noexcept:
-    """Thread t scans particles [t n / T, (t + 1) n / T) into buf[t]; filled[t] = the entries
-    written, or -1 if the block did not fit in cap."""
+                       long[:, ::1] buf, long[::1] count, long[::1] filled, int num_threads) noexcept:
+    """Block t (of T, handed out dynamically to the threads) scans particles
+    [t n / T, (t + 1) n / T) into buf[t]; filled[t] = the entries written, or -1 if the block did
+    not fit in cap."""
     cdef long t, i, used, row
     with nogil:
-        for t in prange(T, schedule="static", chunksize=1, num_threads=T):
+        for t in prange(T, schedule="dynamic", chunksize=1, num_threads=num_threads):
             used = 0
             for i in range(t * n // T, (t + 1) * n // T):
-                if used + n > cap:
-                    # room check by a bound that is never exceeded: count first, then write
-                    row = scan_row(G, xp, rp, i, NULL)
-                    if used + row > cap:
-                        used = -1
-                        break
+                if used + candidates(G, i) > cap:
+                    used = -1
+                    break
                 row = scan_row(G, xp, rp, i, &buf[t, used])
                 sort_row(&buf[t, used], row)
                 count[i] = row
@@ -160,19 +172,32 @@ def build_pairs(const double[:, ::1] x, const double[::1] radius, double skin, i
     # one pass: the particles are split into num_threads contiguous blocks, each scanned by one
     # thread into its own buffer (rows in ascending i); a block that overflows its buffer is
     # scanned again with a larger one. Concatenating the blocks in order gives the sorted list.
-    cdef long T = num_threads, cap = 16 * (n // T + 1) + 64
+    # 8 blocks per thread, dealt out dynamically: a dense region does not hold up one thread
+    cdef long T = min(8 * num_threads, n), cap = 16 * (n // T + 1) + 64
     cdef long[::1] count = np.zeros(n, dtype=np.int64)
     cdef long[::1] filled = np.zeros(T, dtype=np.int64)
     while True:
         buf = np.empty((T, cap), dtype=np.int64)
-        _scan_blocks(&G, xp, rp, n, T, cap, buf, count, filled)
+        _scan_blocks(&G, xp, rp, n, T, cap, buf, count, filled, num_threads)
         if np.all(np.asarray(filled) >= 0):
             break
         cap *= 2
-    m = int(np.sum(filled))
+    cdef long m = 0, t, row, e
+    for t in range(T):
+        m += filled[t]
     out = np.empty((m, 2), dtype=np.int64)
-    out[:, 0] = np.repeat(np.arange(n, dtype=np.int64), np.asarray(count))
-    out[:, 1] = np.concatenate([buf[k, :filled[k]] for k in range(T)])
+    cdef long[:, ::1] o = out
+    cdef long[:, ::1] bv = buf
+    with nogil:
+        e = 0
+        for t in range(T):
+            row = 0
+            for i in range(t * n // T, (t + 1) * n // T):
+                for q in range(count[i]):
+                    o[e, 0] = i
+                    o[e, 1] = bv[t, row]
+                    row += 1
+                    e += 1
     return out
 
 

@@ -1,7 +1,7 @@
 # Velocity-Verlet pieces shared by the engine kernels (included, not imported).
 # The array layout is documented in dem_asphalt/engine/simulation.py.
 
-from libc.math cimport isfinite, sqrt, sin, cos
+from libc.math cimport cos, isfinite, sin, sqrt
 
 
 cdef struct Arrays:
@@ -75,8 +75,25 @@ cdef inline double pair_geometry(const Arrays* A, Py_ssize_t i, Py_ssize_t j, do
 
 
 cdef inline double wall_geometry(const Arrays* A, Py_ssize_t i, Py_ssize_t e, double* g) noexcept nogil:
-    """Overlap of particle i with wall e and g = (n, v_i - v_wall - R_i w_i x n), n the unit
-    normal from the wall to the particle. wall_shape rows (9): (Rc, u1 (3), u2 (3), a1, a2).
+    """Overlap of particle i with wall e and g = (n, v_i - v_wall - R_i w_i x n) (wall_overlap,
+    then wall_contact_velocity)."""
+    cdef double overlap = wall_overlap(A, i, e, g)
+    wall_contact_velocity(A, i, e, g)
+    return overlap
+
+
+cdef inline void wall_contact_velocity(const Arrays* A, Py_ssize_t i, Py_ssize_t e, double* g) noexcept nogil:
+    """g[3:6] = v_i - v_wall - R_i w_i x n for the normal n = g[0:3]."""
+    cdef double ri = A.radius[i]
+    cdef double* wv = &A.w[3 * i]
+    g[3] = A.v[3 * i] - A.wall_velocity[3 * e] - ri * (wv[1] * g[2] - wv[2] * g[1])
+    g[4] = A.v[3 * i + 1] - A.wall_velocity[3 * e + 1] - ri * (wv[2] * g[0] - wv[0] * g[2])
+    g[5] = A.v[3 * i + 2] - A.wall_velocity[3 * e + 2] - ri * (wv[0] * g[1] - wv[1] * g[0])
+
+
+cdef inline double wall_overlap(const Arrays* A, Py_ssize_t i, Py_ssize_t e, double* g) noexcept nogil:
+    """Overlap of particle i with wall e and g[0:3] = n, the unit normal from the wall to the
+    particle. wall_shape rows (9): (Rc, u1 (3), u2 (3), a1, a2).
     Plane (Rc = 0, a1 = 0): point p, normal n_e:   overlap R_i - (x_i - p).n_e, n = n_e.
     Cylinder, particles inside (Rc > 0): axis through p along the unit a = n_e;
     rho = |(x_i - p) - ((x_i - p).a) a|:  overlap R_i - (Rc - rho), n = -(radial unit vector).
@@ -85,7 +102,6 @@ cdef inline double wall_geometry(const Arrays* A, Py_ssize_t i, Py_ssize_t e, do
     alike): overlap R_i - |x_i - q|, n = (x_i - q)/|x_i - q| (on the face: n_e)."""
     cdef const double* sh = &A.wall_shape[9 * e]
     cdef double ri = A.radius[i], rc = sh[0], overlap, ax, ay, az, dx, dy, dz, s, rho, s1, s2
-    cdef double* wv = &A.w[3 * i]
     dx = A.x[3 * i] - A.wall_point[3 * e]
     dy = A.x[3 * i + 1] - A.wall_point[3 * e + 1]
     dz = A.x[3 * i + 2] - A.wall_point[3 * e + 2]
@@ -131,9 +147,6 @@ cdef inline double wall_geometry(const Arrays* A, Py_ssize_t i, Py_ssize_t e, do
         g[1] = ay
         g[2] = az
         overlap = ri - (dx * ax + dy * ay + dz * az)
-    g[3] = A.v[3 * i] - A.wall_velocity[3 * e] - ri * (wv[1] * g[2] - wv[2] * g[1])
-    g[4] = A.v[3 * i + 1] - A.wall_velocity[3 * e + 1] - ri * (wv[2] * g[0] - wv[0] * g[2])
-    g[5] = A.v[3 * i + 2] - A.wall_velocity[3 * e + 2] - ri * (wv[0] * g[1] - wv[1] * g[0])
     return overlap
 
 
@@ -165,6 +178,7 @@ cdef inline int finish_particle(const Arrays* A, Py_ssize_t i, double dt, double
     cdef double m = A.weight_mass[i], ri = A.radius[i]
     cdef Py_ssize_t k, c, d
     cdef double* po
+    cdef double sg
     cdef int status = 0
     fx += m * A.gravity[0]
     fy += m * A.gravity[1]
@@ -172,16 +186,12 @@ cdef inline int finish_particle(const Arrays* A, Py_ssize_t i, double dt, double
     for k in range(A.csr_ptr[i], A.csr_ptr[i + 1]):
         c = A.csr_pair[k]
         po = &A.pair_out[6 * c]
-        if A.pair_ratio[c] > worst:
-            worst = A.pair_ratio[c]
-        if A.csr_side[k] == 0:
-            fx += po[0]
-            fy += po[1]
-            fz += po[2]
-        else:
-            fx -= po[0]
-            fy -= po[1]
-            fz -= po[2]
+        worst = A.pair_ratio[c] if A.pair_ratio[c] > worst else worst
+        # branch-free: +F on the first body, -F on the second (x + (-1) y == x - y exactly)
+        sg = 1.0 - 2.0 * A.csr_side[k]
+        fx += sg * po[0]
+        fy += sg * po[1]
+        fz += sg * po[2]
         # torque -r (n x F_t) on both bodies, F_t the tangential force on the first body
         tx -= ri * po[3]
         ty -= ri * po[4]
