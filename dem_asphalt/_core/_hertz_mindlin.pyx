@@ -131,9 +131,12 @@ cdef inline void pair_step(const HM* p, const Arrays* A, double* xi, Py_ssize_t 
                   g[2], g[3], g[4], g[5], h, po, &A.pair_ratio[c])
 
 
-cdef inline int hm_particle(const HM* p, const Arrays* A, double* wall_xi, Py_ssize_t i, double dt,
-                            double half_skin_sq) noexcept nogil:
-    """Plane-wall forces of particle i, then gravity, pairs and the kick (finish_particle)."""
+cdef inline int hm_particle(const HM* p, const Arrays* A, double* wall_xi, unsigned char* touch,
+                            Py_ssize_t i, double dt, double half_skin_sq) noexcept nogil:
+    """Wall forces of particle i, then gravity, pairs and the kick (finish_particle).
+
+    touch (n, n_walls) flags the (particle, wall) rows that may be nonzero: a row whose flag is
+    clear is zero and is not read (most particles touch no wall: no memory traffic for them)."""
     cdef double acc[6]
     cdef double g[6]
     cdef double worst = 0.0, delta, ri = A.radius[i]
@@ -147,16 +150,17 @@ cdef inline int hm_particle(const HM* p, const Arrays* A, double* wall_xi, Py_ss
         delta = wall_overlap(A, i, e, g)
         hx = &wall_xi[3 * (A.nw * i + e)]
         if delta <= 0.0:
-            pw = &A.wall_pp[3 * (A.nw * i + e)]
-            if pw[0] != 0.0 or pw[1] != 0.0 or pw[2] != 0.0 or hx[0] != 0.0 or hx[1] != 0.0 \
-                    or hx[2] != 0.0:        # a contact that just ended (most rows stay zero)
+            if touch[A.nw * i + e]:          # a contact that just ended: zero its rows
+                pw = &A.wall_pp[3 * (A.nw * i + e)]
                 hx[0] = 0.0
                 hx[1] = 0.0
                 hx[2] = 0.0
                 pw[0] = 0.0
                 pw[1] = 0.0
                 pw[2] = 0.0
+                touch[A.nw * i + e] = 0
             continue
+        touch[A.nw * i + e] = 1
         wall_contact_velocity(A, i, e, g)
         contact_force(p, delta, ri, 1.0 / A.inv_mass[i], g[0], g[1], g[2], g[3], g[4], g[5], hx, sc,
                       &sc[6])
@@ -176,7 +180,8 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
             const double[:, ::1] wall_gyration, long step0, double t_off,
             double[:, ::1] wall_velocity, const double[:, ::1] wall_shape,
             double[:, ::1] wall_pp, const double[::1] wall_inv_mass, const double[:, ::1] wall_applied,
-            double[:, ::1] wall_energy, double[:, ::1] wall_xi, double[::1] part_ratio,
+            double[:, ::1] wall_energy, double[:, ::1] wall_xi, unsigned char[:, ::1] wall_touch,
+            double[::1] part_ratio,
             double[:, ::1] force, double[:, ::1] torque, double[::1] moved, double[:, ::1] scratch,
             double damping=0.0, int num_threads=1):
     """Run up to n_steps steps. Returns (steps_done, status): status 0 = done, 1 = rebuild needed,
@@ -201,6 +206,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
     A.damping = damping
     cdef double* xi_p = &xi[0, 0] if m > 0 else dummy
     cdef double* wxi_p = &wall_xi[0, 0] if nw > 0 else dummy
+    cdef unsigned char* touch_p = &wall_touch[0, 0] if nw > 0 else <unsigned char*> cdummy
     cdef int step
     cdef long any_flag = 0
     cdef unsigned char[::1] flags = bytearray(n)
@@ -220,7 +226,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
                 pair_step(&p, &A, xi_p, c)
             # 3. walls, gravity, reduction in CSR order; 4. second half kick
             for i in prange(n, schedule="static", num_threads=num_threads):
-                flags[i] = hm_particle(&p, &A, wxi_p, i, dt, half_skin_sq)
+                flags[i] = hm_particle(&p, &A, wxi_p, touch_p, i, dt, half_skin_sq)
                 any_flag += flags[i]
         move_force_walls(&A, n, dt, wall_inv_mass, wall_applied, wall_energy)
         if any_flag:                 # rare: report the most serious condition

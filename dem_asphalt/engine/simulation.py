@@ -323,6 +323,7 @@ class Simulation:
         self._wall_energy = np.zeros((nw, 4))      # per wall: last force on the particles, work
         n = state.n
         self.wall_xi = np.zeros((n, 3 * nw))
+        self._wall_touch = np.zeros((n, nw), dtype=np.uint8)   # 1: the row may be nonzero
         self.force = np.zeros((n, 3))
         self.torque = np.zeros((n, 3))
         self._moved = np.zeros(n)
@@ -432,7 +433,7 @@ class Simulation:
             self._csr_side, self._wall_point, self._wall_normal, self._wall_gyration, self.step_count,
             self._t_offset,
             self._wall_velocity, self._wall_shape, self._wall_pp, self._wall_inv_mass,
-            self._wall_applied, self._wall_energy, self.wall_xi,
+            self._wall_applied, self._wall_energy, self.wall_xi, self._wall_touch,
             self._part_ratio, self.force, self.torque, self._moved, self._scratch, self.damping,
             self.num_threads)
 
@@ -767,6 +768,9 @@ class Simulation:
                              f"{len(sim.walls)}")
         n = state.n
         sim._moved, sim._scratch, sim._part_ratio = np.zeros(n), np.zeros((n, 7)), np.zeros(n)
+        nw = len(sim.walls)
+        sim._wall_touch = (np.any(sim._wall_pp.reshape(n, nw, 3) != 0.0, axis=2)
+                           | np.any(sim.wall_xi.reshape(n, nw, 3) != 0.0, axis=2)).astype(np.uint8)
         sim.damping, sim.tangential = float(z["damping"]), bool(z["tangential"])
         sim._energy0 = {"total": float(z["energy0_total"])}
         sim.fracture, sim.fracture_every = fracture, int(z["fracture_every"])
