@@ -176,6 +176,10 @@ def test_checkpoint_resume_is_bitwise(tmp_path):
     resumed.advance(1000)
     np.testing.assert_array_equal(resumed.state.x, ref.state.x)
     np.testing.assert_array_equal(resumed.state.v, ref.state.v)
+    # the wall rows and their flags (rebuilt from the rows on loading) agree too
+    assert np.count_nonzero(ref._wall_touch) > 0
+    np.testing.assert_array_equal(resumed.wall_xi, ref.wall_xi)
+    np.testing.assert_array_equal(resumed._wall_touch, ref._wall_touch)
 
 
 def test_particle_in_a_corner_of_three_walls():

@@ -9,7 +9,7 @@ import pytest
 from dem_asphalt.contacts import BinderFilmContact
 from dem_asphalt.contacts.hertz_mindlin import HertzMindlin
 from dem_asphalt.engine import CylinderWall, ParticleState, PlaneWall, RectangleWall, Simulation
-from dem_asphalt.fracture import StoneFracture
+from dem_asphalt.fracture import FractureState, StoneFracture
 from dem_asphalt.materials import Binder, Stone
 
 R = 2e-3
@@ -136,6 +136,27 @@ def test_fracture_input_is_checked():
     st = ParticleState(np.array([[0.0, 0, R]]), np.array([R]))
     with pytest.raises(ValueError, match="binder-film"):
         Simulation(st, LAW, dt=1e-6, fracture=StoneFracture(), strength=np.array([1e8]))
+    with pytest.raises(ValueError, match=r"strength\[0\] = -1 Pa"):
+        ParticleState(np.array([[0.0, 0, R]]), np.array([R]), strength=[-1.0])
+    with pytest.raises(ValueError, match="fracture_state"):
+        ParticleState(np.array([[0.0, 0, R]]), np.array([R]),
+                      fracture_state=FractureState.intact(2))
+
+
+def test_strengths_and_fracture_state_live_in_the_particle_state():
+    # the strengths given to the state (not to the simulation) are the ones the checks use, and
+    # the fracture recorded by the engine is the state's
+    r = 4e-3
+    st = ParticleState.from_stones(np.zeros((1, 3)), np.array([r]), T, density=2650,
+                                   mass_scaling=1e4, strength=[35e6])
+    gap = r + T + 1e-5
+    walls = [PlaneWall((0, 0, -gap), (0, 0, 1), velocity=(0, 0, 1e-2)),
+             PlaneWall((0, 0, gap), (0, 0, -1), velocity=(0, 0, -1e-2))]
+    sim = Simulation(st, BLAW, dt=2e-5, walls=walls, gravity=(0, 0, 0), fracture=StoneFracture(),
+                     fracture_every=1)
+    sim.advance(4000)
+    assert len(sim.fracture_events) == 1
+    assert st.fracture_state.count[0] == 1 and sim.fracture_state is st.fracture_state
 
 
 # --- energy bookkeeping ----------------------------------------------------------------------------
@@ -175,3 +196,32 @@ def test_gravity_work_is_the_potential_energy_in_the_balance():
     e = sim.energy()
     assert e["work_walls"] == 0.0
     assert abs(e["dissipated"]) < 1e-6 * st.mass[0] * 9.81 * 5 * R
+
+
+def test_a_gyrating_plate_s_turning_work_closes_the_energy_balance():
+    # the elastic frictionless bed of the test above under a force-controlled plate tilted 3
+    # degrees that gyrates at 50 rev/s: the plate works on the bed both by moving down and by
+    # turning (the overlaps change as its normal turns). With e = 1 nothing dissipates, so the
+    # work counted must equal the rise of kinetic + elastic energy. The turning work is checked
+    # to be a visible share (against the translation alone), so a balance without it fails.
+    rng = np.random.default_rng(3)
+    grid = np.stack(np.meshgrid(*[np.arange(3)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    x = (grid + 0.5) * 4.2e-3 + rng.uniform(-1e-4, 1e-4, (27, 3))
+    w = 3 * 4.2e-3
+    from dem_asphalt.engine import open_box
+
+    st = ParticleState(x, np.full(27, R), density=2700)
+    plate = PlaneWall((w / 2, w / 2, x[:, 2].max() + R + 1e-6), (0, 0, -1), mass=0.01,
+                      force=(0, 0, -20.0), gyration=(math.radians(3.0), 2 * math.pi * 50, 0.0))
+    sim = Simulation(st, HertzMindlin(restitution=1.0, friction=0.0), dt=2e-7,
+                     walls=open_box(w) + [plate], gravity=(0, 0, 0))
+    # the translation's work, integrated here from the plate's force and velocity (every 10 steps)
+    rec = sim.run(steps=50_000, record_every=10, progress=False,      # 10 ms: half a turn
+                  recorders={"f": lambda s: -s.wall_force(5), "v": lambda s: s.wall_velocity(5)})
+    p_trans = np.sum(rec["f"] * rec["v"], axis=1)
+    w_trans = float(np.sum(0.5 * (p_trans[1:] + p_trans[:-1]) * np.diff(rec["time"])))
+    e = sim.energy()
+    rise = e["total"] - sim._energy0["total"]
+    # the turning's share (measured: -5 % of the rise) is ten times the tolerance below
+    assert abs(rise - w_trans) > 0.02 * rise
+    assert abs(e["work_walls"] - rise) < 2e-3 * e["work_walls"]

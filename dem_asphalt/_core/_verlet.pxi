@@ -289,28 +289,52 @@ cdef inline void move_force_walls(const Arrays* A, Py_ssize_t n, double dt,
     particles in index order (a fixed order). A gyrating plate moves along the vertical (its
     gyration axis), not along its tilted normal.
 
-    Work bookkeeping, every wall that moves: energy rows (F_prev (3), W): the wall's force on the
-    particles F = sum_i wall_pp_i and W += (F_prev + F)/2 . (v dt), v the velocity it moved with in
-    this step's drift (the trapezoidal rule, second order like the integrator). The work of a
-    gyrating plate's turning normal is not counted."""
+    Work bookkeeping, every wall that moves: energy rows (F_prev (3), W, P_prev): the wall's force
+    on the particles F = sum_i F_i (F_i = wall_pp_i) and W += (F_prev + F)/2 . (v dt), v the
+    velocity it moved with in this step's drift (the trapezoidal rule, second order like the
+    integrator). A gyrating plate also works by turning: its normal n(t) changes each contact's
+    overlap delta_i = R_i - (x_i - p) . n at the rate -(x_i - p) . dn/dt, so the power of its
+    normal forces is P = sum_i (F_i . n) (-(x_i - p) . dn/dt), and W += (P_prev + P)/2 dt. (The
+    kernels' contact velocity does not include the turning plate's surface velocity, so its
+    tangential forces do no turning work: none is counted.)"""
     cdef Py_ssize_t e, i, d
-    cdef double fx, fy, fz, an, px, py, pz, vx, vy, vz
+    cdef double fx, fy, fz, an, px, py, pz, vx, vy, vz, power, ph, a, om, sg, fn
     cdef double mv[3]
+    cdef double nd[3]
+    cdef const double* pp
     for e in range(A.nw):
         vx = A.wall_velocity[3 * e]
         vy = A.wall_velocity[3 * e + 1]
         vz = A.wall_velocity[3 * e + 2]
-        if inv_mass[e] == 0.0 and vx == 0.0 and vy == 0.0 and vz == 0.0:
+        a = A.wall_gyration[4 * e]
+        if inv_mass[e] == 0.0 and vx == 0.0 and vy == 0.0 and vz == 0.0 and a < 0.0:
             continue
         px = 0.0
         py = 0.0
         pz = 0.0
+        power = 0.0
+        if a >= 0.0:
+            om = A.wall_gyration[4 * e + 1]
+            ph = om * A.time + A.wall_gyration[4 * e + 2]
+            sg = A.wall_gyration[4 * e + 3]
+            nd[0] = -sg * sin(a) * om * sin(ph)
+            nd[1] = sg * sin(a) * om * cos(ph)
+            nd[2] = 0.0
         for i in range(n):
-            px += A.wall_pp[3 * (A.nw * i + e)]
-            py += A.wall_pp[3 * (A.nw * i + e) + 1]
-            pz += A.wall_pp[3 * (A.nw * i + e) + 2]
+            pp = &A.wall_pp[3 * (A.nw * i + e)]
+            px += pp[0]
+            py += pp[1]
+            pz += pp[2]
+            if a >= 0.0 and (pp[0] != 0.0 or pp[1] != 0.0 or pp[2] != 0.0):
+                fn = (pp[0] * A.wall_normal[3 * e] + pp[1] * A.wall_normal[3 * e + 1]
+                      + pp[2] * A.wall_normal[3 * e + 2])
+                power -= fn * ((A.x[3 * i] - A.wall_point[3 * e]) * nd[0]
+                               + (A.x[3 * i + 1] - A.wall_point[3 * e + 1]) * nd[1])
         energy[e, 3] += 0.5 * dt * ((energy[e, 0] + px) * vx + (energy[e, 1] + py) * vy
                                     + (energy[e, 2] + pz) * vz)
+        if a >= 0.0:
+            energy[e, 3] += 0.5 * dt * (energy[e, 4] + power)
+            energy[e, 4] = power
         energy[e, 0] = px
         energy[e, 1] = py
         energy[e, 2] = pz
@@ -319,7 +343,7 @@ cdef inline void move_force_walls(const Arrays* A, Py_ssize_t n, double dt,
         fx = applied[e, 0] - px
         fy = applied[e, 1] - py
         fz = applied[e, 2] - pz
-        if A.wall_gyration[4 * e] >= 0.0:      # a gyrating plate moves along the vertical
+        if a >= 0.0:      # a gyrating plate moves along the vertical
             mv[0] = 0.0
             mv[1] = 0.0
             mv[2] = A.wall_gyration[4 * e + 3]

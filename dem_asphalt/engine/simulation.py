@@ -40,7 +40,9 @@ class ParticleState:
     (default: the whole particle; with the binder-film law radius = stone_radius + t); density
     [kg/m^3] of the stones and film_density of the film shell (default: the stone density,
     PLACEHOLDER); mass_scaling S > 0 multiplies the inertial mass and moment of inertia
-    (I = 2/5 m r^2), not the weight (PHYSICS D12).
+    (I = 2/5 m r^2), not the weight (PHYSICS D12). strength (n,) [Pa]: each stone's Weibull
+    strength sigma_F (Eq 7; None: no fracture model), fracture_state: the fracture planes and
+    counts (default: every stone intact).
     """
 
     x: np.ndarray
@@ -51,6 +53,8 @@ class ParticleState:
     omega: np.ndarray | None = None
     stone_radius: np.ndarray | None = None
     film_density: float | None = None
+    strength: np.ndarray | None = None
+    fracture_state: FractureState | None = None
     mass: np.ndarray = field(init=False)
     inertial_mass: np.ndarray = field(init=False)
     inertia: np.ndarray = field(init=False)
@@ -79,6 +83,16 @@ class ParticleState:
         self.mass = self.density * vol_s + rho_f * (4.0 / 3.0 * math.pi * self.radius**3 - vol_s)
         self.inertial_mass = self.mass_scaling * self.mass
         self.inertia = 0.4 * self.inertial_mass * self.radius**2
+        if self.strength is not None:
+            self.strength = np.ascontiguousarray(v.finite_array("strength", self.strength, shape=(n,)))
+            if np.any(self.strength <= 0):
+                k = int(np.argmin(self.strength))
+                raise ValueError(f"strength[{k}] = {self.strength[k]:g} Pa is outside the valid "
+                                 "range (0, inf) Pa")
+        if self.fracture_state is None:
+            self.fracture_state = FractureState.intact(n)
+        elif self.fracture_state.count.shape != (n,) or self.fracture_state.normal.shape != (n, 3):
+            raise ValueError(f"fracture_state must hold {n} stones (normal (n, 3), count (n,))")
 
     @property
     def n(self) -> int:
@@ -320,7 +334,8 @@ class Simulation:
         self._wall_inv_mass, self._wall_applied = _wall_controls(walls)
         self._wall_gyration = _wall_gyration(walls)
         self._wall_pp = np.zeros((state.n, 3 * nw))
-        self._wall_energy = np.zeros((nw, 4))      # per wall: last force on the particles, work
+        self._wall_energy = np.zeros((nw, 5))   # per wall: last force on the particles, work, power
+                                                 # of a gyrating plate's turning
         n = state.n
         self.wall_xi = np.zeros((n, 3 * nw))
         self._wall_touch = np.zeros((n, nw), dtype=np.uint8)   # 1: the row may be nonzero
@@ -348,7 +363,6 @@ class Simulation:
             self.wall_tangential = np.zeros((n * nw, 3))
         # fracture (binder-film law only; model only what a scene needs: None = no checks)
         self.fracture = fracture
-        self.fracture_state = FractureState.intact(n)
         self.fracture_events: list[tuple[int, int]] = []     # (step, stone)
         self._frac_normal = np.zeros((n, 3))
         self.fracture_every = int(fracture_every)
@@ -358,11 +372,14 @@ class Simulation:
                                  "no fracture factors)")
             if not isinstance(fracture, StoneFracture):
                 raise ValueError(f"fracture must be a StoneFracture, got {fracture!r}")
-            if strength is None:
-                raise ValueError("fracture needs strength: one Weibull strength [Pa] per particle")
-            self.strength = v.finite_array("strength", strength, shape=(n,))
-            if np.any(self.strength <= 0):
-                raise ValueError("strength must be > 0 for every particle (valid range (0, inf) Pa)")
+            if strength is not None:
+                sf = np.ascontiguousarray(v.finite_array("strength", strength, shape=(n,)))
+                if np.any(sf <= 0):
+                    raise ValueError("strength must be > 0 for every particle (valid range (0, inf) Pa)")
+                state.strength = sf
+            if state.strength is None:
+                raise ValueError("fracture needs strength: one Weibull strength [Pa] per particle "
+                                 "(ParticleState.strength or the strength argument)")
             if self.fracture_every < 1:
                 raise ValueError(f"fracture_every = {fracture_every} is outside the valid range "
                                  "[1, inf)")
@@ -402,6 +419,24 @@ class Simulation:
     _csr_ptr = property(lambda self: self.contacts.csr_ptr)
     _csr_pair = property(lambda self: self.contacts.csr_pair)
     _csr_side = property(lambda self: self.contacts.csr_side)
+
+    @property
+    def strength(self):
+        """The stones' Weibull strengths [Pa] (n,), kept in the ParticleState."""
+        return self.state.strength
+
+    @strength.setter
+    def strength(self, value):
+        self.state.strength = value
+
+    @property
+    def fracture_state(self) -> FractureState:
+        """Fracture planes and counts of the stones, kept in the ParticleState."""
+        return self.state.fracture_state
+
+    @fracture_state.setter
+    def fracture_state(self, value: FractureState):
+        self.state.fracture_state = value
 
     @property
     def pair_history(self):
@@ -638,7 +673,7 @@ class Simulation:
         along -gravity) and elastic normal energy (8/15) Y* sqrt(R*) d^{5/2} of every contact [J]
         (binder-film law: the stones' Hertz energy (2/5) F delta), their sum ``total``, the work
         the moving walls did on the particles since the start (``work_walls``, trapezoidal rule
-        per step; a gyrating plate's turning is not counted) and the balance
+        per step; a gyrating plate's turning counted through its normal forces) and the balance
         dissipated = work_walls - (total - total at the start)."""
         s = self.state
         kin = 0.5 * float(np.sum(s.inertial_mass * np.sum(s.v**2, axis=1)))
@@ -735,8 +770,8 @@ class Simulation:
             z.update({"wh_" + k: val for k, val in vars(self.wall_history).items()})
         z["pairs"] = self.contacts.pairs
         z.update({"c_" + k: a for k, a in self.contacts.arrays.items()})
-        if self.fracture is not None:
-            z["strength"] = self.strength
+        if self.state.strength is not None:
+            z["strength"] = self.state.strength
         np.savez(path, **z)
 
     @classmethod
@@ -776,7 +811,7 @@ class Simulation:
         sim.fracture, sim.fracture_every = fracture, int(z["fracture_every"])
         sim.fracture_state = FractureState(z["fracture_normal"].copy(), z["fracture_count"].copy())
         sim.fracture_events = [tuple(int(q) for q in row) for row in z["fracture_events"]]
-        if fracture is not None:
+        if "strength" in z.files:
             sim.strength = z["strength"].copy()
         if sim._binder:
             h = law.new_history(n * len(sim.walls))

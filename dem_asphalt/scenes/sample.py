@@ -140,14 +140,15 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
     if binder and fracture:
         strength = WeibullStrength().sample(radii, rng)
     state = ParticleState.from_stones(x, radii, film, density=mix.stone.density,
-                                      film_density=film_density, mass_scaling=mass_scaling)
+                                      film_density=film_density, mass_scaling=mass_scaling,
+                                      strength=strength)
     limit = critical_time_step(state, law)
     dt = dt_safety * limit["stiffness"] if dt is None else v.positive("dt", dt)
     params.update({"dt": dt, "dt_stiffness_limit": limit["stiffness"], "dt_rayleigh": limit["rayleigh"]})
     all_walls = walls + list(extra_walls)
     sim = Simulation(state, law, dt=dt, walls=all_walls, gravity=(0, 0, -9.81),
                      num_threads=num_threads,
-                     fracture=StoneFracture() if strength is not None else None, strength=strength)
+                     fracture=StoneFracture() if strength is not None else None)
     res = settle(sim, threshold=settle_threshold, damping=settle_damping,
                  max_mean_speed=settle_speed, max_steps=20_000_000, progress=progress)
     params["settle"] = {"steps": res.steps, "time_s": res.time, "settled": res.settled}
