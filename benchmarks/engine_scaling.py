@@ -48,7 +48,8 @@ def main(argv=None):
     lines = ["# Cost per particle-step against N (one phase of motion)", "",
              f"dense lattice, six contacts per particle, Hertz-Mindlin with friction, {a.steps} steps "
              f"after a 200-step warm-up, best of {a.repeat}; environment: {_common.environment()}.",
-             "", "| N | threads | particle-steps / s | cost vs smallest N | rebuilds | list pairs / particle |",
+             "", "| N | threads | particle-steps / s | cost vs smallest N | rebuilds | list pairs / "
+             "particle |",
              "|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['N']} | {r['threads']} | {r['particle_steps_per_s']:.3g} | "

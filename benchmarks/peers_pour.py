@@ -1,11 +1,18 @@
-"""Side by side on the peers' Hertz-Mindlin pour scene: this engine (1 and 2 threads), LIGGGHTS
-(1 and 2 MPI ranks, x-split as in the deck) and YADE, in one run, for N = 1000, 8000, 64000.
+"""Side by side on the peers' Hertz-Mindlin pour scene: this engine (1 and 2 threads; and the
+binder-film law on the same spheres, 2 threads), LIGGGHTS (1 and 2 MPI ranks, x-split as in the
+deck) and YADE, in one run, for N = 1000, 8000, 64000.
 
-    python benchmarks/peers_pour.py [--sizes 1000 8000] [--steps 20000] [--peers /path/to/shared/peers]
+    python benchmarks/peers_pour.py [--sizes 1000 8000 64000] [--steps 20000 20000 10000]
+                                    [--repeat 3] [--peers /path/to/shared/peers]
 
 Peers come from Debian packages (apt-get install -y liggghts yade openmpi-bin); a peer that is not
-installed is reported as missing, not silently left out. Throughput = N x steps / loop time;
-the physical check is the mean final height of the particle centres.
+installed is reported as missing, not silently left out. Throughput = N x steps / loop time,
+the best of --repeat runs for this engine and LIGGGHTS, taken in turns (timings on a shared
+2-core machine move by 10-30 % from run to run), once for YADE (10x slower). The physical check
+is the mean final height of the particle centres. Cost per particle-step is compared across N
+for each code: in this scene it is not a pure function of N (the taller columns of larger N
+are still falling after a fixed number of steps, with fewer contacts), so the peers' own
+variation is the yardstick; benchmarks/engine_scaling.py measures it in one phase of motion.
 """
 
 import argparse
@@ -30,9 +37,9 @@ def find_peers(arg):
     raise SystemExit("the peers' decks were not found: pass --peers DIR (the folder with pour.liggghts)")
 
 
-def ours(scene, steps, threads):
+def ours(scene, steps, threads, law="hertz_mindlin"):
     out = subprocess.run([sys.executable, "-m", "dem_asphalt.benchmarks.pour", "--scene", str(scene),
-                          "--steps", str(steps), "--threads", str(threads)],
+                          "--steps", str(steps), "--threads", str(threads), "--law", law],
                          capture_output=True, text=True, check=True, env=os.environ.copy())
     r = json.loads(out.stdout.strip().splitlines()[-1])
     return r["wall_time_s"], r["mean_height_m"]
@@ -66,50 +73,69 @@ def yade(peers, scene, steps):
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--sizes", type=int, nargs="+", default=[1000, 8000, 64000])
-    p.add_argument("--steps", type=int, default=20000)
+    p.add_argument("--steps", type=int, nargs="+", default=[20000, 20000, 10000],
+                   help="steps for each size (one value: the same for all)")
+    p.add_argument("--repeat", type=int, default=3)
     p.add_argument("--peers", default=None)
     a = p.parse_args(argv)
+    steps = a.steps * len(a.sizes) if len(a.steps) == 1 else a.steps
+    if len(steps) != len(a.sizes):
+        raise SystemExit("--steps: give one value or one per size")
     peers = find_peers(a.peers)
     rows, missing = [], []
-    for n in a.sizes:
+    for n, n_steps in zip(a.sizes, steps, strict=True):
         with tempfile.TemporaryDirectory() as tmp:
             work = Path(tmp)
             scene = work / "scene.txt"
             subprocess.run([sys.executable, str(peers / "make_scene.py"), str(n), str(scene)], check=True,
                            capture_output=True)
-            runs = [("dem_asphalt", 1, ours, (scene, a.steps, 1)),
-                    ("dem_asphalt", 2, ours, (scene, a.steps, 2))]
+            runs = [("dem_asphalt", 1, ours, (scene, n_steps, 1)),
+                    ("dem_asphalt", 2, ours, (scene, n_steps, 2)),
+                    ("dem_asphalt binder film", 2, ours, (scene, n_steps, 2, "binder_film"))]
             if shutil.which("liggghts"):
-                runs += [("LIGGGHTS", 1, liggghts, (peers, scene, work, a.steps, 1))]
+                runs += [("LIGGGHTS", 1, liggghts, (peers, scene, work, n_steps, 1))]
                 if shutil.which("mpirun"):
-                    runs += [("LIGGGHTS", 2, liggghts, (peers, scene, work, a.steps, 2))]
+                    runs += [("LIGGGHTS", 2, liggghts, (peers, scene, work, n_steps, 2))]
             else:
                 missing.append("LIGGGHTS")
+            best = {}
+            for _ in range(a.repeat):
+                for code, par, fn, args in runs:
+                    wall, height = fn(*args)
+                    if (code, par) not in best or wall < best[(code, par)][0]:
+                        best[(code, par)] = (wall, height)
             if shutil.which("yade"):
-                runs += [("YADE", 1, yade, (peers, scene, a.steps))]
+                best[("YADE", 1)] = yade(peers, scene, n_steps)
             else:
                 missing.append("YADE")
-            for code, par, fn, args in runs:
-                wall, height = fn(*args)
-                rows.append(dict(N=n, code=code, parallel=par, loop_time_s=wall,
-                                 particle_steps_per_s=n * a.steps / wall, mean_height_m=height))
+            for (code, par), (wall, height) in best.items():
+                rows.append(dict(N=n, steps=n_steps, code=code, parallel=par, loop_time_s=wall,
+                                 particle_steps_per_s=n * n_steps / wall, mean_height_m=height))
                 print(rows[-1], flush=True)
     lines = ["# Hertz-Mindlin pour: this engine against the peers", "",
-             f"{a.steps} steps of 1e-5 s; environment: {_common.environment()}. Parallel = threads "
-             "(dem_asphalt) or MPI ranks (LIGGGHTS).",
+             f"steps of 1e-5 s per N: {dict(zip(a.sizes, steps, strict=True))}; best of {a.repeat} "
+             f"runs taken in turns (YADE: one run); environment: {_common.environment()}. Parallel = threads "
+             "(dem_asphalt) or MPI ranks (LIGGGHTS). 'binder film' runs the paper's contact law on the "
+             "same spheres (not the peers' physics: its height is not compared).",
              f"Not installed: {', '.join(sorted(set(missing)))}." if missing else "", "",
-             "| N | code | parallel | particle-steps / s | x LIGGGHTS best | mean final height [mm] | "
-             "vs LIGGGHTS 1 rank |", "|---|---|---|---|---|---|---|"]
+             "| N | code | parallel | particle-steps / s | x LIGGGHTS best | cost per particle-step vs "
+             "N = smallest | mean final height [mm] | vs LIGGGHTS 1 rank |",
+             "|---|---|---|---|---|---|---|---|"]
+    first = {}
+    for r in rows:
+        first.setdefault((r["code"], r["parallel"]), r["particle_steps_per_s"])
     for n in a.sizes:
         sub = [r for r in rows if r["N"] == n]
         lg = [r for r in sub if r["code"] == "LIGGGHTS"]
-        best = max((r["particle_steps_per_s"] for r in lg), default=None)
+        best_lg = max((r["particle_steps_per_s"] for r in lg), default=None)
         ref_h = next((r["mean_height_m"] for r in lg if r["parallel"] == 1), None)
         for r in sub:
-            ratio = f"{r['particle_steps_per_s'] / best:.2f}" if best else "-"
-            dh = f"{100 * (r['mean_height_m'] / ref_h - 1):+.2f} %" if ref_h else "-"
+            ratio = f"{r['particle_steps_per_s'] / best_lg:.2f}" if best_lg else "-"
+            same = ref_h and "binder" not in r["code"]
+            dh = f"{100 * (r['mean_height_m'] / ref_h - 1):+.2f} %" if same else "-"
+            flat = first[(r["code"], r["parallel"])] / r["particle_steps_per_s"]
             lines.append(f"| {n} | {r['code']} | {r['parallel']} | {r['particle_steps_per_s']:.3g} | "
-                         f"{ratio} | {1e3 * r['mean_height_m']:.2f} | {dh} |")
+                         f"{ratio} | {flat:.2f} | {1e3 * r['mean_height_m']:.2f} | {dh} |")
     _common.write("peers_pour", rows, "\n".join(lines))
 
 

@@ -50,7 +50,7 @@ def test_per_particle_lists_are_every_pair_of_the_particle_in_ascending_order(rn
     table.rebuild(_random_pairs(rng, n, 120))
     for p in range(n):
         entries = list(zip(table.csr_pair[table.csr_ptr[p]:table.csr_ptr[p + 1]],
-                           table.csr_side[table.csr_ptr[p]:table.csr_ptr[p + 1]]))
+                           table.csr_side[table.csr_ptr[p]:table.csr_ptr[p + 1]], strict=True))
         expect = [(c, 0 if i == p else 1) for c, (i, j) in enumerate(table.pairs) if p in (i, j)]
         assert entries == expect
 
