@@ -4,6 +4,7 @@ The side-by-side runs against LIGGGHTS and YADE are separate: ``python benchmark
 the paper-size gyratory probe: ``python benchmarks/gyratory_mass_scaling.py --paper-probe``.
 """
 
+import engine_scaling
 import feature_cost
 import gyratory_mass_scaling
 import kernel_throughput
@@ -13,4 +14,5 @@ if __name__ == "__main__":
     kernel_throughput.main([])
     lee_radok_speed_error.main([])
     feature_cost.main([])
+    engine_scaling.main([])
     gyratory_mass_scaling.main([])
