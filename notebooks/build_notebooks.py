@@ -628,10 +628,16 @@ rows = []
 for dt in (8e-7, 4e-7, 2e-7, 1e-7, 5e-8):
     sim = two_spheres(0.5, HertzMindlin(restitution=1.0, friction=0.0), dt)
     e0 = sim.energy()["total"]
-    t0 = time.perf_counter()
     rec = sim.run(steps=int(4e-4 / dt), record_every=max(1, int(2e-6 / dt)), progress=False,
                   recorders={"E": lambda s: s.energy()["total"]})
-    rows.append((dt, np.abs(rec["E"] - e0).max() / e0, time.perf_counter() - t0))
+    # the cost: the same run without the energy recorder (which would dominate), best of 3
+    walls = []
+    for _ in range(3):
+        plain = two_spheres(0.5, HertzMindlin(restitution=1.0, friction=0.0), dt)
+        t0 = time.perf_counter()
+        plain.advance(int(4e-4 / dt))
+        walls.append(time.perf_counter() - t0)
+    rows.append((dt, np.abs(rec["E"] - e0).max() / e0, min(walls)))
 """),
     code("""
 # NBVAL_CHECK_OUTPUT

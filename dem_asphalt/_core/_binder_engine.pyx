@@ -11,7 +11,7 @@ frac_normal is the unit plane normal n_f (zero: intact, or its plane is closed) 
 psi = max(|n . n_f|^p, psi_min) at each contact of normal n, else psi = 1.
 """
 
-from cython.parallel cimport prange
+from cython.parallel cimport parallel, prange, threadid
 
 include "_binder_film_law.pxi"
 include "_verlet.pxi"
@@ -210,26 +210,45 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
     F.nf = &frac_normal[0, 0]
     F.p = frac_p
     F.psi_min = psi_min
-    cdef int step
-    cdef long any_flag = 0
     cdef unsigned char[::1] flags = bytearray(n)
+    cdef unsigned char* fl = &flags[0]
+    cdef const double* wim = &wall_inv_mass[0] if nw > 0 else dummy
+    cdef const double* wap = &wall_applied[0, 0] if nw > 0 else dummy
+    cdef double* wen = &wall_energy[0, 0] if nw > 0 else dummy
+    cdef Arrays* Ap = &A
+    cdef long shared[2]              # steps done, status (as in _hertz_mindlin.advance)
+    shared[0] = n_steps
+    shared[1] = 0
+    cdef long* sh = &shared[0]
+    cdef int step, status
     if num_threads < 1:
         num_threads = 1
-    for step in range(n_steps):
-        any_flag = 0
-        with nogil:
-            # 1. half kick + drift (parallel), then walls with a velocity move
-            for i in prange(n, schedule="static", num_threads=num_threads):
-                kick_drift(&A, i, dt)
-            A.time = t_off + (step0 + step + 1) * dt   # the same value however the run is chunked
-            move_prescribed_walls(&A, dt)
-        with nogil:
-            for c in prange(m, schedule="static", num_threads=num_threads):
-                pair_contact(&LP, gp, ep, pp, &HP, &A, srad, &F, c, dt)
-            for i in prange(n, schedule="static", num_threads=num_threads):
-                flags[i] = binder_particle(&LW, gp, ep, pp, &HW, &A, srad, &F, i, dt, half_skin_sq)
-                any_flag += flags[i]
-        move_force_walls(&A, n, dt, wall_inv_mass, wall_applied, wall_energy)
-        if any_flag:
-            return step + 1, first_status(flags)
-    return n_steps, 0
+    # one parallel region for all the steps, three barriers a step (the ends of the three loops,
+    # shared out statically: each thread keeps its particles and pairs from step to step).
+    # Thread 0 moves the walls: the prescribed motion at the start of a step (the kick-drift
+    # loop's barrier then covers it; the pair loop does not read walls), the force-controlled
+    # motion after the particle loop. Every thread reads the same flags after the particle loop's
+    # barrier, so all leave at the same step.
+    with nogil, parallel(num_threads=num_threads):
+        for step in range(n_steps):
+            if threadid() == 0:
+                Ap.time = t_off + (step0 + step + 1) * dt   # the same however a run is chunked
+                move_prescribed_walls(Ap, dt)
+            # 1. half kick + drift
+            for i in prange(n, schedule="static"):
+                kick_drift(Ap, i, dt)
+            # 2. pair forces
+            for c in prange(m, schedule="static"):
+                pair_contact(&LP, gp, ep, pp, &HP, Ap, srad, &F, c, dt)
+            # 3. walls, gravity, reduction in CSR order; 4. second half kick
+            for i in prange(n, schedule="static"):
+                fl[i] = binder_particle(&LW, gp, ep, pp, &HW, Ap, srad, &F, i, dt, half_skin_sq)
+            status = first_status(fl, n)
+            if threadid() == 0:
+                move_force_walls(Ap, n, dt, wim, wap, wen)
+                if status:
+                    sh[0] = step + 1
+                    sh[1] = status
+            if status:               # rare: stop after this step, report the most serious
+                break
+    return shared[0], shared[1]

@@ -7,7 +7,9 @@ advance() runs up to n_steps velocity-Verlet steps; each step
   3. per-particle reduction over its pairs in a fixed (CSR) order, plus plane walls and gravity
      (prange over particles),
   4. second half-kick.
-No thread writes another's data and every sum has a fixed order, so the results are bitwise
+One OpenMP parallel region runs all the steps of a call: the loops are shared out statically
+(each thread keeps its particles and pairs from step to step, and no thread pool is woken per
+loop), thread 0 does the few serial wall updates between barriers. No thread writes another's data and every sum has a fixed order, so the results are bitwise
 identical for any number of threads. The physics is written out in
 dem_asphalt/contacts/hertz_mindlin.py (the NumPy reference of one pair).
 
@@ -16,7 +18,7 @@ neighbour build (the caller rebuilds and calls again), or when a contact is too 
 (dt^2 k / m* > 4: explicit integration would diverge) or a state became non-finite.
 """
 
-from cython.parallel cimport prange
+from cython.parallel cimport parallel, prange, threadid
 from libc.math cimport sqrt
 
 cdef struct HM:
@@ -207,28 +209,48 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
     cdef double* xi_p = &xi[0, 0] if m > 0 else dummy
     cdef double* wxi_p = &wall_xi[0, 0] if nw > 0 else dummy
     cdef unsigned char* touch_p = &wall_touch[0, 0] if nw > 0 else <unsigned char*> cdummy
-    cdef int step
-    cdef long any_flag = 0
     cdef unsigned char[::1] flags = bytearray(n)
+    cdef unsigned char* fl = &flags[0]
+    cdef const double* wim = &wall_inv_mass[0] if nw > 0 else dummy
+    cdef const double* wap = &wall_applied[0, 0] if nw > 0 else dummy
+    cdef double* wen = &wall_energy[0, 0] if nw > 0 else dummy
+    cdef Arrays* Ap = &A
+    cdef long shared[2]              # steps done, status (written by thread 0 between barriers)
+    shared[0] = n_steps
+    shared[1] = 0
+    cdef long* sh = &shared[0]
+    cdef int step, status
     if num_threads < 1:
         num_threads = 1
-    for step in range(n_steps):
-        any_flag = 0
-        with nogil:
-            # 1. half kick + drift (parallel), then walls with a velocity move
-            for i in prange(n, schedule="static", num_threads=num_threads):
-                kick_drift(&A, i, dt)
-            A.time = t_off + (step0 + step + 1) * dt   # the same value however the run is chunked
-            move_prescribed_walls(&A, dt)
-        with nogil:
+    # one parallel region for all the steps: the loops are "omp for" (static: each thread keeps
+    # its particles and pairs from step to step), thread 0 does the serial wall work between
+    # barriers, and every thread leaves at the same step (the status it reads after a barrier)
+    # one parallel region for all the steps, three barriers a step (the ends of the three loops,
+    # shared out statically: each thread keeps its particles and pairs from step to step).
+    # Thread 0 moves the walls: the prescribed motion at the start of a step (the kick-drift
+    # loop's barrier then covers it; the pair loop does not read walls), the force-controlled
+    # motion after the particle loop. Every thread reads the same flags after the particle loop's
+    # barrier, so all leave at the same step.
+    with nogil, parallel(num_threads=num_threads):
+        for step in range(n_steps):
+            if threadid() == 0:
+                Ap.time = t_off + (step0 + step + 1) * dt   # the same however a run is chunked
+                move_prescribed_walls(Ap, dt)
+            # 1. half kick + drift
+            for i in prange(n, schedule="static"):
+                kick_drift(Ap, i, dt)
             # 2. pair forces
-            for c in prange(m, schedule="static", num_threads=num_threads):
-                pair_step(&p, &A, xi_p, c)
+            for c in prange(m, schedule="static"):
+                pair_step(&p, Ap, xi_p, c)
             # 3. walls, gravity, reduction in CSR order; 4. second half kick
-            for i in prange(n, schedule="static", num_threads=num_threads):
-                flags[i] = hm_particle(&p, &A, wxi_p, touch_p, i, dt, half_skin_sq)
-                any_flag += flags[i]
-        move_force_walls(&A, n, dt, wall_inv_mass, wall_applied, wall_energy)
-        if any_flag:                 # rare: report the most serious condition
-            return step + 1, first_status(flags)
-    return n_steps, 0
+            for i in prange(n, schedule="static"):
+                fl[i] = hm_particle(&p, Ap, wxi_p, touch_p, i, dt, half_skin_sq)
+            status = first_status(fl, n)
+            if threadid() == 0:
+                move_force_walls(Ap, n, dt, wim, wap, wen)
+                if status:
+                    sh[0] = step + 1
+                    sh[1] = status
+            if status:               # rare: stop after this step, report the most serious
+                break
+    return shared[0], shared[1]

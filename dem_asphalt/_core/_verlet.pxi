@@ -267,11 +267,11 @@ cdef inline void fill_arrays(Arrays* A, double[:, ::1] x, double[:, ::1] v, doub
     A.damping = 0.0
 
 
-cdef inline int first_status(const unsigned char[::1] flags) noexcept:
+cdef inline int first_status(const unsigned char* flags, Py_ssize_t n) noexcept nogil:
     """The most serious status among the particles: 3 non-finite, 2 too stiff, 1 rebuild."""
     cdef Py_ssize_t i
     cdef int worst = 0
-    for i in range(flags.shape[0]):
+    for i in range(n):
         if flags[i] & 4:
             return 3
         if flags[i] & 2:
@@ -282,8 +282,8 @@ cdef inline int first_status(const unsigned char[::1] flags) noexcept:
 
 
 cdef inline void move_force_walls(const Arrays* A, Py_ssize_t n, double dt,
-                                  const double[::1] inv_mass, const double[:, ::1] applied,
-                                  double[:, ::1] energy) noexcept:
+                                  const double* inv_mass, const double* applied,
+                                  double* energy) noexcept nogil:
     """Walls with a mass: m a = (F_applied + F_particles) . n along their normal n, integrated by
     symplectic Euler (the position follows in the next drift). F_particles is summed over the
     particles in index order (a fixed order). A gyrating plate moves along the vertical (its
@@ -330,19 +330,19 @@ cdef inline void move_force_walls(const Arrays* A, Py_ssize_t n, double dt,
                       + pp[2] * A.wall_normal[3 * e + 2])
                 power -= fn * ((A.x[3 * i] - A.wall_point[3 * e]) * nd[0]
                                + (A.x[3 * i + 1] - A.wall_point[3 * e + 1]) * nd[1])
-        energy[e, 3] += 0.5 * dt * ((energy[e, 0] + px) * vx + (energy[e, 1] + py) * vy
-                                    + (energy[e, 2] + pz) * vz)
+        energy[5 * e + 3] += 0.5 * dt * ((energy[5 * e] + px) * vx + (energy[5 * e + 1] + py) * vy
+                                    + (energy[5 * e + 2] + pz) * vz)
         if a >= 0.0:
-            energy[e, 3] += 0.5 * dt * (energy[e, 4] + power)
-            energy[e, 4] = power
-        energy[e, 0] = px
-        energy[e, 1] = py
-        energy[e, 2] = pz
+            energy[5 * e + 3] += 0.5 * dt * (energy[5 * e + 4] + power)
+            energy[5 * e + 4] = power
+        energy[5 * e] = px
+        energy[5 * e + 1] = py
+        energy[5 * e + 2] = pz
         if inv_mass[e] == 0.0:
             continue
-        fx = applied[e, 0] - px
-        fy = applied[e, 1] - py
-        fz = applied[e, 2] - pz
+        fx = applied[3 * e] - px
+        fy = applied[3 * e + 1] - py
+        fz = applied[3 * e + 2] - pz
         if a >= 0.0:      # a gyrating plate moves along the vertical
             mv[0] = 0.0
             mv[1] = 0.0
