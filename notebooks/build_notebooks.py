@@ -648,6 +648,7 @@ for dt, err, _ in rows:
 fig = Figure(figsize=(5, 3.5), layout="constrained")
 ax = fig.subplots()
 ax.loglog([r[2] for r in rows], [r[1] for r in rows], "o-")
+ax.tick_params(axis="x", which="minor", labelbottom=False)
 for dt, err, wall in rows:
     ax.annotate(f"{dt:.0e} s", (wall, err), fontsize=7)
 ax.set_xlabel("wall time [s]"); ax.set_ylabel("max relative energy error")
