@@ -1,4 +1,5 @@
-"""The time-stepping engine: particles, plane walls, Verlet list, compiled velocity-Verlet steps.
+"""The time-stepping engine: particles, walls, the Verlet list and its contact table, compiled
+velocity-Verlet steps.
 
 One ``Simulation.run`` calls the compiled ``advance`` once per recorder interval (never once per
 step); ``advance`` returns early only when the Verlet list must be rebuilt (a particle moved more
@@ -6,8 +7,9 @@ than half the skin) or when the run has gone unstable, which stops it with a dia
 the contact and the time step against its critical value.
 
 Mass scaling (PHYSICS D12): inertia (mass and moment of inertia) is multiplied by S, gravity acts
-on the true mass. Laws: Hertz-Mindlin (the peers' benchmark) and the binder-film law (fracture
-factors psi = 1 inside the engine so far).
+on the true mass. Laws: Hertz-Mindlin (the peers' benchmark) and the binder-film law (with the
+fracture factors psi of fractured stones, PHYSICS §6.3). Per-pair state lives in a ContactTable
+(contact_table.py); per (particle, wall) state in rows of n x n_walls.
 """
 
 from __future__ import annotations
