@@ -13,6 +13,7 @@ dem_asphalt.engine.neighbours.brute_force_pairs.
 
 from cython.parallel cimport prange
 from libc.math cimport floor
+from libc.string cimport memcpy
 
 import numpy as np
 
@@ -121,17 +122,26 @@ def build_pairs(const double[:, ::1] x, const double[::1] radius, double skin, i
         return np.zeros((0, 2), dtype=np.int64)
     if num_threads < 1:
         num_threads = 1
-    xa = np.asarray(x)
-    lo_a = xa.min(axis=0)
-    span = xa.max(axis=0) - lo_a
-    rmax = float(np.max(radius))
+    cdef double hi[3]
+    for k in range(3):
+        lo[k] = x[0, k]
+        hi[k] = x[0, k]
+    with nogil:
+        for i in range(n):
+            for k in range(3):
+                if x[i, k] < lo[k]:
+                    lo[k] = x[i, k]
+                if x[i, k] > hi[k]:
+                    hi[k] = x[i, k]
+            if radius[i] > rmax:
+                rmax = radius[i]
     edge = 2.0 * rmax + skin
     # keep the grid at most ~8n cells: a coarser grid is still correct (edge >= every cut-off)
-    while np.prod(np.floor(span / edge) + 1) > 8 * n + 1000:
+    while ((floor((hi[0] - lo[0]) / edge) + 1) * (floor((hi[1] - lo[1]) / edge) + 1)
+           * (floor((hi[2] - lo[2]) / edge) + 1)) > 8.0 * n + 1000.0:
         edge *= 1.5
     for k in range(3):
-        lo[k] = lo_a[k]
-        dims[k] = <long>floor(span[k] / edge) + 1
+        dims[k] = <long>floor((hi[k] - lo[k]) / edge) + 1
     ncell = dims[0] * dims[1] * dims[2]
     cdef long[:, ::1] cell = np.empty((n, 3), dtype=np.int64)
     cdef long[::1] lin = np.empty(n, dtype=np.int64)
@@ -142,7 +152,7 @@ def build_pairs(const double[:, ::1] x, const double[::1] radius, double skin, i
     with nogil:
         for i in range(n):
             for k in range(3):
-                c = <long>floor((x[i, k] - lo[k]) / edge)
+                c = <long>((x[i, k] - lo[k]) / edge)      # >= 0: truncation is the floor
                 if c >= dims[k]:
                     c = dims[k] - 1
                 cell[i, k] = c
@@ -226,6 +236,19 @@ def build_csr(const long[:, ::1] pairs, long[::1] ptr, long[::1] csr_pair, signe
         csr_pair[k] = c
         csr_side[k] = 1
         fill[p] = k + 1
+
+
+def gather_rows(const unsigned char[:, ::1] src, const long[::1] index, unsigned char[:, ::1] dst,
+                int num_threads=1):
+    """dst[b] = src[index[b]] for index[b] >= 0 (rows of bytes: any dtype viewed as uint8);
+    rows with index[b] < 0 are left as they are. Parallel over rows."""
+    cdef Py_ssize_t b, k, nb = index.shape[0], w = dst.shape[1]
+    if nb == 0 or w == 0:
+        return
+    with nogil:
+        for b in prange(nb, schedule="static", num_threads=num_threads):
+            if index[b] >= 0:
+                memcpy(&dst[b, 0], &src[index[b], 0], w)
 
 
 def match_pairs(const long[:, ::1] old_pairs, const long[:, ::1] new_pairs, long[::1] index):

@@ -47,9 +47,9 @@ class ContactTable:
     def __contains__(self, name: str) -> bool:
         return name in self.arrays
 
-    def rebuild(self, new_pairs) -> int:
+    def rebuild(self, new_pairs, num_threads: int = 1) -> int:
         """Replace the pairs by ``new_pairs`` (sorted (i, j), i < j); returns how many pairs
-        kept their rows."""
+        kept their rows. The rows are copied in parallel (num_threads), bytes as they are."""
         from .._core import _neighbours
 
         new = np.ascontiguousarray(new_pairs, dtype=np.int64).reshape(-1, 2)
@@ -58,17 +58,16 @@ class ContactTable:
         _neighbours.match_pairs(self.pairs, new, idx)
         miss = np.flatnonzero(idx < 0)
         fresh = self._new_rows(miss.size)
-        if len(self) == 0:
-            arrays = self._new_rows(m)
-        else:
-            take = np.where(idx < 0, 0, idx)
-            arrays = {}
-            for name, a in self.arrays.items():
-                out = np.take(a, take, axis=0)
-                out[miss] = fresh[name]
-                arrays[name] = np.ascontiguousarray(out)
+        arrays = {}
+        for name, a in self.arrays.items():
+            out = np.empty((m,) + a.shape[1:], dtype=a.dtype)
+            if len(self) and out.size:
+                _neighbours.gather_rows(a.reshape(a.shape[0], -1).view(np.uint8), idx,
+                                        out.reshape(m, -1).view(np.uint8), int(num_threads))
+            out[miss] = fresh[name]
+            arrays[name] = out
         self.pairs = new
-        self.arrays = {k: np.ascontiguousarray(a) for k, a in arrays.items()}
+        self.arrays = arrays
         self._build_lists()
         return m - miss.size
 

@@ -405,7 +405,11 @@ class Simulation:
 
     def _rebuild(self):
         s = self.state
-        self.contacts.rebuild(verlet_pairs(s.x, s.radius, self.skin, self.num_threads))
+        from .._core import _neighbours
+
+        # the engine's positions are finite (the kernels stop on a non-finite state): no checks
+        self.contacts.rebuild(_neighbours.build_pairs(s.x, s.radius, self.skin, self.num_threads),
+                              self.num_threads)
         self._x_ref = s.x.copy()
         self.rebuilds += 1
 
