@@ -24,7 +24,6 @@ from ..contacts.binder_film import BinderFilmContact
 from ..contacts.hertz_mindlin import HertzMindlin
 from ..fracture import FractureState, StoneFracture
 from .contact_table import ContactTable
-from .neighbours import verlet_pairs
 
 __all__ = ["ParticleState", "PlaneWall", "CylinderWall", "RectangleWall", "Simulation",
            "InstabilityError", "critical_time_step", "open_box"]
@@ -32,6 +31,15 @@ __all__ = ["ParticleState", "PlaneWall", "CylinderWall", "RectangleWall", "Simul
 
 class InstabilityError(FloatingPointError):
     """The explicit integration would diverge; the message names the contact and dt."""
+
+
+def _strengths(strength, n: int) -> np.ndarray:
+    """Weibull strengths [Pa], one per particle, each > 0."""
+    sf = np.ascontiguousarray(v.finite_array("strength", strength, shape=(n,)))
+    if np.any(sf <= 0):
+        k = int(np.argmin(sf))
+        raise ValueError(f"strength[{k}] = {sf[k]:g} Pa is outside the valid range (0, inf) Pa")
+    return sf
 
 
 @dataclass
@@ -86,11 +94,7 @@ class ParticleState:
         self.inertial_mass = self.mass_scaling * self.mass
         self.inertia = 0.4 * self.inertial_mass * self.radius**2
         if self.strength is not None:
-            self.strength = np.ascontiguousarray(v.finite_array("strength", self.strength, shape=(n,)))
-            if np.any(self.strength <= 0):
-                k = int(np.argmin(self.strength))
-                raise ValueError(f"strength[{k}] = {self.strength[k]:g} Pa is outside the valid "
-                                 "range (0, inf) Pa")
+            self.strength = _strengths(self.strength, n)
         if self.fracture_state is None:
             self.fracture_state = FractureState.intact(n)
         elif self.fracture_state.count.shape != (n,) or self.fracture_state.normal.shape != (n, 3):
@@ -375,10 +379,7 @@ class Simulation:
             if not isinstance(fracture, StoneFracture):
                 raise ValueError(f"fracture must be a StoneFracture, got {fracture!r}")
             if strength is not None:
-                sf = np.ascontiguousarray(v.finite_array("strength", strength, shape=(n,)))
-                if np.any(sf <= 0):
-                    raise ValueError("strength must be > 0 for every particle (valid range (0, inf) Pa)")
-                state.strength = sf
+                state.strength = _strengths(strength, n)
             if state.strength is None:
                 raise ValueError("fracture needs strength: one Weibull strength [Pa] per particle "
                                  "(ParticleState.strength or the strength argument)")
