@@ -7,8 +7,9 @@ tangential branch forces, ...), plus the rows the engine writes every step (the 
 
 When the neighbour list is rebuilt, a pair that is in both lists keeps its rows bit for bit
 (matched by a linear merge of the two sorted lists); a new pair gets fresh rows. A pair that
-leaves the list was farther apart than the skin, so it was not in contact: its history is zero
-by construction (it ended when the films or stones separated), and dropping it loses nothing.
+leaves the list was farther apart than the skin, so it was not in contact, and both laws reset a
+contact's state to its fresh values when it separates (the binder film: PHYSICS D4; Hertz-Mindlin:
+the spring): dropping its rows loses nothing.
 
 The table also keeps, for each particle, the list of its pairs in ascending pair order with the
 side it is on (0: first, 1: second) -- the fixed order in which the engine sums pair forces, so
