@@ -13,7 +13,9 @@
 * Stiffness reduction:  psi_c = cos^p(theta_c) = |n_c . n_f|^p  for a contact with direction n_c
   (stone centre to contact): 1 for a load perpendicular to the plane, 0 for a load in the plane
   (p = 2, PLACEHOLDER); psi = 1 while the plane is closed (n_f . sigma . n_f < 0); floored at
-  psi_min = 1e-6. psi multiplies the fractured stone's share of the Hertz compliance and of its
+  psi_min = 1e-6. A compressed plane closes only if the restored stiffness keeps every stone
+  contact of the stone within sigma_F R0s^2 (StoneFracture.may_close: closing at the deep overlaps
+  an open plane allows would release energy no work paid for). psi multiplies the fractured stone's share of the Hertz compliance and of its
   tangential stiffness: the binder-film law takes psi per contact and stone.
 """
 
@@ -186,6 +188,20 @@ class StoneFracture:
         state.normal[stone] = n
         state.count[stone] += 1
         return True
+
+    def may_close(self, stone_forces, closing_gain, r0_stone, strength: float) -> bool:
+        """Whether a fractured stone's plane may close (psi back to 1) now that it is compressed.
+
+        Closing raises each stone contact's Hertz force at its present overlap by the gain
+        E*_closed / E*_open = (c/psi + c_o/psi_o) / (c + c_o/psi_o) (c, c_o the two bodies'
+        compliances, psi_o the other body's factor). While the plane was open, contacts in its
+        plane sank in at almost no force; restoring their stiffness at once would release elastic
+        energy that no work paid for (the run explodes). So the plane closes only if every
+        contact's force after closing, F_stone gain, stays within the force the stone bears,
+        sigma_F R0s^2 (Eq 8); otherwise it stays open and is tested again at the next check
+        (DERIVED rule: PHYSICS §6.3 says only that a compressed plane is closed)."""
+        f = np.asarray(stone_forces, dtype=float) * np.asarray(closing_gain, dtype=float)
+        return bool(np.all(f <= critical_force(strength, np.asarray(r0_stone, dtype=float))))
 
     def factors(self, state: FractureState, stone: int, contact_directions, stress) -> np.ndarray:
         """psi for each contact direction of ``stone`` (1 for an intact stone)."""

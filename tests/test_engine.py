@@ -210,6 +210,61 @@ def test_a_step_twice_the_critical_is_refused_or_stopped_with_a_diagnostic():
     assert np.all(np.isfinite(sim.state.x))
 
 
+def test_a_contact_that_starts_in_the_step_of_a_rebuild_gets_its_force():
+    # Two spheres approach at 0.4 skin per step each, starting just outside the list's reach
+    # (gap 1.05 skin). Step 1: gap 0.25 skin, nobody beyond half the skin. Step 2: each has
+    # moved 0.8 skin (> skin/2) and the spheres overlap by 0.55 skin. The list is rebuilt after
+    # the drift and before the forces, so step 2 already has the Hertz force of that overlap
+    # (a list rebuilt after the forces would give zero there).
+    skin, dt = 1e-4, 1e-7
+    speed = 0.4 * skin / dt
+    gap = 1.05 * skin
+    st = ParticleState(np.array([[0, 0, 0], [2 * R + gap, 0, 0.0]]), np.array([R, R]), density=2700,
+                       v=np.array([[speed, 0, 0], [-speed, 0, 0]]))
+    sim = Simulation(st, HertzMindlin(restitution=1.0, friction=0.0), dt=dt, gravity=(0, 0, 0),
+                     skin=skin)
+    sim.advance(1)
+    assert sim.force[0, 0] == 0.0 and sim.rebuilds == 1            # the build at the start only
+    sim.advance(1)
+    delta = 2 * R - (sim.state.x[1, 0] - sim.state.x[0, 0])
+    assert delta == pytest.approx(0.55 * skin, rel=1e-6)
+    y_star = 1e8 / (2 * (1 - 0.3**2))
+    hertz = 4.0 / 3.0 * y_star * math.sqrt(R / 2 * delta) * delta    # no damping at e = 1
+    assert sim.rebuilds == 2
+    assert -sim.force[0, 0] == pytest.approx(hertz, rel=1e-12)       # the same formula, rounding
+
+
+def test_a_particle_that_drifts_more_than_half_the_skin_in_one_step_stops_the_run():
+    def shot(speed):
+        st = ParticleState(np.array([[0, 0, 0.0], [0.05, 0, 0]]), np.array([R, R]), density=2700,
+                           v=np.array([[speed, 0, 0], [0, 0, 0]]))
+        return Simulation(st, HertzMindlin(), dt=1e-5, gravity=(0, 0, 0), skin=1e-3)
+
+    sim = shot(60.0)                                          # 0.6 mm a step > 0.5 mm
+    with pytest.raises(InstabilityError, match=r"particle 0 drifted 0.6 mm in one step.*half the skin"):
+        sim.advance(10)
+    sim = shot(40.0)                                          # 0.4 mm a step: runs
+    sim.advance(10)
+    assert sim.state.x[0, 0] == pytest.approx(4e-3, rel=1e-12)
+    assert sim.rebuilds == 6                                  # the start, then every other step
+
+
+def test_a_particle_far_from_a_wall_meets_it_after_many_rebuilds():
+    # Walls are checked only by particles that were within the skin at the last build; a
+    # sphere launched at a floor from 20 skins away must still bounce off it (elastic,
+    # frictionless: it comes back at the speed it arrived with, to 1e-3: the e = 1 law on a
+    # rigid plane conserves energy up to the integrator's O(dt^2) error over one contact).
+    skin, dt, v0 = 1e-4, 1e-7, 1.0
+    st = ParticleState(np.array([[0, 0, R + 20 * skin]]), np.array([R]), density=2700,
+                       v=np.array([[0, 0, -v0]]))
+    sim = Simulation(st, HertzMindlin(restitution=1.0, friction=0.0), dt=dt, walls=[PlaneWall()],
+                     gravity=(0, 0, 0), skin=skin)
+    sim.advance(40_000)                                   # 2 ms: 2 mm down, contact, 2 mm up
+    assert sim.rebuilds > 30
+    assert sim.state.v[0, 2] == pytest.approx(v0, rel=1e-3)
+    assert sim.state.x[0, 2] > R
+
+
 def _bed27():
     """27 spheres on a 3 x 3 x 3 lattice in a box of width w (no overlaps): (state, w)."""
     grid = np.stack(np.meshgrid(*[np.arange(3)] * 3, indexing="ij"), -1).reshape(-1, 3)

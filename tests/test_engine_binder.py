@@ -97,6 +97,10 @@ def test_binder_checkpoint_with_fracture_and_a_loaded_lid_resumes_bitwise(tmp_pa
     resumed = Simulation.load_checkpoint(tmp_path / "cp.npz", LAW, part.walls, fracture=StoneFracture())
     resumed.advance(6000)
     assert len(ref.fracture_events) > 0 and ref.rebuilds > 1
+    # a hard case: with the four weak stones split under the lid, a plane that closed at the
+    # deep in-plane overlaps it had let in shot stones out at > 100 m/s; closing only within
+    # the critical force (StoneFracture.may_close) keeps the bed at compaction speeds
+    assert np.linalg.norm(ref.state.v, axis=1).max() < 2.0
     np.testing.assert_array_equal(resumed.state.x, ref.state.x)
     np.testing.assert_array_equal(resumed.pair_history.q, ref.pair_history.q)
     np.testing.assert_array_equal(resumed.wall_velocity(5), ref.wall_velocity(5))

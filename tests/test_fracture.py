@@ -190,3 +190,16 @@ def test_fracture_factor_reduces_the_stone_tangential_stiffness():
     g_star = 1 / ((2 - nu) / (0.25 * g) + (2 - nu) / g)
     k_ts = 8 * g_star * math.sqrt(r / 2 * delta)
     np.testing.assert_allclose(res.tangential_magnitude[1:], k_ts * s[1:], rtol=1e-9)
+
+
+def test_a_compressed_plane_closes_only_if_its_contacts_stay_within_the_critical_force():
+    # Closing multiplies each stone contact's force by the compliance ratio: a contact in the
+    # plane (psi = 0.01) against an intact stone of the same compliance gains
+    # (1/0.01 + 1) / (1 + 1) = 50.5. Strength 1 MPa, R0s = 1 mm: F_max = 1 N (Eq 8).
+    fr = StoneFracture()
+    gain = (1 / 0.01 + 1) / 2
+    assert fr.may_close([1.0 / gain * 0.99], [gain], [1e-3], 1e6)       # 0.99 N after closing
+    assert not fr.may_close([1.0 / gain * 1.01], [gain], [1e-3], 1e6)   # 1.01 N > F_max
+    # one contact too many keeps the plane open; no stone contact at all lets it close
+    assert not fr.may_close([0.1, 0.5], [1.0, 3.0], [1e-3, 1e-3], 1e6)
+    assert fr.may_close([], [], [], 1e6)

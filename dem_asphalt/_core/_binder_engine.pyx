@@ -11,12 +11,15 @@ frac_normal is the unit plane normal n_f (zero: intact, or its plane is closed) 
 psi = max(|n . n_f|^p, psi_min) at each contact of normal n, else psi = 1.
 """
 
+from cpython cimport array
 from cython.parallel cimport parallel, prange, threadid
 
 include "_binder_film_law.pxi"
 include "_verlet.pxi"
 
 from libc.math cimport pow
+
+import array
 
 
 cdef struct Hist:
@@ -121,15 +124,16 @@ cdef inline void pair_contact(const Law* L, const double* gp, const double* ep, 
 
 cdef inline int binder_particle(const Law* L, const double* gp, const double* ep, const double* pp,
                                 const Hist* H, const Arrays* A, const double* stone_radius,
-                                const Frac* F, Py_ssize_t i, double dt, double half_skin_sq) noexcept nogil:
+                                const Frac* F, Py_ssize_t i, double dt) noexcept nogil:
     cdef double acc[6]
     cdef double g[6]
     cdef double worst = 0.0, h, ri = A.radius[i]
-    cdef Py_ssize_t e, d
+    cdef Py_ssize_t e, d, k
     cdef double* sc = &A.scratch[7 * i]
     for d in range(6):
         acc[d] = 0.0
-    for e in range(A.nw):
+    for k in range(A.ncand[i]):
+        e = A.cand[A.nw * i + k]
         h = wall_geometry(A, i, e, g)
         binder_contact(L, gp, ep, pp, H, A.nw * i + e, h, stone_radius[i], 0.0,
                        psi_of(F, i, g[0], g[1], g[2]), 1.0, g[0], g[1], g[2],
@@ -137,7 +141,30 @@ cdef inline int binder_particle(const Law* L, const double* gp, const double* ep
         add_wall_force(sc, ri, acc, &A.wall_pp[3 * (A.nw * i + e)])
         if sc[6] > worst:
             worst = sc[6]
-    return finish_particle(A, i, dt, half_skin_sq, acc[0], acc[1], acc[2], acc[3], acc[4], acc[5], worst)
+    return finish_particle(A, i, dt, acc[0], acc[1], acc[2], acc[3], acc[4], acc[5], worst)
+
+
+cdef inline int row_fresh(const Hist* H, Py_ssize_t c) noexcept nogil:
+    """1 if contact row c is at its fresh value (binder_contact's test for a reset contact)."""
+    return (H.u[c] == 0.0 and H.n_prev[3 * c] == 0.0 and H.n_prev[3 * c + 1] == 0.0
+            and H.n_prev[3 * c + 2] == 0.0 and H.bonded[c] == 1)
+
+
+cdef inline void wall_candidates(const Arrays* A, const Hist* H, Py_ssize_t i, double skin,
+                                 const unsigned char* moving) noexcept nogil:
+    """The walls particle i checks during this call: near_wall, or a row that is not fresh or
+    holds a force (it must be updated to be reset)."""
+    cdef Py_ssize_t e, r
+    cdef int k = 0
+    cdef const double* pp
+    for e in range(A.nw):
+        r = A.nw * i + e
+        pp = &A.wall_pp[3 * r]
+        if not row_fresh(H, r) or pp[0] != 0.0 or pp[1] != 0.0 or pp[2] != 0.0 \
+                or near_wall(A, i, e, skin, moving):
+            A.cand[A.nw * i + k] = <int> e
+            k += 1
+    A.ncand[i] = k
 
 
 cdef inline void fill_hist(Hist* H, Py_ssize_t rows, Py_ssize_t nb, double[:, ::1] q, double[::1] u,
@@ -178,7 +205,8 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
             double[:, ::1] wt_inf, double[:, ::1] wt_branch, double[:, ::1] wt_stone,
             double[:, ::1] wn_prev, double[:, ::1] wout3, double[:, ::1] wft,
             const double[:, ::1] frac_normal, double frac_p, double psi_min,
-            double damping=0.0, int num_threads=1, int tangential=1):
+            double damping=0.0, int num_threads=1, int tangential=1,
+            bint resume=False):
     """Run up to n_steps steps; returns (steps_done, status) as _hertz_mindlin.advance.
 
     Wall-contact histories are stored per (particle, wall) row k = n_walls * i + e."""
@@ -223,6 +251,14 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
     cdef int step, status
     if num_threads < 1:
         num_threads = 1
+    cdef double skin = 2.0 * sqrt(half_skin_sq)
+    cdef int[::1] cand_rows = array.array("i", bytes(4 * n * (nw + 1)))
+    A.ncand = &cand_rows[0]
+    A.cand = &cand_rows[n]
+    cdef unsigned char[::1] moving_flags = bytearray(nw + 1)
+    cdef unsigned char* mv = &moving_flags[0]
+    wall_moving(Ap, wim, mv)
+    cdef Hist* HWp = &HW
     # one parallel region for all the steps, three barriers a step (the ends of the three loops,
     # shared out statically: each thread keeps its particles and pairs from step to step).
     # Thread 0 moves the walls: the prescribed motion at the start of a step (the kick-drift
@@ -230,19 +266,30 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
     # motion after the particle loop. Every thread reads the same flags after the particle loop's
     # barrier, so all leave at the same step.
     with nogil, parallel(num_threads=num_threads):
+        for i in prange(n, schedule="static"):
+            wall_candidates(Ap, HWp, i, skin, mv)
         for step in range(n_steps):
             if threadid() == 0:
                 Ap.time = t_off + (step0 + step + 1) * dt   # the same however a run is chunked
-                move_prescribed_walls(Ap, dt)
-            # 1. half kick + drift
-            for i in prange(n, schedule="static"):
-                kick_drift(Ap, i, dt)
+                if step > 0 or not resume:
+                    move_prescribed_walls(Ap, dt)
+            if step > 0 or not resume:
+                # 1. half kick + drift; a particle beyond half the skin stops the call before the
+                # forces (the caller rebuilds the list and resumes this step at its forces)
+                for i in prange(n, schedule="static"):
+                    fl[i] = kick_drift(Ap, i, dt, half_skin_sq)
+                status = drift_status(fl, n)
+                if status:
+                    if threadid() == 0:
+                        sh[0] = step
+                        sh[1] = status
+                    break
             # 2. pair forces
             for c in prange(m, schedule="static"):
                 pair_contact(&LP, gp, ep, pp, &HP, Ap, srad, &F, c, dt)
             # 3. walls, gravity, reduction in CSR order; 4. second half kick
             for i in prange(n, schedule="static"):
-                fl[i] = binder_particle(&LW, gp, ep, pp, &HW, Ap, srad, &F, i, dt, half_skin_sq)
+                fl[i] = binder_particle(&LW, gp, ep, pp, &HW, Ap, srad, &F, i, dt)
             status = first_status(fl, n)
             if threadid() == 0:
                 move_force_walls(Ap, n, dt, wim, wap, wen)

@@ -13,13 +13,19 @@ loop), thread 0 does the few serial wall updates between barriers. No thread wri
 identical for any number of threads. The physics is written out in
 dem_asphalt/contacts/hertz_mindlin.py (the NumPy reference of one pair).
 
-It returns early (status) when a particle has moved more than half the skin since the last
-neighbour build (the caller rebuilds and calls again), or when a contact is too stiff for dt
+It returns early (status) when, after a drift, a particle is more than half the skin from its
+position of the last neighbour build: before that step's forces, so every force is computed with
+a list that holds all contacts (the caller rebuilds and calls again with resume=True, which
+starts at the forces of the interrupted step); when a particle drifted more than half the skin
+in one step (no list can be trusted then); or when a contact is too stiff for dt
 (dt^2 k / m* > 4: explicit integration would diverge) or a state became non-finite.
 """
 
+from cpython cimport array
 from cython.parallel cimport parallel, prange, threadid
 from libc.math cimport sqrt
+
+import array
 
 cdef struct HM:
     double y_star, g_star, beta, mu, dt
@@ -107,6 +113,18 @@ cdef inline void contact_force(const HM* p, double delta, double r_eff, double m
 include "_verlet.pxi"
 
 
+cdef inline void wall_candidates(const Arrays* A, const unsigned char* touch, Py_ssize_t i, double skin,
+                                 const unsigned char* moving) noexcept nogil:
+    """The walls particle i checks during this call: near_wall, or a row that may be nonzero."""
+    cdef Py_ssize_t e
+    cdef int k = 0
+    for e in range(A.nw):
+        if touch[A.nw * i + e] or near_wall(A, i, e, skin, moving):
+            A.cand[A.nw * i + k] = <int> e
+            k += 1
+    A.ncand[i] = k
+
+
 cdef inline void pair_step(const HM* p, const Arrays* A, double* xi, Py_ssize_t c) noexcept nogil:
     cdef Py_ssize_t i = A.pairs[2 * c], j = A.pairs[2 * c + 1], d
     cdef double g[6]
@@ -134,21 +152,23 @@ cdef inline void pair_step(const HM* p, const Arrays* A, double* xi, Py_ssize_t 
 
 
 cdef inline int hm_particle(const HM* p, const Arrays* A, double* wall_xi, unsigned char* touch,
-                            Py_ssize_t i, double dt, double half_skin_sq) noexcept nogil:
-    """Wall forces of particle i, then gravity, pairs and the kick (finish_particle).
+                            Py_ssize_t i, double dt) noexcept nogil:
+    """Wall forces of particle i from its candidate walls (wall_candidates), then gravity, pairs
+    and the kick (finish_particle).
 
     touch (n, n_walls) flags the (particle, wall) rows that may be nonzero: a row whose flag is
     clear is zero and is not read (most particles touch no wall: no memory traffic for them)."""
     cdef double acc[6]
     cdef double g[6]
     cdef double worst = 0.0, delta, ri = A.radius[i]
-    cdef Py_ssize_t e, d
+    cdef Py_ssize_t e, d, k
     cdef double* sc = &A.scratch[7 * i]
     cdef double* hx
     cdef double* pw
     for d in range(6):
         acc[d] = 0.0
-    for e in range(A.nw):
+    for k in range(A.ncand[i]):
+        e = A.cand[A.nw * i + k]
         delta = wall_overlap(A, i, e, g)
         hx = &wall_xi[3 * (A.nw * i + e)]
         if delta <= 0.0:
@@ -169,7 +189,7 @@ cdef inline int hm_particle(const HM* p, const Arrays* A, double* wall_xi, unsig
         add_wall_force(sc, ri, acc, &A.wall_pp[3 * (A.nw * i + e)])
         if sc[6] > worst:
             worst = sc[6]
-    return finish_particle(A, i, dt, half_skin_sq, acc[0], acc[1], acc[2], acc[3], acc[4], acc[5], worst)
+    return finish_particle(A, i, dt, acc[0], acc[1], acc[2], acc[3], acc[4], acc[5], worst)
 
 
 def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, double half_skin_sq,
@@ -185,9 +205,11 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
             double[:, ::1] wall_energy, double[:, ::1] wall_xi, unsigned char[:, ::1] wall_touch,
             double[::1] part_ratio,
             double[:, ::1] force, double[:, ::1] torque, double[::1] moved, double[:, ::1] scratch,
-            double damping=0.0, int num_threads=1):
-    """Run up to n_steps steps. Returns (steps_done, status): status 0 = done, 1 = rebuild needed,
-    2 = a contact is too stiff for dt (see pair_ratio / part_ratio > 4), 3 = a non-finite state."""
+            double damping=0.0, int num_threads=1, bint resume=False):
+    """Run up to n_steps steps. Returns (steps_done, status): status 0 = done, 1 = rebuild needed
+    (step steps_done has drifted: rebuild, then call with resume=True to run its forces),
+    2 = a contact is too stiff for dt (see pair_ratio / part_ratio > 4), 3 = a non-finite state,
+    4 = a particle drifted more than half the skin in one step (its contacts can be missed)."""
     cdef Py_ssize_t n = x.shape[0], m = pairs.shape[0], nw = wall_point.shape[0]
     cdef Py_ssize_t i, c, e, d
     cdef HM p
@@ -222,6 +244,13 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
     cdef int step, status
     if num_threads < 1:
         num_threads = 1
+    cdef double skin = 2.0 * sqrt(half_skin_sq)
+    cdef int[::1] cand_rows = array.array("i", bytes(4 * n * (nw + 1)))
+    A.ncand = &cand_rows[0]
+    A.cand = &cand_rows[n]
+    cdef unsigned char[::1] moving_flags = bytearray(nw + 1)
+    cdef unsigned char* mv = &moving_flags[0]
+    wall_moving(Ap, wim, mv)
     # one parallel region for all the steps: the loops are "omp for" (static: each thread keeps
     # its particles and pairs from step to step), thread 0 does the serial wall work between
     # barriers, and every thread leaves at the same step (the status it reads after a barrier)
@@ -232,19 +261,30 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
     # motion after the particle loop. Every thread reads the same flags after the particle loop's
     # barrier, so all leave at the same step.
     with nogil, parallel(num_threads=num_threads):
+        for i in prange(n, schedule="static"):
+            wall_candidates(Ap, touch_p, i, skin, mv)
         for step in range(n_steps):
             if threadid() == 0:
                 Ap.time = t_off + (step0 + step + 1) * dt   # the same however a run is chunked
-                move_prescribed_walls(Ap, dt)
-            # 1. half kick + drift
-            for i in prange(n, schedule="static"):
-                kick_drift(Ap, i, dt)
+                if step > 0 or not resume:
+                    move_prescribed_walls(Ap, dt)
+            if step > 0 or not resume:
+                # 1. half kick + drift; a particle beyond half the skin stops the call before the
+                # forces (the caller rebuilds the list and resumes this step at its forces)
+                for i in prange(n, schedule="static"):
+                    fl[i] = kick_drift(Ap, i, dt, half_skin_sq)
+                status = drift_status(fl, n)
+                if status:
+                    if threadid() == 0:
+                        sh[0] = step
+                        sh[1] = status
+                    break
             # 2. pair forces
             for c in prange(m, schedule="static"):
                 pair_step(&p, Ap, xi_p, c)
             # 3. walls, gravity, reduction in CSR order; 4. second half kick
             for i in prange(n, schedule="static"):
-                fl[i] = hm_particle(&p, Ap, wxi_p, touch_p, i, dt, half_skin_sq)
+                fl[i] = hm_particle(&p, Ap, wxi_p, touch_p, i, dt)
             status = first_status(fl, n)
             if threadid() == 0:
                 move_force_walls(Ap, n, dt, wim, wap, wen)

@@ -34,19 +34,32 @@ cdef struct Arrays:
     const double* gravity
     Py_ssize_t nw
     double damping
+    int* ncand               # per particle: how many candidate walls (near_wall) this call
+    int* cand                # (n, nw): their indices, the first ncand[i] of row i
 
 
-cdef inline void kick_drift(const Arrays* A, Py_ssize_t i, double dt) noexcept nogil:
+cdef inline int kick_drift(const Arrays* A, Py_ssize_t i, double dt, double half_skin_sq) noexcept nogil:
+    """First half kick and drift of particle i; returns 1 if it is now more than half the skin
+    from its position of the last neighbour build (rebuild before this step's forces), 8 if
+    this one drift was longer than half the skin (too fast for the list; see drift_status)."""
     cdef double half = 0.5 * dt
     cdef Py_ssize_t d
-    cdef double s = 0.0, q
+    cdef double s = 0.0, q, step = 0.0, dx
+    cdef int flag = 0
     for d in range(3):
         A.v[3 * i + d] += half * A.force[3 * i + d] * A.inv_mass[i]
         A.w[3 * i + d] += half * A.torque[3 * i + d] * A.inv_inertia[i]
-        A.x[3 * i + d] += dt * A.v[3 * i + d]
+        dx = dt * A.v[3 * i + d]
+        step += dx * dx
+        A.x[3 * i + d] += dx
         q = A.x[3 * i + d] - A.x_ref[3 * i + d]
         s += q * q
     A.moved[i] = s
+    if s > half_skin_sq:
+        flag = 1
+        if step > half_skin_sq:
+            flag = 8
+    return flag
 
 
 cdef inline double pair_geometry(const Arrays* A, Py_ssize_t i, Py_ssize_t j, double* g) noexcept nogil:
@@ -92,8 +105,14 @@ cdef inline void wall_contact_velocity(const Arrays* A, Py_ssize_t i, Py_ssize_t
 
 
 cdef inline double wall_overlap(const Arrays* A, Py_ssize_t i, Py_ssize_t e, double* g) noexcept nogil:
-    """Overlap of particle i with wall e and g[0:3] = n, the unit normal from the wall to the
-    particle. wall_shape rows (9): (Rc, u1 (3), u2 (3), a1, a2).
+    """Overlap of particle i with wall e and g[0:3] = n (wall_overlap_at at its position)."""
+    return wall_overlap_at(A, &A.x[3 * i], A.radius[i], e, g)
+
+
+cdef inline double wall_overlap_at(const Arrays* A, const double* xp, double ri, Py_ssize_t e,
+                                   double* g) noexcept nogil:
+    """Overlap of a sphere of radius ri at xp with wall e and g[0:3] = n, the unit normal from the
+    wall to the sphere. wall_shape rows (9): (Rc, u1 (3), u2 (3), a1, a2).
     Plane (Rc = 0, a1 = 0): point p, normal n_e:   overlap R_i - (x_i - p).n_e, n = n_e.
     Cylinder, particles inside (Rc > 0): axis through p along the unit a = n_e;
     rho = |(x_i - p) - ((x_i - p).a) a|:  overlap R_i - (Rc - rho), n = -(radial unit vector).
@@ -101,10 +120,10 @@ cdef inline double wall_overlap(const Arrays* A, Py_ssize_t i, Py_ssize_t e, dou
     q = p + clamp((x_i - p).u1, +-a1) u1 + clamp((x_i - p).u2, +-a2) u2 (faces, edges and corners
     alike): overlap R_i - |x_i - q|, n = (x_i - q)/|x_i - q| (on the face: n_e)."""
     cdef const double* sh = &A.wall_shape[9 * e]
-    cdef double ri = A.radius[i], rc = sh[0], overlap, ax, ay, az, dx, dy, dz, s, rho, s1, s2
-    dx = A.x[3 * i] - A.wall_point[3 * e]
-    dy = A.x[3 * i + 1] - A.wall_point[3 * e + 1]
-    dz = A.x[3 * i + 2] - A.wall_point[3 * e + 2]
+    cdef double rc = sh[0], overlap, ax, ay, az, dx, dy, dz, s, rho, s1, s2
+    dx = xp[0] - A.wall_point[3 * e]
+    dy = xp[1] - A.wall_point[3 * e + 1]
+    dz = xp[2] - A.wall_point[3 * e + 2]
     ax = A.wall_normal[3 * e]
     ay = A.wall_normal[3 * e + 1]
     az = A.wall_normal[3 * e + 2]
@@ -150,6 +169,29 @@ cdef inline double wall_overlap(const Arrays* A, Py_ssize_t i, Py_ssize_t e, dou
     return overlap
 
 
+cdef inline void wall_moving(const Arrays* A, const double* inv_mass, unsigned char* moving) noexcept nogil:
+    """moving[e] = 1 if wall e may move during a call: a velocity, a mass (force control) or a
+    gyration."""
+    cdef Py_ssize_t e
+    for e in range(A.nw):
+        moving[e] = (inv_mass[e] != 0.0 or A.wall_gyration[4 * e] >= 0.0 or A.wall_velocity[3 * e] != 0.0
+                     or A.wall_velocity[3 * e + 1] != 0.0 or A.wall_velocity[3 * e + 2] != 0.0)
+
+
+cdef inline int near_wall(const Arrays* A, Py_ssize_t i, Py_ssize_t e, double skin,
+                          const unsigned char* moving) noexcept nogil:
+    """1 if wall e is a candidate of particle i during this call (the Verlet idea for walls): it
+    may move, or the gap between it and the particle at its position of the last neighbour build
+    (x_ref) is below the skin. Forces are computed only while a particle is within half the skin
+    of x_ref (a drift beyond it rebuilds first), so a wall that is no candidate is then at least
+    skin/2 away: its contact cannot begin before the next build. The caller also keeps any row whose history is not
+    at its fresh value (it must be updated to be reset)."""
+    cdef double g[3]
+    if moving[e]:
+        return 1
+    return wall_overlap_at(A, &A.x_ref[3 * i], A.radius[i], e, g) > -skin
+
+
 cdef inline void add_wall_force(const double* f6, double ri, double* acc, double* pp) noexcept nogil:
     """acc (force 3, torque 3) += the wall contact f6 = (F, n x F_t): torque -R (n x F_t);
     pp (3) keeps F, the force of this wall on the particle (for force-controlled walls)."""
@@ -168,12 +210,11 @@ cdef inline double _sgn(double a) noexcept nogil:
     return 1.0 if a > 0.0 else (-1.0 if a < 0.0 else 0.0)
 
 
-cdef inline int finish_particle(const Arrays* A, Py_ssize_t i, double dt, double half_skin_sq,
-                                double fx, double fy, double fz, double tx, double ty, double tz,
+cdef inline int finish_particle(const Arrays* A, Py_ssize_t i, double dt, double fx, double fy, double fz, double tx, double ty, double tz,
                                 double worst) noexcept nogil:
     """Add gravity and the pair forces of particle i (CSR order: a fixed order) to the wall
     forces (fx, fy, fz) and torques given, store them, kick, and return a status bit set:
-    1 moved more than half the skin, 2 a contact too stiff for dt, 4 a non-finite state."""
+    2 a contact too stiff for dt, 4 a non-finite state."""
     cdef double half = 0.5 * dt
     cdef double m = A.weight_mass[i], ri = A.radius[i]
     cdef Py_ssize_t k, c, d
@@ -219,8 +260,6 @@ cdef inline int finish_particle(const Arrays* A, Py_ssize_t i, double dt, double
             status = 4
     if worst > 4.0:
         status = status | 2
-    if A.moved[i] > half_skin_sq:
-        status = status | 1
     return status
 
 
@@ -265,10 +304,25 @@ cdef inline void fill_arrays(Arrays* A, double[:, ::1] x, double[:, ::1] v, doub
     A.gravity = &gravity[0]
     A.nw = nw
     A.damping = 0.0
+    A.ncand = NULL
+    A.cand = NULL
+
+
+cdef inline int drift_status(const unsigned char* flags, Py_ssize_t n) noexcept nogil:
+    """After the drift: 4 if a particle drifted more than half the skin in one step, 1 if one is
+    more than half the skin from its position of the last build (rebuild, then this step's
+    forces), else 0. Every thread reads the same flags after the drift loop's barrier."""
+    cdef Py_ssize_t i
+    cdef int worst = 0
+    for i in range(n):
+        if flags[i] & 8:
+            return 4
+        worst |= flags[i]
+    return worst
 
 
 cdef inline int first_status(const unsigned char* flags, Py_ssize_t n) noexcept nogil:
-    """The most serious status among the particles: 3 non-finite, 2 too stiff, 1 rebuild."""
+    """After the forces: the most serious status among the particles: 3 non-finite, 2 too stiff."""
     cdef Py_ssize_t i
     cdef int worst = 0
     for i in range(n):
@@ -276,8 +330,6 @@ cdef inline int first_status(const unsigned char* flags, Py_ssize_t n) noexcept 
             return 3
         if flags[i] & 2:
             worst = 2
-        elif flags[i] & 1 and worst == 0:
-            worst = 1
     return worst
 
 

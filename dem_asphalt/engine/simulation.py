@@ -354,6 +354,7 @@ class Simulation:
         self.time = 0.0
         self._t_offset = 0.0        # time = t_offset + step_count dt (dt may change: set_mass_scaling)
         self.rebuilds = 0
+        self._resume = False    # True: the next step has drifted, the kernel starts at its forces
         self.damping = 0.0      # local damping share in [0, 1): settling only (PHYSICS §9.1)
         self._binder = isinstance(law, BinderFilmContact)
         # binder-film law: tangential=False runs the normal law only (no tangential state, no
@@ -477,7 +478,7 @@ class Simulation:
             self._wall_velocity, self._wall_shape, self._wall_pp, self._wall_inv_mass,
             self._wall_applied, self._wall_energy, self.wall_xi, self._wall_touch,
             self._part_ratio, self.force, self.torque, self._moved, self._scratch, self.damping,
-            self.num_threads)
+            self.num_threads, self._resume)
 
     def _advance_binder(self, n_steps: int):
         from .._core import _binder_engine
@@ -506,7 +507,7 @@ class Simulation:
             *flat(hw), self.wall_forces, self.wall_tangential, self._frac_normal,
             float(self.fracture.p) if self.fracture else 2.0,
             float(self.fracture.psi_min) if self.fracture else 1e-6, self.damping, self.num_threads,
-            int(self.tangential))
+            int(self.tangential), self._resume)
 
     # --- running -----------------------------------------------------------------------------------
     def advance(self, n_steps: int) -> None:
@@ -521,19 +522,25 @@ class Simulation:
             if self.fracture is not None:
                 k = min(left, self.fracture_every - self.step_count % self.fracture_every)
             done, status = self._advance(k)
+            self._resume = False
             left -= done
             self.step_count += done
             self.time = self._t_offset + self.step_count * self.dt
             if status == 1:
+                # the next step has drifted beyond half the skin: rebuild, then resume it at
+                # its forces (so no force is ever computed with a list that may miss a contact)
                 self._rebuild()
+                self._resume = True
             elif status == 2:
                 self._raise_unstable()
+            elif status == 4:
+                self._raise_too_fast()
             elif status == 3:
                 s = self.state
                 bad = np.flatnonzero(~(np.isfinite(s.x).all(axis=1) & np.isfinite(s.v).all(axis=1)))
                 raise InstabilityError(f"particle {int(bad[0])} has a non-finite state at step "
                                        f"{self.step_count} (dt = {self.dt:g} s)")
-            if self.fracture is not None and self.step_count % self.fracture_every == 0:
+            if self.fracture is not None and done > 0 and self.step_count % self.fracture_every == 0:
                 self._check_fracture()
 
     # --- fracture ------------------------------------------------------------------------------------
@@ -556,18 +563,39 @@ class Simulation:
         wi = k // max(nw, 1)
         nrm = self._wall_geometry()[1].reshape(s.n * nw, 3)[k]
         stone = np.concatenate([i, j, wi])
+        other = np.concatenate([j, i, np.full(wi.size, -1)])
         offset = np.concatenate([-n * rs[i, None], n * rs[j, None], -nrm * rs[wi, None]])
         force = np.concatenate([f, -f, pp[k]])
-        return stone, offset, force, np.concatenate([fs, fs, wf[k]]), np.concatenate([r0, r0, rs[wi]])
+        return (stone, other, offset, force, np.concatenate([fs, fs, wf[k]]),
+                np.concatenate([r0, r0, rs[wi]]))
+
+    def _closing_gain(self, q, other, offset):
+        """E*_closed / E*_open of stone q's contacts (rows: the other body, offset to the contact)
+        if its plane closed now: (c/psi + c_o/psi_o) / (c + c_o/psi_o) (StoneFracture.may_close)."""
+        fr, law = self.fracture, self.law
+        c_s, c_p = law.kernel_parameters(False)[3:5]
+        c_w = law.kernel_parameters(True)[4]
+
+        def psi(stone, d):
+            nf = self._frac_normal[stone]
+            c = np.abs(np.sum(d * nf, axis=1)) / np.linalg.norm(d, axis=1)
+            return np.where(np.any(nf != 0.0, axis=1), np.maximum(c**fr.p, fr.psi_min), 1.0)
+
+        wall = other < 0
+        psi_q = psi(np.full(other.size, q), offset)
+        psi_o = np.where(wall, 1.0, psi(np.where(wall, 0, other), offset))
+        c_o = np.where(wall, c_w, c_p)
+        return (c_s / psi_q + c_o / psi_o) / (c_s + c_o / psi_o)
 
     def _check_fracture(self):
         """Fracture stones whose stone contacts exceed sigma_F R0s^2 (Eq 8) and that have a
         fracture direction (PHYSICS §6.3), then open or close the planes of fractured stones
-        (a plane under compression, n_f . sigma n_f < 0, is closed: psi = 1)."""
+        (a plane under compression, n_f . sigma n_f < 0, is closed: psi = 1, if closing keeps its
+        stone contacts within sigma_F R0s^2: StoneFracture.may_close)."""
         from ..fracture import particle_stress
 
         st = self.fracture_state
-        stone, offset, force, fs, r0 = self._contacts_of()
+        stone, other, offset, force, fs, r0 = self._contacts_of()
         ratio = np.where(fs > 0.0, fs / (self.strength[stone] * r0**2), 0.0)
         over = np.unique(stone[ratio > 1.0])
         cand = over[st.count[over] < self.fracture.max_fractures]
@@ -579,8 +607,27 @@ class Simulation:
                                                  float(self.strength[q])):
                 self.fracture_events.append((self.step_count, q))
             nf = st.normal[q]
-            is_open = st.count[q] > 0 and float(nf @ sigma @ nf) >= 0.0
-            self._frac_normal[q] = nf if is_open else 0.0
+            if st.count[q] == 0:
+                continue
+            if float(nf @ sigma @ nf) >= 0.0:
+                self._frac_normal[q] = nf                 # open: psi = max(cos^p, psi_min)
+            elif self.fracture.may_close(fs[rows], self._closing_gain(q, other[rows], offset[rows]),
+                                         r0[rows], float(self.strength[q])):
+                self._frac_normal[q] = 0.0                # closed: psi = 1
+
+    def _raise_too_fast(self):
+        """A particle moved more than half the skin in one step: the Verlet list (built for
+        displacements up to half the skin) may have missed its contacts, so the step is not
+        trusted. The usual cause is a run that has gone unstable (a particle shot out at a speed
+        no compaction produces); a genuinely fast scene needs a larger skin or a smaller dt."""
+        speed = np.linalg.norm(self.state.v, axis=1)
+        i = int(np.argmax(speed))
+        raise InstabilityError(
+            f"particle {i} drifted {speed[i] * self.dt * 1e3:.3g} mm in one step, more than half the "
+            f"skin ({0.5 * self.skin * 1e3:.3g} mm), at step {self.step_count + 1} (speed "
+            f"{speed[i]:.3g} m/s, dt = {self.dt:.3g} s): the neighbour list cannot follow it. A run "
+            f"that went unstable, or a scene that needs dt <= {0.5 * self.skin / speed[i]:.3g} s or a "
+            f"larger skin")
 
     def _raise_unstable(self):
         ratio_p = self._pair_ratio
@@ -796,6 +843,7 @@ class Simulation:
                               film_density=None if np.isnan(fd) else fd)
         sim = cls.__new__(cls)
         sim.state, sim.law, sim.dt = state, law, float(z["dt"])
+        sim._resume = False     # advance() never ends within a step
         sim._binder = bool(z["binder"])
         if sim._binder != isinstance(law, BinderFilmContact):
             raise ValueError("law does not match the checkpoint's law")
