@@ -15,8 +15,9 @@
   (p = 2, PLACEHOLDER); psi = 1 while the plane is closed (n_f . sigma . n_f < 0); floored at
   psi_min = 1e-6. A compressed plane closes only if the restored stiffness keeps every stone
   contact of the stone within sigma_F R0s^2 (StoneFracture.may_close: closing at the deep overlaps
-  an open plane allows would release energy no work paid for). psi multiplies the fractured stone's share of the Hertz compliance and of its
-  tangential stiffness: the binder-film law takes psi per contact and stone.
+  an open plane allows would release energy no work paid for). psi multiplies the fractured
+  stone's share of the Hertz compliance and of its tangential stiffness: the binder-film law
+  takes psi per contact and stone.
 """
 
 from __future__ import annotations
