@@ -124,7 +124,8 @@ cdef inline void pair_contact(const Law* L, const double* gp, const double* ep, 
 
 cdef inline int binder_particle(const Law* L, const double* gp, const double* ep, const double* pp,
                                 const Hist* H, const Arrays* A, const double* stone_radius,
-                                const Frac* F, Py_ssize_t i, double dt) noexcept nogil:
+                                const Frac* F, Py_ssize_t i, double dt, int drift,
+                                double half_skin_sq) noexcept nogil:
     cdef double acc[6]
     cdef double g[6]
     cdef double worst = 0.0, h, ri = A.radius[i]
@@ -138,10 +139,10 @@ cdef inline int binder_particle(const Law* L, const double* gp, const double* ep
         binder_contact(L, gp, ep, pp, H, A.nw * i + e, h, stone_radius[i], 0.0,
                        psi_of(F, i, g[0], g[1], g[2]), 1.0, g[0], g[1], g[2],
                        g[3], g[4], g[5], dt, 1.0 / A.inv_mass[i], sc, &sc[6])
-        add_wall_force(sc, ri, acc, &A.wall_pp[3 * (A.nw * i + e)])
+        add_wall_force(A, i, e, sc, ri, acc)
         if sc[6] > worst:
             worst = sc[6]
-    return finish_particle(A, i, dt, acc[0], acc[1], acc[2], acc[3], acc[4], acc[5], worst)
+    return finish_particle(A, i, dt, drift, half_skin_sq, acc[0], acc[1], acc[2], acc[3], acc[4], acc[5], worst)
 
 
 cdef inline int row_fresh(const Hist* H, Py_ssize_t c) noexcept nogil:
@@ -265,37 +266,50 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
     # loop's barrier then covers it; the pair loop does not read walls), the force-controlled
     # motion after the particle loop. Every thread reads the same flags after the particle loop's
     # barrier, so all leave at the same step.
+    cdef int last = n_steps - 1
+    cdef double[::1] turn_rates = array.array("d", bytes(8 * 3 * (nw + 1)))
+    A.wall_ndot = &turn_rates[0]
+    cdef bint gyrating = False
+    for e in range(nw):
+        gyrating = gyrating or wall_gyration[e, 0] >= 0.0
+    cdef double[::1] turn_power = array.array("d", bytes(8 * (n * nw if gyrating else 1)))
+    A.wall_power = &turn_power[0]
+    A.time = t_off + (step0 + 1) * dt         # the first step's time (the same however a run is chunked)
     with nogil, parallel(num_threads=num_threads):
         for i in prange(n, schedule="static"):
             wall_candidates(Ap, HWp, i, skin, mv)
-        for step in range(n_steps):
+        if resume:           # the first step has drifted already (the caller rebuilt the list)
+            status = 0
             if threadid() == 0:
-                Ap.time = t_off + (step0 + step + 1) * dt   # the same however a run is chunked
-                if step > 0 or not resume:
-                    move_prescribed_walls(Ap, dt)
-            if step > 0 or not resume:
-                # 1. half kick + drift; a particle beyond half the skin stops the call before the
-                # forces (the caller rebuilds the list and resumes this step at its forces)
-                for i in prange(n, schedule="static"):
-                    fl[i] = kick_drift(Ap, i, dt, half_skin_sq)
-                status = drift_status(fl, n)
-                if status:
-                    if threadid() == 0:
-                        sh[0] = step
-                        sh[1] = status
-                    break
-            # 2. pair forces
-            for c in prange(m, schedule="static"):
-                pair_contact(&LP, gp, ep, pp, &HP, Ap, srad, &F, c, dt)
-            # 3. walls, gravity, reduction in CSR order; 4. second half kick
+                wall_turn_rates(Ap)
+        else:
+            if threadid() == 0:
+                move_prescribed_walls(Ap, dt)
             for i in prange(n, schedule="static"):
-                fl[i] = binder_particle(&LW, gp, ep, pp, &HW, Ap, srad, &F, i, dt)
-            status = first_status(fl, n)
-            if threadid() == 0:
-                move_force_walls(Ap, n, dt, wim, wap, wen)
-                if status:
-                    sh[0] = step + 1
-                    sh[1] = status
-            if status:               # rare: stop after this step, report the most serious
-                break
+                fl[i] = kick_drift(Ap, i, dt, half_skin_sq)
+            status = step_status(fl, n)
+            if status and threadid() == 0:
+                sh[0] = 0
+                sh[1] = status
+        if not status:
+            for step in range(n_steps):
+                # pair forces
+                for c in prange(m, schedule="static"):
+                    pair_contact(&LP, gp, ep, pp, &HP, Ap, srad, &F, c, dt)
+                # walls, gravity, reduction in CSR order, the second half kick, and (but in
+                # the call's last step) the next step's first half kick and drift
+                for i in prange(n, schedule="static"):
+                    fl[i] = binder_particle(&LW, gp, ep, pp, &HW, Ap, srad, &F, i, dt, step < last,
+                                            half_skin_sq)
+                status = step_status(fl, n)
+                if threadid() == 0:
+                    move_force_walls(Ap, n, dt, wim, wap, wen)
+                    if step < last:
+                        Ap.time = t_off + (step0 + step + 2) * dt   # the same however a run is chunked
+                        move_prescribed_walls(Ap, dt)
+                    if status:
+                        sh[0] = step + 1
+                        sh[1] = status
+                if status:           # rare: a rebuild (the next step has drifted) or a stop
+                    break
     return shared[0], shared[1]

@@ -36,6 +36,8 @@ cdef struct Arrays:
     double damping
     int* ncand               # per particle: how many candidate walls (near_wall) this call
     int* cand                # (n, nw): their indices, the first ncand[i] of row i
+    double* wall_ndot        # (nw, 3): dn/dt of gyrating plates at A.time (wall_turn_rates)
+    double* wall_power       # (n, nw) if a plate gyrates: (F_i . n)((x_i - p) . dn/dt) of a contact
 
 
 cdef inline int kick_drift(const Arrays* A, Py_ssize_t i, double dt, double half_skin_sq) noexcept nogil:
@@ -192,12 +194,24 @@ cdef inline int near_wall(const Arrays* A, Py_ssize_t i, Py_ssize_t e, double sk
     return wall_overlap_at(A, &A.x_ref[3 * i], A.radius[i], e, g) > -skin
 
 
-cdef inline void add_wall_force(const double* f6, double ri, double* acc, double* pp) noexcept nogil:
-    """acc (force 3, torque 3) += the wall contact f6 = (F, n x F_t): torque -R (n x F_t);
-    pp (3) keeps F, the force of this wall on the particle (for force-controlled walls)."""
+cdef inline void add_wall_force(const Arrays* A, Py_ssize_t i, Py_ssize_t e, const double* f6, double ri,
+                                double* acc) noexcept nogil:
+    """acc (force 3, torque 3) += the contact f6 = (F, n x F_t) of particle i with wall e: torque
+    -R (n x F_t); wall_pp keeps F, the force of this wall on the particle (for force-controlled
+    walls), and a gyrating plate's contact its turning-power term (move_force_walls), computed
+    here at the positions of this step's forces."""
+    cdef double* pp = &A.wall_pp[3 * (A.nw * i + e)]
+    cdef const double* nd
+    cdef double fn
     pp[0] = f6[0]
     pp[1] = f6[1]
     pp[2] = f6[2]
+    if A.wall_gyration[4 * e] >= 0.0:
+        nd = &A.wall_ndot[3 * e]
+        fn = (pp[0] * A.wall_normal[3 * e] + pp[1] * A.wall_normal[3 * e + 1]
+              + pp[2] * A.wall_normal[3 * e + 2])
+        A.wall_power[A.nw * i + e] = fn * ((A.x[3 * i] - A.wall_point[3 * e]) * nd[0]
+                                          + (A.x[3 * i + 1] - A.wall_point[3 * e + 1]) * nd[1])
     acc[0] += f6[0]
     acc[1] += f6[1]
     acc[2] += f6[2]
@@ -210,11 +224,15 @@ cdef inline double _sgn(double a) noexcept nogil:
     return 1.0 if a > 0.0 else (-1.0 if a < 0.0 else 0.0)
 
 
-cdef inline int finish_particle(const Arrays* A, Py_ssize_t i, double dt, double fx, double fy, double fz, double tx, double ty, double tz,
+cdef inline int finish_particle(const Arrays* A, Py_ssize_t i, double dt, int drift, double half_skin_sq,
+                                double fx, double fy, double fz, double tx, double ty, double tz,
                                 double worst) noexcept nogil:
     """Add gravity and the pair forces of particle i (CSR order: a fixed order) to the wall
-    forces (fx, fy, fz) and torques given, store them, kick, and return a status bit set:
-    2 a contact too stiff for dt, 4 a non-finite state."""
+    forces (fx, fy, fz) and torques given, store them, kick (the second half kick), and return a
+    status bit set: 2 a contact too stiff for dt, 4 a non-finite state. With drift, the next
+    step's first half kick and drift follow at once (kick_drift: one pass over the particle's
+    data instead of two; the two half kicks are still two additions, as in separate loops), and
+    its bits 1 and 8 join the status."""
     cdef double half = 0.5 * dt
     cdef double m = A.weight_mass[i], ri = A.radius[i]
     cdef Py_ssize_t k, c, d
@@ -260,6 +278,8 @@ cdef inline int finish_particle(const Arrays* A, Py_ssize_t i, double dt, double
             status = 4
     if worst > 4.0:
         status = status | 2
+    if drift:
+        status = status | kick_drift(A, i, dt, half_skin_sq)
     return status
 
 
@@ -306,31 +326,27 @@ cdef inline void fill_arrays(Arrays* A, double[:, ::1] x, double[:, ::1] v, doub
     A.damping = 0.0
     A.ncand = NULL
     A.cand = NULL
+    A.wall_ndot = NULL
+    A.wall_power = NULL
 
 
-cdef inline int drift_status(const unsigned char* flags, Py_ssize_t n) noexcept nogil:
-    """After the drift: 4 if a particle drifted more than half the skin in one step, 1 if one is
-    more than half the skin from its position of the last build (rebuild, then this step's
-    forces), else 0. Every thread reads the same flags after the drift loop's barrier."""
+cdef inline int step_status(const unsigned char* flags, Py_ssize_t n) noexcept nogil:
+    """The most serious status among the particles' bits (finish_particle, kick_drift):
+    3 non-finite, 4 a particle drifted more than half the skin in one step, 2 a contact too
+    stiff for dt, 1 a particle is more than half the skin from its position of the last build
+    (rebuild before the next forces), else 0. Every thread reads the same flags after the
+    loop's barrier, so all take the same branch."""
     cdef Py_ssize_t i
-    cdef int worst = 0
+    cdef int bits = 0
     for i in range(n):
-        if flags[i] & 8:
-            return 4
-        worst |= flags[i]
-    return worst
-
-
-cdef inline int first_status(const unsigned char* flags, Py_ssize_t n) noexcept nogil:
-    """After the forces: the most serious status among the particles: 3 non-finite, 2 too stiff."""
-    cdef Py_ssize_t i
-    cdef int worst = 0
-    for i in range(n):
-        if flags[i] & 4:
-            return 3
-        if flags[i] & 2:
-            worst = 2
-    return worst
+        bits |= flags[i]
+    if bits & 4:
+        return 3
+    if bits & 8:
+        return 4
+    if bits & 2:
+        return 2
+    return bits & 1
 
 
 cdef inline void move_force_walls(const Arrays* A, Py_ssize_t n, double dt,
@@ -346,13 +362,13 @@ cdef inline void move_force_walls(const Arrays* A, Py_ssize_t n, double dt,
     velocity it moved with in this step's drift (the trapezoidal rule, second order like the
     integrator). A gyrating plate also works by turning: its normal n(t) changes each contact's
     overlap delta_i = R_i - (x_i - p) . n at the rate -(x_i - p) . dn/dt, so the power of its
-    normal forces is P = sum_i (F_i . n) (-(x_i - p) . dn/dt), and W += (P_prev + P)/2 dt. (The
+    normal forces is P = sum_i (F_i . n) (-(x_i - p) . dn/dt) (the terms kept by add_wall_force
+    at the positions of the forces), and W += (P_prev + P)/2 dt. (The
     kernels' contact velocity does not include the turning plate's surface velocity, so its
     tangential forces do no turning work: none is counted.)"""
     cdef Py_ssize_t e, i, d
-    cdef double fx, fy, fz, an, px, py, pz, vx, vy, vz, power, ph, a, om, sg, fn
+    cdef double fx, fy, fz, an, px, py, pz, vx, vy, vz, power, a
     cdef double mv[3]
-    cdef double nd[3]
     cdef const double* pp
     for e in range(A.nw):
         vx = A.wall_velocity[3 * e]
@@ -365,23 +381,13 @@ cdef inline void move_force_walls(const Arrays* A, Py_ssize_t n, double dt,
         py = 0.0
         pz = 0.0
         power = 0.0
-        if a >= 0.0:
-            om = A.wall_gyration[4 * e + 1]
-            ph = om * A.time + A.wall_gyration[4 * e + 2]
-            sg = A.wall_gyration[4 * e + 3]
-            nd[0] = -sg * sin(a) * om * sin(ph)
-            nd[1] = sg * sin(a) * om * cos(ph)
-            nd[2] = 0.0
         for i in range(n):
             pp = &A.wall_pp[3 * (A.nw * i + e)]
             px += pp[0]
             py += pp[1]
             pz += pp[2]
             if a >= 0.0 and (pp[0] != 0.0 or pp[1] != 0.0 or pp[2] != 0.0):
-                fn = (pp[0] * A.wall_normal[3 * e] + pp[1] * A.wall_normal[3 * e + 1]
-                      + pp[2] * A.wall_normal[3 * e + 2])
-                power -= fn * ((A.x[3 * i] - A.wall_point[3 * e]) * nd[0]
-                               + (A.x[3 * i + 1] - A.wall_point[3 * e + 1]) * nd[1])
+                power -= A.wall_power[A.nw * i + e]       # add_wall_force's term of this contact
         energy[5 * e + 3] += 0.5 * dt * ((energy[5 * e] + px) * vx + (energy[5 * e + 1] + py) * vy
                                     + (energy[5 * e + 2] + pz) * vz)
         if a >= 0.0:
@@ -425,3 +431,19 @@ cdef inline void move_prescribed_walls(const Arrays* A, double dt) noexcept nogi
             A.wall_normal[3 * e] = sg * sin(a) * cos(ph)
             A.wall_normal[3 * e + 1] = sg * sin(a) * sin(ph)
             A.wall_normal[3 * e + 2] = sg * cos(a)
+    wall_turn_rates(A)
+
+
+cdef inline void wall_turn_rates(const Arrays* A) noexcept nogil:
+    """wall_ndot = dn/dt = s w sin a (-sin(w t + p), cos(w t + p), 0) of gyrating plates at A.time."""
+    cdef Py_ssize_t e
+    cdef double a, om, ph, sg
+    for e in range(A.nw):
+        a = A.wall_gyration[4 * e]
+        if a >= 0.0:
+            om = A.wall_gyration[4 * e + 1]
+            ph = om * A.time + A.wall_gyration[4 * e + 2]
+            sg = A.wall_gyration[4 * e + 3]
+            A.wall_ndot[3 * e] = -sg * sin(a) * om * sin(ph)
+            A.wall_ndot[3 * e + 1] = sg * sin(a) * om * cos(ph)
+            A.wall_ndot[3 * e + 2] = 0.0
