@@ -108,9 +108,17 @@ cdef inline int binder_contact(const Law* L, const double* g_i, const double* e_
 
 cdef inline void pair_contact(const Law* L, const double* gp, const double* ep, const double* pp,
                               const Hist* H, const Arrays* A, const double* stone_radius,
-                              const Frac* F, Py_ssize_t c, double dt) noexcept nogil:
+                              const Frac* F, unsigned char* live, Py_ssize_t c, double dt) noexcept nogil:
+    """Pair c's contact step. live[c] = 1 while its rows may differ from their fresh values
+    (h > 0 at the last step; a separated contact is reset, D4): a pair whose film surfaces are
+    apart and whose rows are fresh has nothing to update and is not read beyond its positions."""
     cdef Py_ssize_t i = A.pairs[2 * c], j = A.pairs[2 * c + 1]
     cdef double g[6]
+    cdef double rr = A.radius[i] + A.radius[j]
+    cdef double dx = A.x[3 * i] - A.x[3 * j], dy = A.x[3 * i + 1] - A.x[3 * j + 1]
+    cdef double dz = A.x[3 * i + 2] - A.x[3 * j + 2]
+    if not live[c] and dx * dx + dy * dy + dz * dz >= rr * rr:
+        return
     cdef double h = pair_geometry(A, i, j, g)
     if h == -1.0:
         g[0] = 1.0
@@ -120,6 +128,7 @@ cdef inline void pair_contact(const Law* L, const double* gp, const double* ep, 
                    psi_of(F, i, g[0], g[1], g[2]), psi_of(F, j, g[0], g[1], g[2]), g[0], g[1], g[2], g[3],
                    g[4], g[5], dt, 1.0 / (A.inv_mass[i] + A.inv_mass[j]), &A.pair_out[6 * c],
                    &A.pair_ratio[c])
+    live[c] = h > 0.0          # h <= 0: the step reset the contact to its fresh rows
 
 
 cdef inline int binder_particle(const Law* L, const double* gp, const double* ep, const double* pp,
@@ -191,7 +200,8 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
             double[:, ::1] x, double[:, ::1] v, double[:, ::1] w, double[:, ::1] x_ref,
             const double[::1] radius, const double[::1] stone_radius, const double[::1] inv_mass,
             const double[::1] inv_inertia, const double[::1] weight_mass,
-            const long[:, ::1] pairs, double[:, ::1] pair_out, double[::1] pair_ratio,
+            const long[:, ::1] pairs, unsigned char[::1] pair_live, double[:, ::1] pair_out,
+            double[::1] pair_ratio,
             const long[::1] csr_ptr, const long[::1] csr_pair, const signed char[::1] csr_side,
             double[:, ::1] wall_point, double[:, ::1] wall_normal,
             const double[:, ::1] wall_gyration, long step0, double t_off,
@@ -235,6 +245,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
     cdef const double* ep = &e_i[0] if nb > 0 else dummy
     cdef const double* pp = &phi_i[0] if nb > 0 else dummy
     cdef const double* srad = &stone_radius[0]
+    cdef unsigned char* live_p = &pair_live[0] if m > 0 else bdummy
     cdef Frac F
     F.nf = &frac_normal[0, 0]
     F.p = frac_p
@@ -295,7 +306,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
             for step in range(n_steps):
                 # pair forces
                 for c in prange(m, schedule="static"):
-                    pair_contact(&LP, gp, ep, pp, &HP, Ap, srad, &F, c, dt)
+                    pair_contact(&LP, gp, ep, pp, &HP, Ap, srad, &F, live_p, c, dt)
                 # walls, gravity, reduction in CSR order, the second half kick, and (but in
                 # the call's last step) the next step's first half kick and drift
                 for i in prange(n, schedule="static"):

@@ -125,7 +125,10 @@ cdef inline void wall_candidates(const Arrays* A, const unsigned char* touch, Py
     A.ncand[i] = k
 
 
-cdef inline void pair_step(const HM* p, const Arrays* A, double* xi, Py_ssize_t c) noexcept nogil:
+cdef inline void pair_step(const HM* p, const Arrays* A, double* xi, unsigned char* live,
+                           Py_ssize_t c) noexcept nogil:
+    """The force record of pair c (pair_out, pair_ratio) and its spring xi; live[c] = 1 while
+    those rows may be nonzero (a pair that has not touched since they were zeroed is not read)."""
     cdef Py_ssize_t i = A.pairs[2 * c], j = A.pairs[2 * c + 1], d
     cdef double g[6]
     cdef double ri = A.radius[i], rj = A.radius[j], delta = -1.0
@@ -137,16 +140,18 @@ cdef inline void pair_step(const HM* p, const Arrays* A, double* xi, Py_ssize_t 
         delta = pair_geometry(A, i, j, g)
     if delta <= 0.0:
         # no contact: zero the record and the spring, unless they are zero already (a pair
-        # that has not touched since its row was zeroed: most of the list; no stores, no traffic)
-        if A.pair_ratio[c] != 0.0 or po[0] != 0.0 or po[1] != 0.0 or po[2] != 0.0 or h[0] != 0.0 \
-                or h[1] != 0.0 or h[2] != 0.0:
+        # that has not touched since: most of the list; one byte read, no other traffic)
+        if live[c]:
             A.pair_ratio[c] = 0.0
             for d in range(6):
                 po[d] = 0.0
             h[0] = 0.0
             h[1] = 0.0
             h[2] = 0.0
+            live[c] = 0
         return
+    if not live[c]:
+        live[c] = 1
     contact_force(p, delta, ri * rj / (ri + rj), 1.0 / (A.inv_mass[i] + A.inv_mass[j]), g[0], g[1],
                   g[2], g[3], g[4], g[5], h, po, &A.pair_ratio[c])
 
@@ -197,7 +202,8 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
             double[:, ::1] x, double[:, ::1] v, double[:, ::1] w, double[:, ::1] x_ref,
             const double[::1] radius, const double[::1] inv_mass, const double[::1] inv_inertia,
             const double[::1] weight_mass,
-            const long[:, ::1] pairs, double[:, ::1] xi, double[:, ::1] pair_out, double[::1] pair_ratio,
+            const long[:, ::1] pairs, double[:, ::1] xi, unsigned char[::1] pair_live,
+            double[:, ::1] pair_out, double[::1] pair_ratio,
             const long[::1] csr_ptr, const long[::1] csr_pair, const signed char[::1] csr_side,
             double[:, ::1] wall_point, double[:, ::1] wall_normal,
             const double[:, ::1] wall_gyration, long step0, double t_off,
@@ -230,6 +236,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
                 wall_gyration, wall_shape, wall_pp, part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
     A.damping = damping
     cdef double* xi_p = &xi[0, 0] if m > 0 else dummy
+    cdef unsigned char* live_p = &pair_live[0] if m > 0 else <unsigned char*> cdummy
     cdef double* wxi_p = &wall_xi[0, 0] if nw > 0 else dummy
     cdef unsigned char* touch_p = &wall_touch[0, 0] if nw > 0 else <unsigned char*> cdummy
     cdef unsigned char[::1] flags = bytearray(n)
@@ -290,7 +297,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
             for step in range(n_steps):
                 # pair forces
                 for c in prange(m, schedule="static"):
-                    pair_step(&p, Ap, xi_p, c)
+                    pair_step(&p, Ap, xi_p, live_p, c)
                 # walls, gravity, reduction in CSR order, the second half kick, and (but in
                 # the call's last step) the next step's first half kick and drift
                 for i in prange(n, schedule="static"):

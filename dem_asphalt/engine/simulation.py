@@ -403,6 +403,7 @@ class Simulation:
             rows["tangential_force"] = np.zeros((k, 3))
         else:
             rows["xi"] = np.zeros((k, 3))                # Mindlin spring displacement
+        rows["live"] = np.zeros(k, dtype=np.uint8)       # 1: the rows may differ from these
         return rows
 
     def _rebuild(self):
@@ -472,7 +473,8 @@ class Simulation:
         return _hertz_mindlin.advance(
             int(n_steps), self.dt, self.law.kernel_parameters(), self.gravity, (0.5 * self.skin) ** 2,
             s.x, s.v, s.omega, self._x_ref, s.radius, 1.0 / s.inertial_mass, 1.0 / s.inertia, s.mass,
-            self.pairs, self.xi, self._pair_out, self._pair_ratio, self._csr_ptr, self._csr_pair,
+            self.pairs, self.xi, self.contacts["live"], self._pair_out, self._pair_ratio, self._csr_ptr,
+            self._csr_pair,
             self._csr_side, self._wall_point, self._wall_normal, self._wall_gyration, self.step_count,
             self._t_offset,
             self._wall_velocity, self._wall_shape, self._wall_pp, self._wall_inv_mass,
@@ -498,7 +500,8 @@ class Simulation:
             int(n_steps), self.dt, _kernel_parameters(law, False), _kernel_parameters(law, True),
             law.binder.branch_moduli, law.binder.long_time_modulus, e_i, phi_i, self.gravity,
             (0.5 * self.skin) ** 2, s.x, s.v, s.omega, self._x_ref, s.radius, s.stone_radius,
-            1.0 / s.inertial_mass, 1.0 / s.inertia, s.mass, self.pairs, self._pair_out,
+            1.0 / s.inertial_mass, 1.0 / s.inertia, s.mass, self.pairs, self.contacts["live"],
+            self._pair_out,
             self._pair_ratio, self._csr_ptr, self._csr_pair, self._csr_side, self._wall_point,
             self._wall_normal, self._wall_gyration, self.step_count, self._t_offset, self._wall_velocity,
             self._wall_shape, self._wall_pp,
