@@ -49,10 +49,12 @@ def test_per_particle_lists_are_every_pair_of_the_particle_in_ascending_order(rn
     table = ContactTable(n, _rows)
     table.rebuild(_random_pairs(rng, n, 120))
     for p in range(n):
-        entries = list(zip(table.csr_pair[table.csr_ptr[p]:table.csr_ptr[p + 1]],
-                           table.csr_side[table.csr_ptr[p]:table.csr_ptr[p + 1]], strict=True))
-        expect = [(c, 0 if i == p else 1) for c, (i, j) in enumerate(table.pairs) if p in (i, j)]
-        assert entries == expect
+        second = list(table.col_pair[table.col_ptr[p]:table.col_ptr[p + 1]])
+        first = list(range(table.row_ptr[p], table.row_ptr[p + 1]))
+        assert second == [c for c, (i, j) in enumerate(table.pairs) if j == p]
+        assert first == [c for c, (i, j) in enumerate(table.pairs) if i == p]
+        # together: every pair of p in ascending pair order, the order of the force sums
+        assert second + first == [c for c, (i, j) in enumerate(table.pairs) if p in (i, j)]
 
 
 def test_restore_checks_its_input():

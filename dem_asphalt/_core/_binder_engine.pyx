@@ -202,7 +202,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
             const double[::1] inv_inertia, const double[::1] weight_mass,
             const long[:, ::1] pairs, unsigned char[::1] pair_live, double[:, ::1] pair_out,
             double[::1] pair_ratio,
-            const long[::1] csr_ptr, const long[::1] csr_pair, const signed char[::1] csr_side,
+            const long[::1] row_ptr, const long[::1] col_ptr, const long[::1] col_pair,
             double[:, ::1] wall_point, double[:, ::1] wall_normal,
             const double[:, ::1] wall_gyration, long step0, double t_off,
             double[:, ::1] wall_velocity, const double[:, ::1] wall_shape,
@@ -234,7 +234,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
     fill_law(&LP, pair_params, g_inf, nb, tangential)
     fill_law(&LW, wall_params, g_inf, nb, tangential)
     fill_arrays(&A, x, v, w, x_ref, radius, inv_mass, inv_inertia, weight_mass, pairs, pair_out,
-                pair_ratio, csr_ptr, csr_pair, csr_side, wall_point, wall_normal, wall_velocity,
+                pair_ratio, row_ptr, col_ptr, col_pair, wall_point, wall_normal, wall_velocity,
                 wall_gyration, wall_shape, wall_pp, part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
     A.damping = damping
     fill_hist(&HP, m, nb, pq, pu, pbond, ptouch, pt_inf, pt_branch, pt_stone, pn_prev, pout3, pft,
@@ -307,7 +307,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
                 # pair forces
                 for c in prange(m, schedule="static"):
                     pair_contact(&LP, gp, ep, pp, &HP, Ap, srad, &F, live_p, c, dt)
-                # walls, gravity, reduction in CSR order, the second half kick, and (but in
+                # walls, gravity, reduction in pair order, the second half kick, and (but in
                 # the call's last step) the next step's first half kick and drift
                 for i in prange(n, schedule="static"):
                     fl[i] = binder_particle(&LW, gp, ep, pp, &HW, Ap, srad, &F, i, dt, step < last,

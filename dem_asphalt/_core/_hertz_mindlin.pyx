@@ -4,7 +4,7 @@
 advance() runs up to n_steps velocity-Verlet steps; each step
   1. half-kick and drift of every particle (prange over particles),
   2. pair forces, one independent result per pair of the Verlet list (prange over pairs),
-  3. per-particle reduction over its pairs in a fixed (CSR) order, plus plane walls and gravity
+  3. per-particle reduction over its pairs in a fixed (ascending pair) order, plus plane walls and gravity
      (prange over particles),
   4. second half-kick.
 One OpenMP parallel region runs all the steps of a call: the loops are shared out statically
@@ -204,7 +204,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
             const double[::1] weight_mass,
             const long[:, ::1] pairs, double[:, ::1] xi, unsigned char[::1] pair_live,
             double[:, ::1] pair_out, double[::1] pair_ratio,
-            const long[::1] csr_ptr, const long[::1] csr_pair, const signed char[::1] csr_side,
+            const long[::1] row_ptr, const long[::1] col_ptr, const long[::1] col_pair,
             double[:, ::1] wall_point, double[:, ::1] wall_normal,
             const double[:, ::1] wall_gyration, long step0, double t_off,
             double[:, ::1] wall_velocity, const double[:, ::1] wall_shape,
@@ -232,7 +232,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
     p.c_n = -1.8257418583505538 * p.beta * sqrt(2.0 * p.y_star)      # 2 sqrt(5/6)
     p.c_t = -1.8257418583505538 * p.beta * sqrt(8.0 * p.g_star)
     fill_arrays(&A, x, v, w, x_ref, radius, inv_mass, inv_inertia, weight_mass, pairs, pair_out,
-                pair_ratio, csr_ptr, csr_pair, csr_side, wall_point, wall_normal, wall_velocity,
+                pair_ratio, row_ptr, col_ptr, col_pair, wall_point, wall_normal, wall_velocity,
                 wall_gyration, wall_shape, wall_pp, part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
     A.damping = damping
     cdef double* xi_p = &xi[0, 0] if m > 0 else dummy
@@ -298,7 +298,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
                 # pair forces
                 for c in prange(m, schedule="static"):
                     pair_step(&p, Ap, xi_p, live_p, c)
-                # walls, gravity, reduction in CSR order, the second half kick, and (but in
+                # walls, gravity, reduction in pair order, the second half kick, and (but in
                 # the call's last step) the next step's first half kick and drift
                 for i in prange(n, schedule="static"):
                     fl[i] = hm_particle(&p, Ap, wxi_p, touch_p, i, dt, step < last, half_skin_sq)

@@ -211,31 +211,29 @@ def build_pairs(const double[:, ::1] x, const double[::1] radius, double skin, i
     return out
 
 
-def build_csr(const long[:, ::1] pairs, long[::1] ptr, long[::1] csr_pair, signed char[::1] csr_side):
-    """Per-particle lists of (pair index, side) in ascending pair order: the fixed order of the
-    force reduction. ptr has n + 1 entries."""
-    cdef Py_ssize_t m = pairs.shape[0], n = ptr.shape[0] - 1, c, p, k
-    cdef long[::1] fill = ptr.copy()
-    for p in range(n + 1):
-        ptr[p] = 0
-    for c in range(m):
-        ptr[pairs[c, 0] + 1] += 1
-        ptr[pairs[c, 1] + 1] += 1
-    for p in range(n):
-        ptr[p + 1] += ptr[p]
-    for p in range(n + 1):
-        fill[p] = ptr[p]
-    for c in range(m):
-        p = pairs[c, 0]
-        k = fill[p]
-        csr_pair[k] = c
-        csr_side[k] = 0
-        fill[p] = k + 1
-        p = pairs[c, 1]
-        k = fill[p]
-        csr_pair[k] = c
-        csr_side[k] = 1
-        fill[p] = k + 1
+def build_lists(const long[:, ::1] pairs, long[::1] row_ptr, long[::1] col_ptr, long[::1] col_pair):
+    """Per-particle pair lists of the sorted list (i < j), the fixed order of the force
+    reduction: particle p is first in rows row_ptr[p]:row_ptr[p + 1], and second in the pairs
+    col_pair[col_ptr[p]:col_ptr[p + 1]] (ascending; all before its own rows). ptrs: n + 1."""
+    cdef Py_ssize_t m = pairs.shape[0], n = row_ptr.shape[0] - 1, c, p, k
+    cdef long[::1] fill = np.empty(n + 1, dtype=np.int64)
+    with nogil:
+        for p in range(n + 1):
+            row_ptr[p] = 0
+            col_ptr[p] = 0
+        for c in range(m):
+            row_ptr[pairs[c, 0] + 1] += 1
+            col_ptr[pairs[c, 1] + 1] += 1
+        for p in range(n):
+            row_ptr[p + 1] += row_ptr[p]
+            col_ptr[p + 1] += col_ptr[p]
+        for p in range(n + 1):
+            fill[p] = col_ptr[p]
+        for c in range(m):                   # ascending c: each list in ascending pair order
+            p = pairs[c, 1]
+            k = fill[p]
+            col_pair[k] = c
+            fill[p] = k + 1
 
 
 def gather_rows(const unsigned char[:, ::1] src, const long[::1] index, unsigned char[:, ::1] dst,

@@ -16,9 +16,9 @@ cdef struct Arrays:
     const long* pairs
     double* pair_out
     double* pair_ratio
-    const long* csr_ptr
-    const long* csr_pair
-    const signed char* csr_side
+    const long* row_ptr      # particle p is the first body of pairs row_ptr[p]:row_ptr[p + 1]
+    const long* col_ptr      # and the second of col_pair[col_ptr[p]:col_ptr[p + 1]]
+    const long* col_pair
     double* wall_point
     double* wall_normal
     const double* wall_gyration
@@ -227,7 +227,7 @@ cdef inline double _sgn(double a) noexcept nogil:
 cdef inline int finish_particle(const Arrays* A, Py_ssize_t i, double dt, int drift, double half_skin_sq,
                                 double fx, double fy, double fz, double tx, double ty, double tz,
                                 double worst) noexcept nogil:
-    """Add gravity and the pair forces of particle i (CSR order: a fixed order) to the wall
+    """Add gravity and the pair forces of particle i (ascending pair order: fixed) to the wall
     forces (fx, fy, fz) and torques given, store them, kick (the second half kick), and return a
     status bit set: 2 a contact too stiff for dt, 4 a non-finite state. With drift, the next
     step's first half kick and drift follow at once (kick_drift: one pass over the particle's
@@ -237,21 +237,29 @@ cdef inline int finish_particle(const Arrays* A, Py_ssize_t i, double dt, int dr
     cdef double m = A.weight_mass[i], ri = A.radius[i]
     cdef Py_ssize_t k, c, d
     cdef double* po
-    cdef double sg
     cdef int status = 0
     fx += m * A.gravity[0]
     fy += m * A.gravity[1]
     fz += m * A.gravity[2]
-    for k in range(A.csr_ptr[i], A.csr_ptr[i + 1]):
-        c = A.csr_pair[k]
+    # ascending pair order: first the pairs (j, i), j < i (-F on the second body), then the
+    # pairs (i, j), rows row_ptr[i]... of the list (+F on the first); the torque -r (n x F_t)
+    # on both bodies, F_t the tangential force on the first body
+    for k in range(A.col_ptr[i], A.col_ptr[i + 1]):
+        c = A.col_pair[k]
         po = &A.pair_out[6 * c]
         worst = A.pair_ratio[c] if A.pair_ratio[c] > worst else worst
-        # branch-free: +F on the first body, -F on the second (x + (-1) y == x - y exactly)
-        sg = 1.0 - 2.0 * A.csr_side[k]
-        fx += sg * po[0]
-        fy += sg * po[1]
-        fz += sg * po[2]
-        # torque -r (n x F_t) on both bodies, F_t the tangential force on the first body
+        fx -= po[0]
+        fy -= po[1]
+        fz -= po[2]
+        tx -= ri * po[3]
+        ty -= ri * po[4]
+        tz -= ri * po[5]
+    for c in range(A.row_ptr[i], A.row_ptr[i + 1]):
+        po = &A.pair_out[6 * c]
+        worst = A.pair_ratio[c] if A.pair_ratio[c] > worst else worst
+        fx += po[0]
+        fy += po[1]
+        fz += po[2]
         tx -= ri * po[3]
         ty -= ri * po[4]
         tz -= ri * po[5]
@@ -288,8 +296,8 @@ cdef inline void fill_arrays(Arrays* A, double[:, ::1] x, double[:, ::1] v, doub
                              const double[::1] inv_mass, const double[::1] inv_inertia,
                              const double[::1] weight_mass, const long[:, ::1] pairs,
                              double[:, ::1] pair_out, double[::1] pair_ratio,
-                             const long[::1] csr_ptr, const long[::1] csr_pair,
-                             const signed char[::1] csr_side, double[:, ::1] wall_point,
+                             const long[::1] row_ptr, const long[::1] col_ptr,
+                             const long[::1] col_pair, double[:, ::1] wall_point,
                              double[:, ::1] wall_normal, double[:, ::1] wall_velocity,
                              const double[:, ::1] wall_gyration, const double[:, ::1] wall_shape, double[:, ::1] wall_pp, double[::1] part_ratio, double[:, ::1] force, double[:, ::1] torque,
                              double[::1] moved, double[:, ::1] scratch, const double[::1] gravity,
@@ -306,9 +314,9 @@ cdef inline void fill_arrays(Arrays* A, double[:, ::1] x, double[:, ::1] v, doub
     A.pairs = &pairs[0, 0] if m > 0 else ldummy
     A.pair_out = &pair_out[0, 0] if m > 0 else dummy
     A.pair_ratio = &pair_ratio[0] if m > 0 else dummy
-    A.csr_ptr = &csr_ptr[0]
-    A.csr_pair = &csr_pair[0] if m > 0 else ldummy
-    A.csr_side = &csr_side[0] if m > 0 else cdummy
+    A.row_ptr = &row_ptr[0]
+    A.col_ptr = &col_ptr[0]
+    A.col_pair = &col_pair[0] if m > 0 else ldummy
     A.wall_point = &wall_point[0, 0] if nw > 0 else dummy
     A.wall_normal = &wall_normal[0, 0] if nw > 0 else dummy
     A.wall_gyration = &wall_gyration[0, 0] if nw > 0 else dummy

@@ -11,9 +11,11 @@ leaves the list was farther apart than the skin, so it was not in contact, and b
 contact's state to its fresh values when it separates (the binder film: PHYSICS D4; Hertz-Mindlin:
 the spring): dropping its rows loses nothing.
 
-The table also keeps, for each particle, the list of its pairs in ascending pair order with the
-side it is on (0: first, 1: second) -- the fixed order in which the engine sums pair forces, so
-that the sums do not depend on the number of threads.
+The table also keeps, for each particle p, its pairs in ascending pair order -- the fixed order
+in which the engine sums pair forces, so that the sums do not depend on the number of threads --
+in two parts: the pairs (i, p), i < p, where p is second (col_pair[col_ptr[p]:col_ptr[p + 1]],
+ascending), then the pairs (p, j) where it is first, the rows row_ptr[p] to row_ptr[p + 1] of the
+sorted list itself (every (i, p) with i < p comes before them).
 """
 
 from __future__ import annotations
@@ -92,8 +94,8 @@ class ContactTable:
         from .._core import _neighbours
 
         m = len(self)
-        self.csr_ptr = np.zeros(self.n_particles + 1, dtype=np.int64)
-        self.csr_pair = np.zeros(2 * m, dtype=np.int64)
-        self.csr_side = np.zeros(2 * m, dtype=np.int8)
+        self.row_ptr = np.zeros(self.n_particles + 1, dtype=np.int64)
+        self.col_ptr = np.zeros(self.n_particles + 1, dtype=np.int64)
+        self.col_pair = np.zeros(m, dtype=np.int64)
         if m:
-            _neighbours.build_csr(self.pairs, self.csr_ptr, self.csr_pair, self.csr_side)
+            _neighbours.build_lists(self.pairs, self.row_ptr, self.col_ptr, self.col_pair)

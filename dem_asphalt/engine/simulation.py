@@ -425,9 +425,7 @@ class Simulation:
                                doc="binder film: tangential force of each pair (m, 3) [N]")
     _pair_out = property(lambda self: self.contacts["out"])
     _pair_ratio = property(lambda self: self.contacts["ratio"])
-    _csr_ptr = property(lambda self: self.contacts.csr_ptr)
-    _csr_pair = property(lambda self: self.contacts.csr_pair)
-    _csr_side = property(lambda self: self.contacts.csr_side)
+
 
     @property
     def strength(self):
@@ -473,14 +471,12 @@ class Simulation:
         return _hertz_mindlin.advance(
             int(n_steps), self.dt, self.law.kernel_parameters(), self.gravity, (0.5 * self.skin) ** 2,
             s.x, s.v, s.omega, self._x_ref, s.radius, 1.0 / s.inertial_mass, 1.0 / s.inertia, s.mass,
-            self.pairs, self.xi, self.contacts["live"], self._pair_out, self._pair_ratio, self._csr_ptr,
-            self._csr_pair,
-            self._csr_side, self._wall_point, self._wall_normal, self._wall_gyration, self.step_count,
-            self._t_offset,
-            self._wall_velocity, self._wall_shape, self._wall_pp, self._wall_inv_mass,
-            self._wall_applied, self._wall_energy, self.wall_xi, self._wall_touch,
-            self._part_ratio, self.force, self.torque, self._moved, self._scratch, self.damping,
-            self.num_threads, self._resume)
+            self.pairs, self.xi, self.contacts["live"], self._pair_out, self._pair_ratio,
+            self.contacts.row_ptr, self.contacts.col_ptr, self.contacts.col_pair, self._wall_point,
+            self._wall_normal, self._wall_gyration, self.step_count, self._t_offset, self._wall_velocity,
+            self._wall_shape, self._wall_pp, self._wall_inv_mass, self._wall_applied, self._wall_energy,
+            self.wall_xi, self._wall_touch, self._part_ratio, self.force, self.torque, self._moved,
+            self._scratch, self.damping, self.num_threads, self._resume)
 
     def _advance_binder(self, n_steps: int):
         from .._core import _binder_engine
@@ -502,7 +498,8 @@ class Simulation:
             (0.5 * self.skin) ** 2, s.x, s.v, s.omega, self._x_ref, s.radius, s.stone_radius,
             1.0 / s.inertial_mass, 1.0 / s.inertia, s.mass, self.pairs, self.contacts["live"],
             self._pair_out,
-            self._pair_ratio, self._csr_ptr, self._csr_pair, self._csr_side, self._wall_point,
+            self._pair_ratio, self.contacts.row_ptr, self.contacts.col_ptr, self.contacts.col_pair,
+            self._wall_point,
             self._wall_normal, self._wall_gyration, self.step_count, self._t_offset, self._wall_velocity,
             self._wall_shape, self._wall_pp,
             self._wall_inv_mass, self._wall_applied, self._wall_energy, self._part_ratio, self.force,
