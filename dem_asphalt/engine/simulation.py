@@ -2,9 +2,13 @@
 velocity-Verlet steps.
 
 One ``Simulation.run`` calls the compiled ``advance`` once per recorder interval (never once per
-step); ``advance`` returns early only when the Verlet list must be rebuilt (a particle moved more
-than half the skin) or when the run has gone unstable, which stops it with a diagnostic naming
-the contact and the time step against its critical value.
+step); ``advance`` returns early only when the Verlet list must be rebuilt (a drift took a
+particle more than half the skin from its position of the last build: the list is rebuilt
+before that step's forces, and the kernel resumes the step there) or when the run has gone
+unstable, which stops it with a diagnostic naming the contact and the time step against its
+critical value, or the particle that drifted more than half the skin in one step. Walls are
+checked only by the particles within the skin of them at the last build (all particles check a
+wall that moves).
 
 Mass scaling (PHYSICS D12): inertia (mass and moment of inertia) is multiplied by S, gravity acts
 on the true mass. Laws: Hertz-Mindlin (the peers' benchmark) and the binder-film law (with the
