@@ -208,7 +208,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
             double[:, ::1] wall_velocity, const double[:, ::1] wall_shape,
             double[:, ::1] wall_pp, const double[::1] wall_inv_mass, const double[:, ::1] wall_applied,
             double[:, ::1] wall_energy, double[::1] part_ratio,
-            double[:, ::1] force, double[:, ::1] torque, double[::1] moved, double[:, ::1] scratch,
+            double[:, ::1] force, double[:, ::1] torque, double[:, ::1] scratch,
             double[:, ::1] pq, double[::1] pu, unsigned char[::1] pbond, unsigned char[::1] ptouch,
             double[:, ::1] pt_inf, double[:, ::1] pt_branch, double[:, ::1] pt_stone,
             double[:, ::1] pn_prev, double[:, ::1] pout3, double[:, ::1] pft,
@@ -235,7 +235,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
     fill_law(&LW, wall_params, g_inf, nb, tangential)
     fill_arrays(&A, x, v, w, x_ref, radius, inv_mass, inv_inertia, weight_mass, pairs, pair_out,
                 pair_ratio, row_ptr, col_ptr, col_pair, wall_point, wall_normal, wall_velocity,
-                wall_gyration, wall_shape, wall_pp, part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
+                wall_gyration, wall_shape, wall_pp, part_ratio, force, torque, scratch, gravity, dummy, ldummy, cdummy)
     A.damping = damping
     fill_hist(&HP, m, nb, pq, pu, pbond, ptouch, pt_inf, pt_branch, pt_stone, pn_prev, pout3, pft,
               dummy, bdummy)

@@ -211,7 +211,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
             double[:, ::1] wall_pp, const double[::1] wall_inv_mass, const double[:, ::1] wall_applied,
             double[:, ::1] wall_energy, double[:, ::1] wall_xi, unsigned char[:, ::1] wall_touch,
             double[::1] part_ratio,
-            double[:, ::1] force, double[:, ::1] torque, double[::1] moved, double[:, ::1] scratch,
+            double[:, ::1] force, double[:, ::1] torque, double[:, ::1] scratch,
             double damping=0.0, int num_threads=1, bint resume=False):
     """Run up to n_steps steps. Returns (steps_done, status): status 0 = done, 1 = rebuild needed
     (step steps_done has drifted: rebuild, then call with resume=True to run its forces),
@@ -233,7 +233,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
     p.c_t = -1.8257418583505538 * p.beta * sqrt(8.0 * p.g_star)
     fill_arrays(&A, x, v, w, x_ref, radius, inv_mass, inv_inertia, weight_mass, pairs, pair_out,
                 pair_ratio, row_ptr, col_ptr, col_pair, wall_point, wall_normal, wall_velocity,
-                wall_gyration, wall_shape, wall_pp, part_ratio, force, torque, moved, scratch, gravity, dummy, ldummy, cdummy)
+                wall_gyration, wall_shape, wall_pp, part_ratio, force, torque, scratch, gravity, dummy, ldummy, cdummy)
     A.damping = damping
     cdef double* xi_p = &xi[0, 0] if m > 0 else dummy
     cdef unsigned char* live_p = &pair_live[0] if m > 0 else <unsigned char*> cdummy

@@ -29,7 +29,6 @@ cdef struct Arrays:
     double* part_ratio
     double* force
     double* torque
-    double* moved
     double* scratch
     const double* gravity
     Py_ssize_t nw
@@ -43,7 +42,7 @@ cdef struct Arrays:
 cdef inline int kick_drift(const Arrays* A, Py_ssize_t i, double dt, double half_skin_sq) noexcept nogil:
     """First half kick and drift of particle i; returns 1 if it is now more than half the skin
     from its position of the last neighbour build (rebuild before this step's forces), 8 if
-    this one drift was longer than half the skin (too fast for the list; see drift_status)."""
+    this one drift was longer than half the skin (too fast for the list; see step_status)."""
     cdef double half = 0.5 * dt
     cdef Py_ssize_t d
     cdef double s = 0.0, q, step = 0.0, dx
@@ -56,7 +55,6 @@ cdef inline int kick_drift(const Arrays* A, Py_ssize_t i, double dt, double half
         A.x[3 * i + d] += dx
         q = A.x[3 * i + d] - A.x_ref[3 * i + d]
         s += q * q
-    A.moved[i] = s
     if s > half_skin_sq:
         flag = 1
         if step > half_skin_sq:
@@ -300,7 +298,7 @@ cdef inline void fill_arrays(Arrays* A, double[:, ::1] x, double[:, ::1] v, doub
                              const long[::1] col_pair, double[:, ::1] wall_point,
                              double[:, ::1] wall_normal, double[:, ::1] wall_velocity,
                              const double[:, ::1] wall_gyration, const double[:, ::1] wall_shape, double[:, ::1] wall_pp, double[::1] part_ratio, double[:, ::1] force, double[:, ::1] torque,
-                             double[::1] moved, double[:, ::1] scratch, const double[::1] gravity,
+                             double[:, ::1] scratch, const double[::1] gravity,
                              double* dummy, long* ldummy, signed char* cdummy) noexcept:
     cdef Py_ssize_t m = pairs.shape[0], nw = wall_point.shape[0]
     A.x = &x[0, 0]
@@ -327,7 +325,6 @@ cdef inline void fill_arrays(Arrays* A, double[:, ::1] x, double[:, ::1] v, doub
     A.part_ratio = &part_ratio[0]
     A.force = &force[0, 0]
     A.torque = &torque[0, 0]
-    A.moved = &moved[0]
     A.scratch = &scratch[0, 0]
     A.gravity = &gravity[0]
     A.nw = nw

@@ -351,7 +351,6 @@ class Simulation:
         self._wall_touch = np.zeros((n, nw), dtype=np.uint8)   # 1: the row may be nonzero
         self.force = np.zeros((n, 3))
         self.torque = np.zeros((n, 3))
-        self._moved = np.zeros(n)
         self._scratch = np.zeros((n, 7))
         self._part_ratio = np.zeros(n)
         self.step_count = 0
@@ -479,7 +478,7 @@ class Simulation:
             self.contacts.row_ptr, self.contacts.col_ptr, self.contacts.col_pair, self._wall_point,
             self._wall_normal, self._wall_gyration, self.step_count, self._t_offset, self._wall_velocity,
             self._wall_shape, self._wall_pp, self._wall_inv_mass, self._wall_applied, self._wall_energy,
-            self.wall_xi, self._wall_touch, self._part_ratio, self.force, self.torque, self._moved,
+            self.wall_xi, self._wall_touch, self._part_ratio, self.force, self.torque,
             self._scratch, self.damping, self.num_threads, self._resume)
 
     def _advance_binder(self, n_steps: int):
@@ -507,7 +506,7 @@ class Simulation:
             self._wall_normal, self._wall_gyration, self.step_count, self._t_offset, self._wall_velocity,
             self._wall_shape, self._wall_pp,
             self._wall_inv_mass, self._wall_applied, self._wall_energy, self._part_ratio, self.force,
-            self.torque, self._moved, self._scratch, *flat(hp), self.pair_forces, self.pair_tangential,
+            self.torque, self._scratch, *flat(hp), self.pair_forces, self.pair_tangential,
             *flat(hw), self.wall_forces, self.wall_tangential, self._frac_normal,
             float(self.fracture.p) if self.fracture else 2.0,
             float(self.fracture.psi_min) if self.fracture else 1e-6, self.damping, self.num_threads,
@@ -861,7 +860,7 @@ class Simulation:
             raise ValueError(f"walls: the checkpoint has {sim._wall_point.shape[0]} walls, got "
                              f"{len(sim.walls)}")
         n = state.n
-        sim._moved, sim._scratch, sim._part_ratio = np.zeros(n), np.zeros((n, 7)), np.zeros(n)
+        sim._scratch, sim._part_ratio = np.zeros((n, 7)), np.zeros(n)
         nw = len(sim.walls)
         sim._wall_touch = (np.any(sim._wall_pp.reshape(n, nw, 3) != 0.0, axis=2)
                            | np.any(sim.wall_xi.reshape(n, nw, 3) != 0.0, axis=2)).astype(np.uint8)
