@@ -429,7 +429,6 @@ class Simulation:
     _pair_out = property(lambda self: self.contacts["out"])
     _pair_ratio = property(lambda self: self.contacts["ratio"])
 
-
     @property
     def strength(self):
         """The stones' Weibull strengths [Pa] (n,), kept in the ParticleState."""
