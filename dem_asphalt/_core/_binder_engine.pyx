@@ -264,7 +264,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
     if num_threads < 1:
         num_threads = 1
     cdef double skin = 2.0 * sqrt(half_skin_sq)
-    cdef int[::1] cand_rows = array.array("i", bytes(4 * n * (nw + 1)))
+    cdef int[::1] cand_rows = array.clone(array.array("i"), n * (nw + 1), False)
     A.ncand = &cand_rows[0]
     A.cand = &cand_rows[n]
     cdef unsigned char[::1] moving_flags = bytearray(nw + 1)
@@ -278,12 +278,12 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
     # motion after the particle loop. Every thread reads the same flags after the particle loop's
     # barrier, so all leave at the same step.
     cdef int last = n_steps - 1
-    cdef double[::1] turn_rates = array.array("d", bytes(8 * 3 * (nw + 1)))
+    cdef double[::1] turn_rates = array.clone(array.array("d"), 3 * (nw + 1), False)
     A.wall_ndot = &turn_rates[0]
     cdef bint gyrating = False
     for e in range(nw):
         gyrating = gyrating or wall_gyration[e, 0] >= 0.0
-    cdef double[::1] turn_power = array.array("d", bytes(8 * (n * nw if gyrating else 1)))
+    cdef double[::1] turn_power = array.clone(array.array("d"), n * nw if gyrating else 1, False)
     A.wall_power = &turn_power[0]
     A.time = t_off + (step0 + 1) * dt         # the first step's time (the same however a run is chunked)
     with nogil, parallel(num_threads=num_threads):

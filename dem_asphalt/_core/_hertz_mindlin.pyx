@@ -1,16 +1,17 @@
 # cython: boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
 """Compiled time stepping for the Hertz-Mindlin law (LIGGGHTS "hertz tangential history").
 
-advance() runs up to n_steps velocity-Verlet steps; each step
-  1. half-kick and drift of every particle (prange over particles),
-  2. pair forces, one independent result per pair of the Verlet list (prange over pairs),
-  3. per-particle reduction over its pairs in a fixed (ascending pair) order, plus plane walls and gravity
-     (prange over particles),
-  4. second half-kick.
+advance() runs up to n_steps velocity-Verlet steps. A call starts with the first half kick and
+drift of every particle (unless it resumes a step that has drifted); then each step
+  1. pair forces, one independent result per pair of the Verlet list (prange over pairs),
+  2. per particle (prange over particles): its candidate walls, gravity and its pair forces
+     summed in a fixed (ascending pair) order, the second half kick, and, but in the call's last
+     step, the next step's first half kick and drift (one pass over the particle's data).
 One OpenMP parallel region runs all the steps of a call: the loops are shared out statically
 (each thread keeps its particles and pairs from step to step, and no thread pool is woken per
-loop), thread 0 does the few serial wall updates between barriers. No thread writes another's data and every sum has a fixed order, so the results are bitwise
-identical for any number of threads. The physics is written out in
+loop), thread 0 does the few serial wall updates between barriers. No thread writes another's
+data and every sum has a fixed order, so the results are bitwise identical for any number of
+threads. The physics is written out in
 dem_asphalt/contacts/hertz_mindlin.py (the NumPy reference of one pair).
 
 It returns early (status) when, after a drift, a particle is more than half the skin from its
@@ -157,8 +158,7 @@ cdef inline void pair_step(const HM* p, const Arrays* A, double* xi, unsigned ch
 
 
 cdef inline int hm_particle(const HM* p, const Arrays* A, double* wall_xi, unsigned char* touch,
-                            Py_ssize_t i, double dt, int drift,
-                                double half_skin_sq) noexcept nogil:
+                            Py_ssize_t i, double dt, int drift, double half_skin_sq) noexcept nogil:
     """Wall forces of particle i from its candidate walls (wall_candidates), then gravity, pairs
     and the kick (finish_particle).
 
@@ -253,7 +253,7 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
     if num_threads < 1:
         num_threads = 1
     cdef double skin = 2.0 * sqrt(half_skin_sq)
-    cdef int[::1] cand_rows = array.array("i", bytes(4 * n * (nw + 1)))
+    cdef int[::1] cand_rows = array.clone(array.array("i"), n * (nw + 1), False)
     A.ncand = &cand_rows[0]
     A.cand = &cand_rows[n]
     cdef unsigned char[::1] moving_flags = bytearray(nw + 1)
@@ -269,12 +269,12 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
     # motion after the particle loop. Every thread reads the same flags after the particle loop's
     # barrier, so all leave at the same step.
     cdef int last = n_steps - 1
-    cdef double[::1] turn_rates = array.array("d", bytes(8 * 3 * (nw + 1)))
+    cdef double[::1] turn_rates = array.clone(array.array("d"), 3 * (nw + 1), False)
     A.wall_ndot = &turn_rates[0]
     cdef bint gyrating = False
     for e in range(nw):
         gyrating = gyrating or wall_gyration[e, 0] >= 0.0
-    cdef double[::1] turn_power = array.array("d", bytes(8 * (n * nw if gyrating else 1)))
+    cdef double[::1] turn_power = array.clone(array.array("d"), n * nw if gyrating else 1, False)
     A.wall_power = &turn_power[0]
     A.time = t_off + (step0 + 1) * dt         # the first step's time (the same however a run is chunked)
     with nogil, parallel(num_threads=num_threads):
