@@ -4,9 +4,11 @@ The peers' pour (peers_pour.py) cannot show whether the cost per particle-step i
 columns are of different heights, so after a fixed number of steps the small one has settled
 (many contacts) and the large one is still falling (few). Here every N runs the same state: the
 dense lattice of feature_cost.py (equal spheres, six contacts each, small random velocities, no
-gravity), Hertz-Mindlin with friction, N = side^3 for the sides given. Reported: particle-steps
-per second, the cost per particle-step relative to the smallest N, and the time in neighbour
-rebuilds.
+gravity, a closed box), Hertz-Mindlin with friction, N = side^3 for the sides given. Reported:
+particle-steps per second, the cost per particle-step relative to the smallest N, the neighbour
+rebuilds, and the pairs in contact per particle before and after the timed runs (the check that
+every N was timed in the same state: in an open box the lattice springs apart and the small
+ones lose their contacts first, which once made the large N look 1.8x as costly).
 
     python benchmarks/engine_scaling.py [--sides 10 20 40] [--steps 2000] [--threads 1 2]
 """
@@ -15,7 +17,7 @@ import argparse
 import time
 
 import _common
-from feature_cost import build
+from feature_cost import build, touching_pairs
 
 
 def main(argv=None):
@@ -31,6 +33,7 @@ def main(argv=None):
         for side in a.sides:
             sim = build("hertz + friction", side**3, threads)
             sim.advance(200)                          # warm-up: first contacts, first rebuilds
+            touching0 = touching_pairs(sim) / sim.state.n
             best = None
             for _ in range(a.repeat):
                 r0 = sim.rebuilds
@@ -44,16 +47,19 @@ def main(argv=None):
             base = base or cost
             rows.append(dict(N=sim.state.n, threads=threads, particle_steps_per_s=1.0 / cost,
                              cost_per_particle_step_s=cost, cost_vs_smallest=cost / base,
-                             rebuilds=rebuilds, pairs_per_particle=sim.pairs.shape[0] / sim.state.n))
+                             rebuilds=rebuilds, pairs_per_particle=sim.pairs.shape[0] / sim.state.n,
+                             touching_before=touching0, touching_after=touching_pairs(sim) / sim.state.n))
     lines = ["# Cost per particle-step against N (one phase of motion)", "",
-             f"dense lattice, six contacts per particle, Hertz-Mindlin with friction, {a.steps} steps "
+             "dense lattice in a closed box, six contacts per particle, Hertz-Mindlin with friction, "
+             f"{a.steps} steps "
              f"after a 200-step warm-up, best of {a.repeat}; environment: {_common.environment()}.",
              "", "| N | threads | particle-steps / s | cost vs smallest N | rebuilds | list pairs / "
-             "particle |",
-             "|---|---|---|---|---|---|"]
+             "particle | touching pairs / particle (before, after) |",
+             "|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['N']} | {r['threads']} | {r['particle_steps_per_s']:.3g} | "
-                     f"{r['cost_vs_smallest']:.2f} | {r['rebuilds']} | {r['pairs_per_particle']:.2f} |")
+                     f"{r['cost_vs_smallest']:.2f} | {r['rebuilds']} | {r['pairs_per_particle']:.2f} | "
+                     f"{r['touching_before']:.2f}, {r['touching_after']:.2f} |")
     _common.write("engine_scaling", rows, "\n".join(lines))
 
 

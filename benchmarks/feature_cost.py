@@ -1,7 +1,9 @@
 """What each physical feature costs the engine (model only what a scene needs).
 
 One scene, a dense bed of N equal particles (stone radius 3.9 mm + film 0.5 mm: R = 4.4 mm) on a
-cubic lattice in a box, every particle touching its six neighbours (binder-film law: films
+cubic lattice in a closed box (a lid on open_box: an open top lets the compressed Hertz lattice
+spring apart, and its contacts open one after another, the sooner the smaller the bed), every
+particle touching its six neighbours (binder-film law: films
 overlapping by h = 0.06 R < 2t; Hertz on the same spheres: overlap 0.2 % of R), no gravity, the
 particles given small random velocities so that every contact changes in every step; run for a
 fixed number of steps with each feature set; particle-steps per second and the cost relative to
@@ -10,7 +12,7 @@ Features: friction and rotation (Hertz-Mindlin, mu = 0.5 vs 0), the binder film 
 2 branches; normal only vs with tangential stick), and Weibull fracture checks (every 50 steps;
 strengths so high that no stone breaks: the cost of checking alone).
 
-    python benchmarks/feature_cost.py [--particles 8000] [--steps 4000] [--threads 1 2]
+    python benchmarks/feature_cost.py [--particles 8000] [--steps 2000] [--repeat 3] [--threads 1 2]
 """
 
 import argparse
@@ -21,7 +23,7 @@ import numpy as np
 
 from dem_asphalt.contacts import BinderFilmContact
 from dem_asphalt.contacts.hertz_mindlin import HertzMindlin
-from dem_asphalt.engine import ParticleState, Simulation, open_box
+from dem_asphalt.engine import ParticleState, PlaneWall, Simulation, open_box
 from dem_asphalt.fracture import StoneFracture
 from dem_asphalt.materials import Binder, Stone
 
@@ -40,6 +42,16 @@ def bed(n, overlap, seed=0):
     return x, np.full(side**3, 3.9e-3), v, side * spacing
 
 
+def closed_box(width):
+    """open_box with a lid at z = width: the lattice is held, so it stays in one state."""
+    return open_box(width) + [PlaneWall((0, 0, width), (0, 0, -1))]
+
+
+def touching_pairs(sim):
+    """List pairs in contact at the last step (their rows are live)."""
+    return int(np.count_nonzero(sim.contacts["live"]))
+
+
 def build(feature, n, threads):
     stone = Stone()
     if feature.startswith("hertz"):
@@ -48,7 +60,7 @@ def build(feature, n, threads):
         law = HertzMindlin(youngs_modulus=stone.youngs_modulus, poisson_ratio=stone.poisson_ratio,
                            friction=mu)
         st = ParticleState(x, r + T, density=2650, mass_scaling=100, v=vel)
-        return Simulation(st, law, dt=5e-6, walls=open_box(width), num_threads=threads,
+        return Simulation(st, law, dt=5e-6, walls=closed_box(width), num_threads=threads,
                           gravity=(0, 0, 0))
     x, r, vel, width = bed(n, 0.06)
     law = BinderFilmContact(stone, Binder.at_temperature(150).scaled(0.43), T)
@@ -56,7 +68,7 @@ def build(feature, n, threads):
     kw = {}
     if "fracture" in feature:
         kw = {"fracture": StoneFracture(), "strength": np.full(st.n, 1e15)}
-    return Simulation(st, law, dt=5e-6, walls=open_box(width), num_threads=threads,
+    return Simulation(st, law, dt=5e-6, walls=closed_box(width), num_threads=threads,
                       gravity=(0, 0, 0), tangential="normal only" not in feature, **kw)
 
 
@@ -67,8 +79,9 @@ FEATURES = ("hertz, frictionless", "hertz + friction", "binder film, normal only
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--particles", type=int, default=8000)
-    p.add_argument("--steps", type=int, default=4000)
+    p.add_argument("--steps", type=int, default=2000)
     p.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    p.add_argument("--repeat", type=int, default=3, help="best of this many timed runs")
     a = p.parse_args(argv)
     rows = []
     for threads in a.threads:
@@ -76,22 +89,26 @@ def main(argv=None):
         for feature in FEATURES:
             sim = build(feature, a.particles, threads)
             sim.advance(200)                          # warm-up: first contacts, first rebuilds
-            t0 = time.perf_counter()
-            sim.advance(a.steps)
-            wall = time.perf_counter() - t0
+            wall = float("inf")
+            for _ in range(a.repeat):
+                t0 = time.perf_counter()
+                sim.advance(a.steps)
+                wall = min(wall, time.perf_counter() - t0)
             rate = sim.state.n * a.steps / wall
             base = base or rate
             rows.append(dict(feature=feature, threads=threads, particle_steps_per_s=rate,
-                             cost_vs_plain=base / rate, contacts=int(sim.pairs.shape[0])))
+                             cost_vs_plain=base / rate,
+                             touching_pairs_per_particle=touching_pairs(sim) / sim.state.n))
     lines = ["# Cost of each feature on one scene", "",
-             f"about {a.particles} particles in a dense lattice (6 contacts each), {a.steps} steps after "
-             "a 200-step warm-up; "
+             f"about {a.particles} particles in a dense lattice in a closed box (6 contacts each), best of "
+             f"{a.repeat} runs of {a.steps} steps after a 200-step warm-up; "
              f"environment: {_common.environment()}.", "",
-             "| feature set | threads | particle-steps / s | cost vs frictionless Hertz |",
-             "|---|---|---|---|"]
+             "| feature set | threads | particle-steps / s | cost vs frictionless Hertz | touching pairs "
+             "/ particle at the end |",
+             "|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['feature']} | {r['threads']} | {r['particle_steps_per_s']:.3g} | "
-                     f"{r['cost_vs_plain']:.2f} |")
+                     f"{r['cost_vs_plain']:.2f} | {r['touching_pairs_per_particle']:.2f} |")
     _common.write("feature_cost", rows, "\n".join(lines))
 
 
