@@ -21,6 +21,7 @@ py.install_sources(
   'contacts/lee_radok.py',
   'contacts/simulate.py',
   'contacts/hertz_mindlin.py',
+  'contacts/burgers.py',
   subdir: 'dem_asphalt/contacts')
 
 py.install_sources(

@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 
+from dem_asphalt.contacts import BurgersContact
 from dem_asphalt.mix import Gradation, MixDesign
 from dem_asphalt.scenes import CompactionFlowTest, CreepTest, GyratoryCompaction
 
@@ -151,6 +152,27 @@ def test_creep_deforms_fast_then_levels_off():
     # paper: with the new model the strain is essentially constant after the first ~2 s
     assert r.strain[-1] - np.interp(2.0, r.time, r.strain) < 0.1 * e_ramp
     assert r.checks["pressure_mean_deviation"] == pytest.approx(0.0, abs=0.02)
+
+
+def test_burgers_creep_keeps_flowing_where_the_new_model_levels_off():
+    # paper (PHYSICS §9.4): with Burgers contacts, rapid deformation then nearly linear growth
+    # (the Maxwell dashpots flow under a held load); the same sample with the new model is
+    # flat after ~2 s (test above). PLACEHOLDER Burgers values (Kelvin time 1 s)
+    law = BurgersContact(maxwell_modulus=5e7, maxwell_viscosity=5e8, kelvin_modulus=2e7,
+                         kelvin_viscosity=2e7)
+    r = CreepTest(sma(), 150.0, n_stones=200, hold_time=3.0, burgers=law).run(progress=False)
+    assert r.parameters["law"] == "burgers" and r.parameters["fracture"] is False
+    e2 = np.interp(2.0, r.time, r.strain)
+    late = r.strain[-1] - e2                         # 2 s of the hold after t = 2 s
+    mid = e2 - np.interp(1.5, r.time, r.strain)      # half a second before it
+    assert late > 0.03 * e2                          # still flowing
+    assert late < 4 * mid                            # slowing, not accelerating: no collapse
+    assert r.checks["particles_outside_mould"] == 0
+
+
+def test_burgers_option_takes_a_burgers_law():
+    with pytest.raises(ValueError, match="burgers"):
+        GyratoryCompaction(sma(), 150.0, n_stones=20, gyrations=1, burgers="yes").run(progress=False)
 
 
 @pytest.mark.parametrize("kwargs, name", [

@@ -25,6 +25,7 @@ import numpy as np
 
 from .. import _validate as v
 from ..contacts.binder_film import BinderFilmContact
+from ..contacts.burgers import STATE_WIDTH, BurgersContact, BurgersHistory
 from ..contacts.hertz_mindlin import HertzMindlin
 from ..fracture import FractureState, StoneFracture
 from .contact_table import ContactTable
@@ -283,6 +284,8 @@ def critical_time_step(state: ParticleState, law, max_overlap_ratio: float = 0.0
     stiffness: 2 sqrt(m* / k) with k = 2 Y* sqrt(R* delta) at delta = max_overlap_ratio * r
     (the smallest pair of equal spheres). The explicit scheme diverges beyond ``stiffness``.
     """
+    if isinstance(law, BurgersContact):
+        return _burgers_time_step(state, law)
     e, nu, y_star = _stone_moduli(law)
     k = int(np.argmin(state.stone_radius))
     r = float(state.stone_radius[k])
@@ -294,15 +297,30 @@ def critical_time_step(state: ParticleState, law, max_overlap_ratio: float = 0.0
     return {"rayleigh": rayleigh, "stiffness": 2 * math.sqrt(m_eff / kn)}
 
 
+def _burgers_time_step(state: ParticleState, law: BurgersContact):
+    """Burgers law (PHYSICS §8): a fast load locks the Kelvin dashpot, so the instantaneous
+    stiffness is K_m = E_m Rbar; stiffness: 2 sqrt(m*/K_m) for the pair of the smallest (DEM)
+    radius, whose ratio m*/K_m is the smallest (m* ~ r^3, K_m ~ r); rayleigh from the Maxwell
+    modulus and the law's Poisson ratio and density (scaled by the mass scaling)."""
+    k = int(np.argmin(state.radius))
+    r = float(state.radius[k])
+    m_eff = 0.5 * state.inertial_mass[k]
+    nu = law.poisson_ratio
+    g = law.maxwell_modulus / (2 * (1 + nu))
+    rayleigh = math.pi * r * math.sqrt(law.density * state.mass_scaling / g) / (0.1631 * nu + 0.8766)
+    return {"rayleigh": rayleigh, "stiffness": law.critical_stiffness_step(m_eff, r)}
+
+
 class Simulation:
-    """Particles + a contact law (HertzMindlin or BinderFilmContact) + walls, advanced by compiled
-    velocity-Verlet steps.
+    """Particles + a contact law (HertzMindlin, BinderFilmContact or BurgersContact) + walls,
+    advanced by compiled velocity-Verlet steps (one kernel per law).
 
     dt [s] > 0; gravity (3,) [m/s^2]; skin [m] of the Verlet list (default 0.1 of the smallest
     radius); num_threads (default: the package setting). Results do not depend on num_threads.
     Binder-film law only: fracture (a StoneFracture) with strength (n,) [Pa], checked every
     fracture_every steps; tangential=False for the normal law alone. Model only what a scene
-    needs: without fracture no checks run; HertzMindlin with friction 0 skips tangential work.
+    needs: without fracture no checks run; HertzMindlin or BurgersContact with friction 0 skip
+    tangential work.
     """
 
     def __init__(self, state: ParticleState, law: HertzMindlin, *, dt: float, walls=(),
@@ -311,8 +329,9 @@ class Simulation:
                  tangential: bool = True):
         from .._core import get_num_threads
 
-        if not isinstance(law, (HertzMindlin, BinderFilmContact)):
-            raise ValueError(f"law must be a HertzMindlin or a BinderFilmContact, got {law!r}")
+        if not isinstance(law, (HertzMindlin, BinderFilmContact, BurgersContact)):
+            raise ValueError("law must be a HertzMindlin, a BinderFilmContact or a BurgersContact, "
+                             f"got {law!r}")
         if isinstance(law, BinderFilmContact):
             film = state.radius - state.stone_radius
             if np.any(np.abs(film - law.film_thickness) > 1e-12 * state.radius):
@@ -347,7 +366,9 @@ class Simulation:
         self._wall_energy = np.zeros((nw, 5))   # per wall: last force on the particles, work, power
                                                  # of a gyrating plate's turning
         n = state.n
-        self.wall_xi = np.zeros((n, 3 * nw))
+        self._burgers = isinstance(law, BurgersContact)
+        self._hist_width = STATE_WIDTH if self._burgers else 3     # per contact: Burgers state, or xi
+        self.wall_xi = np.zeros((n, self._hist_width * nw))
         self._wall_touch = np.zeros((n, nw), dtype=np.uint8)   # 1: the row may be nonzero
         self.force = np.zeros((n, 3))
         self.torque = np.zeros((n, 3))
@@ -364,8 +385,8 @@ class Simulation:
         # torques: a scene that needs no tangential physics does not pay for it)
         self.tangential = bool(tangential)
         if not self.tangential and not self._binder:
-            raise ValueError("tangential=False is for the binder-film law; give HertzMindlin "
-                             "friction=0 for a frictionless Hertz scene")
+            raise ValueError("tangential=False is for the binder-film law; give HertzMindlin or "
+                             "BurgersContact friction=0 for a frictionless scene")
         self.contacts = ContactTable(n, self._new_contact_rows)
         if self._binder:
             self.wall_history = law.new_history(n * nw)
@@ -378,8 +399,8 @@ class Simulation:
         self.fracture_every = int(fracture_every)
         if fracture is not None:
             if not self._binder:
-                raise ValueError("fracture needs the binder-film law (the Hertz-Mindlin kernel has "
-                                 "no fracture factors)")
+                raise ValueError("fracture needs the binder-film law (the Hertz-Mindlin and Burgers "
+                                 "kernels have no fracture factors)")
             if not isinstance(fracture, StoneFracture):
                 raise ValueError(f"fracture must be a StoneFracture, got {fracture!r}")
             if strength is not None:
@@ -404,8 +425,8 @@ class Simulation:
             rows.update(vars(self.law.new_history(k)))
             rows["forces"] = np.zeros((k, 3))            # (F_binder, F_jkr, F_stone) as recorded
             rows["tangential_force"] = np.zeros((k, 3))
-        else:
-            rows["xi"] = np.zeros((k, 3))                # Mindlin spring displacement
+        else:   # Mindlin spring displacement (3), or the Burgers state (STATE_WIDTH)
+            rows["xi"] = np.zeros((k, self._hist_width))
         rows["live"] = np.zeros(k, dtype=np.uint8)       # 1: the rows may differ from these
         return rows
 
@@ -421,7 +442,9 @@ class Simulation:
 
     # the contact table's rows under the names the kernels and recorders use
     pairs = property(lambda self: self.contacts.pairs, doc="(m, 2) pairs i < j of the Verlet list")
-    xi = property(lambda self: self.contacts["xi"], doc="Hertz-Mindlin tangential springs (m, 3)")
+    xi = property(lambda self: self.contacts["xi"],
+                  doc="Hertz-Mindlin tangential springs (m, 3); Burgers: the contacts' state rows "
+                      "(m, 9) of contacts.burgers.BurgersHistory")
     pair_forces = property(lambda self: self.contacts["forces"],
                            doc="binder film: (F_binder, F_jkr, F_stone) of each pair (m, 3) [N]")
     pair_tangential = property(lambda self: self.contacts["tangential_force"],
@@ -467,11 +490,13 @@ class Simulation:
     def _advance(self, n_steps: int):
         if self._binder:
             return self._advance_binder(n_steps)
-        from .._core import _hertz_mindlin
+        from .._core import _burgers_engine, _hertz_mindlin
 
         s = self.state
-        return _hertz_mindlin.advance(
-            int(n_steps), self.dt, self.law.kernel_parameters(), self.gravity, (0.5 * self.skin) ** 2,
+        kernel, params = ((_burgers_engine, self.law.kernel_parameters(self.dt)) if self._burgers
+                          else (_hertz_mindlin, self.law.kernel_parameters()))
+        return kernel.advance(
+            int(n_steps), self.dt, params, self.gravity, (0.5 * self.skin) ** 2,
             s.x, s.v, s.omega, self._x_ref, s.radius, 1.0 / s.inertial_mass, 1.0 / s.inertia, s.mass,
             self.pairs, self.xi, self.contacts["live"], self._pair_out, self._pair_ratio,
             self.contacts.row_ptr, self.contacts.col_ptr, self.contacts.col_pair, self._wall_point,
@@ -750,20 +775,28 @@ class Simulation:
                 # strain: dissipated in the films, or held in their Maxwell branches
                 out["dissipated_or_in_films"] = work - (total - self._energy0["total"])
             return out
-        if self.pairs.shape[0]:
+        if self._burgers:    # the springs' energy (BurgersContact.elastic_energy)
+            i, j = self.pairs[:, 0], self.pairs[:, 1]
+            law = self.law
+            rbar = law.mean_radius(s.radius[i], s.radius[j])
+            el = float(np.sum(law.elastic_energy(BurgersHistory(self.xi), rbar)))
+            rows = BurgersHistory(self.wall_xi.reshape(-1, STATE_WIDTH))
+            el += float(np.sum(law.elastic_energy(rows, np.repeat(s.radius, len(self.walls)))))
+        elif self.pairs.shape[0]:
             i, j = self.pairs[:, 0], self.pairs[:, 1]
             d = s.radius[i] + s.radius[j] - np.linalg.norm(s.x[i] - s.x[j], axis=1)
             r_eff = s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j])
             d = np.maximum(d, 0.0)
             el += float(np.sum(8 / 15 * self.law.y_star * np.sqrt(r_eff) * d**2.5))
-        d = np.maximum(self._wall_overlaps().reshape(s.n, -1), 0.0)
-        el += float(np.sum(8 / 15 * self.law.y_star * np.sqrt(s.radius)[:, None] * d**2.5))
+        if not self._burgers:
+            d = np.maximum(self._wall_overlaps().reshape(s.n, -1), 0.0)
+            el += float(np.sum(8 / 15 * self.law.y_star * np.sqrt(s.radius)[:, None] * d**2.5))
         total = kin + rot + pot + el
         work = float(np.sum(self._wall_energy[:, 3]))
         out = {"kinetic": kin, "rotational": rot, "gravity": pot, "elastic": el, "total": total,
                "work_walls": work}
         if self._energy0 is not None:
-            out["dissipated"] = work - (total - self._energy0["total"])   # damping and friction
+            out["dissipated"] = work - (total - self._energy0["total"])   # damping, friction, dashpots
         return out
 
     def _pair_overlaps(self):
@@ -817,6 +850,7 @@ class Simulation:
              "step_count": self.step_count, "dt": self.dt, "skin": self.skin, "rebuilds": self.rebuilds,
              "t_offset": self._t_offset,
              "damping": self.damping, "tangential": self.tangential, "binder": self._binder,
+             "burgers": self._burgers,
              "fracture_every": self.fracture_every, "energy0_total": self._energy0["total"],
              "fracture_normal": self.fracture_state.normal, "fracture_count": self.fracture_state.count,
              "fracture_events": np.array(self.fracture_events, dtype=np.int64).reshape(-1, 2)}
@@ -847,8 +881,11 @@ class Simulation:
         sim.state, sim.law, sim.dt = state, law, float(z["dt"])
         sim._resume = False     # advance() never ends within a step
         sim._binder = bool(z["binder"])
-        if sim._binder != isinstance(law, BinderFilmContact):
+        sim._burgers = bool(z["burgers"]) if "burgers" in z.files else False
+        if (sim._binder != isinstance(law, BinderFilmContact)
+                or sim._burgers != isinstance(law, BurgersContact)):
             raise ValueError("law does not match the checkpoint's law")
+        sim._hist_width = STATE_WIDTH if sim._burgers else 3
         sim.skin, sim.rebuilds = float(z["skin"]), int(z["rebuilds"])
         sim.num_threads = int(num_threads or get_num_threads())
         sim.walls = list(walls)
@@ -861,8 +898,9 @@ class Simulation:
         n = state.n
         sim._scratch, sim._part_ratio = np.zeros((n, 7)), np.zeros(n)
         nw = len(sim.walls)
+        rows = sim.wall_xi.reshape(n, nw, sim._hist_width)
         sim._wall_touch = (np.any(sim._wall_pp.reshape(n, nw, 3) != 0.0, axis=2)
-                           | np.any(sim.wall_xi.reshape(n, nw, 3) != 0.0, axis=2)).astype(np.uint8)
+                           | np.any(rows != 0.0, axis=2)).astype(np.uint8)
         sim.damping, sim.tangential = float(z["damping"]), bool(z["tangential"])
         sim._energy0 = {"total": float(z["energy0_total"])}
         sim.fracture, sim.fracture_every = fracture, int(z["fracture_every"])

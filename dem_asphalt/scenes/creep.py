@@ -45,7 +45,8 @@ class CreepResult:
         out = save_common(self, out_dir, "creep", extra)
         io.write_csv(out / "creep.csv", {"time_s": self.time, "strain": self.strain,
                                          "height_m": self.height, "pressure_pa": self.pressure})
-        viz.creep_figure({"new model": (self.time, self.strain)}).savefig(out / "strain.png", dpi=120)
+        label = "Burgers" if self.parameters.get("law") == "burgers" else "new model"
+        viz.creep_figure({label: (self.time, self.strain)}).savefig(out / "strain.png", dpi=120)
         return out
 
 

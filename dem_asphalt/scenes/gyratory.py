@@ -92,7 +92,8 @@ class GyratoryCompaction:
     mix: a MixDesign; temperature_c: binder temperature [°C] (PLACEHOLDER binder sets). Every
     option has the paper's value or a labelled PLACEHOLDER; size picks the defaults of diameter,
     n_stones and gyrations. mass_scaling None: chosen from the inertial number (§10.2) for the
-    gyration's shear rate 2 w a, the mean stone diameter and P.
+    gyration's shear rate 2 w a, the mean stone diameter and P. burgers: a BurgersContact runs the
+    comparison model on the same sample (stone + film radii; no fracture, no F/R0s^2 records).
     """
 
     def __init__(self, mix: MixDesign, temperature_c: float = 150.0, *, size: str = "quick",
@@ -101,7 +102,7 @@ class GyratoryCompaction:
                  tilt_deg: float = 1.0, speed_rev_s: float = 0.5, mass_scaling: float | None = None,
                  dt: float | None = None, seed: int = 2019, binder: bool = True,
                  friction: float | None = None, fracture: bool = True, force_gyrations=None,
-                 inertial_target: float = 1e-3, num_threads: int | None = None):
+                 inertial_target: float = 1e-3, num_threads: int | None = None, burgers=None):
         if not isinstance(mix, MixDesign):
             raise ValueError(f"mix must be a MixDesign, got {mix!r}")
         d = SIZES[check_size(size)]
@@ -119,6 +120,7 @@ class GyratoryCompaction:
         self.mass_scaling = None if mass_scaling is None else v.positive("mass_scaling", mass_scaling)
         self.dt = None if dt is None else v.positive("dt", dt)
         self.seed, self.binder, self.friction, self.fracture = seed, binder, friction, fracture
+        self.burgers = burgers          # a BurgersContact: the comparison model on the same sample
         self.inertial_target = v.positive("inertial_target", inertial_target)
         self.num_threads = num_threads
         fg = (1, self.gyrations) if force_gyrations is None else tuple(force_gyrations)
@@ -148,7 +150,7 @@ class GyratoryCompaction:
                              container=("cylinder", self.diameter), mass_scaling=s, seed=self.seed,
                              extra_walls=[plate], binder=self.binder, friction=self.friction,
                              fracture=self.fracture, dt=self.dt, num_threads=self.num_threads,
-                             progress=progress)
+                             burgers=self.burgers, progress=progress)
         if 2 * float(smp.sim.state.radius.max()) >= self.diameter:
             raise ValueError("the largest particle does not fit the mould")
         smp.parameters["inertial_number"] = inertial_number(self.strain_rate(), d_mean,
@@ -205,7 +207,8 @@ class GyratoryCompaction:
         sim.set_wall_gyration(k, self.tilt, self.omega, -self.omega * sim.time)
         gyr, va, height = [0], [voids()], [float(sim.wall_position(k)[2])]
         frac = [int(np.count_nonzero(sim.fracture_state.fractured))]
-        forces = {0: normalised_contact_forces(sim)} if 0 in self.force_gyrations and self.binder else {}
+        film_forces = self.binder and self.burgers is None     # F/R0s^2 needs the film law's stone forces
+        forces = {0: normalised_contact_forces(sim)} if 0 in self.force_gyrations and film_forces else {}
         ke_ratio = []
         for g in range(1, self.gyrations + 1):
             advance_in_chunks(sim, per_gyr, chunk, bar, lambda: record(self.pressure))
@@ -216,7 +219,7 @@ class GyratoryCompaction:
             va.append(voids())
             height.append(float(sim.wall_position(k)[2]))
             frac.append(int(np.count_nonzero(sim.fracture_state.fractured)))
-            if g in self.force_gyrations and self.binder:
+            if g in self.force_gyrations and film_forces:
                 forces[g] = normalised_contact_forces(sim)
         bar.close()
         ser = {key: np.asarray(val) for key, val in series.items()}

@@ -21,6 +21,7 @@ import numpy as np
 
 from .. import _validate as v
 from ..contacts.binder_film import BinderFilmContact
+from ..contacts.burgers import BurgersContact
 from ..contacts.hertz_mindlin import HertzMindlin
 from ..engine import CylinderWall, ParticleState, PlaneWall, Simulation, critical_time_step, open_box
 from ..fracture import StoneFracture, WeibullStrength
@@ -81,7 +82,7 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
                    friction: float | None = None, fracture: bool = True, dt: float | None = None,
                    dt_safety: float = 0.2, settle_threshold: float = 1e-6,
                    settle_damping: float = 0.2, settle_speed: float | None = None,
-                   surface_energy: float | None = None,
+                   surface_energy: float | None = None, burgers: BurgersContact | None = None,
                    num_threads: int | None = None, progress: bool = True) -> Sample:
     """Stones of ``mix`` -> gas at 30 % in ``container`` -> settled under gravity.
 
@@ -91,7 +92,9 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
     control case, Hertz-Mindlin on the bare stones (restitution 0.5, PLACEHOLDER) with
     ``friction`` (default 0.7 as between stones). dt: default dt_safety x the stiffness estimate
     of ``critical_time_step`` (PHYSICS §10.1 suggests 0.1-0.2). settle_speed: also require the
-    mean particle speed below this [m/s] before the sample counts as settled.
+    mean particle speed below this [m/s] before the sample counts as settled. burgers: the
+    comparison model instead of the binder-film law, a BurgersContact acting on the same particles
+    (stone + film radius; no fracture: its kernel has no fracture factors).
     """
     if not isinstance(mix, MixDesign):
         raise ValueError(f"mix must be a MixDesign, got {mix!r}")
@@ -99,6 +102,10 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
         raise ValueError(f"n_stones = {n_stones!r} is outside the valid range: integers >= 2")
     v.positive("mass_scaling", mass_scaling)
     v.in_range("dt_safety", dt_safety, 0.0, 1.0, lo_open=True)
+    if burgers is not None and not isinstance(burgers, BurgersContact):
+        raise ValueError(f"burgers must be a BurgersContact or None, got {burgers!r}")
+    if burgers is not None:
+        fracture = False
     rng = np.random.default_rng(seed)
     radii, film, vols = mix.sample(n=int(n_stones), rng=rng)
     params = {"seed": seed, "n_stones": int(n_stones), "temperature_c": temperature_c,
@@ -108,7 +115,13 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
               "mass_scaling": mass_scaling, "binder": binder, "fracture": fracture and binder,
               "gas_packing_fraction": 0.3, "settle_threshold": settle_threshold,
               "settle_damping": settle_damping, "settle_max_mean_speed": settle_speed}
-    if binder:
+    if burgers is not None:
+        law = burgers
+        dem_radius = radii + film
+        film_density = (vols.fines_mass + vols.binder_mass) / vols.phase_volume
+        params.update({"law": "burgers", "burgers": dict(vars(burgers)), "burgers_placeholder": True,
+                       "film_density": film_density, "binder": False})
+    elif binder:
         mat = Binder.at_temperature(temperature_c, interpolate=True).scaled(vols.binder_volume_fraction)
         kw = {} if surface_energy is None else {"surface_energy": surface_energy}
         law = BinderFilmContact(mix.stone, mat, film, **kw)
@@ -137,7 +150,7 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
     params["container"] = list(container)
     params["gas_height_m"] = gas_height
     strength = None
-    if binder and fracture:
+    if binder and fracture and burgers is None:
         strength = WeibullStrength().sample(radii, rng)
     state = ParticleState.from_stones(x, radii, film, density=mix.stone.density,
                                       film_density=film_density, mass_scaling=mass_scaling,
