@@ -56,39 +56,6 @@ def test_constant_velocity_matches_the_closed_form_to_second_order():
     assert errs[-1] < 1e-4
 
 
-def overlap_under_force(law, hist, force, dt):
-    """The overlap at which one step gives ``force`` (bisection on copies of the state: the
-    update is monotonic in the overlap)."""
-    lo, hi = hist.rows[0, 2], hist.rows[0, 2] + 1.0
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        trial = law.new_history(1)
-        trial.rows[:] = hist.rows
-        if law.step(trial, [mid], dt, rbar=RBAR)[0, 2] < force:
-            lo = mid
-        else:
-            hi = mid
-    law.step(hist, [hi], dt, rbar=RBAR)
-    return hi
-
-
-def test_constant_force_creep_matches_the_closed_form():
-    # u(t) = F0 [1/K_m + t/C_m + (1/K_k)(1 - exp(-K_k t/C_k))]: Maxwell spring, its dashpot's
-    # flow and the Kelvin unit's delayed part. The force jumps to F0 in the first step, which
-    # the trapezoidal rule sees as a ramp over dt: the dashpots start F0 dt/(2 C) behind. The
-    # Kelvin unit's lag decays with it (exp(-K_k t/C_k)), the Maxwell dashpot's stays, so the
-    # error never exceeds F0 dt/2 (1/C_m + 1/C_k) and ends at -F0 dt/(2 C_m) (within 0.1 %)
-    f0, dt, n = 1.0, 1e-4, 2000
-    hist = LAW.new_history(1)
-    u = np.array([overlap_under_force(LAW, hist, f0, dt) for _ in range(n)])
-    t = dt * np.arange(1, n + 1)
-    exact = f0 * (1 / KM + t / CM + (1 - np.exp(-KK * t / CK)) / KK)
-    err = u - exact
-    assert np.max(np.abs(err)) <= 1.001 * f0 * dt / 2 * (1 / CM + 1 / CK)
-    assert err[-1] == pytest.approx(-f0 * dt / (2 * CM), rel=1e-3)
-    assert np.max(np.abs(err)) < 1e-3 * exact.max()
-
-
 def restitution_exact(m_eff, v0):
     """e and contact time of the linear system u' = v, v' = -F/m, u_k' = (F - K_k u_k)/C_k,
     F' = K_m (v - u_k' - F/C_m), from u = 0, v = v0, by the matrix exponential until F returns
@@ -179,3 +146,26 @@ def test_shear_below_the_cap_follows_the_burgers_form_with_shear_moduli():
 def test_bad_parameters_are_refused_by_name(field, value):
     with pytest.raises(ValueError, match=field):
         BurgersContact(**{field: value})
+
+
+def test_constant_force_creep_matches_the_closed_form():
+    # u(t) = F0 [1/K_m + t/C_m + (1/K_k)(1 - exp(-K_k t/C_k))]: Maxwell spring, its dashpot's
+    # flow and the Kelvin unit's delayed part, driven through the public single-contact driver
+    # (Brent on the overlap each step; Rbar = the mean of the two radii). The force jumps to F0
+    # in the first step, which the trapezoidal rule sees as a ramp over dt: the dashpots start
+    # F0 dt/(2 C) behind. The Kelvin unit's lag decays with it (exp(-K_k t/C_k)), the Maxwell
+    # dashpot's stays, so the error never exceeds F0 dt/2 (1/C_m + 1/C_k) and ends at
+    # -F0 dt/(2 C_m) (within 0.1 %)
+    from dem_asphalt.contacts import simulate_contact_under_load
+
+    f0, dt = 1.0, 1e-4
+    t = dt * np.arange(0, 2001)
+    res = simulate_contact_under_load(LAW, t, np.where(t > 0, f0, 0.0), stone_radii=(0.5 * RBAR, 1.5 * RBAR))
+    exact = f0 * (1 / KM + t[1:] / CM + (1 - np.exp(-KK * t[1:] / CK)) / KK)
+    err = res.penetration[1:] - exact
+    assert np.max(np.abs(err)) <= 1.001 * f0 * dt / 2 * (1 / CM + 1 / CK)
+    assert err[-1] == pytest.approx(-f0 * dt / (2 * CM), rel=1e-3)
+    assert np.max(np.abs(err)) < 1e-3 * exact.max()
+    np.testing.assert_allclose(res.normal_force[1:], f0, rtol=1e-9)
+    # energy: the springs hold F0^2/(2 K_m) + K_k u_k^2/2 with u_k -> F0/K_k
+    assert res.recoverable_energy == pytest.approx(f0**2 / (2 * KM) + f0**2 / (2 * KK), rel=1e-6)

@@ -165,3 +165,29 @@ def test_a_run_that_becomes_too_stiff_stops_naming_the_contact():
     with pytest.raises(InstabilityError, match="contact 0 between particles 0 and 1"):
         sim.advance(400)
     assert np.all(np.isfinite(s.x))
+
+
+def test_a_particle_on_the_floor_creeps_as_the_closed_form():
+    # a wall contact (Rbar = R) under the particle's weight W: once the start-up oscillation has
+    # died out, the overlap follows the constant-force creep W [1/K_m + t/C_m + (1 - exp(-K_k t/C_k))/K_k]
+    # (observed 8e-5 and 4e-5 relative at 0.5 s and 1 s: the start-up's share falls as 1/t;
+    # bound 5e-4)
+    from dem_asphalt.engine import PlaneWall
+
+    st = ParticleState(np.array([[0.0, 0.0, R]]), np.array([R]), density=DENSITY)
+    sim = Simulation(st, LAW, dt=1e-5, walls=[PlaneWall((0, 0, 0), (0, 0, 1))], skin=1e-3)
+    w = st.mass[0] * 9.81
+    for t in (0.5, 1.0):
+        sim.advance(int(round(t / 1e-5)) - sim.step_count)
+        exact = w * (1 / KM + t / CM + (1 - math.exp(-KK * t / CK)) / KK)
+        assert R - sim.state.x[0, 2] == pytest.approx(exact, rel=5e-4)
+
+
+def test_bad_input_with_the_burgers_law():
+    from dem_asphalt.fracture import StoneFracture
+
+    st = ParticleState(np.array([[0, 0, 0], [3 * R, 0, 0.0]]), np.array([R, R]), density=DENSITY)
+    with pytest.raises(ValueError, match="fracture needs the binder-film law"):
+        Simulation(st, LAW, dt=1e-5, fracture=StoneFracture(), strength=np.full(2, 1e8))
+    with pytest.raises(ValueError, match="tangential=False"):
+        Simulation(st, LAW, dt=1e-5, tangential=False)

@@ -61,6 +61,16 @@ class BurgersHistory:
     def empty(cls, n_contacts: int) -> BurgersHistory:
         return cls(np.zeros((int(n_contacts), STATE_WIDTH)))
 
+    def copy(self) -> BurgersHistory:
+        return BurgersHistory(self.rows.copy())
+
+    @property
+    def n_contacts(self) -> int:
+        return self.rows.shape[0]
+
+    # what simulate_contact records of every law: a Burgers contact has no bond and no stones
+    bonded = property(lambda self: np.zeros(self.n_contacts, dtype=bool))
+    touching = property(lambda self: np.zeros(self.n_contacts, dtype=bool))
     normal_force = property(lambda self: self.rows[:, 0])
     kelvin_displacement = property(lambda self: self.rows[:, 1])
     overlap = property(lambda self: self.rows[:, 2])
@@ -113,8 +123,22 @@ class BurgersContact:
         out += [self.friction, self.contact_parameters(1.0)[0], self.contact_parameters(1.0, True)[0]]
         return np.array(out, dtype=float)
 
-    def new_history(self, n_contacts: int) -> BurgersHistory:
+    def new_history(self, n_contacts: int, *, tangential: bool = True) -> BurgersHistory:
+        """Fresh state rows (``tangential`` is accepted for simulate_contact; the shear rows stay
+        zero without tangential increments)."""
         return BurgersHistory.empty(n_contacts)
+
+    def _advance(self, history, h, dt, radii, psi, ds, normal, wall, backend, num_threads=None):
+        """One step in simulate_contact's form: radii (n, 2) are the particle (DEM) radii, Rbar
+        their mean (a wall: the first); psi and backend are not used (no fracture factors; the
+        NumPy reference runs). Returns normal = binder = F_n (the whole contact is the
+        viscoelastic unit), stone = 0, tangential = F_t (the force along the slip)."""
+        r = np.asarray(radii, dtype=float)
+        rbar = r[:, 0] if wall else 0.5 * (r[:, 0] + r[:, 1])
+        f = self.step(history, h, dt, rbar=rbar, ds=ds if len(ds) else None,
+                      normal=normal if len(normal) else None)
+        fn = history.normal_force.copy()
+        return _Forces(fn, fn, np.zeros_like(fn), history.tangential_force.copy(), f)
 
     def instantaneous_stiffness(self, rbar):
         """K_m: the stiffness of a fast load (the Kelvin dashpot locks), which sets the stable step
@@ -170,6 +194,15 @@ class BurgersContact:
     def critical_stiffness_step(self, m_eff, rbar) -> float:
         """2 sqrt(m*/K_m) [s] for a contact of effective mass m* and mean radius rbar."""
         return 2.0 * math.sqrt(float(m_eff) / float(self.instantaneous_stiffness(rbar)))
+
+
+@dataclass
+class _Forces:
+    normal: np.ndarray
+    binder: np.ndarray
+    stone: np.ndarray
+    tangential: np.ndarray
+    on_first_body: np.ndarray
 
 
 def _step_constants(km, cm, kk, ck, dt):

@@ -60,7 +60,8 @@ def simulate_contact(law, times, penetration, *, stone_radii, tangential=None, n
 
     Parameters
     ----------
-    law : BinderFilmContact
+    law : BinderFilmContact, or BurgersContact (then stone_radii are the particles' radii, whose
+        mean is the contact's length Rbar, and the whole force is reported as binder_force)
     times : (n,) strictly increasing [s]; the state at times[0] is the virgin contact.
     penetration : (n,) film overlap h [m] (h <= 0: out of contact).
     stone_radii : (r_i, r_j) [m], or (r, None) with ``wall=True``.
@@ -159,6 +160,9 @@ def simulate_contact(law, times, penetration, *, stone_radii, tangential=None, n
 def _recoverable_energy(law, h, radii, psi, hist, f_stone, wall) -> float:
     if h <= 0:
         return 0.0
+    if hasattr(law, "elastic_energy"):       # Burgers: the energy in its springs
+        rbar = radii[0] if wall else 0.5 * (radii[0] + radii[1])
+        return float(law.elastic_energy(hist, rbar)[0])
     e = 0.0
     delta = h - law.stone_gap(wall)
     if delta > 0:
