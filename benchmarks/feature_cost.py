@@ -8,7 +8,8 @@ overlapping by h = 0.06 R < 2t; Hertz on the same spheres: overlap 0.2 % of R), 
 particles given small random velocities so that every contact changes in every step; run for a
 fixed number of steps with each feature set; particle-steps per second and the cost relative to
 the plainest (frictionless Hertz) run.
-Features: friction and rotation (Hertz-Mindlin, mu = 0.5 vs 0), the binder film (Prony state,
+Features: friction and rotation (Hertz-Mindlin, mu = 0.5 vs 0), the Burgers comparison law (with
+its Coulomb slider, on the Hertz lattice), the binder film (Prony state,
 2 branches; normal only vs with tangential stick), and Weibull fracture checks (every 50 steps;
 strengths so high that no stone breaks: the cost of checking alone).
 
@@ -21,7 +22,7 @@ import time
 import _common
 import numpy as np
 
-from dem_asphalt.contacts import BinderFilmContact
+from dem_asphalt.contacts import BinderFilmContact, BurgersContact
 from dem_asphalt.contacts.hertz_mindlin import HertzMindlin
 from dem_asphalt.engine import ParticleState, PlaneWall, Simulation, open_box
 from dem_asphalt.fracture import StoneFracture
@@ -62,6 +63,15 @@ def build(feature, n, threads):
         st = ParticleState(x, r + T, density=2650, mass_scaling=100, v=vel)
         return Simulation(st, law, dt=5e-6, walls=closed_box(width), num_threads=threads,
                           gravity=(0, 0, 0))
+    if feature.startswith("burgers"):
+        # the comparison law on the Hertz lattice's spheres (overlap 0.2 % of R); PLACEHOLDER
+        # values, stiff enough that the lattice holds (K_m = E_m Rbar = 4.4e5 N/m)
+        x, r, vel, width = bed(n, 0.002)
+        law = BurgersContact(maxwell_modulus=1e8, maxwell_viscosity=1e6, kelvin_modulus=5e7,
+                             kelvin_viscosity=1e6, friction=0.5)
+        st = ParticleState(x, r + T, density=2650, mass_scaling=100, v=vel)
+        return Simulation(st, law, dt=5e-6, walls=closed_box(width), num_threads=threads,
+                          gravity=(0, 0, 0))
     x, r, vel, width = bed(n, 0.06)
     law = BinderFilmContact(stone, Binder.at_temperature(150).scaled(0.43), T)
     st = ParticleState.from_stones(x, r, T, density=2650, mass_scaling=100, v=vel)
@@ -72,7 +82,7 @@ def build(feature, n, threads):
                       gravity=(0, 0, 0), tangential="normal only" not in feature, **kw)
 
 
-FEATURES = ("hertz, frictionless", "hertz + friction", "binder film, normal only",
+FEATURES = ("hertz, frictionless", "hertz + friction", "burgers + friction", "binder film, normal only",
             "binder film + tangential", "binder film + tangential + fracture checks")
 
 
