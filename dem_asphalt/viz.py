@@ -13,7 +13,7 @@ __all__ = ["relaxation_modulus_figure", "ramp_figure", "contact_history_figure",
            "speed_vs_error_figure", "regimes_figure", "tangential_figure", "gradation_figure",
            "mass_vs_number_figure", "film_thickness_figure", "weibull_figure", "strengths_figure",
            "compression_figure", "air_voids_figure", "force_distribution_figure",
-           "cft_figure", "creep_figure", "sample_figure"]
+           "cft_figure", "creep_figure", "overlap_creep_figure", "sample_figure"]
 
 
 def _fig(ncols=1, width=5.0, height=3.6):
@@ -330,6 +330,22 @@ def creep_figure(curves: dict) -> Figure:
         ax.plot(t, 100 * np.asarray(e), label=label)
     ax.set_xlabel("time from the start of loading [s]")
     ax.set_ylabel("vertical strain [%]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def overlap_creep_figure(curves: dict, closed_form: dict | None = None) -> Figure:
+    """One contact under a held force: label -> (time [s], overlap [m]); closed_form: label ->
+    (time, overlap) drawn dashed."""
+    fig, (ax,) = _fig()
+    for label, (t, h) in curves.items():
+        ax.plot(t, 1e3 * np.asarray(h), label=label)
+    for label, (t, h) in (closed_form or {}).items():
+        ax.plot(t, 1e3 * np.asarray(h), "k--", lw=1, label=label)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("overlap [mm]")
+    ax.set_title("one contact under a held force")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     return fig

@@ -912,12 +912,181 @@ the air-void curve moves when S is halved.
 ]
 
 
+NB08 = [
+    md("""
+# 08 — Creep, and the Burgers comparison
+
+Most asphalt DEM uses the **Burgers contact law** (Itasca PFC, the paper's comparison model, its
+Eq. 9): a Maxwell unit (spring $K_m$, dashpot $C_m$) in series with a Kelvin unit ($K_k \\parallel
+C_k$), acting on the overlap $u$ of two particles,
+
+$$F + \\Big[\\frac{C_k}{K_k} + C_m\\Big(\\frac1{K_k} + \\frac1{K_m}\\Big)\\Big]\\dot F
++ \\frac{C_k C_m}{K_k K_m}\\ddot F = C_m \\dot u + \\frac{C_k C_m}{K_k}\\ddot u ,
+\\qquad K = E\\,\\bar R,\\; C = \\eta\\,\\bar R,$$
+
+$\\bar R$ the mean radius of the pair (a wall: $R$), stepped with the trapezoidal (PFC) update; the
+shear direction has the same form with shear moduli and a Coulomb slider (μ = 0.7). No tension
+(the PFC option without bonds). This notebook puts it beside the paper's binder-film law: one
+contact under a held force, a two-particle impact, then the constant-load creep test and the
+gyratory compactor on the same samples.
+
+> **Placeholders.** The paper takes its Burgers values from Chen, Jelagin & Partl (2019), which
+> we could not read: every Burgers value here is a **PLACEHOLDER**. Section 1 uses the test set of
+> PHYSICS §7.3 ($E_m$ = 2 MPa, $\\eta_m$ = 4·10⁴ Pa s, $E_k$ = 0.5 MPa, $\\eta_k$ = 2·10⁵ Pa s) —
+> the same set from which the 150 °C binder placeholder was converted — so both laws describe
+> one material. The length factor $\\bar R$ (Aspherix uses $2r$), the Poisson ratio of the shear
+> moduli and the no-tension choice are PLACEHOLDERs too (all parameters of `BurgersContact`).
+"""),
+    code("""
+%matplotlib inline
+import time
+import numpy as np
+from dem_asphalt import viz
+from dem_asphalt.contacts import BinderFilmContact, BurgersContact, simulate_contact_under_load
+from dem_asphalt.engine import ParticleState, Simulation
+from dem_asphalt.materials import Binder, Stone
+from dem_asphalt.mix import Gradation, MixDesign
+from dem_asphalt.scenes import CreepTest, GyratoryCompaction
+"""),
+    md("""
+## 1. One contact under a held force
+
+Two stones of 4 mm radius in films of 0.5 mm carry a force switched on at t = 0 and held. The
+film law's binder phase has a long-time modulus $G_\\infty = G_0(1-\\varphi_b) > 0$: the film
+creeps to a finite overlap and stops (or, under a larger force, creeps until the stones touch at
+$h = 2t$ and the Hertz contact holds). The Burgers contact on the same particles ($\\bar R$ =
+4.5 mm) has no long-time stiffness: after its springs have taken up the load, the Maxwell dashpot
+flows at $F/C_m$ for ever. Its closed form (dashed) is
+$u(t) = F\\,[1/K_m + t/C_m + (1 - e^{-K_k t/C_k})/K_k]$.
+"""),
+    code("""
+t = np.linspace(0.0, 3.0, 3001)
+burgers = BurgersContact()                      # the PLACEHOLDER test set of PHYSICS §7.3
+film = BinderFilmContact(Stone(), Binder.at_temperature(150).scaled(0.43), 0.5e-3)
+curves, exact = {}, {}
+for force in (0.2, 1.0):
+    f = np.where(t > 0, force, 0.0)
+    rb = simulate_contact_under_load(burgers, t, f, stone_radii=(4.5e-3, 4.5e-3))
+    rf = simulate_contact_under_load(film, t, f, stone_radii=(4e-3, 4e-3))
+    curves[f"Burgers, {force:g} N"] = (t, rb.penetration)
+    curves[f"binder film, {force:g} N"] = (t, rf.penetration)
+    km, cm, kk, ck = burgers.contact_parameters(4.5e-3)
+    exact[f"closed form, {force:g} N"] = (t[1:], force * (1 / km + t[1:] / cm + (1 - np.exp(-kk * t[1:] / ck)) / kk))
+viz.overlap_creep_figure(curves, exact)
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+for label, (tt, h) in curves.items():
+    print(f"{label:20s}: overlap at 1 s {h[1000] * 1e3:.3f} mm, at 3 s {h[-1] * 1e3:.3f} mm")
+tt, h = curves["Burgers, 1 N"]
+print(f"Burgers against its closed form: max deviation {np.max(np.abs(h[1:] - exact['closed form, 1 N'][1])) * 1e6:.2f} µm "
+      f"(the first step's ramp: F dt/2 (1/C_m + 1/C_k) = {1.0 * 1e-3 / 2 * (1 / cm + 1 / ck) * 1e6:.2f} µm)")
+"""),
+    md("""
+## 2. An impact: a linear law has one restitution
+
+The Burgers law is linear in $u$, so two particles meeting at any speed part with the same
+coefficient of restitution and after the same contact time (PHYSICS check 6(c): $m^*$ = 1 g and
+$K_m$ = 2·10⁴ N/m, $C_m$ = 50 N s/m, $K_k$ = 5·10³ N/m, $C_k$ = 20 N s/m give e = 0.625 and
+0.716 ms); a Hertz-type contact, whose stiffness grows with the overlap, does not behave so.
+Here the engine runs the impact (its compiled Burgers kernel) at three speeds.
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+R = 0.01
+rho = 2e-3 / (4 / 3 * np.pi * R**3)          # m = 2 g each: m* = 1 g
+law = BurgersContact(maxwell_modulus=2e4 / R, maxwell_viscosity=50 / R, kelvin_modulus=5e3 / R,
+                     kelvin_viscosity=20 / R, friction=0.0)
+for v0 in (0.02, 0.2, 2.0):
+    st = ParticleState(np.array([[0, 0, 0], [2 * R + 1e-6, 0, 0.0]]), np.array([R, R]), density=rho,
+                       v=np.array([[v0 / 2, 0, 0], [-v0 / 2, 0, 0]]))
+    sim = Simulation(st, law, dt=1e-6, gravity=(0, 0, 0), skin=1e-3)
+    t_in = None
+    for _ in range(3000):
+        sim.advance(1)
+        loaded = bool(sim.xi[:, 0].any())
+        t_in = sim.time if loaded and t_in is None else t_in
+        if t_in is not None and not loaded:
+            break
+    e = -(sim.state.v[0, 0] - sim.state.v[1, 0]) / v0
+    print(f"v0 = {v0:4.2f} m/s: e = {e:.3f}, contact time {(sim.time - t_in) * 1e3:.3f} ms")
+"""),
+    md("""
+## 3. Constant-load creep: the paper's comparison
+
+The creep test holds 600 kPa on the sample in the gyratory mould (ramped over 1 s, PLACEHOLDER).
+The paper: with the new model the sample deforms quickly in the first ~2 s and then hardly at all
+(the stones touch and carry the load); with Burgers contacts it deforms quickly and then keeps
+creeping nearly linearly (the viscous term). Both runs below start from the same 200 stones
+(same seed) in a 50 mm mould. The scene Burgers values are a stiffer PLACEHOLDER set
+($E_m$ = 50 MPa, $\\eta_m$ = 5·10⁸ Pa s, $E_k$ = 20 MPa, $\\eta_k$ = 2·10⁷ Pa s: a Kelvin time
+of 1 s): the binder-phase set of section 1 would let the particles pass through each other under
+600 kPa (the Burgers law has no stone contact to stop them).
+"""),
+    code("""
+mix = MixDesign(Gradation.preset("SMA11"), 0.06, cutoff=4e-3)
+scene_burgers = BurgersContact(maxwell_modulus=5e7, maxwell_viscosity=5e8, kelvin_modulus=2e7,
+                               kelvin_viscosity=2e7)
+creep, walls = {}, {}
+for name, kw in (("new model", {}), ("Burgers", {"burgers": scene_burgers})):
+    t0 = time.perf_counter()
+    creep[name] = CreepTest(mix, 150.0, n_stones=200, hold_time=3.0, **kw).run(progress=False)
+    walls[name] = time.perf_counter() - t0
+viz.creep_figure({name: (r.time, r.strain) for name, r in creep.items()})
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+for name, r in creep.items():
+    e2 = np.interp(2.0, r.time, r.strain)
+    print(f"{name:9s}: strain at 2 s {100 * e2:.1f} %, at 4 s {100 * r.strain[-1]:.1f} %, "
+          f"growth after 2 s {100 * (r.strain[-1] - e2):.2f} %-points, dt = {r.parameters['dt'] * 1e6:.0f} µs")
+"""),
+    code("""
+print({name: f"{w:.1f} s" for name, w in walls.items()})   # wall time: the Burgers run needs no stiff stone contact
+"""),
+    md("""
+The new model stops where the stones meet; the Burgers sample keeps flowing after the ramp. The
+Burgers run is also several times cheaper: without the stiff stone (Hertz) contact its stable
+step is set by $K_m$, about ten times longer here. What this costs is the physics of the stone
+skeleton: a Burgers sample has no stones to carry a load, only dashpots that eventually yield.
+
+## 4. Gyratory compaction with both laws
+
+The paper: the air-void curves of the two models are similar over the first 50 gyrations, and
+with Burgers the voids go *negative* at long times (the overlaps are not subtracted from the
+material volume, and Burgers contacts keep flowing into each other). Three quick gyrations on
+the same 200 stones:
+"""),
+    code("""
+gyr = {}
+for name, kw in (("new model", {}), ("Burgers", {"burgers": scene_burgers})):
+    gyr[name] = GyratoryCompaction(mix, 150.0, n_stones=200, gyrations=3, **kw).run(progress=False)
+viz.air_voids_figure({name: (r.gyration, r.air_voids) for name, r in gyr.items()})
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+for name, r in gyr.items():
+    print(f"{name:9s}: voids {100 * r.air_voids[0]:.1f} % -> {100 * r.air_voids[-1]:.1f} % after 3 gyrations")
+"""),
+    md("""
+The Burgers sample ends the ramp looser than the new model's and then loses its voids several
+times faster per gyration: its contacts keep flowing under the plate where the new model's stones
+stand on each other. Three gyrations are not the paper's 100, and the stiffness of the
+PLACEHOLDER Burgers set decides how close the curves start: the run sizes are for teaching. For the full-size comparison build the scene with
+`GyratoryCompaction(mix, 150, size="paper", burgers=BurgersContact(...))` (or `CreepTest(...,
+size="paper", burgers=...)`): 5000 stones, 100 gyrations or 200 s of creep. The Burgers values
+must come from the user: the paper's are not available (PLACEHOLDER).
+"""),
+]
+
+
 def main(only=()):
     """Write every notebook, or only those whose names start with one of ``only``."""
     for name, cells in (("01_lee_radok_single_contact", NB01), ("02_binder_film_and_stone", NB02),
                         ("03_weibull_fracture", NB03),
                         ("04_mix_design_and_packing", NB04), ("05_dem_engine", NB05),
-                        ("06_compaction_flow_test", NB06), ("07_gyratory_compaction", NB07)):
+                        ("06_compaction_flow_test", NB06), ("07_gyratory_compaction", NB07),
+                        ("08_creep_and_burgers", NB08)):
         if only and not name.startswith(tuple(only)):
             continue
         nb = nbf.v4.new_notebook()
