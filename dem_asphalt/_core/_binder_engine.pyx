@@ -271,12 +271,12 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
     cdef unsigned char* mv = &moving_flags[0]
     wall_moving(Ap, wim, mv)
     cdef Hist* HWp = &HW
-    # one parallel region for all the steps, three barriers a step (the ends of the three loops,
-    # shared out statically: each thread keeps its particles and pairs from step to step).
-    # Thread 0 moves the walls: the prescribed motion at the start of a step (the kick-drift
-    # loop's barrier then covers it; the pair loop does not read walls), the force-controlled
-    # motion after the particle loop. Every thread reads the same flags after the particle loop's
-    # barrier, so all leave at the same step.
+    # one parallel region for all the steps, two barriers a step (the ends of the pair loop and
+    # of the particle loop, shared out statically: each thread keeps its pairs and particles from
+    # step to step). Thread 0 moves the walls after the particle loop: the force-controlled motion,
+    # then the next step's prescribed motion (the pair loop does not read walls; the particle
+    # loop reads them after the pair loop's barrier). Every thread reads the same flags after the
+    # particle loop's barrier, so all leave at the same step.
     cdef int last = n_steps - 1
     cdef double[::1] turn_rates = array.clone(array.array("d"), 3 * (nw + 1), False)
     A.wall_ndot = &turn_rates[0]

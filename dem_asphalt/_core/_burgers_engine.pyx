@@ -118,7 +118,7 @@ cdef inline void wall_candidates(const Arrays* A, const unsigned char* touch, Py
 
 cdef inline void pair_step(const BG* p, const Arrays* A, double* xi, unsigned char* live,
                            Py_ssize_t c) noexcept nogil:
-    """The force record of pair c (pair_out, pair_ratio) and its spring xi; live[c] = 1 while
+    """The force record of pair c (pair_out, pair_ratio) and its state row (NH); live[c] = 1 while
     those rows may be nonzero (a pair that has not touched since they were zeroed is not read)."""
     cdef Py_ssize_t i = A.pairs[2 * c], j = A.pairs[2 * c + 1], d
     cdef double g[6]
@@ -130,7 +130,7 @@ cdef inline void pair_step(const BG* p, const Arrays* A, double* xi, unsigned ch
     if dx * dx + dy * dy + dz * dz < (ri + rj) * (ri + rj):    # most list pairs do not touch
         delta = pair_geometry(A, i, j, g)
     if delta <= 0.0:
-        # no contact: zero the record and the spring, unless they are zero already (a pair
+        # no contact: zero the record and the state, unless they are zero already (a pair
         # that has not touched since: most of the list; one byte read, no other traffic)
         if live[c]:
             A.pair_ratio[c] = 0.0
@@ -252,15 +252,12 @@ def advance(int n_steps, double dt, double[::1] params, double[::1] gravity, dou
     cdef unsigned char[::1] moving_flags = bytearray(nw + 1)
     cdef unsigned char* mv = &moving_flags[0]
     wall_moving(Ap, wim, mv)
-    # one parallel region for all the steps: the loops are "omp for" (static: each thread keeps
-    # its particles and pairs from step to step), thread 0 does the serial wall work between
-    # barriers, and every thread leaves at the same step (the status it reads after a barrier)
-    # one parallel region for all the steps, three barriers a step (the ends of the three loops,
-    # shared out statically: each thread keeps its particles and pairs from step to step).
-    # Thread 0 moves the walls: the prescribed motion at the start of a step (the kick-drift
-    # loop's barrier then covers it; the pair loop does not read walls), the force-controlled
-    # motion after the particle loop. Every thread reads the same flags after the particle loop's
-    # barrier, so all leave at the same step.
+    # one parallel region for all the steps, two barriers a step (the ends of the pair loop and
+    # of the particle loop, shared out statically: each thread keeps its pairs and particles from
+    # step to step). Thread 0 moves the walls after the particle loop: the force-controlled motion,
+    # then the next step's prescribed motion (the pair loop does not read walls; the particle
+    # loop reads them after the pair loop's barrier). Every thread reads the same flags after the
+    # particle loop's barrier, so all leave at the same step.
     cdef int last = n_steps - 1
     cdef double[::1] turn_rates = array.clone(array.array("d"), 3 * (nw + 1), False)
     A.wall_ndot = &turn_rates[0]
