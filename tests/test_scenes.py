@@ -170,6 +170,16 @@ def test_burgers_creep_keeps_flowing_where_the_new_model_levels_off():
     assert r.checks["particles_outside_mould"] == 0
 
 
+def test_cft_runs_with_the_burgers_law():
+    # the comparison model on the CFT sample: it runs, the strip pushes into the sample (a
+    # positive pressure at the end) and the parameters say which law ran
+    law = BurgersContact(maxwell_modulus=5e7, maxwell_viscosity=5e8, kelvin_modulus=2e7,
+                         kelvin_viscosity=2e7)
+    r = CompactionFlowTest(sma(), 150.0, size="quick", burgers=law).run(progress=False)
+    assert r.parameters["law"] == "burgers"
+    assert r.pressure[-1] > 0 and np.all(np.isfinite(r.pressure))
+
+
 def test_burgers_option_takes_a_burgers_law():
     with pytest.raises(ValueError, match="burgers"):
         GyratoryCompaction(sma(), 150.0, n_stones=20, gyrations=1, burgers="yes").run(progress=False)

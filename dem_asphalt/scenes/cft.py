@@ -65,7 +65,8 @@ class CFTResult:
         out = save_common(self, out_dir, "cft", extra)
         io.write_csv(out / "cft.csv", {"time_s": self.time, "displacement_m": self.displacement,
                                        "pressure_pa": self.pressure, "uplift_m": self.uplift})
-        viz.cft_figure({"new model": (self.displacement, self.pressure, self.uplift)}).savefig(
+        label = "Burgers" if self.parameters.get("law") == "burgers" else "new model"
+        viz.cft_figure({label: (self.displacement, self.pressure, self.uplift)}).savefig(
             out / "pressure_uplift.png", dpi=120)
         return out
 
@@ -73,7 +74,8 @@ class CFTResult:
 class CompactionFlowTest:
     """``CompactionFlowTest(mix, 150).run()``. speed [m/s] of the strip (15 mm/min); travel [m];
     mass_scaling None: from the inertial number at the strip's strain rate v / H and a pressure
-    of 10 kPa (the early test, PHYSICS §10.2)."""
+    of 10 kPa (the early test, PHYSICS §10.2). burgers: a BurgersContact runs the comparison
+    model on the same sample (stone + film radii, no fracture)."""
 
     def __init__(self, mix: MixDesign, temperature_c: float = 150.0, *, size: str = "quick",
                  length: float | None = None, width: float | None = None,
@@ -81,7 +83,7 @@ class CompactionFlowTest:
                  speed: float = 0.25e-3, travel: float | None = None,
                  mass_scaling: float | None = None, dt: float | None = None, seed: int = 2019,
                  binder: bool = True, fracture: bool = True, inertial_target: float = 1e-3,
-                 num_threads: int | None = None):
+                 num_threads: int | None = None, burgers=None):
         if not isinstance(mix, MixDesign):
             raise ValueError(f"mix must be a MixDesign, got {mix!r}")
         d = SIZES[check_size(size)]
@@ -99,6 +101,7 @@ class CompactionFlowTest:
         self.mass_scaling = None if mass_scaling is None else v.positive("mass_scaling", mass_scaling)
         self.dt = None if dt is None else v.positive("dt", dt)
         self.seed, self.binder, self.fracture = seed, binder, fracture
+        self.burgers = burgers          # a BurgersContact: the comparison model on the same sample
         self.inertial_target = v.positive("inertial_target", inertial_target)
         self.num_threads = num_threads
 
@@ -121,7 +124,7 @@ class CompactionFlowTest:
                              container=("box", self.length, self.width), mass_scaling=s,
                              seed=self.seed, extra_walls=[strip], binder=self.binder,
                              fracture=self.fracture, dt=self.dt, num_threads=self.num_threads,
-                             settle_speed=0.1 * self.speed, progress=progress)
+                             settle_speed=0.1 * self.speed, burgers=self.burgers, progress=progress)
         sim, k = smp.sim, smp.extra_walls[0]
         st = sim.state
         under = st.x[:, 0] - st.radius < self.strip_length
