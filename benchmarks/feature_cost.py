@@ -57,7 +57,7 @@ def build(feature, n, threads):
     stone = Stone()
     if feature.startswith("hertz"):
         x, r, vel, width = bed(n, 0.002)
-        mu = 0.5 if "friction" in feature else 0.0
+        mu = 0.0 if "frictionless" in feature else 0.5
         law = HertzMindlin(youngs_modulus=stone.youngs_modulus, poisson_ratio=stone.poisson_ratio,
                            friction=mu)
         st = ParticleState(x, r + T, density=2650, mass_scaling=100, v=vel)
