@@ -1080,13 +1080,157 @@ must come from the user: the paper's are not available (PLACEHOLDER).
 ]
 
 
+NB09 = [
+    md("""
+# 09 — Speed against error: what each lever buys
+
+Every run here trades wall time against some error. For one contact the yardstick is a closed
+form (notebook 01: three ways to evaluate the Lee–Radok integral; notebook 08: the Burgers
+update against its creep and impact solutions); for the engine it is the energy error of a
+collision (notebook 05). For a **granular scene** there is no closed form, and a second
+difficulty: a packing is chaotic — a nanometre-per-second change of the velocities sends the
+stones' rearrangements down another path. So this notebook measures three things on the creep
+test (quick size, 200 SMA11 stones, 600 kPa):
+
+1. the **numerical error** of a lever (time step, mass scaling S), against a run at a finer
+   setting from the *same settled sample*;
+2. the **chaos floor**: the spread of runs from the same sample whose velocities differ by
+   1 nm/s (a numerical error below it cannot be seen, let alone matter);
+3. the **sample-to-sample spread** of three seeds: the statistical error of a 200-stone sample,
+   the yardstick a study has to beat with more stones or more samples.
+
+A lever is worth turning while its error is above the larger of the two floors.
+
+> **Placeholders.** The binder data, the mould diameter, the plate mass and the fines cut-off
+> (4 mm) are PLACEHOLDERs, as in notebooks 06–08; the conclusions are about this quick scene.
+"""),
+    code("""
+%matplotlib inline
+import time
+import numpy as np
+from dem_asphalt import viz
+from dem_asphalt.mix import Gradation, MixDesign
+from dem_asphalt.scenes import CreepTest, copy_sample
+
+mix = MixDesign(Gradation.preset("SMA11"), 0.06, cutoff=4e-3)
+test = CreepTest(mix, 150.0, n_stones=200, hold_time=2.0)
+sample = test.prepare(progress=False)
+dt0, s0 = sample.sim.dt, sample.sim.state.mass_scaling
+
+
+def run(dt_factor=1.0, s_factor=1.0, kick=None):
+    # one creep run from a copy of the settled sample; kick: a seed for a 1 nm/s velocity change
+    smp = copy_sample(sample)
+    smp.sim.set_mass_scaling(s0 * s_factor, dt=dt0 * dt_factor * np.sqrt(s_factor))
+    if kick is not None:
+        smp.sim.state.v[:] += np.random.default_rng(kick).normal(scale=1e-9, size=smp.sim.state.v.shape)
+    t0 = time.perf_counter()
+    r = test.run(progress=False, sample=smp)
+    return r, time.perf_counter() - t0
+"""),
+    md("""
+## 1. The time step
+
+The default step is 0.2 of the stiffness estimate of `critical_time_step` (the stiffest stone
+contact expected). Four runs from the same sample, at 2, 1, ½ and ¼ of it; the ¼ run is the
+reference.
+"""),
+    code("""
+runs = {f: run(dt_factor=f) for f in (2.0, 1.0, 0.5, 0.25)}
+ref = runs[0.25][0]
+
+
+def deviation(r):
+    # the largest difference of the strain curves over the test [%-points]
+    return 100 * np.max(np.abs(np.interp(ref.time, r.time, r.strain) - ref.strain))
+
+
+viz.creep_figure({f"dt x {f:g}": (r.time, r.strain) for f, (r, w) in runs.items()})
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+print(f"default dt = {dt0 * 1e6:.1f} µs, S = {s0:.0f}")
+for f, (r, w) in runs.items():
+    print(f"dt x {f:4.2f}: final strain {100 * r.strain[-1]:.1f} %, largest deviation from dt x 0.25 "
+          f"{deviation(r):.1f} %-points")
+"""),
+    code("""
+base = runs[1.0][1]
+print({f"dt x {f:g}": f"{w / base:.2f} x the wall time of the default" for f, (r, w) in runs.items()})
+"""),
+    md("""
+## 2. The chaos floor and the sample-to-sample spread
+
+Three more runs at the default step, each with the velocities changed by about 1 nm/s, and
+three fresh samples (seeds 1–3, each settled anew):
+"""),
+    code("""
+kicked = [run(kick=k)[0] for k in (1, 2, 3)]
+seeds = [CreepTest(mix, 150.0, n_stones=200, hold_time=2.0, seed=k).run(progress=False) for k in (1, 2, 3)]
+viz.creep_figure({**{f"1 nm/s change {k}": (r.time, r.strain) for k, r in enumerate(kicked, 1)},
+                  **{f"seed {k}": (r.time, r.strain) for k, r in enumerate(seeds, 1)}})
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+default = runs[1.0][0]
+floor = [100 * abs(r.strain[-1] - default.strain[-1]) for r in kicked]
+spread = 100 * np.std([r.strain[-1] for r in seeds], ddof=1)
+print(f"chaos floor: final strains differ by {min(floor):.1f}-{max(floor):.1f} %-points from the unperturbed run")
+print(f"sample-to-sample: final strain {100 * np.mean([r.strain[-1] for r in seeds]):.1f} % "
+      f"± {spread:.1f} %-points (standard deviation of 3 seeds)")
+"""),
+    md("""
+## 3. Mass scaling
+
+S multiplies the inertia of every particle (not its weight), so the stable step grows as
+$\\sqrt S$: here S × 4 (twice the step) and S / 4 (half the step) against the default, each at
+its own default step. Unlike the time step, S changes the physics (the inertial number, PHYSICS
+§10.2), so the finer run is not closer to a converged answer of the same equations: it is closer
+to the quasi-static test.
+"""),
+    code("""
+mass = {q: run(s_factor=q) for q in (4.0, 1.0, 0.25)}
+viz.creep_figure({f"S x {q:g}": (r.time, r.strain) for q, (r, w) in mass.items()})
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+for q, (r, w) in mass.items():
+    print(f"S x {q:4.2f} (S = {r.parameters['mass_scaling']:.0f}, dt = {r.parameters['dt'] * 1e6:.1f} µs): "
+          f"final strain {100 * r.strain[-1]:.1f} %")
+"""),
+    code("""
+print({f"S x {q:g}": f"{w / mass[1.0][1]:.2f} x the wall time" for q, (r, w) in mass.items()})
+"""),
+    md("""
+## What the numbers say
+
+Read the printed tables together (all from fixed seeds, so they repeat exactly):
+
+- **Time step.** Compare each run's deviation from the dt × ¼ run with the chaos floor. Where the
+  default step's deviation is above the floor and the halved step's is not, the default is too
+  coarse *for this scene and measure*, and halving it (twice the cost) is what the result needs;
+  `dt=` or `dt_safety=` of the scenes sets it. The step's cost is linear: each halving doubles it.
+- **Chaos floor and seeds.** The sample-to-sample spread is the error bar of a 200-stone result:
+  a numerical error well below it is paid for and not seen. Beating it takes more stones (the
+  paper's 5000) or more samples — the cost grows with N at a flat cost per particle-step
+  (`benchmarks/engine_scaling.py`).
+- **Mass scaling.** A larger S is cheaper (√S fewer steps) but makes the test more dynamic (the
+  inertial number grows as √S). `benchmarks/gyratory_mass_scaling.py` does the
+  same study on the gyratory compactor; notebook 05 on a slow compression.
+
+The same study at the paper's size is a matter of `size="paper"` and patience (hours per run on
+two cores): the questions are the same, the floors lower.
+"""),
+]
+
+
 def main(only=()):
     """Write every notebook, or only those whose names start with one of ``only``."""
     for name, cells in (("01_lee_radok_single_contact", NB01), ("02_binder_film_and_stone", NB02),
                         ("03_weibull_fracture", NB03),
                         ("04_mix_design_and_packing", NB04), ("05_dem_engine", NB05),
                         ("06_compaction_flow_test", NB06), ("07_gyratory_compaction", NB07),
-                        ("08_creep_and_burgers", NB08)):
+                        ("08_creep_and_burgers", NB08), ("09_speed_against_error", NB09)):
         if only and not name.startswith(tuple(only)):
             continue
         nb = nbf.v4.new_notebook()

@@ -227,9 +227,12 @@ def test_stone_tangential_sticks_then_slips_at_mu_f_stone():
     f_s = hertz(STONE.youngs_modulus, STONE.poisson_ratio, R0S, delta)
     mu_f = 0.7 * f_s
     tmag = res.tangential_magnitude
-    # the stone spring starts at the first step with the stones touching (here: from s = 0)
-    stick = k_ts * s < 0.5 * mu_f
-    np.testing.assert_allclose(tmag[stick], k_ts * s[stick], rtol=1e-9, atol=1e-12)
+    # the spring's stiffness is taken at the step's mid-point overlap: in the first step the
+    # overlap jumps from 0 to h0, its mid-point (h0/2) is below the gap, so the stone spring
+    # starts with the second step (the increment from s[1])
+    expected = k_ts * (s - s[1])
+    stick = (expected < 0.5 * mu_f) & (np.arange(t.size) >= 1)
+    np.testing.assert_allclose(tmag[stick], expected[stick], rtol=1e-9, atol=1e-12)
     assert tmag[-1] == pytest.approx(mu_f, rel=1e-9)   # slip: rescaled exactly to the cap
     assert tmag.max() <= mu_f * (1 + 1e-9)
 

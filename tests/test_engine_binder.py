@@ -129,3 +129,29 @@ def test_a_copy_runs_exactly_like_the_original_and_mass_scaling_can_change_mid_r
     assert twin.time == pytest.approx(t + 10 * 2e-5, rel=1e-12)
     with pytest.raises(ValueError, match="dt"):
         twin.set_mass_scaling(400, dt=1.0)
+
+
+@pytest.mark.parametrize("v0", [0.05, 0.5])
+def test_an_oblique_film_contact_converges_at_second_order_in_dt(v0):
+    # two stones in their films meet obliquely (a tangential speed, the contact normal turning):
+    # positions after a fixed time at dt = 4, 2, 1 us against dt = 0.125 us. Velocity Verlet is
+    # second order, and so must the contact be: the tangential stiffnesses are taken at the
+    # step's mid-point overlap and the shear increment in the mid-step plane (taken at the end
+    # of the step, both gave first order: observed orders 1.05-1.2). Observed orders within 0.15
+    # of 2
+    r = 4e-3
+    law = BinderFilmContact(Stone(), Binder.at_temperature(150).scaled(0.43), T)
+
+    def end(dt):
+        x = np.array([[0, 0, 0], [2 * (r + T) - 1e-6, 0, 0.0]])
+        st = ParticleState.from_stones(x, np.array([r, r]), T, density=2650, mass_scaling=300,
+                                       v=np.array([[v0 / 2, 0, 0], [-v0 / 2, 0.01, 0]]))
+        sim = Simulation(st, law, dt=dt, gravity=(0, 0, 0), skin=1e-3)
+        sim.advance(int(round(2e-3 / dt)))
+        assert np.any(sim.pair_tangential != 0) and np.any(sim.pair_forces[:, 0] != 0)
+        return sim.state.x.copy()
+
+    ref = end(1.25e-7)
+    errs = np.array([np.abs(end(dt) - ref).max() for dt in (4e-6, 2e-6, 1e-6)])
+    orders = np.log2(errs[:-1] / errs[1:])
+    assert np.all(np.abs(orders - 2.0) < 0.15), (errs, orders)

@@ -189,7 +189,9 @@ def test_fracture_factor_reduces_the_stone_tangential_stiffness():
     g, nu = Stone().shear_modulus, Stone().poisson_ratio
     g_star = 1 / ((2 - nu) / (0.25 * g) + (2 - nu) / g)
     k_ts = 8 * g_star * math.sqrt(r / 2 * delta)
-    np.testing.assert_allclose(res.tangential_magnitude[1:], k_ts * s[1:], rtol=1e-9)
+    # the overlap jumps from 0 in the first step, whose mid-point overlap is below the gap: the
+    # stone spring takes the increments from the second step on (test_binder_film)
+    np.testing.assert_allclose(res.tangential_magnitude[2:], k_ts * (s[2:] - s[1]), rtol=1e-9)
 
 
 def test_a_compressed_plane_closes_only_if_its_contacts_stay_within_the_critical_force():

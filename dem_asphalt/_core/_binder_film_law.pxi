@@ -1,7 +1,7 @@
 # The binder-film contact law for one contact (included by the kernels that use it).
 # Equations: dem_asphalt/contacts/binder_film.py.
 
-from libc.math cimport sqrt, M_PI
+from libc.math cimport M_PI, cbrt, sqrt
 
 
 cdef struct Law:
@@ -35,6 +35,7 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
     cdef Py_ssize_t i, nb = L.nb
     cdef double tb, ri, rj, rb, rs, u, du, s, f_lr, f_b, delta, a_s, f_s, e_star
     cdef double c, w0, w1, w2, inv, dn, d0, d1, d2, kb, g_star, kts, mag, cap, scale
+    cdef double hm = hk, dm, hq
     cdef int touch, was_touching, has_prev = 0
     if L.tangential and hk > 0.0:
         has_prev = nprev[0] != 0.0 or nprev[1] != 0.0 or nprev[2] != 0.0
@@ -78,6 +79,11 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
     if L.has_film:
         u = hk * sqrt(hk)
         du = u - uk[0]
+        # the step's mid-point overlap (h_prev from u_prev = h_prev^{3/2}; a new contact: 0):
+        # the tangential stiffnesses below are taken there, so that the incremental springs
+        # T += k(h) ds are integrated to second order in dt like the motion
+        hq = cbrt(uk[0])
+        hm = 0.5 * (hq * hq + hk)
         s = 0.0
         for i in range(nb):
             qk[i] = e_i[i] * qk[i] + g_i[i] * phi_i[i] * du
@@ -115,15 +121,30 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
                     rotate(&tbr[3 * i], c, w0, w1, w2, inv)
             if was_touching:
                 rotate(ts, c, w0, w1, w2, inv)
-        dn = dsk[0] * nk[0] + dsk[1] * nk[1] + dsk[2] * nk[2]
-        d0 = dsk[0] - dn * nk[0]
-        d1 = dsk[1] - dn * nk[1]
-        d2 = dsk[2] - dn * nk[2]
+        # the tangential part of ds: first in the mid-step plane (normal m/|m|, m = n_prev + n,
+        # |m|^2 = 2 (1 + c): the step's motion happened while the normal turned), then in the
+        # plane of n; with n alone, the normal motion of a turning contact leaks into the shear
+        # at first order in dt
+        d0 = dsk[0]
+        d1 = dsk[1]
+        d2 = dsk[2]
+        if has_prev:
+            w0 = nprev[0] + nk[0]
+            w1 = nprev[1] + nk[1]
+            w2 = nprev[2] + nk[2]
+            dn = 0.5 * inv * (d0 * w0 + d1 * w1 + d2 * w2)
+            d0 = d0 - dn * w0
+            d1 = d1 - dn * w1
+            d2 = d2 - dn * w2
+        dn = d0 * nk[0] + d1 * nk[1] + d2 * nk[2]
+        d0 = d0 - dn * nk[0]
+        d1 = d1 - dn * nk[1]
+        d2 = d2 - dn * nk[2]
         if L.has_film:
             if L.mindlin:
-                kb = L.mindlin_factor * sqrt(rb * hk)
+                kb = L.mindlin_factor * sqrt(rb * hm)
             else:
-                kb = L.area_factor * rb * hk
+                kb = L.area_factor * rb * hm
             tinf[0] = tinf[0] + kb * L.g_inf * d0
             tinf[1] = tinf[1] + kb * L.g_inf * d1
             tinf[2] = tinf[2] + kb * L.g_inf * d2
@@ -133,7 +154,8 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
                 tbr[3 * i + 2] = e_i[i] * tbr[3 * i + 2] + kb * (g_i[i] * phi_i[i]) * d2
         if touch:
             g_star = ps[0] * ps[1] / (L.g_s * ps[1] + L.g_o * ps[0])
-            kts = 8.0 * g_star * a_s
+            dm = hm - L.gap          # the mid-point stone overlap (as the binder's, above)
+            kts = 8.0 * g_star * sqrt(rs * dm) if dm > 0.0 else 0.0
             if not was_touching:   # the stone spring starts when the stones first touch
                 ts[0] = 0.0
                 ts[1] = 0.0

@@ -388,6 +388,9 @@ def _step_numpy(law: BinderFilmContact, wall, e_i, phi_i, h, r, psi, ds, normal,
     if law.has_film:
         u = hp * np.sqrt(hp)
         du = u - hist.u_prev
+        # the step's mid-point overlap (h_prev = u_prev^{2/3}; a new contact: 0): the
+        # tangential stiffnesses are taken there (second order in dt for T += k(h) ds)
+        h_mid = 0.5 * (np.cbrt(hist.u_prev) ** 2 + hp)
         hist.q[:] = np.where(active[:, None], e_i * hist.q + g_i * phi_i * du[:, None], 0.0)
         f_lr = law.prefactor(wall) * np.sqrt(r_b) * (g_inf * u + hist.q.sum(axis=1))
         hist.u_prev[:] = u
@@ -402,6 +405,7 @@ def _step_numpy(law: BinderFilmContact, wall, e_i, phi_i, h, r, psi, ds, normal,
         f_b = np.where(active, f_b, 0.0)
     else:
         f_b = np.zeros_like(h)
+        h_mid = hp            # no film: the previous overlap is not kept
 
     # stones: Hertz once h exceeds the gap
     delta = hp - law.stone_gap(wall)
@@ -426,10 +430,14 @@ def _step_numpy(law: BinderFilmContact, wall, e_i, phi_i, h, r, psi, ds, normal,
             hist.t_inf[rot] = _rotate_frame(hist.t_inf[rot], n_old[rot], n_new[rot])
             hist.t_branch[rot] = _rotate_frame(hist.t_branch[rot], n_old[rot], n_new[rot])
             hist.t_stone[rot] = _rotate_frame(hist.t_stone[rot], n_old[rot], n_new[rot])
-        dst = ds - np.sum(ds * n_new, axis=1)[:, None] * n_new  # tangential part only
+        # tangential part only: first in the mid-step plane (normal along n_old + n_new: the
+        # step's motion happened while the normal turned), then in the plane of n_new
+        m = n_old + n_new
+        dst = ds - (np.sum(ds * m, axis=1) / np.sum(m * m, axis=1))[:, None] * m
+        dst = dst - np.sum(dst * n_new, axis=1)[:, None] * n_new
         dst = np.where(active[:, None], dst, 0.0)
         if law.has_film:
-            a2 = r_b * hp
+            a2 = r_b * h_mid
             if law.binder_tangential == "area":
                 sheared = t if wall else 2.0 * t
                 k = law.tangential_coefficient * math.pi * a2 / sheared
@@ -442,7 +450,8 @@ def _step_numpy(law: BinderFilmContact, wall, e_i, phi_i, h, r, psi, ds, normal,
         g_star = 1.0 / (g_s / psi[:, 0] + g_o / psi[:, 1])
         new_touch = touch & (hist.touching == 0)
         hist.t_stone[new_touch | ~touch] = 0.0
-        hist.t_stone += (8.0 * g_star * a_s)[:, None] * np.where(touch[:, None], dst, 0.0)
+        a_mid = np.sqrt(r_s * np.maximum(h_mid - law.stone_gap(wall), 0.0))
+        hist.t_stone += (8.0 * g_star * a_mid)[:, None] * np.where(touch[:, None], dst, 0.0)
         mag = np.linalg.norm(hist.t_stone, axis=1)
         cap = law.friction * f_s
         slip = mag > cap

@@ -4,8 +4,8 @@ from .cft import CFTResult, CompactionFlowTest
 from .creep import CreepResult, CreepTest
 from .gyratory import GyratoryCompaction, GyratoryResult
 from .packing import SettleResult, random_gas, settle
-from .sample import Sample, inertial_number, prepare_sample, quasi_static_mass_scaling
+from .sample import Sample, copy_sample, inertial_number, prepare_sample, quasi_static_mass_scaling
 
-__all__ = ["CFTResult", "CompactionFlowTest", "CreepResult", "CreepTest", "GyratoryCompaction",
+__all__ = ["CFTResult", "CompactionFlowTest", "CreepResult", "CreepTest", "GyratoryCompaction", "copy_sample",
            "GyratoryResult", "Sample", "SettleResult", "inertial_number", "prepare_sample",
            "quasi_static_mass_scaling", "random_gas", "settle"]

@@ -63,12 +63,19 @@ class CreepTest:
         self.size = size
         self.hold_time = v.positive("hold_time", HOLD[size] if hold_time is None else hold_time)
 
-    def run(self, progress: bool = True) -> CreepResult:
+    def prepare(self, progress: bool = True) -> Sample:
+        """The settled sample (what ``run`` starts from); ``copy_sample`` gives independent copies,
+        so that one sample can be run with several time steps or mass scalings."""
+        return self._g._prepare(progress, tilt=0.0)
+
+    def run(self, progress: bool = True, sample: Sample | None = None) -> CreepResult:
+        """Prepare (or take ``sample`` from ``prepare``; it is used up) and run the test, at the
+        sample's time step and mass scaling (change them with ``sample.sim.set_mass_scaling``)."""
         from tqdm.auto import tqdm
 
         g = self._g
         t_start = time.perf_counter()
-        smp = g._prepare(progress, tilt=0.0)
+        smp = g._prepare(progress, tilt=0.0) if sample is None else sample
         sim, k = smp.sim, smp.extra_walls[0]
         area = math.pi / 4.0 * g.diameter**2
         place_plate(smp, g.diameter, 0.0)
@@ -98,6 +105,7 @@ class CreepTest:
                   "diameter_placeholder": True, "pressure_pa": g.pressure, "ramp_time_s": g.ramp_time,
                   "ramp_placeholder": True, "hold_time_s": self.hold_time,
                   "plate_mass_kg": 1.0 / sim._wall_inv_mass[k], "plate_mass_placeholder": True,
-                  "initial_height_m": h0, **smp.parameters}
+                  "initial_height_m": h0, **smp.parameters,
+                  "dt": sim.dt, "mass_scaling": sim.state.mass_scaling}    # as run (a sample may be re-timed)
         return CreepResult(out["time"], (h0 - out["height"]) / h0, out["height"], out["pressure"],
                            params, checks, smp, time.perf_counter() - t_start)

@@ -172,6 +172,15 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
                   sim.state.x.copy())
 
 
+def copy_sample(sample: Sample) -> Sample:
+    """An independent copy of a prepared sample (its simulation through an in-memory checkpoint,
+    bit for bit): one settled sample can then be run several ways."""
+    import copy
+    import dataclasses
+
+    return dataclasses.replace(sample, sim=sample.sim.copy(), parameters=copy.deepcopy(sample.parameters))
+
+
 def save_common(result, out_dir, scene: str, extra: dict | None = None):
     """What every scene writes: parameters.json (every parameter, the checks, the wall time and
     ``extra``), settled.vtk and final.vtk (particles for ParaView) and sample.png; returns the
