@@ -1206,10 +1206,14 @@ print({f"S x {q:g}": f"{w / mass[1.0][1]:.2f} x the wall time" for q, (r, w) in 
 
 Read the printed tables together (all from fixed seeds, so they repeat exactly):
 
-- **Time step.** Compare each run's deviation from the dt × ¼ run with the chaos floor. Where the
-  default step's deviation is above the floor and the halved step's is not, the default is too
-  coarse *for this scene and measure*, and halving it (twice the cost) is what the result needs;
-  `dt=` or `dt_safety=` of the scenes sets it. The step's cost is linear: each halving doubles it.
+- **Time step.** Compare each run's deviation from the dt × ¼ run with the chaos floor. Here
+  every step from ½ to 2 × the default stays within the floor (the creep curve moves in steps:
+  each is a stone chain giving way, and *when* it gives way is what a nanometre per second
+  changes): a finer step than the default buys nothing visible for this measure, at linear
+  cost (each halving doubles the wall time). The engine's contact updates are second order in
+  dt (tests/test_engine_binder.py); an earlier version took the tangential stiffness at the
+  end of each step, was first order, and moved the quick gyratory's voids after the ramp by
+  1.4 %-points per halving of dt — a study like this one is how such a defect shows.
 - **Chaos floor and seeds.** The sample-to-sample spread is the error bar of a 200-stone result:
   a numerical error well below it is paid for and not seen. Beating it takes more stones (the
   paper's 5000) or more samples — the cost grows with N at a flat cost per particle-step
