@@ -33,6 +33,11 @@ def add_arguments(p, scene: str) -> None:
                    help="mass scaling S (default: from the inertial number, PHYSICS §10.2)")
     p.add_argument("--seed", type=int, default=2019, help="seed of the stones, gas and strengths")
     p.add_argument("--threads", type=int, default=None, help="OpenMP threads")
+    p.add_argument("--burgers", type=float, nargs=4, default=None,
+                   metavar=("E_M", "ETA_M", "E_K", "ETA_K"),
+                   help="run the Burgers comparison model instead of the binder-film law, with these "
+                        "Maxwell and Kelvin moduli [Pa] and viscosities [Pa s] (PLACEHOLDER values: "
+                        "the paper's are not available; notebook 08 uses 5e7 5e8 2e7 2e7)")
     if scene == "gyratory":
         p.add_argument("--gyrations", type=int, default=None, help="gyrations (quick 5, paper 100)")
         p.add_argument("--diameter", type=float, default=None,
@@ -58,6 +63,12 @@ def run(args, out: Path, extra: dict):
     mix = _mix(args)
     common = {"size": args.size, "n_stones": args.stones, "mass_scaling": args.mass_scaling,
               "seed": args.seed, "num_threads": args.threads}
+    if args.burgers is not None:
+        from .contacts import BurgersContact
+
+        e_m, eta_m, e_k, eta_k = args.burgers
+        common["burgers"] = BurgersContact(maxwell_modulus=e_m, maxwell_viscosity=eta_m,
+                                           kelvin_modulus=e_k, kelvin_viscosity=eta_k)
     if args.scene == "gyratory":
         res = GyratoryCompaction(mix, args.temperature, gyrations=args.gyrations,
                                  diameter=None if args.diameter is None else args.diameter * 1e-3,

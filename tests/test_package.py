@@ -74,6 +74,19 @@ def test_gyratory_command_writes_a_results_folder(tmp_path, capsys):
     assert "air voids after 1 gyrations" in capsys.readouterr().out
 
 
+def test_creep_command_runs_the_burgers_comparison(tmp_path, capsys):
+    matplotlib.use("Agg")
+    out = tmp_path / "creep"
+    assert main(["creep", "--stones", "60", "--hold", "0.5", "--diameter", "40",
+                 "--burgers", "5e7", "5e8", "2e7", "2e7", "--out", str(out)]) == 0
+    params = json.loads((out / "parameters.json").read_text())
+    assert params["law"] == "burgers" and params["burgers_placeholder"] is True
+    assert params["burgers"]["maxwell_viscosity"] == pytest.approx(5e8)
+    assert (out / "strain.png").stat().st_size > 0
+    with pytest.raises(ValueError, match="maxwell_modulus"):
+        main(["creep", "--out", str(tmp_path / "bad"), "--burgers", "0", "5e8", "2e7", "2e7"])
+
+
 def test_scene_commands_reject_bad_input(tmp_path):
     with pytest.raises(ValueError, match="gyrations"):
         main(["gyratory", "--out", str(tmp_path), "--gyrations", "0"])
