@@ -82,8 +82,9 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
         # the step's mid-point overlap (h_prev from u_prev = h_prev^{3/2}; a new contact: 0):
         # the tangential stiffnesses below are taken there, so that the incremental springs
         # T += k(h) ds are integrated to second order in dt like the motion
-        hq = cbrt(uk[0])
-        hm = 0.5 * (hq * hq + hk)
+        if L.tangential:
+            hq = cbrt(uk[0])
+            hm = 0.5 * (hq * hq + hk)
         s = 0.0
         for i in range(nb):
             qk[i] = e_i[i] * qk[i] + g_i[i] * phi_i[i] * du
