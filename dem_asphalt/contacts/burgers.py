@@ -134,7 +134,7 @@ class BurgersContact:
         NumPy reference runs). Returns normal = binder = F_n (the whole contact is the
         viscoelastic unit), stone = 0, tangential = F_t (the force along the slip)."""
         r = np.asarray(radii, dtype=float)
-        rbar = r[:, 0] if wall else 0.5 * (r[:, 0] + r[:, 1])
+        rbar = self.mean_radius(r[:, 0], None if wall else r[:, 1])
         f = self.step(history, h, dt, rbar=rbar, ds=ds if len(ds) else None,
                       normal=normal if len(normal) else None)
         fn = history.normal_force.copy()

@@ -161,8 +161,7 @@ def _recoverable_energy(law, h, radii, psi, hist, f_stone, wall) -> float:
     if h <= 0:
         return 0.0
     if hasattr(law, "elastic_energy"):       # Burgers: the energy in its springs
-        rbar = radii[0] if wall else 0.5 * (radii[0] + radii[1])
-        return float(law.elastic_energy(hist, rbar)[0])
+        return float(law.elastic_energy(hist, law.mean_radius(radii[0], None if wall else radii[1]))[0])
     e = 0.0
     delta = h - law.stone_gap(wall)
     if delta > 0:
