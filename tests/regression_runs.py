@@ -1,0 +1,100 @@
+"""The stored regression tier: one small seeded run per law whose end state is committed under
+tests/data/ and compared bit for bit by test_regression.py.
+
+A regression run is not a physics test (the physics tests hold the references); it guards a
+refactor: the same inputs through the same arithmetic must give the same bits. When a change
+alters the arithmetic on purpose, regenerate the files and say in the commit which run changed
+and why:
+
+    python tests/regression_runs.py          # rewrites tests/data/regression_*.npz
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from dem_asphalt.contacts import BinderFilmContact, BurgersContact
+from dem_asphalt.contacts.hertz_mindlin import HertzMindlin
+from dem_asphalt.engine import ParticleState, PlaneWall, Simulation, open_box
+from dem_asphalt.fracture import StoneFracture
+from dem_asphalt.materials import Binder, Stone
+
+DATA = Path(__file__).parent / "data"
+
+
+def _lattice(seed, side, pitch, r_lo, r_hi, jitter):
+    rng = np.random.default_rng(seed)
+    n = side**3
+    grid = np.stack(np.meshgrid(*[np.arange(side)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    x = (grid + 0.5) * pitch + rng.uniform(-jitter, jitter, (n, 3))
+    return x, rng.uniform(r_lo, r_hi, n)
+
+
+def hertz_pour() -> Simulation:
+    """125 spheres of the peers' material poured into an open box (friction, rebuilds)."""
+    x, r = _lattice(11, 5, 2.4e-3, 0.8e-3, 1.1e-3, 2e-4)
+    st = ParticleState(x, r, density=2500.0)
+    sim = Simulation(st, HertzMindlin(), dt=2e-6, walls=open_box(5 * 2.4e-3), skin=2e-4)
+    sim.advance(40_000)
+    return sim
+
+
+def binder_compression() -> Simulation:
+    """64 binder-coated stones under a force-controlled lid; four weak stones fracture."""
+    t = 0.5e-3
+    law = BinderFilmContact(Stone(), Binder.at_temperature(150).scaled(0.43), t, surface_energy=20.0)
+    x, r = _lattice(6, 4, 9.5e-3, 2.5e-3, 3.5e-3, 2e-4)
+    st = ParticleState.from_stones(x, r, t, density=2650, mass_scaling=100)
+    w = 4 * 9.5e-3
+    lid = PlaneWall((0, 0, w), (0, 0, -1), mass=0.05, force=(0, 0, -20.0))
+    strength = np.full(x.shape[0], 1e12)
+    strength[[0, 4, 8, 12]] = 5e6
+    sim = Simulation(st, law, dt=4e-6, walls=open_box(w) + [lid], skin=1e-3,
+                     fracture=StoneFracture(), strength=strength, fracture_every=20)
+    sim.advance(14_000)
+    return sim
+
+
+def burgers_creep() -> Simulation:
+    """27 particles under a force-controlled plate with the Burgers law (creep, with slider)."""
+    law = BurgersContact(maxwell_modulus=5e7, maxwell_viscosity=5e8, kelvin_modulus=2e7,
+                         kelvin_viscosity=2e7, friction=0.5)
+    x, r = _lattice(3, 3, 6e-3, 2.6e-3, 2.9e-3, 1e-4)
+    st = ParticleState(x, r, density=2650, mass_scaling=10)
+    w = 3 * 6e-3
+    plate = PlaneWall((0, 0, w), (0, 0, -1), mass=0.02, force=(0, 0, -5.0))
+    sim = Simulation(st, law, dt=2e-6, walls=open_box(w) + [plate], skin=5e-4)
+    sim.advance(60_000)
+    return sim
+
+
+RUNS = {"hertz_pour": hertz_pour, "binder_compression": binder_compression,
+        "burgers_creep": burgers_creep}
+
+
+def end_state(sim: Simulation) -> dict:
+    """What a run ends with: particles, walls, the contact list and every history row."""
+    s = sim.state
+    out = {"x": s.x, "v": s.v, "omega": s.omega, "force": sim.force, "torque": sim.torque,
+           "pairs": sim.pairs, "rebuilds": np.array(sim.rebuilds),
+           "wall_point": np.array([sim.wall_position(k) for k in range(len(sim.walls))]),
+           "wall_velocity": np.array([sim.wall_velocity(k) for k in range(len(sim.walls))]),
+           "wall_force": np.array([sim.wall_force(k) for k in range(len(sim.walls))]),
+           "work_walls": np.array(sim.energy()["work_walls"]),
+           "fracture_count": sim.fracture_state.count,
+           "fracture_events": np.array(sim.fracture_events, dtype=np.int64).reshape(-1, 2)}
+    out.update({"pair_" + k: a for k, a in sim.contacts.arrays.items()})
+    return {k: np.asarray(a) for k, a in out.items()}
+
+
+def main():
+    DATA.mkdir(exist_ok=True)
+    for name, run in RUNS.items():
+        np.savez_compressed(DATA / f"regression_{name}.npz", **end_state(run()))
+        print("wrote", DATA / f"regression_{name}.npz")
+
+
+if __name__ == "__main__":
+    main()
