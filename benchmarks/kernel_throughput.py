@@ -27,7 +27,7 @@ def run(law, m, tangential, backend, threads, repeats=15):
     normal = n if tangential else np.zeros((0, 3))
     ds = rng.normal(scale=1e-7, size=(m, 3)) if tangential else np.zeros((0, 3))
     out = ContactForces.empty(m)   # reused output buffers, as an engine keeps them
-    step = lambda: law._advance(hist, h, 1e-5, r, psi, ds, normal, False, backend, threads, out)  # noqa: E731
+    step = lambda: law.contact_step(hist, h, 1e-5, r, psi, ds, normal, False, backend, threads, out)  # noqa: E731
     step()
     return m / median_time(step, repeats)
 

@@ -35,11 +35,9 @@ def top_surface(z, radius, k: int = 10) -> float:
 
 
 def normalised_contact_forces(sim) -> np.ndarray:
-    """F / R0s^2 [Pa] of every compressive particle-particle contact of a binder-film run,
-    ascending (the total normal force: binder and stone parts)."""
-    if not getattr(sim, "_binder", False):
-        raise ValueError("normalised_contact_forces needs a binder-film simulation")
-    f = sim.pair_forces[:, 0]
+    """F / R0s^2 [Pa] of every compressive particle-particle contact, ascending (the total normal
+    force of the law: binder and stone parts for the binder film; R0s from the stone radii)."""
+    f = sim.pair_normal_forces()
     rs = sim.state.stone_radius
     i, j = sim.pairs[:, 0], sim.pairs[:, 1]
     r0 = rs[i] * rs[j] / (rs[i] + rs[j])

@@ -261,7 +261,7 @@ def diametral_compression(law, times, penetration, *, radius: float, neighbour_r
         psi_mid = fracture.factors(state, 0, dirs, stress)
         psi = np.stack([psi_mid, np.ones(2)], axis=1)
         hk = np.full(2, h[k])
-        out = law._advance(hist, hk, times[k] - times[k - 1], radii, psi, empty, empty, False, backend, 1)
+        out = law.contact_step(hist, hk, times[k] - times[k - 1], radii, psi, empty, empty, False, backend, 1)
         # forces on the middle stone: each contact pushes it away from the neighbour
         f_on = -out.normal[:, None] * dirs
         offsets = dirs * (r + law.film_thickness - 0.5 * hk[:, None])

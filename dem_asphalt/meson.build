@@ -22,6 +22,7 @@ py.install_sources(
   'contacts/simulate.py',
   'contacts/hertz_mindlin.py',
   'contacts/burgers.py',
+  'contacts/protocol.py',
   subdir: 'dem_asphalt/contacts')
 
 py.install_sources(
@@ -29,6 +30,11 @@ py.install_sources(
   'engine/neighbours.py',
   'engine/contact_table.py',
   'engine/simulation.py',
+  'engine/state.py',
+  'engine/walls.py',
+  'engine/context.py',
+  'engine/checkpoint.py',
+  'engine/fracture_checks.py',
   subdir: 'dem_asphalt/engine')
 
 py.install_sources(

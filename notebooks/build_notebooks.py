@@ -1004,7 +1004,7 @@ for v0 in (0.02, 0.2, 2.0):
     t_in = None
     for _ in range(3000):
         sim.advance(1)
-        loaded = bool(sim.xi[:, 0].any())
+        loaded = bool(sim.contacts["xi"][:, 0].any())
         t_in = sim.time if loaded and t_in is None else t_in
         if t_in is not None and not loaded:
             break

@@ -141,7 +141,7 @@ def test_one_and_two_threads_are_bitwise_identical():
     assert a.rebuilds > 1
     np.testing.assert_array_equal(a.state.x, b.state.x)
     np.testing.assert_array_equal(a.state.omega, b.state.omega)
-    np.testing.assert_array_equal(a.xi, b.xi)
+    np.testing.assert_array_equal(a.contacts["xi"], b.contacts["xi"])
 
 
 def test_no_particle_escapes_the_box():
@@ -163,9 +163,9 @@ def test_history_survives_rebuilds():
                 sim._rebuild()
         return sim
     a, b = shear(False), shear(True)
-    assert np.any(a.xi != 0)
+    assert np.any(a.contacts["xi"] != 0)
     np.testing.assert_array_equal(a.state.x, b.state.x)
-    np.testing.assert_array_equal(a.xi, b.xi)
+    np.testing.assert_array_equal(a.contacts["xi"], b.contacts["xi"])
 
 
 def test_checkpoint_resume_is_bitwise(tmp_path):
@@ -176,10 +176,10 @@ def test_checkpoint_resume_is_bitwise(tmp_path):
     resumed.advance(1000)
     np.testing.assert_array_equal(resumed.state.x, ref.state.x)
     np.testing.assert_array_equal(resumed.state.v, ref.state.v)
-    # the wall rows and their flags (rebuilt from the rows on loading) agree too
-    assert np.count_nonzero(ref._wall_touch) > 0
-    np.testing.assert_array_equal(resumed.wall_xi, ref.wall_xi)
-    np.testing.assert_array_equal(resumed._wall_touch, ref._wall_touch)
+    # the wall rows and their flags (saved with the walls) agree too
+    assert np.count_nonzero(ref.walls.touch) > 0
+    np.testing.assert_array_equal(resumed.wall_rows["xi"], ref.wall_rows["xi"])
+    np.testing.assert_array_equal(resumed.walls.touch, ref.walls.touch)
 
 
 def test_particle_in_a_corner_of_three_walls():

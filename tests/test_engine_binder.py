@@ -26,7 +26,7 @@ def test_particle_on_a_film_settles_where_the_relaxed_film_carries_its_weight():
     h_eq = (weight / (16 / 3 * math.sqrt(r + T) * BINDER.long_time_modulus)) ** (2 / 3)
     h = st.radius[0] - st.x[0, 2]
     assert h == pytest.approx(h_eq, rel=5e-3)               # residual oscillation after 1 s
-    assert sim.wall_forces[0, 0] == pytest.approx(weight, rel=5e-3)
+    assert sim.wall_rows["forces"][0, 0] == pytest.approx(weight, rel=5e-3)
     assert h < T                                            # the stone never reaches the wall
 
 
@@ -40,8 +40,8 @@ def test_engine_pair_force_equals_the_single_contact_driver():
                                    v=np.array([[5e-3, 0, 0], [-5e-3, 0, 0]]))
     sim = Simulation(st, LAW, dt=2e-5, gravity=(0, 0, 0), skin=2e-3)
     rec = sim.run(steps=11_000, record_every=1, progress=False, recorders={
-        "h": lambda s: s._pair_overlaps()[0] if s.pairs.shape[0] else -1.0,
-        "f": lambda s: s.pair_forces[0, 0] if s.pairs.shape[0] else 0.0})
+        "h": lambda s: s.pair_overlaps()[0] if s.pairs.shape[0] else -1.0,
+        "f": lambda s: s.contacts["forces"][0, 0] if s.pairs.shape[0] else 0.0})
     assert rec["h"].max() > 2 * T                          # through the films into stone contact
     ref = simulate_contact(LAW, rec["time"], rec["h"], stone_radii=(r_i, r_j))
     np.testing.assert_allclose(rec["f"], ref.normal_force, rtol=1e-9, atol=1e-12)
@@ -60,9 +60,9 @@ def test_binder_pour_is_bitwise_identical_for_one_and_two_threads():
         sim.advance(30_000)
         return sim
     a, b = pour(1), pour(2)
-    assert a.rebuilds > 1 and np.count_nonzero(a.pair_forces[:, 0]) > 10
+    assert a.rebuilds > 1 and np.count_nonzero(a.contacts["forces"][:, 0]) > 10
     np.testing.assert_array_equal(a.state.x, b.state.x)
-    np.testing.assert_array_equal(a.pair_history.q, b.pair_history.q)
+    np.testing.assert_array_equal(a.contacts["q"], b.contacts["q"])
 
 
 def test_binder_engine_rejects_inconsistent_particles():
@@ -102,7 +102,7 @@ def test_binder_checkpoint_with_fracture_and_a_loaded_lid_resumes_bitwise(tmp_pa
     # the critical force (StoneFracture.may_close) keeps the bed at compaction speeds
     assert np.linalg.norm(ref.state.v, axis=1).max() < 2.0
     np.testing.assert_array_equal(resumed.state.x, ref.state.x)
-    np.testing.assert_array_equal(resumed.pair_history.q, ref.pair_history.q)
+    np.testing.assert_array_equal(resumed.contacts["q"], ref.contacts["q"])
     np.testing.assert_array_equal(resumed.wall_velocity(5), ref.wall_velocity(5))
     assert resumed.fracture_events == ref.fracture_events
     assert resumed.energy()["work_walls"] == ref.energy()["work_walls"]
@@ -148,7 +148,7 @@ def test_an_oblique_film_contact_converges_at_second_order_in_dt(v0):
                                        v=np.array([[v0 / 2, 0, 0], [-v0 / 2, 0.01, 0]]))
         sim = Simulation(st, law, dt=dt, gravity=(0, 0, 0), skin=1e-3)
         sim.advance(int(round(2e-3 / dt)))
-        assert np.any(sim.pair_tangential != 0) and np.any(sim.pair_forces[:, 0] != 0)
+        assert np.any(sim.contacts["tangential_force"] != 0) and np.any(sim.contacts["forces"][:, 0] != 0)
         return sim.state.x.copy()
 
     ref = end(1.25e-7)

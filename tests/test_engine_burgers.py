@@ -36,7 +36,7 @@ def test_head_on_impact_gives_the_exact_restitution_and_contact_time(v0):
     t_in = t_out = None
     for _ in range(3000):
         sim.advance(1)
-        loaded = bool(sim.xi[:, 0].any())       # F_n > 0 (it ends at 0: no tension)
+        loaded = bool(sim.contacts["xi"][:, 0].any())       # F_n > 0 (it ends at 0: no tension)
         if loaded and t_in is None:
             t_in = sim.time
         if t_in is not None and not loaded:
@@ -109,11 +109,11 @@ def _bed(threads=1, n=150, steps=4000, law=None):
 def test_one_and_two_threads_are_bitwise_identical():
     a, _ = _bed(threads=1)
     b, _ = _bed(threads=2)
-    assert a.rebuilds > 1 and np.count_nonzero(a.xi[:, 3:6]) > 0
+    assert a.rebuilds > 1 and np.count_nonzero(a.contacts["xi"][:, 3:6]) > 0
     np.testing.assert_array_equal(a.state.x, b.state.x)
     np.testing.assert_array_equal(a.state.omega, b.state.omega)
-    np.testing.assert_array_equal(a.xi, b.xi)
-    np.testing.assert_array_equal(a.wall_xi, b.wall_xi)
+    np.testing.assert_array_equal(a.contacts["xi"], b.contacts["xi"])
+    np.testing.assert_array_equal(a.wall_rows["xi"], b.wall_rows["xi"])
 
 
 def test_checkpoint_resume_is_bitwise_and_the_bed_stays_in_the_box(tmp_path):
@@ -123,7 +123,7 @@ def test_checkpoint_resume_is_bitwise_and_the_bed_stays_in_the_box(tmp_path):
     resumed = Simulation.load_checkpoint(tmp_path / "cp.npz", sim.law, sim.walls)
     resumed.advance(2000)
     np.testing.assert_array_equal(resumed.state.x, ref.state.x)
-    np.testing.assert_array_equal(resumed.wall_xi, ref.wall_xi)
+    np.testing.assert_array_equal(resumed.wall_rows["xi"], ref.wall_rows["xi"])
     x = ref.state.x
     assert np.all(x[:, 2] > 0) and np.all((x[:, 0] > 0) & (x[:, 0] < w))
     with pytest.raises(ValueError, match="law"):
@@ -141,7 +141,7 @@ def test_energy_bookkeeping_of_an_impact():
     sim.advance(int(0.5 * tc_ref / dt))
     assert sim.energy()["elastic"] > 0.1 * 0.5 * 1e-3 * v0**2
     sim.advance(int(1.5 * tc_ref / dt))
-    assert not sim.xi.any()                      # parted: the contact has reset
+    assert not sim.contacts["xi"].any()                      # parted: the contact has reset
     e = sim.energy()
     assert e["elastic"] == 0.0
     assert e["dissipated"] == pytest.approx(0.5 * 1e-3 * v0**2 * (1 - e_ref**2), rel=1e-2)
@@ -187,7 +187,7 @@ def test_bad_input_with_the_burgers_law():
     from dem_asphalt.fracture import StoneFracture
 
     st = ParticleState(np.array([[0, 0, 0], [3 * R, 0, 0.0]]), np.array([R, R]), density=DENSITY)
-    with pytest.raises(ValueError, match="fracture needs the binder-film law"):
+    with pytest.raises(ValueError, match="fracture needs a law whose kernel applies the fracture factors"):
         Simulation(st, LAW, dt=1e-5, fracture=StoneFracture(), strength=np.full(2, 1e8))
     with pytest.raises(ValueError, match="tangential=False"):
         Simulation(st, LAW, dt=1e-5, tangential=False)

@@ -46,7 +46,7 @@ def test_a_sphere_on_the_edge_of_a_rectangle_is_pushed_along_the_edge_normal():
     c = np.array([0.01, 0.0, 0.0]) + (R - delta) * np.array([0.5, 0.0, math.sqrt(3) / 2])
     st = ParticleState(np.array([c, [0.01 + 1.2 * R, 0.004, 0.0]]), np.array([R, R]), density=2700)
     sim = Simulation(st, LAW, dt=1e-6, walls=[strip], gravity=(0, 0, 0))
-    f = -sim._wall_pp.reshape(2, 1, 3)[:, 0]          # force of the particles on the wall
+    f = -sim.walls.pp.reshape(2, 1, 3)[:, 0]          # force of the particles on the wall
     assert np.all(f[1] == 0.0)
     direction = -f[0] / np.linalg.norm(f[0])
     np.testing.assert_allclose(direction, [0.5, 0.0, math.sqrt(3) / 2], atol=1e-9)
@@ -106,7 +106,7 @@ def test_a_stone_fractures_in_the_engine_at_eq_8_and_loses_its_stone_stiffness()
     r = 4e-3
     sim = _squeezed_stone(StoneFracture(), np.array([sigma_f]))
     rec = sim.run(steps=4000, record_every=1, progress=False,
-                  recorders={"fs": lambda s: s.wall_forces[1, 2]})
+                  recorders={"fs": lambda s: s.wall_rows["forces"][1, 2]})
     assert len(sim.fracture_events) == 1
     step = sim.fracture_events[0][0]
     k = step                               # records start at step 0
@@ -122,7 +122,7 @@ def test_no_fracture_without_the_model_and_below_the_strength():
     sim = _squeezed_stone(StoneFracture(), np.array([1e12]))
     sim.advance(4000)
     assert sim.fracture_events == []
-    assert sim.wall_forces[1, 2] > 1e3                   # loaded far beyond 560 N
+    assert sim.wall_rows["forces"][1, 2] > 1e3                   # loaded far beyond 560 N
     plain = _squeezed_stone(None, None)
     plain.advance(4000)
     np.testing.assert_array_equal(plain.state.x, sim.state.x)   # an unbroken stone: no effect

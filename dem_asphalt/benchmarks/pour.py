@@ -57,7 +57,7 @@ def run(scene, steps, *, threads=None, youngs=1e8, poisson=0.3, restitution=0.5,
     return {"code": "dem_asphalt", "law": law, "N": n, "steps": steps, "threads": sim.num_threads,
             "wall_time_s": wall_time, "particle_steps_per_s": n * steps / wall_time,
             "mean_height_m": float(sim.state.x[:, 2].mean()), "rebuilds": sim.rebuilds,
-            "contacts": int(np.count_nonzero(sim._pair_out[:, :3].any(axis=1)))}
+            "contacts": int(np.count_nonzero(sim.contacts["out"][:, :3].any(axis=1)))}
 
 
 

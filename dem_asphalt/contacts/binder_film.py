@@ -266,6 +266,97 @@ class BinderFilmContact:
     def new_history(self, n_contacts: int, *, tangential: bool = True) -> ContactHistory:
         return ContactHistory.empty(n_contacts, self.binder.n_branches, tangential=tangential)
 
+    # --- the engine's protocol (contacts/protocol.py) ---------------------------------------------
+    name = "binder_film"
+    supports_fracture = True
+
+    def engine_check(self, state, *, tangential: bool) -> None:
+        """Every particle's radius must be its stone radius + the film thickness."""
+        film = state.radius - state.stone_radius
+        if np.any(np.abs(film - self.film_thickness) > 1e-12 * state.radius):
+            raise ValueError("with the binder-film law every particle's radius must be its stone "
+                             f"radius + film_thickness = {self.film_thickness:g} m "
+                             "(use ParticleState.from_stones)")
+
+    def engine_rows(self, k: int, *, wall: bool, tangential: bool) -> dict:
+        """The ContactHistory of k contacts (its tangential rows always: the kernel skips them
+        with tangential=False), the recorded (F_binder + F_stone, F_jkr, F_stone) ``forces`` and
+        the ``tangential_force`` (k, 3)."""
+        rows = dict(vars(self.new_history(k)))
+        rows["forces"] = np.zeros((k, 3))
+        rows["tangential_force"] = np.zeros((k, 3))
+        return rows
+
+    def critical_time_step(self, state, max_overlap_ratio: float = 0.01) -> dict:
+        """The stones' Hertz contact between the smallest stones (§10.1)."""
+        from .protocol import hertz_time_step
+
+        st = self.stone
+        return hertz_time_step(state, st.youngs_modulus, st.poisson_ratio,
+                               st.plane_strain_modulus / 2.0, max_overlap_ratio)
+
+    def engine_advance(self, ctx, n_steps: int):
+        from .._core import _binder_engine
+
+        s, c, w, wr = ctx.state, ctx.contacts, ctx.walls, ctx.wall_rows
+        nb = self.binder.n_branches
+        e_i, phi_i = self.branch_factors(ctx.dt) if ctx.dt > 0 else (np.ones(nb), np.ones(nb))
+
+        def flat(h):
+            tb = h["t_branch"]
+            return (h["q"], h["u_prev"], h["bonded"], h["touching"], h["t_inf"],
+                    tb.reshape(tb.shape[0], 3 * tb.shape[1]), h["t_stone"], h["normal_prev"])
+
+        fr = ctx.fracture
+        return _binder_engine.advance(
+            int(n_steps), ctx.dt, _kernel_parameters(self, False), _kernel_parameters(self, True),
+            self.binder.branch_moduli, self.binder.long_time_modulus, e_i, phi_i, ctx.gravity,
+            ctx.half_skin_sq, s.x, s.v, s.omega, ctx.x_ref, s.radius, s.stone_radius,
+            1.0 / s.inertial_mass, 1.0 / s.inertia, s.mass, c.pairs, c["live"], c["out"], c["ratio"],
+            c.row_ptr, c.col_ptr, c.col_pair, w.point, w.normal, w.gyration, ctx.step_count,
+            ctx.t_offset, w.velocity, w.shape, w.pp, w.inv_mass, w.applied, w.energy, ctx.part_ratio,
+            ctx.force, ctx.torque, ctx.scratch, *flat(c.arrays), c["forces"], c["tangential_force"],
+            *flat(wr), wr["forces"], wr["tangential_force"], ctx.frac_normal,
+            float(fr.p) if fr else 2.0, float(fr.psi_min) if fr else 1e-6, ctx.damping,
+            ctx.num_threads, int(ctx.tangential), ctx.resume)
+
+    def engine_elastic_energy(self, sim) -> float:
+        """The stones' Hertz energy (2/5) F_stone delta [J] of every contact; the films are
+        viscoelastic, so what they hold is booked with the dissipation."""
+        el = 0.0
+        for h_arr, f, wall in ((sim.pair_overlaps(), sim.contacts["forces"], False),
+                               (sim.wall_overlaps().reshape(-1), sim.wall_rows["forces"], True)):
+            el += float(np.sum(0.4 * f[:, 2] * np.maximum(h_arr - self.stone_gap(wall), 0.0)))
+        return el
+
+    def fracture_terms(self, sim):
+        """Per pair and per (particle, wall) row the stone force F_stone [N] that Eq (8) compares
+        with sigma_F R0s^2, and the normal compliances (one stone, the other stone, the wall)
+        that StoneFracture.may_close weighs (§6.3)."""
+        p, pw = self.kernel_parameters(False), self.kernel_parameters(True)
+        return sim.contacts["forces"][:, 2], sim.wall_rows["forces"][:, 2], (p[3], p[4], pw[4])
+
+    def recoverable_energy(self, hist, h, radii, psi, f_stone, wall) -> float:
+        """What the elastic parts of one contact would give back [J]: the stones' Hertz spring
+        (2/5) F_stone delta, their tangential spring |T_s|^2/(2 k_ts) and the binder's equilibrium
+        branch (2/5) C sqrt(R0b) G_inf h^{5/2} (simulate_contact's dissipated energy)."""
+        if h <= 0:
+            return 0.0
+        e = 0.0
+        delta = h - self.stone_gap(wall)
+        if delta > 0:
+            e += 0.4 * f_stone * delta
+            if hist.has_tangential:
+                p = self.kernel_parameters(wall)
+                g_star = 1.0 / (p[5] / psi[0] + p[6] / psi[1])
+                r_s = radii[0] if wall else 1.0 / (1.0 / radii[0] + 1.0 / radii[1])
+                k_ts = 8.0 * g_star * np.sqrt(r_s * delta)
+                e += float(np.dot(hist.t_stone[0], hist.t_stone[0])) / (2.0 * k_ts)
+        if self.has_film:
+            r_b = float(self.binder_contact_radius(radii, wall))
+            e += 0.4 * self.prefactor(wall) * np.sqrt(r_b) * self.binder.long_time_modulus * h**2.5
+        return float(e)
+
     # --- one step over many contacts ----------------------------------------------------------
     def step(self, history: ContactHistory, h, dt: float, *, stone_radii, ds=None, normal=None,
              psi=None, wall: bool = False, backend: str = "cython",
@@ -306,11 +397,12 @@ class BinderFilmContact:
             normal = np.zeros((0, 3))
         if out is not None and (out.block is None or out.block.shape != (m, 3)):
             raise ValueError(f"out must come from ContactForces.empty({m})")
-        return self._advance(history, h, dt, r, psi, ds, normal, wall, backend, num_threads, out)
+        return self.contact_step(history, h, dt, r, psi, ds, normal, wall, backend, num_threads, out)
 
-    def _advance(self, history, h, dt, r, psi, ds, normal, wall, backend, num_threads=None,
-                 out=None):
-        """``step`` without the input checks (callers that validated once, e.g. simulate_contact)."""
+    def contact_step(self, history, h, dt, r, psi, ds, normal, wall, backend="cython", num_threads=None,
+                     out=None, effective_mass=None):
+        """``step`` without the input checks (callers that validated once, e.g. simulate_contact;
+        the law has no damping, so ``effective_mass`` does not enter)."""
         m = history.n_contacts
         tang = history.has_tangential
         e_i, phi_i = self.branch_factors(dt)

@@ -43,6 +43,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _validate as v
+from .protocol import ContactStep, PointLaw
 
 __all__ = ["BurgersContact", "BurgersHistory"]
 
@@ -79,9 +80,14 @@ class BurgersHistory:
 
 
 @dataclass(frozen=True)
-class BurgersContact:
+class BurgersContact(PointLaw):
     """Burgers law (material Young-type parameters, SI). Defaults: PLACEHOLDER test values
-    (PHYSICS §7.3); friction mu = 0.7 between the bodies (PHYSICS, stone contact)."""
+    (PHYSICS §7.3); friction mu = 0.7 between the bodies (PHYSICS, stone contact). Engine kernel:
+    _core/_burgers_engine.pyx (one state row of STATE_WIDTH per contact)."""
+
+    name = "burgers"
+    kernel = "_burgers_engine"
+    history_width = STATE_WIDTH
 
     maxwell_modulus: float = 2.0e6          # E_m [Pa]      PLACEHOLDER
     maxwell_viscosity: float = 4.0e4        # eta_m [Pa s]  PLACEHOLDER
@@ -128,7 +134,39 @@ class BurgersContact:
         zero without tangential increments)."""
         return BurgersHistory.empty(n_contacts)
 
-    def _advance(self, history, h, dt, radii, psi, ds, normal, wall, backend, num_threads=None):
+    def engine_parameters(self, dt: float) -> np.ndarray:
+        return self.kernel_parameters(dt)
+
+    def critical_time_step(self, state, max_overlap_ratio: float = 0.01) -> dict:
+        """A fast load locks the Kelvin dashpot, so the instantaneous stiffness is K_m = E_m Rbar
+        (PHYSICS §8); stiffness: 2 sqrt(m*/K_m) for the pair of the smallest (DEM) radius, whose
+        ratio m*/K_m is the smallest (m* ~ r^3, K_m ~ r); rayleigh from the Maxwell modulus and
+        the law's Poisson ratio and density (scaled by the mass scaling). The overlap does not
+        enter (a linear law)."""
+        k = int(np.argmin(state.radius))
+        r = float(state.radius[k])
+        m_eff = 0.5 * state.inertial_mass[k]
+        nu = self.poisson_ratio
+        g = self.maxwell_modulus / (2 * (1 + nu))
+        rayleigh = math.pi * r * math.sqrt(self.density * state.mass_scaling / g) / (0.1631 * nu + 0.8766)
+        return {"rayleigh": rayleigh, "stiffness": self.critical_stiffness_step(m_eff, r)}
+
+    def engine_elastic_energy(self, sim) -> float:
+        """The springs' energy (``elastic_energy``) of every pair and wall contact [J]."""
+        r = sim.state.radius
+        i, j = sim.pairs[:, 0], sim.pairs[:, 1]
+        el = float(np.sum(self.elastic_energy(BurgersHistory(sim.contacts["xi"]),
+                                              self.mean_radius(r[i], r[j]))))
+        rows = BurgersHistory(sim.wall_rows["xi"])
+        return el + float(np.sum(self.elastic_energy(rows, np.repeat(r, len(sim.walls)))))
+
+    def recoverable_energy(self, history, h, radii, psi, f_stone, wall) -> float:
+        if h <= 0:
+            return 0.0
+        return float(self.elastic_energy(history, self.mean_radius(radii[0], None if wall else radii[1]))[0])
+
+    def contact_step(self, history, h, dt, radii, psi, ds, normal, wall, backend="numpy",
+                     num_threads=None, effective_mass=None):
         """One step in simulate_contact's form: radii (n, 2) are the particle (DEM) radii, Rbar
         their mean (a wall: the first); psi and backend are not used (no fracture factors; the
         NumPy reference runs). Returns normal = binder = F_n (the whole contact is the
@@ -138,7 +176,7 @@ class BurgersContact:
         f = self.step(history, h, dt, rbar=rbar, ds=ds if len(ds) else None,
                       normal=normal if len(normal) else None)
         fn = history.normal_force.copy()
-        return _Forces(fn, fn, np.zeros_like(fn), history.tangential_force.copy(), f)
+        return ContactStep(fn, fn, np.zeros_like(fn), history.tangential_force.copy(), f)
 
     def instantaneous_stiffness(self, rbar):
         """K_m: the stiffness of a fast load (the Kelvin dashpot locks), which sets the stable step
@@ -194,15 +232,6 @@ class BurgersContact:
     def critical_stiffness_step(self, m_eff, rbar) -> float:
         """2 sqrt(m*/K_m) [s] for a contact of effective mass m* and mean radius rbar."""
         return 2.0 * math.sqrt(float(m_eff) / float(self.instantaneous_stiffness(rbar)))
-
-
-@dataclass
-class _Forces:
-    normal: np.ndarray
-    binder: np.ndarray
-    stone: np.ndarray
-    tangential: np.ndarray
-    on_first_body: np.ndarray
 
 
 def _step_constants(km, cm, kk, ck, dt):

@@ -22,14 +22,34 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _validate as v
+from .protocol import ContactStep, PointLaw, hertz_time_step
 
-__all__ = ["HertzMindlin"]
+__all__ = ["HertzMindlin", "HertzHistory"]
+
+
+@dataclass
+class HertzHistory:
+    """State of n single contacts in simulate_contact: the Mindlin spring xi (n, 3) [m] and the
+    last overlap (n,) [m] (its change over a step gives the normal speed of the damping)."""
+
+    xi: np.ndarray
+    overlap: np.ndarray
+
+    def copy(self) -> HertzHistory:
+        return HertzHistory(self.xi.copy(), self.overlap.copy())
+
+    bonded = property(lambda self: np.zeros(self.xi.shape[0], dtype=bool))
+    touching = property(lambda self: self.overlap > 0.0)
 
 
 @dataclass(frozen=True)
-class HertzMindlin:
+class HertzMindlin(PointLaw):
     """Hertz-Mindlin law. Defaults: the peers' benchmark material (Y = 1e8 Pa, nu = 0.3,
-    e = 0.5, mu = 0.5)."""
+    e = 0.5, mu = 0.5). Engine kernel: _core/_hertz_mindlin.pyx (one row xi (3) per contact)."""
+
+    name = "hertz_mindlin"
+    kernel = "_hertz_mindlin"
+    history_width = 3
 
     youngs_modulus: float = 1e8
     poisson_ratio: float = 0.3
@@ -58,6 +78,63 @@ class HertzMindlin:
 
     def kernel_parameters(self) -> np.ndarray:
         return np.array([self.y_star, self.g_star, self.beta, self.friction])
+
+    def engine_parameters(self, dt: float) -> np.ndarray:
+        return self.kernel_parameters()
+
+    def critical_time_step(self, state, max_overlap_ratio: float = 0.01) -> dict:
+        """Hertz between the smallest particles at an overlap of max_overlap_ratio r (§10.1)."""
+        return hertz_time_step(state, self.youngs_modulus, self.poisson_ratio, self.y_star,
+                               max_overlap_ratio)
+
+    def engine_elastic_energy(self, sim) -> float:
+        """(8/15) Y* sqrt(R*) d^{5/2} of every pair and wall contact [J] (normal springs)."""
+        s = sim.state
+        el = 0.0
+        if sim.pairs.shape[0]:
+            i, j = sim.pairs[:, 0], sim.pairs[:, 1]
+            d = np.maximum(sim.pair_overlaps(), 0.0)
+            r_eff = s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j])
+            el += float(np.sum(8 / 15 * self.y_star * np.sqrt(r_eff) * d**2.5))
+        d = np.maximum(sim.wall_overlaps(), 0.0)
+        return el + float(np.sum(8 / 15 * self.y_star * np.sqrt(s.radius)[:, None] * d**2.5))
+
+    # --- one contact, prescribed overlap (simulate_contact) ---------------------------------------
+    def new_history(self, n_contacts: int, *, tangential: bool = True) -> HertzHistory:
+        return HertzHistory(np.zeros((int(n_contacts), 3)), np.zeros(int(n_contacts)))
+
+    def contact_step(self, history: HertzHistory, h, dt, radii, psi, ds, normal, wall, backend="numpy",
+                     num_threads=None, effective_mass=None) -> ContactStep:
+        """One step of n contacts to overlaps h (n,) through ``pair_force``: R* from radii (n, 2)
+        (a wall: the first), the normal speed -(h - h_prev)/dt, the tangential speed ds/dt.
+        Damping needs the effective mass m*: without one (None) the contact is undamped.
+        T = -(F_t) is the force the contact stores along ds (the binder law's convention)."""
+        r = np.asarray(radii, dtype=float)
+        n_c = np.asarray(h).size
+        # undamped: restitution 1 (beta = 0), so the mass does not enter
+        law, m_eff = (self, v.positive("effective_mass", effective_mass)) if effective_mass else (
+            HertzMindlin(self.youngs_modulus, self.poisson_ratio, 1.0, self.friction), 1.0)
+        fn, ft, f = np.zeros(n_c), np.zeros((n_c, 3)), np.zeros((n_c, 3))
+        for c in range(n_c):
+            r_eff = r[c, 0] if wall else r[c, 0] * r[c, 1] / (r[c, 0] + r[c, 1])
+            nrm = normal[c] if len(normal) else np.array([0.0, 0.0, 1.0])
+            vt = ds[c] / dt if len(ds) else np.zeros(3)
+            v_rel = -(h[c] - max(history.overlap[c], 0.0)) / dt * nrm + vt
+            fc, history.xi[c] = law.pair_force(h[c], r_eff, m_eff, nrm, v_rel, history.xi[c], dt)
+            history.overlap[c] = h[c] if h[c] > 0 else 0.0
+            fn[c] = fc @ nrm
+            ft[c] = -(fc - fn[c] * nrm)
+            f[c] = fc
+        return ContactStep(fn, np.zeros(n_c), fn, ft, f)
+
+    def recoverable_energy(self, history: HertzHistory, h, radii, psi, f_stone, wall) -> float:
+        """(2/5) F delta of the normal spring + k_t |xi|^2 / 2 of the Mindlin spring [J]."""
+        if h <= 0:
+            return 0.0
+        r_eff = radii[0] if wall else radii[0] * radii[1] / (radii[0] + radii[1])
+        a = math.sqrt(r_eff * h)
+        xi = history.xi[0]
+        return 0.4 * 4 / 3 * self.y_star * a * h * h + 0.5 * 8 * self.g_star * a * float(xi @ xi)
 
     def contact_duration(self, m_eff: float, r_eff: float, speed: float) -> float:
         """Elastic Hertz impact duration 2.87 (m*^2 / (R* Y*^2 v))^{1/5} (PHYSICS §11.1)."""

@@ -55,13 +55,16 @@ class ContactResult:
 
 
 def simulate_contact(law, times, penetration, *, stone_radii, tangential=None, normals=None,
-                     psi=None, wall: bool = False, backend: str = "cython") -> ContactResult:
+                     psi=None, wall: bool = False, backend: str = "cython",
+                     effective_mass: float | None = None) -> ContactResult:
     """Step ``law`` through the prescribed film overlap h(times) of one contact.
 
     Parameters
     ----------
-    law : BinderFilmContact, or BurgersContact (then stone_radii are the particles' radii, whose
-        mean is the contact's length Rbar, and the whole force is reported as binder_force)
+    law : any contact law (contacts/protocol.py: ``new_history`` and ``contact_step``):
+        BinderFilmContact; BurgersContact (stone_radii are then the particles' radii, whose mean
+        is the contact's length Rbar, and the whole force is reported as binder_force);
+        HertzMindlin (the whole force as stone_force; R* from stone_radii); a law of your own.
     times : (n,) strictly increasing [s]; the state at times[0] is the virgin contact.
     penetration : (n,) film overlap h [m] (h <= 0: out of contact).
     stone_radii : (r_i, r_j) [m], or (r, None) with ``wall=True``.
@@ -73,6 +76,7 @@ def simulate_contact(law, times, penetration, *, stone_radii, tangential=None, n
         s is held turns the stored tangential forces with the frame.
     psi : None or (psi_i, psi_j) fracture stiffness factors of the two stones, in (0, 1].
     wall : the contact is particle-wall (one film, rigid wall unless the law says otherwise).
+    effective_mass : m* [kg] for a law with velocity damping (HertzMindlin); None: undamped.
     """
     times = v.finite_array("times", times, ndim=1)
     n = times.size
@@ -139,9 +143,9 @@ def simulate_contact(law, times, penetration, *, stone_radii, tangential=None, n
     # the virgin state at times[0]: h[0] > 0 is a jump onto the instantaneous response, taken in
     # the first step; the record at times[0] is the contact before loading.
     for k in range(1, n):
-        out = law._advance(hist, h[k:k + 1], dts[k - 1], radii, psi_arr,
+        out = law.contact_step(hist, h[k:k + 1], dts[k - 1], radii, psi_arr,
                            ds[k - 1:k] if use_tang else empty, nrm[k:k + 1] if use_tang else empty,
-                           wall, backend, 1)
+                           wall, backend, 1, effective_mass=effective_mass)
         fn[k], fb[k], fs[k] = out.normal[0], out.binder[0], out.stone[0]
         ft[k] = out.tangential[0]
         bonded[k] = bool(hist.bonded[0])
@@ -153,29 +157,8 @@ def simulate_contact(law, times, penetration, *, stone_radii, tangential=None, n
         dh = max(h[k], 0.0) - max(h[k - 1], 0.0)
         work[k] = work[k - 1] + 0.5 * (fn[k] + fn[k - 1]) * dh + 0.5 * np.dot(ft[k] + ft[k - 1],
                                                                              ds[k - 1])
-    recoverable = _recoverable_energy(law, h[-1], radii[0], psi_arr[0], hist, fs[-1], wall)
+    recoverable = law.recoverable_energy(hist, h[-1], radii[0], psi_arr[0], fs[-1], wall)
     return ContactResult(times, h, fn, fb, fs, ft, s, bonded, touching, work, recoverable)
-
-
-def _recoverable_energy(law, h, radii, psi, hist, f_stone, wall) -> float:
-    if h <= 0:
-        return 0.0
-    if hasattr(law, "elastic_energy"):       # Burgers: the energy in its springs
-        return float(law.elastic_energy(hist, law.mean_radius(radii[0], None if wall else radii[1]))[0])
-    e = 0.0
-    delta = h - law.stone_gap(wall)
-    if delta > 0:
-        e += 0.4 * f_stone * delta
-        if hist.has_tangential:
-            p = law.kernel_parameters(wall)
-            g_star = 1.0 / (p[5] / psi[0] + p[6] / psi[1])
-            r_s = radii[0] if wall else 1.0 / (1.0 / radii[0] + 1.0 / radii[1])
-            k_ts = 8.0 * g_star * np.sqrt(r_s * delta)
-            e += float(np.dot(hist.t_stone[0], hist.t_stone[0])) / (2.0 * k_ts)
-    if law.has_film:
-        r_b = float(law.binder_contact_radius(radii, wall))
-        e += 0.4 * law.prefactor(wall) * np.sqrt(r_b) * law.binder.long_time_modulus * h**2.5
-    return float(e)
 
 
 def simulate_contact_under_load(law, times, force, *, stone_radii, wall: bool = False,
@@ -208,7 +191,7 @@ def simulate_contact_under_load(law, times, force, *, stone_radii, wall: bool = 
 
     def trial(hk, dt):
         tmp = hist.copy()
-        return law._advance(tmp, np.array([hk]), dt, radii, psi, empty, empty, wall, backend, 1)
+        return law.contact_step(tmp, np.array([hk]), dt, radii, psi, empty, empty, wall, backend, 1)
 
     for k in range(1, n):
         dt = times[k] - times[k - 1]
@@ -225,11 +208,11 @@ def simulate_contact_under_load(law, times, force, *, stone_radii, wall: bool = 
                     raise ValueError(f"force[{k}] = {target:g} N cannot be carried by h < 1 m")
             hk = brentq(lambda x, dt=dt, f=target: trial(x, dt).normal[0] - f, lo, hi, xtol=h_tolerance,
                         rtol=4 * np.finfo(float).eps)
-        out = law._advance(hist, np.array([hk]), dt, radii, psi, empty, empty, wall, backend, 1)
+        out = law.contact_step(hist, np.array([hk]), dt, radii, psi, empty, empty, wall, backend, 1)
         h[k] = hk
         rec["fn"][k], rec["fb"][k], rec["fs"][k] = out.normal[0], out.binder[0], out.stone[0]
         bonded[k], touching[k] = bool(hist.bonded[0]), bool(hist.touching[0])
         work[k] = work[k - 1] + 0.5 * (rec["fn"][k] + rec["fn"][k - 1]) * (h[k] - h[k - 1])
-    recoverable = _recoverable_energy(law, h[-1], radii[0], psi[0], hist, rec["fs"][-1], wall)
+    recoverable = law.recoverable_energy(hist, h[-1], radii[0], psi[0], rec["fs"][-1], wall)
     return ContactResult(times, h, rec["fn"], rec["fb"], rec["fs"], np.zeros((n, 3)), np.zeros((n, 3)),
                          bonded, touching, work, recoverable)

@@ -1,18 +1,15 @@
-"""The DEM engine: particle state, neighbour search, walls, compiled time stepping."""
+"""The DEM engine, one idea per module: the particles (state.py), walls (walls.py), the
+neighbour list and its contact table (neighbours.py, contact_table.py), what a law's kernel is
+handed (context.py), fracture checks (fracture_checks.py), checkpoints (checkpoint.py) and the
+time-stepping loop (simulation.py)."""
 
 from .contact_table import ContactTable
+from .context import StepContext
 from .neighbours import brute_force_pairs, verlet_pairs
-from .simulation import (
-    CylinderWall,
-    InstabilityError,
-    ParticleState,
-    PlaneWall,
-    RectangleWall,
-    Simulation,
-    critical_time_step,
-    open_box,
-)
+from .simulation import InstabilityError, Simulation, critical_time_step
+from .state import ParticleState
+from .walls import CylinderWall, PlaneWall, RectangleWall, WallSet, open_box
 
 __all__ = ["ContactTable", "CylinderWall", "InstabilityError", "ParticleState", "PlaneWall", "RectangleWall",
-           "Simulation",
+           "Simulation", "StepContext", "WallSet",
            "brute_force_pairs", "critical_time_step", "open_box", "verlet_pairs"]

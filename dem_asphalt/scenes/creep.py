@@ -104,7 +104,7 @@ class CreepTest:
         params = {"scene": "creep", "size": self.size, "diameter_m": g.diameter,
                   "diameter_placeholder": True, "pressure_pa": g.pressure, "ramp_time_s": g.ramp_time,
                   "ramp_placeholder": True, "hold_time_s": self.hold_time,
-                  "plate_mass_kg": 1.0 / sim._wall_inv_mass[k], "plate_mass_placeholder": True,
+                  "plate_mass_kg": sim.wall_mass(k), "plate_mass_placeholder": True,
                   "initial_height_m": h0, **smp.parameters,
                   "dt": sim.dt, "mass_scaling": sim.state.mass_scaling}    # as run (a sample may be re-timed)
         return CreepResult(out["time"], (h0 - out["height"]) / h0, out["height"], out["pressure"],

@@ -213,7 +213,7 @@ class GyratoryCompaction:
         for g in range(1, self.gyrations + 1):
             advance_in_chunks(sim, per_gyr, chunk, bar, lambda: record(self.pressure))
             e = sim.energy()
-            stored = e.get("elastic_stones", e.get("elastic", 0.0))
+            stored = e["elastic"]
             ke_ratio.append((e["kinetic"] + e["rotational"]) / stored if stored > 0 else math.inf)
             gyr.append(g)
             va.append(voids())
@@ -233,7 +233,7 @@ class GyratoryCompaction:
         params = {"scene": "gyratory", "size": self.size, "diameter_m": self.diameter,
                   "diameter_placeholder": True, "gyrations": self.gyrations, "pressure_pa": self.pressure,
                   "ramp_time_s": self.ramp_time, "tilt_deg": math.degrees(self.tilt),
-                  "speed_rev_s": self.speed, "plate_mass_kg": 1.0 / sim._wall_inv_mass[k],
+                  "speed_rev_s": self.speed, "plate_mass_kg": sim.wall_mass(k),
                   "plate_mass_placeholder": True, "steps_per_gyration": per_gyr,
                   "inertial_target": self.inertial_target, **smp.parameters}
         return GyratoryResult(np.asarray(gyr), np.asarray(va), np.asarray(height), np.asarray(frac),
@@ -244,7 +244,7 @@ def place_plate(smp: Sample, diameter: float, tilt: float) -> None:
     """Give the scene's plate its mass (PLACEHOLDER: the sample's inertial mass) and place it
     clear of the sample: its lowest rim point 0.1 mm above the highest material point."""
     sim, k = smp.sim, smp.extra_walls[0]
-    sim._wall_inv_mass[k] = 1.0 / float(np.sum(sim.state.inertial_mass))
+    sim.set_wall_mass(k, float(np.sum(sim.state.inertial_mass)))
     sim.place_wall(k, (0.0, 0.0, smp.top() + 0.5 * diameter * math.tan(tilt) + 1e-4))
     sim.set_wall_velocity(k, (0.0, 0.0, 0.0))
 
