@@ -15,14 +15,24 @@ py.install_sources(
   'cli_scenes.py',
   subdir: 'dem_asphalt')
 
-py.install_sources(
-  'contacts/__init__.py',
+# Contact laws: each is a module in contacts/ (its parameters, its NumPy reference and the
+# protocol of contacts/protocol.py) and, if the engine runs it, a kernel in _core/ (built by
+# _core/meson.build). A new law adds one line to each list (docs/adding_a_contact_law.md).
+law_modules = [
   'contacts/binder_film.py',
-  'contacts/lee_radok.py',
-  'contacts/simulate.py',
   'contacts/hertz_mindlin.py',
   'contacts/burgers.py',
+  'contacts/linear_spring.py',
+]
+law_kernels = ['_core/_hertz_mindlin.pyx', '_core/_binder_engine.pyx', '_core/_burgers_engine.pyx',
+               '_core/_linear_spring.pyx']
+
+py.install_sources(
+  'contacts/__init__.py',
+  'contacts/lee_radok.py',
+  'contacts/simulate.py',
   'contacts/protocol.py',
+  law_modules,
   subdir: 'dem_asphalt/contacts')
 
 py.install_sources(

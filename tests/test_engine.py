@@ -416,3 +416,19 @@ def test_kernel_matches_a_python_verlet_with_the_reference_pair_force():
     np.testing.assert_allclose(sim.state.x, x, rtol=1e-9, atol=1e-15)
     np.testing.assert_allclose(sim.state.v, v, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(sim.state.omega, w, rtol=1e-9, atol=1e-9)
+
+
+def test_simulate_contact_drives_hertz_mindlin_with_the_hertz_force():
+    from dem_asphalt.contacts import simulate_contact
+
+    law = HertzMindlin(youngs_modulus=7e10, poisson_ratio=0.25, friction=0.0)
+    t = np.linspace(0, 1e-3, 51)
+    h = 1e-6 * t / 1e-3
+    res = simulate_contact(law, t, h, stone_radii=(2e-3, 3e-3))
+    y_star = 7e10 / (2 * (1 - 0.25**2))
+    r_eff = 2e-3 * 3e-3 / 5e-3
+    # Hertz: F = (4/3) Y* sqrt(R*) h^{3/2}, undamped without an effective mass
+    np.testing.assert_allclose(res.normal_force, 4 / 3 * y_star * np.sqrt(r_eff) * h**1.5, rtol=1e-12)
+    # the recoverable energy is the Hertz potential (8/15) Y* sqrt(R*) h^{5/2}
+    assert res.recoverable_energy == pytest.approx(8 / 15 * y_star * math.sqrt(r_eff) * h[-1] ** 2.5,
+                                                   rel=1e-12)

@@ -4,8 +4,12 @@ cython_args = ['-X', 'boundscheck=False', '-X', 'wraparound=False', '-X', 'cdivi
                '-X', 'initializedcheck=False', '-X', 'language_level=3']
 c_args = ['-O3', '-fno-math-errno']
 
-foreach src : ['_binder_film.pyx', '_openmp.pyx', '_hertz_mindlin.pyx', '_neighbours.pyx',
-               '_binder_engine.pyx', '_burgers_engine.pyx']
+# the laws' engine kernels (law_kernels, dem_asphalt/meson.build) and the shared ones
+kernels = ['_binder_film.pyx', '_openmp.pyx', '_neighbours.pyx']
+foreach k : law_kernels
+  kernels += k.replace('_core/', '')
+endforeach
+foreach src : kernels
   py.extension_module(src.replace('.pyx', ''), src,
     dependencies: [omp_dep, m_dep],
     cython_args: cython_args,
