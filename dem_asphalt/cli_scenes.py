@@ -67,7 +67,7 @@ def run(args, out: Path, extra: dict):
         from .contacts import BurgersContact
 
         e_m, eta_m, e_k, eta_k = args.burgers
-        common["burgers"] = BurgersContact(maxwell_modulus=e_m, maxwell_viscosity=eta_m,
+        common["law"] = BurgersContact(maxwell_modulus=e_m, maxwell_viscosity=eta_m,
                                            kelvin_modulus=e_k, kelvin_viscosity=eta_k)
     if args.scene == "gyratory":
         res = GyratoryCompaction(mix, args.temperature, gyrations=args.gyrations,

@@ -1028,7 +1028,7 @@ mix = MixDesign(Gradation.preset("SMA11"), 0.06, cutoff=4e-3)
 scene_burgers = BurgersContact(maxwell_modulus=5e7, maxwell_viscosity=5e8, kelvin_modulus=2e7,
                                kelvin_viscosity=2e7)
 creep, walls = {}, {}
-for name, kw in (("new model", {}), ("Burgers", {"burgers": scene_burgers})):
+for name, kw in (("new model", {}), ("Burgers", {"law": scene_burgers})):
     t0 = time.perf_counter()
     creep[name] = CreepTest(mix, 150.0, n_stones=200, hold_time=3.0, **kw).run(progress=False)
     walls[name] = time.perf_counter() - t0
@@ -1059,7 +1059,7 @@ the same 200 stones:
 """),
     code("""
 gyr = {}
-for name, kw in (("new model", {}), ("Burgers", {"burgers": scene_burgers})):
+for name, kw in (("new model", {}), ("Burgers", {"law": scene_burgers})):
     gyr[name] = GyratoryCompaction(mix, 150.0, n_stones=200, gyrations=3, **kw).run(progress=False)
 viz.air_voids_figure({name: (r.gyration, r.air_voids) for name, r in gyr.items()})
 """),
@@ -1073,8 +1073,8 @@ The Burgers sample ends the ramp looser than the new model's and then loses its 
 times faster per gyration: its contacts keep flowing under the plate where the new model's stones
 stand on each other. Three gyrations are not the paper's 100, and the stiffness of the
 PLACEHOLDER Burgers set decides how close the curves start: the run sizes are for teaching. For the full-size comparison build the scene with
-`GyratoryCompaction(mix, 150, size="paper", burgers=BurgersContact(...))` (or `CreepTest(...,
-size="paper", burgers=...)`): 5000 stones, 100 gyrations or 200 s of creep. The Burgers values
+`GyratoryCompaction(mix, 150, size="paper", law=BurgersContact(...))` (or `CreepTest(...,
+size="paper", law=...)`): 5000 stones, 100 gyrations or 200 s of creep. The Burgers values
 must come from the user: the paper's are not available (PLACEHOLDER).
 """),
 ]

@@ -80,8 +80,8 @@ def test_creep_command_runs_the_burgers_comparison(tmp_path, capsys):
     assert main(["creep", "--stones", "60", "--hold", "0.5", "--diameter", "40",
                  "--burgers", "5e7", "5e8", "2e7", "2e7", "--out", str(out)]) == 0
     params = json.loads((out / "parameters.json").read_text())
-    assert params["law"] == "burgers" and params["burgers_placeholder"] is True
-    assert params["burgers"]["maxwell_viscosity"] == pytest.approx(5e8)
+    assert params["law"] == "burgers" and "maxwell_viscosity" in params["law_placeholders"]
+    assert params["law_parameters"]["maxwell_viscosity"] == pytest.approx(5e8)
     assert (out / "strain.png").stat().st_size > 0
     with pytest.raises(ValueError, match="maxwell_modulus"):
         main(["creep", "--out", str(tmp_path / "bad"), "--burgers", "0", "5e8", "2e7", "2e7"])

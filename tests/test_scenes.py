@@ -11,7 +11,7 @@ import pytest
 
 from dem_asphalt.contacts import BurgersContact
 from dem_asphalt.mix import Gradation, MixDesign
-from dem_asphalt.scenes import CompactionFlowTest, CreepTest, GyratoryCompaction
+from dem_asphalt.scenes import CompactionFlowTest, CreepTest, GyratoryCompaction, hertz_control_law
 
 
 def sma(binder=0.06):
@@ -103,8 +103,8 @@ def test_binder_free_frictionless_control_packs_near_random_close_packing():
     # of the mould (one mean diameter away from the walls, floor and plate, where the wall
     # ordering fades) lies in the random-close-packing range of polydisperse spheres, 0.60-0.68
     # (Monte Carlo with 1e5 points: +-0.0015 statistical error)
-    r = GyratoryCompaction(sma(), 150.0, binder=False, friction=0.0, n_stones=300,
-                           gyrations=1).run(progress=False)
+    r = GyratoryCompaction(sma(), 150.0, law=lambda m: hertz_control_law(m, friction=0.0),
+                           n_stones=300, gyrations=1).run(progress=False)
     st = r.sample.sim.state
     d = 2 * st.radius.mean()
     phi = _solid_fraction(st.x, st.radius, 0.025 - d, d, r.height[-1] - d)
@@ -160,8 +160,9 @@ def test_burgers_creep_keeps_flowing_where_the_new_model_levels_off():
     # flat after ~2 s (test above). PLACEHOLDER Burgers values (Kelvin time 1 s)
     law = BurgersContact(maxwell_modulus=5e7, maxwell_viscosity=5e8, kelvin_modulus=2e7,
                          kelvin_viscosity=2e7)
-    r = CreepTest(sma(), 150.0, n_stones=200, hold_time=3.0, burgers=law).run(progress=False)
+    r = CreepTest(sma(), 150.0, n_stones=200, hold_time=3.0, law=law).run(progress=False)
     assert r.parameters["law"] == "burgers" and r.parameters["fracture"] is False
+    assert r.parameters["particles"] == "bare stones"               # D16
     e2 = np.interp(2.0, r.time, r.strain)
     late = r.strain[-1] - e2                         # 2 s of the hold after t = 2 s
     mid = e2 - np.interp(1.5, r.time, r.strain)      # half a second before it
@@ -175,14 +176,17 @@ def test_cft_runs_with_the_burgers_law():
     # positive pressure at the end) and the parameters say which law ran
     law = BurgersContact(maxwell_modulus=5e7, maxwell_viscosity=5e8, kelvin_modulus=2e7,
                          kelvin_viscosity=2e7)
-    r = CompactionFlowTest(sma(), 150.0, size="quick", burgers=law).run(progress=False)
+    r = CompactionFlowTest(sma(), 150.0, size="quick", law=law).run(progress=False)
     assert r.parameters["law"] == "burgers"
     assert r.pressure[-1] > 0 and np.all(np.isfinite(r.pressure))
 
 
-def test_burgers_option_takes_a_burgers_law():
-    with pytest.raises(ValueError, match="burgers"):
-        GyratoryCompaction(sma(), 150.0, n_stones=20, gyrations=1, burgers="yes").run(progress=False)
+def test_law_option_takes_a_law_or_a_factory():
+    with pytest.raises(ValueError, match="law = 'yes'"):
+        GyratoryCompaction(sma(), 150.0, n_stones=20, gyrations=1, law="yes")
+    with pytest.raises(ValueError, match="fracture = True"):
+        GyratoryCompaction(sma(), 150.0, n_stones=20, gyrations=1, law=BurgersContact(),
+                           fracture=True).run(progress=False)
 
 
 @pytest.mark.parametrize("kwargs, name", [

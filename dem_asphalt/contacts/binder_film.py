@@ -268,7 +268,13 @@ class BinderFilmContact:
 
     # --- the engine's protocol (contacts/protocol.py) ---------------------------------------------
     name = "binder_film"
+    placeholders = ("binder", "binder_radius", "wall_stone_gap", "binder_tangential",
+                    "tangential_coefficient")     # D2, D5, D6 and the binder sets of §7.4
     supports_fracture = True
+
+    def particle_radius(self, stone_radius):
+        """The DEM sphere: stone radius + film thickness t (the one place t is added)."""
+        return np.asarray(stone_radius, dtype=float) + self.film_thickness
 
     def engine_check(self, state, *, tangential: bool) -> None:
         """Every particle's radius must be its stone radius + the film thickness."""

@@ -86,6 +86,8 @@ class BurgersContact(PointLaw):
     _core/_burgers_engine.pyx (one state row of STATE_WIDTH per contact)."""
 
     name = "burgers"
+    placeholders = ("maxwell_modulus", "maxwell_viscosity", "kelvin_modulus", "kelvin_viscosity",
+                    "poisson_ratio", "length_factor")      # the paper's source was not available
     kernel = "_burgers_engine"
     history_width = STATE_WIDTH
 

@@ -48,6 +48,7 @@ class HertzMindlin(PointLaw):
     e = 0.5, mu = 0.5). Engine kernel: _core/_hertz_mindlin.pyx (one row xi (3) per contact)."""
 
     name = "hertz_mindlin"
+    placeholders = ("restitution",)        # the control case's restitution 0.5
     kernel = "_hertz_mindlin"
     history_width = 3
 

@@ -3,6 +3,8 @@
 The engine never asks which law it holds; it asks the law to act. A law (a frozen dataclass of
 its parameters, in its own module beside its NumPy reference) offers:
 
+particle_radius(stone_radius) -> radius
+    The radius of the sphere the law acts on (the binder film: stone + film; otherwise the stone).
 engine_check(state, *, tangential)
     Refuse (ValueError) particles or options the law cannot run (e.g. radius != stone + film).
 engine_rows(k, *, wall, tangential) -> {name: array with k rows}
@@ -19,8 +21,9 @@ engine_elastic_energy(sim) -> float
 supports_fracture, fracture_terms(sim)
     A law whose kernel applies the stones' fracture factors says so, and gives per contact the
     stone force that Eq (8) compares with sigma_F R0s^2 and its stones' compliances (§6.3).
-name
-    Recorded in checkpoints (a checkpoint resumes only with a law of the same name).
+name, placeholders
+    Recorded in checkpoints (a checkpoint resumes only with a law of the same name) and in every
+    run's parameters, with the names of the parameters whose values are PLACEHOLDERs.
 
 For ``simulate_contact`` (one contact, prescribed overlap, no engine):
 new_history(k, *, tangential) and contact_step(history, h, dt, radii, psi, ds, normal, wall,
@@ -46,6 +49,8 @@ __all__ = ["ContactLaw", "ContactStep", "PointLaw", "hertz_time_step"]
 class ContactLaw(Protocol):
     name: str
     supports_fracture: bool
+
+    def particle_radius(self, stone_radius): ...
 
     def engine_check(self, state, *, tangential: bool) -> None: ...
 
@@ -95,9 +100,14 @@ class PointLaw:
     ``engine_parameters(dt)`` (the array its kernel's fill_params reads)."""
 
     name: str = ""
+    placeholders: tuple = ()
     kernel: str = ""
     history_width: int = 0
     supports_fracture = False
+
+    def particle_radius(self, stone_radius):
+        """The law acts on the bare stones."""
+        return np.array(stone_radius, dtype=float)
 
     def engine_check(self, state, *, tangential: bool) -> None:
         if not tangential:

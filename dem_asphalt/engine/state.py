@@ -93,3 +93,9 @@ class ParticleState:
         t = v.non_negative("film_thickness", film_thickness)
         return cls(x, r + t, stone_radius=r, **kw)
 
+    @classmethod
+    def for_law(cls, x, stone_radius, law, **kw) -> ParticleState:
+        """Particles of the size ``law`` acts on: radius = law.particle_radius(stone_radius)."""
+        r = np.asarray(stone_radius, dtype=float)
+        return cls(x, law.particle_radius(r), stone_radius=r, **kw)
+

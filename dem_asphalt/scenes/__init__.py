@@ -4,8 +4,18 @@ from .cft import CFTResult, CompactionFlowTest
 from .creep import CreepResult, CreepTest
 from .gyratory import GyratoryCompaction, GyratoryResult
 from .packing import SettleResult, random_gas, settle
-from .sample import Sample, copy_sample, inertial_number, prepare_sample, quasi_static_mass_scaling
+from .sample import (
+    MixMaterials,
+    Sample,
+    binder_film_law,
+    copy_sample,
+    hertz_control_law,
+    inertial_number,
+    prepare_sample,
+    quasi_static_mass_scaling,
+)
 
 __all__ = ["CFTResult", "CompactionFlowTest", "CreepResult", "CreepTest", "GyratoryCompaction", "copy_sample",
-           "GyratoryResult", "Sample", "SettleResult", "inertial_number", "prepare_sample",
-           "quasi_static_mass_scaling", "random_gas", "settle"]
+           "GyratoryResult", "MixMaterials", "Sample", "SettleResult", "binder_film_law",
+           "hertz_control_law", "inertial_number", "prepare_sample", "quasi_static_mass_scaling",
+           "random_gas", "settle"]

@@ -27,7 +27,9 @@ from ..analysis import top_surface
 from ..engine import RectangleWall
 from ..mix import MixDesign
 from .sample import (
+    LAW_LABELS,
     Sample,
+    check_law,
     check_size,
     inertial_number,
     prepare_sample,
@@ -65,7 +67,7 @@ class CFTResult:
         out = save_common(self, out_dir, "cft", extra)
         io.write_csv(out / "cft.csv", {"time_s": self.time, "displacement_m": self.displacement,
                                        "pressure_pa": self.pressure, "uplift_m": self.uplift})
-        label = "Burgers" if self.parameters.get("law") == "burgers" else "new model"
+        label = LAW_LABELS.get(self.parameters.get("law"), self.parameters.get("law"))
         viz.cft_figure({label: (self.displacement, self.pressure, self.uplift)}).savefig(
             out / "pressure_uplift.png", dpi=120)
         return out
@@ -74,16 +76,16 @@ class CFTResult:
 class CompactionFlowTest:
     """``CompactionFlowTest(mix, 150).run()``. speed [m/s] of the strip (15 mm/min); travel [m];
     mass_scaling None: from the inertial number at the strip's strain rate v / H and a pressure
-    of 10 kPa (the early test, PHYSICS §10.2). burgers: a BurgersContact runs the comparison
-    model on the same sample (stone + film radii, no fracture)."""
+    of 10 kPa (the early test, PHYSICS §10.2). law, fracture: as GyratoryCompaction (e.g.
+    law=BurgersContact(...) runs the comparison model on the same stones)."""
 
     def __init__(self, mix: MixDesign, temperature_c: float = 150.0, *, size: str = "quick",
                  length: float | None = None, width: float | None = None,
                  strip_length: float | None = None, n_stones: int | None = None,
                  speed: float = 0.25e-3, travel: float | None = None,
                  mass_scaling: float | None = None, dt: float | None = None, seed: int = 2019,
-                 binder: bool = True, fracture: bool = True, inertial_target: float = 1e-3,
-                 num_threads: int | None = None, burgers=None):
+                 law=None, fracture: bool | None = None, inertial_target: float = 1e-3,
+                 num_threads: int | None = None):
         if not isinstance(mix, MixDesign):
             raise ValueError(f"mix must be a MixDesign, got {mix!r}")
         d = SIZES[check_size(size)]
@@ -100,8 +102,7 @@ class CompactionFlowTest:
         self.travel = v.positive("travel", d["travel"] if travel is None else travel)
         self.mass_scaling = None if mass_scaling is None else v.positive("mass_scaling", mass_scaling)
         self.dt = None if dt is None else v.positive("dt", dt)
-        self.seed, self.binder, self.fracture = seed, binder, fracture
-        self.burgers = burgers          # a BurgersContact: the comparison model on the same sample
+        self.seed, self.law, self.fracture = seed, check_law(law), fracture
         self.inertial_target = v.positive("inertial_target", inertial_target)
         self.num_threads = num_threads
 
@@ -113,18 +114,17 @@ class CompactionFlowTest:
         from tqdm.auto import tqdm
 
         t_start = time.perf_counter()
-        d_mean = 2.0 * float(np.mean(self.mix.sample(n=2000, rng=self.seed)[0]))
         # the strain rate v/H with H about the box length's worth of sample (PHYSICS §10.2)
         rate = self.speed / (0.5 * self.length)
-        s = self.mass_scaling or quasi_static_mass_scaling(rate, d_mean, self.mix.stone.density,
-                                                           1e4, self.inertial_target)
+        s = self.mass_scaling or (lambda d: quasi_static_mass_scaling(
+            rate, d, self.mix.stone.density, 1e4, self.inertial_target))
         strip = RectangleWall((0.5 * self.strip_length, 0.5 * self.width, 10.0), (0, 0, -1),
                               (1, 0, 0), size=(self.strip_length, self.width))
         smp = prepare_sample(self.mix, temperature_c=self.temperature_c, n_stones=self.n_stones,
                              container=("box", self.length, self.width), mass_scaling=s,
-                             seed=self.seed, extra_walls=[strip], binder=self.binder,
+                             seed=self.seed, extra_walls=[strip], law=self.law,
                              fracture=self.fracture, dt=self.dt, num_threads=self.num_threads,
-                             settle_speed=0.1 * self.speed, burgers=self.burgers, progress=progress)
+                             settle_speed=0.1 * self.speed, progress=progress)
         sim, k = smp.sim, smp.extra_walls[0]
         st = sim.state
         under = st.x[:, 0] - st.radius < self.strip_length
@@ -163,14 +163,15 @@ class CompactionFlowTest:
         lo = np.array([0.0, 0.0, 0.0])
         hi = np.array([self.length, self.width, z_strip + 1.0])
         outside = int(np.count_nonzero(np.any((st.x < lo) | (st.x > hi), axis=1)))
-        checks = {"inertial_number_early": inertial_number(rate, d_mean, s * self.mix.stone.density, 1e4),
+        par = smp.parameters
+        checks = {"inertial_number_early": inertial_number(
+                      rate, par["mean_stone_diameter_m"], par["mass_scaling"] * self.mix.stone.density, 1e4),
                   "particles_outside_box": outside}
         params = {"scene": "cft", "size": self.size, "length_m": self.length, "width_m": self.width,
                   "strip_length_m": self.strip_length, "strip_area_m2": self.strip_area,
                   "speed_m_s": self.speed, "travel_m": self.travel,
                   "approach_speed_m_s": 10.0 * self.speed, "approach_time_s": approach,
                   "travel_placeholder": self.size == "paper", "strip_start_height_m": z_strip,
-                  "inertial_target": self.inertial_target, "mean_stone_diameter_m": d_mean,
-                  **smp.parameters}
+                  "inertial_target": self.inertial_target, **smp.parameters}
         return CFTResult(out["time"], out["displacement"], out["pressure"], out["uplift"], params,
                          checks, smp, time.perf_counter() - t_start)

@@ -17,7 +17,7 @@ import numpy as np
 
 from .. import _validate as v
 from .gyratory import GyratoryCompaction, _outside, advance_in_chunks, place_plate, ramp_plate
-from .sample import Sample, save_common
+from .sample import LAW_LABELS, Sample, save_common
 
 __all__ = ["CreepTest", "CreepResult"]
 
@@ -45,7 +45,7 @@ class CreepResult:
         out = save_common(self, out_dir, "creep", extra)
         io.write_csv(out / "creep.csv", {"time_s": self.time, "strain": self.strain,
                                          "height_m": self.height, "pressure_pa": self.pressure})
-        label = "Burgers" if self.parameters.get("law") == "burgers" else "new model"
+        label = LAW_LABELS.get(self.parameters.get("law"), self.parameters.get("law"))
         viz.creep_figure({label: (self.time, self.strain)}).savefig(out / "strain.png", dpi=120)
         return out
 

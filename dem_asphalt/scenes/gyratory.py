@@ -30,6 +30,7 @@ from ..engine import PlaneWall
 from ..mix import MixDesign
 from .sample import (
     Sample,
+    check_law,
     check_size,
     inertial_number,
     prepare_sample,
@@ -92,17 +93,18 @@ class GyratoryCompaction:
     mix: a MixDesign; temperature_c: binder temperature [°C] (PLACEHOLDER binder sets). Every
     option has the paper's value or a labelled PLACEHOLDER; size picks the defaults of diameter,
     n_stones and gyrations. mass_scaling None: chosen from the inertial number (§10.2) for the
-    gyration's shear rate 2 w a, the mean stone diameter and P. burgers: a BurgersContact runs the
-    comparison model on the same sample (stone + film radii; no fracture, no F/R0s^2 records).
+    gyration's shear rate 2 w a, the sample's mean stone diameter and P. law: None (the paper's
+    binder-film law), a contact law, or a factory ``f(MixMaterials)`` (scenes.sample); e.g.
+    ``law=BurgersContact(...)`` runs the comparison model on the same stones (bare stones, D16),
+    ``law=hertz_control_law`` the binder-free control. fracture: None = if the law supports it.
     """
 
     def __init__(self, mix: MixDesign, temperature_c: float = 150.0, *, size: str = "quick",
                  diameter: float | None = None, n_stones: int | None = None,
                  gyrations: int | None = None, pressure: float = 600e3, ramp_time: float = 1.0,
                  tilt_deg: float = 1.0, speed_rev_s: float = 0.5, mass_scaling: float | None = None,
-                 dt: float | None = None, seed: int = 2019, binder: bool = True,
-                 friction: float | None = None, fracture: bool = True, force_gyrations=None,
-                 inertial_target: float = 1e-3, num_threads: int | None = None, burgers=None):
+                 dt: float | None = None, seed: int = 2019, law=None, fracture: bool | None = None,
+                 force_gyrations=None, inertial_target: float = 1e-3, num_threads: int | None = None):
         if not isinstance(mix, MixDesign):
             raise ValueError(f"mix must be a MixDesign, got {mix!r}")
         d = SIZES[check_size(size)]
@@ -119,8 +121,7 @@ class GyratoryCompaction:
         self.speed = v.positive("speed_rev_s", speed_rev_s)
         self.mass_scaling = None if mass_scaling is None else v.positive("mass_scaling", mass_scaling)
         self.dt = None if dt is None else v.positive("dt", dt)
-        self.seed, self.binder, self.friction, self.fracture = seed, binder, friction, fracture
-        self.burgers = burgers          # a BurgersContact: the comparison model on the same sample
+        self.seed, self.law, self.fracture = seed, check_law(law), fracture
         self.inertial_target = v.positive("inertial_target", inertial_target)
         self.num_threads = num_threads
         fg = (1, self.gyrations) if force_gyrations is None else tuple(force_gyrations)
@@ -140,22 +141,20 @@ class GyratoryCompaction:
 
     def _prepare(self, progress, tilt=None):
         tilt = self.tilt if tilt is None else tilt
-        d_mean = 2.0 * float(np.mean(self.mix.sample(n=2000, rng=self.seed)[0]))
-        s = self.mass_scaling or quasi_static_mass_scaling(self.strain_rate(), d_mean,
-                                                           self.mix.stone.density, self.pressure,
-                                                           self.inertial_target)
+        s = self.mass_scaling or (lambda d: quasi_static_mass_scaling(
+            self.strain_rate(), d, self.mix.stone.density, self.pressure, self.inertial_target))
         plate = PlaneWall((0, 0, 10.0), (0, 0, -1), mass=1.0,
                           gyration=(tilt, 0.0, 0.0) if tilt > 0 else None)
         smp = prepare_sample(self.mix, temperature_c=self.temperature_c, n_stones=self.n_stones,
                              container=("cylinder", self.diameter), mass_scaling=s, seed=self.seed,
-                             extra_walls=[plate], binder=self.binder, friction=self.friction,
-                             fracture=self.fracture, dt=self.dt, num_threads=self.num_threads,
-                             burgers=self.burgers, progress=progress)
+                             extra_walls=[plate], law=self.law, fracture=self.fracture, dt=self.dt,
+                             num_threads=self.num_threads, progress=progress)
         if 2 * float(smp.sim.state.radius.max()) >= self.diameter:
             raise ValueError("the largest particle does not fit the mould")
-        smp.parameters["inertial_number"] = inertial_number(self.strain_rate(), d_mean,
-                                                            s * self.mix.stone.density, self.pressure)
-        smp.parameters["mean_stone_diameter_m"] = d_mean
+        par = smp.parameters
+        par["inertial_number"] = inertial_number(self.strain_rate(), par["mean_stone_diameter_m"],
+                                                 par["mass_scaling"] * self.mix.stone.density,
+                                                 self.pressure)
         return smp
 
     def prepare(self, progress: bool = True) -> Sample:
@@ -207,8 +206,7 @@ class GyratoryCompaction:
         sim.set_wall_gyration(k, self.tilt, self.omega, -self.omega * sim.time)
         gyr, va, height = [0], [voids()], [float(sim.wall_position(k)[2])]
         frac = [int(np.count_nonzero(sim.fracture_state.fractured))]
-        film_forces = self.binder and self.burgers is None     # F/R0s^2 needs the film law's stone forces
-        forces = {0: normalised_contact_forces(sim)} if 0 in self.force_gyrations and film_forces else {}
+        forces = {0: normalised_contact_forces(sim)} if 0 in self.force_gyrations else {}
         ke_ratio = []
         for g in range(1, self.gyrations + 1):
             advance_in_chunks(sim, per_gyr, chunk, bar, lambda: record(self.pressure))
@@ -219,7 +217,7 @@ class GyratoryCompaction:
             va.append(voids())
             height.append(float(sim.wall_position(k)[2]))
             frac.append(int(np.count_nonzero(sim.fracture_state.fractured)))
-            if g in self.force_gyrations and film_forces:
+            if g in self.force_gyrations:
                 forces[g] = normalised_contact_forces(sim)
         bar.close()
         ser = {key: np.asarray(val) for key, val in series.items()}

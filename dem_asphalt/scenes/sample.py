@@ -21,17 +21,19 @@ import numpy as np
 
 from .. import _validate as v
 from ..contacts.binder_film import BinderFilmContact
-from ..contacts.burgers import BurgersContact
 from ..contacts.hertz_mindlin import HertzMindlin
-from ..engine import CylinderWall, ParticleState, PlaneWall, Simulation, critical_time_step, open_box
+from ..engine import CylinderWall, ParticleState, PlaneWall, Simulation, open_box
 from ..fracture import StoneFracture, WeibullStrength
 from ..materials import Binder
 from ..mix import MixDesign
 from .packing import SettleResult, random_gas, settle
 
-__all__ = ["Sample", "prepare_sample", "quasi_static_mass_scaling", "inertial_number"]
+__all__ = ["MixMaterials", "Sample", "binder_film_law", "hertz_control_law", "prepare_sample",
+           "quasi_static_mass_scaling", "inertial_number"]
 
 SIZES = ("quick", "paper")
+#: how figures name each law's curve
+LAW_LABELS = {"binder_film": "new model", "burgers": "Burgers", "hertz_mindlin": "Hertz-Mindlin (no binder)"}
 
 
 def inertial_number(strain_rate: float, diameter: float, density: float, pressure: float) -> float:
@@ -65,6 +67,7 @@ class Sample:
     settle: SettleResult
     extra_walls: list        # indices of the scene's walls in sim.walls
     settled_x: np.ndarray | None = None     # positions at the end of settling
+    materials: MixMaterials | None = None   # what the law was built from
 
     @property
     def material_volume(self) -> float:
@@ -77,65 +80,93 @@ class Sample:
         return float(np.max(s.x[:, 2] + s.radius))
 
 
+@dataclass(frozen=True)
+class MixMaterials:
+    """What a law factory gets to build a scene's law from (``law=`` of the scenes): the mix, the
+    binder temperature, the stone material, the binder at that temperature scaled by the binder
+    volume fraction phi_b (§7), the film thickness t of Eq (1) and phi_b, all from the sample's
+    own stones."""
+
+    mix: MixDesign
+    temperature_c: float
+    stone: object
+    binder: Binder
+    film_thickness: float
+    binder_volume_fraction: float
+
+
+def binder_film_law(materials: MixMaterials, **options) -> BinderFilmContact:
+    """The paper's law for a sample: BinderFilmContact(stone, binder, t, **options) (the default
+    ``law`` of every scene; e.g. ``law=lambda m: binder_film_law(m, surface_energy=20.0)``)."""
+    return BinderFilmContact(materials.stone, materials.binder, materials.film_thickness, **options)
+
+
+def hertz_control_law(materials: MixMaterials, friction: float = 0.7) -> HertzMindlin:
+    """The binder-free control case: Hertz-Mindlin on the bare stones (restitution 0.5,
+    PLACEHOLDER) with ``friction`` (default 0.7 as between stones)."""
+    return HertzMindlin(youngs_modulus=materials.stone.youngs_modulus,
+                        poisson_ratio=materials.stone.poisson_ratio, restitution=0.5,
+                        friction=v.non_negative("friction", friction))
+
+
+def _law_record(law) -> dict:
+    """The law's scalar parameters (nested materials by their class name)."""
+    import dataclasses
+
+    out = {}
+    for f in dataclasses.fields(law):
+        val = getattr(law, f.name)
+        out[f.name] = val if isinstance(val, (int, float, str, bool)) else type(val).__name__
+    return out
+
+
 def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, container: tuple,
-                   mass_scaling: float, seed: int, extra_walls=(), binder: bool = True,
-                   friction: float | None = None, fracture: bool = True, dt: float | None = None,
-                   dt_safety: float = 0.2, settle_threshold: float = 1e-6,
+                   mass_scaling, seed: int, law=None, fracture: bool | None = None, extra_walls=(),
+                   dt: float | None = None, dt_safety: float = 0.2, settle_threshold: float = 1e-6,
                    settle_damping: float = 0.2, settle_speed: float | None = None,
-                   surface_energy: float | None = None, burgers: BurgersContact | None = None,
                    num_threads: int | None = None, progress: bool = True) -> Sample:
     """Stones of ``mix`` -> gas at 30 % in ``container`` -> settled under gravity.
 
-    container: ("cylinder", diameter) with a floor at z = 0 and the axis on z, or
-    ("box", length, width) with the open box of ``engine.open_box``. extra_walls: walls the scene
-    moves later (created now, so each has its contact history from the start). binder=False: the
-    control case, Hertz-Mindlin on the bare stones (restitution 0.5, PLACEHOLDER) with
-    ``friction`` (default 0.7 as between stones). dt: default dt_safety x the stiffness estimate
-    of ``critical_time_step`` (PHYSICS §10.1 suggests 0.1-0.2). settle_speed: also require the
-    mean particle speed below this [m/s] before the sample counts as settled. burgers: the
-    comparison model instead of the binder-film law, a BurgersContact acting on the same particles
-    (stone + film radius; no fracture: its kernel has no fracture factors).
+    law: None (the paper's binder-film law, ``binder_film_law``), a contact law object, or a
+    factory ``f(MixMaterials) -> law``. The particles are what the law acts on
+    (``law.particle_radius``: stone + film for the binder film; the bare stones otherwise, as the
+    paper's Burgers runs, D16). mass_scaling: S, or a function of the stones' mean diameter
+    giving S (the scenes: the inertial number, §10.2). fracture: None checks fracture if the law
+    supports it; True demands it. container: ("cylinder", diameter) with a floor at z = 0 and the
+    axis on z, or ("box", length, width) with the open box of ``engine.open_box``. extra_walls:
+    walls the scene moves later (created now, so each has its contact history from the start).
+    dt: default dt_safety x the stiffness estimate of the law's critical time step (§10.1
+    suggests 0.1-0.2). settle_speed: also require the mean particle speed below this [m/s]
+    before the sample counts as settled. The parameter record is written once, from the objects.
     """
     if not isinstance(mix, MixDesign):
         raise ValueError(f"mix must be a MixDesign, got {mix!r}")
     if int(n_stones) != n_stones or n_stones < 2:
         raise ValueError(f"n_stones = {n_stones!r} is outside the valid range: integers >= 2")
-    v.positive("mass_scaling", mass_scaling)
     v.in_range("dt_safety", dt_safety, 0.0, 1.0, lo_open=True)
-    if burgers is not None and not isinstance(burgers, BurgersContact):
-        raise ValueError(f"burgers must be a BurgersContact or None, got {burgers!r}")
-    if burgers is not None:
-        fracture = False
     rng = np.random.default_rng(seed)
     radii, film, vols = mix.sample(n=int(n_stones), rng=rng)
-    params = {"seed": seed, "n_stones": int(n_stones), "temperature_c": temperature_c,
-              "mix": {"gradation": mix.gradation.name, "binder_content": mix.binder_content,
-                      "cutoff_m": mix.cutoff, "binder_density": mix.binder_density},
-              "film_thickness_m": film, "binder_volume_fraction": vols.binder_volume_fraction,
-              "mass_scaling": mass_scaling, "binder": binder, "fracture": fracture and binder,
-              "gas_packing_fraction": 0.3, "settle_threshold": settle_threshold,
-              "settle_damping": settle_damping, "settle_max_mean_speed": settle_speed}
-    if burgers is not None:
-        law = burgers
-        dem_radius = radii + film
-        film_density = (vols.fines_mass + vols.binder_mass) / vols.phase_volume
-        params.update({"law": "burgers", "burgers": dict(vars(burgers)), "burgers_placeholder": True,
-                       "film_density": film_density, "binder": False})
-    elif binder:
-        mat = Binder.at_temperature(temperature_c, interpolate=True).scaled(vols.binder_volume_fraction)
-        kw = {} if surface_energy is None else {"surface_energy": surface_energy}
-        law = BinderFilmContact(mix.stone, mat, film, **kw)
-        dem_radius = radii + film
-        film_density = (vols.fines_mass + vols.binder_mass) / vols.phase_volume
-        params.update({"law": "binder_film", "surface_energy": law.surface_energy,
-                       "binder_placeholder": True, "film_density": film_density})
-    else:
-        mu = 0.7 if friction is None else friction
-        law = HertzMindlin(youngs_modulus=mix.stone.youngs_modulus,
-                           poisson_ratio=mix.stone.poisson_ratio, restitution=0.5, friction=mu)
-        dem_radius, film, film_density = radii, 0.0, None
-        params.update({"law": "hertz_mindlin", "friction": mu, "restitution": 0.5,
-                       "film_thickness_m": 0.0})
+    materials = MixMaterials(mix, temperature_c, mix.stone,
+                             Binder.at_temperature(temperature_c, interpolate=True).scaled(
+                                 vols.binder_volume_fraction), film, vols.binder_volume_fraction)
+    if law is None:
+        law = binder_film_law(materials)
+    elif callable(law) and not callable(getattr(law, "engine_advance", None)):
+        law = law(materials)
+    if not callable(getattr(law, "engine_advance", None)):
+        raise ValueError(f"law must be a contact law or a factory of one (contacts/protocol.py), "
+                         f"got {law!r}")
+    supports = bool(getattr(law, "supports_fracture", False))
+    if fracture and not supports:
+        raise ValueError(f"fracture = True needs a law whose kernel applies the fracture factors; "
+                         f"{type(law).__name__} has none (give fracture=None or False)")
+    fracture = supports if fracture is None else bool(fracture)
+    d_mean = 2.0 * float(np.mean(radii))
+    s = float(mass_scaling(d_mean)) if callable(mass_scaling) else float(mass_scaling)
+    v.positive("mass_scaling", s)
+    dem_radius = law.particle_radius(radii)
+    film_law = bool(np.any(dem_radius != radii))
+    film_density = (vols.fines_mass + vols.binder_mass) / vols.phase_volume if film_law else None
     kind = container[0]
     if kind == "cylinder":
         diameter = v.positive("diameter", container[1])
@@ -147,29 +178,34 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
         walls = open_box(length, width)
     else:
         raise ValueError(f"container = {container!r}: valid kinds are 'cylinder' and 'box'")
-    params["container"] = list(container)
-    params["gas_height_m"] = gas_height
-    strength = None
-    if binder and fracture and burgers is None:
-        strength = WeibullStrength().sample(radii, rng)
-    state = ParticleState.from_stones(x, radii, film, density=mix.stone.density,
-                                      film_density=film_density, mass_scaling=mass_scaling,
-                                      strength=strength)
-    limit = critical_time_step(state, law)
+    strength = WeibullStrength().sample(radii, rng) if fracture else None
+    state = ParticleState(x, dem_radius, stone_radius=radii, density=mix.stone.density,
+                          film_density=film_density, mass_scaling=s, strength=strength)
+    limit = law.critical_time_step(state)
     dt = dt_safety * limit["stiffness"] if dt is None else v.positive("dt", dt)
-    params.update({"dt": dt, "dt_stiffness_limit": limit["stiffness"], "dt_rayleigh": limit["rayleigh"]})
     all_walls = walls + list(extra_walls)
     sim = Simulation(state, law, dt=dt, walls=all_walls, gravity=(0, 0, -9.81),
-                     num_threads=num_threads,
-                     fracture=StoneFracture() if strength is not None else None)
+                     num_threads=num_threads, fracture=StoneFracture() if fracture else None)
     res = settle(sim, threshold=settle_threshold, damping=settle_damping,
                  max_mean_speed=settle_speed, max_steps=20_000_000, progress=progress)
-    params["settle"] = {"steps": res.steps, "time_s": res.time, "settled": res.settled}
     if not res.settled:
         raise RuntimeError(f"the sample did not settle in {res.steps} steps (E_kin = "
                            f"{res.kinetic_energy:.3g} J > {res.threshold:.3g} J)")
+    params = {"seed": seed, "n_stones": int(n_stones), "temperature_c": temperature_c,
+              "mix": {"gradation": mix.gradation.name, "binder_content": mix.binder_content,
+                      "cutoff_m": mix.cutoff, "binder_density": mix.binder_density},
+              "film_thickness_m": film, "binder_volume_fraction": vols.binder_volume_fraction,
+              "mean_stone_diameter_m": d_mean, "mass_scaling": s,
+              "law": law.name, "law_parameters": _law_record(law),
+              "law_placeholders": list(getattr(law, "placeholders", ())), "fracture": fracture,
+              "particles": "stone + film" if film_law else "bare stones", "film_density": film_density,
+              "binder_placeholder": True, "gas_packing_fraction": 0.3, "container": list(container),
+              "gas_height_m": gas_height, "settle_threshold": settle_threshold,
+              "settle_damping": settle_damping, "settle_max_mean_speed": settle_speed,
+              "dt": dt, "dt_stiffness_limit": limit["stiffness"], "dt_rayleigh": limit.get("rayleigh"),
+              "settle": {"steps": res.steps, "time_s": res.time, "settled": res.settled}}
     return Sample(sim, radii, film, law, params, res, list(range(len(walls), len(all_walls))),
-                  sim.state.x.copy())
+                  sim.state.x.copy(), materials)
 
 
 def copy_sample(sample: Sample) -> Sample:
@@ -206,3 +242,11 @@ def save_common(result, out_dir, scene: str, extra: dict | None = None):
 
 def check_size(size: str) -> str:
     return v.choice("size", size, SIZES)
+
+
+def check_law(law):
+    """A scene's ``law``: None, a contact law (contacts/protocol.py) or a factory of one."""
+    if law is None or callable(law) or callable(getattr(law, "engine_advance", None)):
+        return law
+    raise ValueError(f"law = {law!r} is not valid: give None (the binder-film law), a contact law "
+                     "(e.g. BurgersContact(...)) or a factory f(MixMaterials) -> law")
