@@ -1,7 +1,7 @@
 """Speed against error of the mass scaling in the gyratory test, and the cost of the paper size.
 
 1. The quick gyratory scene: one settled sample (seeded, settled at the scene's own S, chosen
-   from the inertial number, PHYSICS §10.2), copied, and the test run on each copy at S/2, S and
+   from the inertial number, §10.2), copied, and the test run on each copy at S/2, S and
    2S: air voids per gyration, the largest difference to the S/2 run (the better converged one),
    and the wall time of the test. Also the same three S with the sample settled at that S too
    (what a user gets from --mass-scaling alone).

@@ -3,7 +3,9 @@ binder-film law on the same spheres, 2 threads), LIGGGHTS (1 and 2 MPI ranks, x-
 deck) and YADE, in one run, for N = 1000, 8000, 64000.
 
     python benchmarks/peers_pour.py [--sizes 1000 8000 64000] [--steps 20000 20000 10000]
-                                    [--repeat 3] [--peers /path/to/shared/peers]
+                                    [--repeat 3] [--peers DIR]
+
+The decks are benchmarks/peers/ (README.md there: the scene, the physics, how each peer runs).
 
 Peers come from Debian packages (apt-get install -y liggghts yade openmpi-bin); a peer that is not
 installed is reported as missing, not silently left out. Throughput = N x steps / loop time,
@@ -31,7 +33,7 @@ HERE = Path(__file__).resolve().parent
 
 
 def find_peers(arg):
-    for cand in ([arg] if arg else []) + [HERE.parent.parent / "shared" / "peers", HERE.parent / "peers"]:
+    for cand in ([arg] if arg else []) + [HERE / "peers"]:
         if cand and (Path(cand) / "pour.liggghts").is_file():
             return Path(cand)
     raise SystemExit("the peers' decks were not found: pass --peers DIR (the folder with pour.liggghts)")

@@ -1,8 +1,8 @@
 """Measures of a compacted sample: air voids, uplift, normal contact force distributions.
 
-* air voids (PHYSICS §9.3): Va = 1 - V_material / V_enclosure, V_material = sum (4 pi/3)(r + t)^3
+* air voids (§9.3): Va = 1 - V_material / V_enclosure, V_material = sum (4 pi/3)(r + t)^3
   (stones + binder + fines, Eq 1), V_enclosure = pi D^2/4 H for a cylinder of height H.
-* uplift (PHYSICS §9.2): the mean of the k = 10 highest material points z_i + R_i (R = r + t).
+* uplift (§9.2): the mean of the k = 10 highest material points z_i + R_i (R = r + t).
 * normal contact forces normalised as F / R0s^2 [Pa], R0s = r_i r_j / (r_i + r_j) the stone
   radius of the contact (the quantity Eq 8 compares with the strength sigma_F).
 """

@@ -30,7 +30,7 @@ def add_arguments(p, scene: str) -> None:
                    help="fines cut-off sieve [mm] (default: 4 for quick, 2 for paper)")
     p.add_argument("--stones", type=int, default=None, help="number of stones (default: by size)")
     p.add_argument("--mass-scaling", type=float, default=None,
-                   help="mass scaling S (default: from the inertial number, PHYSICS §10.2)")
+                   help="mass scaling S (default: from the inertial number, §10.2)")
     p.add_argument("--seed", type=int, default=2019, help="seed of the stones, gas and strengths")
     p.add_argument("--threads", type=int, default=None, help="OpenMP threads")
     p.add_argument("--burgers", type=float, nargs=4, default=None,

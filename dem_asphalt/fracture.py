@@ -1,4 +1,4 @@
-"""Stone fracture: Weibull strengths, critical force, fracture plane, stiffness reduction (PHYSICS §6).
+"""Stone fracture: Weibull strengths, critical force, fracture plane, stiffness reduction (§6).
 
 * Strength (paper Eq 7):  P_f(sigma_F) = 1 - exp[-(sigma_F/sigma0)^m V/V_ref],  V = r^3,
   sigma0 = 386.5 MPa, m = 3.87, V_ref = 244 mm^3 (paper, after Celma Cervera et al. 2017).
@@ -154,7 +154,7 @@ class FractureState:
 @dataclass(frozen=True)
 class StoneFracture:
     """The fracture rule: exponent p of psi = cos^p(theta), at most ``max_fractures`` per stone,
-    the confinement tolerance eps and the floor psi_min (all PLACEHOLDER values, PHYSICS D9)."""
+    the confinement tolerance eps and the floor psi_min (all PLACEHOLDER values, D9)."""
 
     p: float = 2.0
     max_fractures: int = 1
@@ -200,7 +200,7 @@ class StoneFracture:
         energy that no work paid for (the run explodes). So the plane closes only if every
         contact's force after closing, F_stone gain, stays within the force the stone bears,
         sigma_F R0s^2 (Eq 8); otherwise it stays open and is tested again at the next check
-        (DERIVED rule: PHYSICS §6.3 says only that a compressed plane is closed)."""
+        (DERIVED rule: §6.3 says only that a compressed plane is closed)."""
         f = np.asarray(stone_forces, dtype=float) * np.asarray(closing_gain, dtype=float)
         return bool(np.all(f <= critical_force(strength, np.asarray(r0_stone, dtype=float))))
 

@@ -149,7 +149,7 @@ class Binder:
     def creep_compliance(self, t):
         """Shear creep compliance J(t) [1/Pa], the inverse of G in the convolution sense.
 
-        J is defined by  integral_0^t G(t - s) dJ(s) = 1  (PHYSICS §11.3). With
+        J is defined by  integral_0^t G(t - s) dJ(s) = 1  (§11.3). With
         H(s) = G_inf + sum_i G_i s tau_i / (1 + s tau_i):
 
         * G_inf > 0:  J(t) = 1/G_inf - sum_k exp(-lambda_k t) / (lambda_k H'(-lambda_k)),
@@ -226,7 +226,7 @@ class Binder:
     @classmethod
     def from_burgers(cls, maxwell_modulus, maxwell_viscosity, kelvin_modulus, kelvin_viscosity,
                      *, kind: str = "young", **provenance) -> Binder:
-        """Exact conversion of a Burgers model to a 2-term Prony series (PHYSICS §7.3).
+        """Exact conversion of a Burgers model to a 2-term Prony series (§7.3).
 
         The Burgers relaxation modulus is E(t) = c1 exp(-r1 t) + c2 exp(-r2 t) with
         p1 = eta_m/E_m + eta_m/E_k + eta_k/E_k, p2 = eta_m eta_k/(E_m E_k),

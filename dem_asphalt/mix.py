@@ -1,4 +1,4 @@
-"""Mix design: sieve curve -> number distribution -> stones -> binder film thickness (PHYSICS §1).
+"""Mix design: sieve curve -> number distribution -> stones -> binder film thickness (§1).
 
 * ``Gradation``: mass-% passing on square sieves (sizes in m inside, ``sieve_mm`` at the edges).
 * ``fit_size_distribution``: the paper's "truncated normal fit" (§1.5): a normal(mu, sigma) in the
@@ -177,7 +177,7 @@ class SizeDistribution:
 
 def fit_size_distribution(gradation: Gradation, *, cutoff: float = DEFAULT_CUTOFF,
                           variable: str = "linear") -> SizeDistribution:
-    """Least-squares fit of the truncated normal to the mass CDF above the cut-off (PHYSICS §1.5).
+    """Least-squares fit of the truncated normal to the mass CDF above the cut-off (§1.5).
 
     Start mu = 8 mm, sigma = 3 mm (linear) or their logs; sigma bounded below by 0.1 mm (0.01 in
     ln d). scipy's least_squares with xtol = ftol = 1e-14.
@@ -308,7 +308,7 @@ class MixVolumes:
 @dataclass(frozen=True)
 class MixDesign:
     """A mix: gradation, binder content b (mass fraction of the mix, EN 13108; or of the aggregate
-    with ``binder_basis="aggregate"``), densities [kg/m^3] and the fines cut-off [m] (PHYSICS §1.3).
+    with ``binder_basis="aggregate"``), densities [kg/m^3] and the fines cut-off [m] (§1.3).
 
     Binder absorbed by the aggregate is ignored (PLACEHOLDER assumption). Densities: binder 1030
     (PLACEHOLDER, paving bitumen 1010-1040), fines = stone density unless given (PLACEHOLDER).

@@ -59,7 +59,7 @@ history $h(t)$.
 
 The paper multiplies the $\\alpha_i$ by the binder volume fraction $\\varphi_b$ of the binder phase
 (binder + fines < 2 mm), so that $G_\\infty = G_0(1-\\varphi_b)$ stays positive. $\\varphi_b = 0.43$
-is the SMA11, 6 % binder value of the mix-design worked example (PHYSICS §1.3).
+is the SMA11, 6 % binder value of the mix-design worked example (§1.3).
 """),
     code("""
 # NBVAL_CHECK_OUTPUT
@@ -73,7 +73,7 @@ for label, b in binders.items():
     md("""
 ## 2. Constant-rate loading against the closed form
 
-For $h = v t$ the integral has a closed form with the Dawson integral $D$ (PHYSICS §11.2):
+For $h = v t$ the integral has a closed form with the Dawson integral $D$ (§11.2):
 $\\Phi(t) = v^{3/2}[G_\\infty t^{3/2} + \\sum_i G_i \\tfrac32 \\tau_i^{3/2}(y_i - D(y_i))]$,
 $y_i = \\sqrt{t/\\tau_i}$. The code never uses it: it advances the exact recursion
 $q_i \\leftarrow e^{-\\Delta t/\\tau_i} q_i + G_i \\varphi_i \\Delta u$ step by step, which is exact
@@ -117,10 +117,10 @@ viz.contact_history_figure({"ramp 10 ms, hold": res}, t_film)
     md("""
 ## 4. Unloading and tension
 
-The recursion runs with the signed $\\Delta u$ on unloading too (PHYSICS D4). Relaxed branches then
+The recursion runs with the signed $\\Delta u$ on unloading too (D4). Relaxed branches then
 pull: the binder force turns **tensile** before $h$ reaches 0. A bonded contact carries tension down
 to the JKR pull-off force $F_c = 1.5\\pi w R_{0b}$; beyond it the bond breaks and the binder can only
-push. The paper's $w$ = 0.01 J/mm² (10⁴ J/m²) is flagged in PHYSICS §3 as about five orders above a
+push. The paper's $w$ = 0.01 J/mm² (10⁴ J/m²) is flagged in §3 as about five orders above a
 physical bitumen surface energy; with it no binder contact here would ever break, so this cell uses
 $w$ = 20 J/m² to show the mechanism.
 """),
@@ -188,7 +188,7 @@ F_\\text{stone} = \\tfrac43 E^* \\sqrt{R_{0s}}\\,(h-2t)^{3/2}$$
 with granite $E$ = 74 GPa, $\\nu$ = 0.15 (paper). Tangentially the binder sticks (viscoelastic, no
 slip) and the stones follow Mindlin with Coulomb slip at $\\mu F_\\text{stone}$, $\\mu$ = 0.7.
 
-Choices the paper leaves open are options with defaults (PHYSICS §0): binder radius from the film
+Choices the paper leaves open are options with defaults (§0): binder radius from the film
 surfaces (D2, placeholder), stone–wall contact at $h > t$ (D5, placeholder), binder tangential
 stiffness proportional to the contact area with $c_t = 4$ (D6, placeholder). The binder set is the
 **PLACEHOLDER** 150 °C set.
@@ -275,7 +275,7 @@ viz.tangential_figure({"binder only": films, "stones touching": stones})
     md("""
 The binder part is added to the stone part in the stone regime, so the total exceeds
 $\\mu F_\\text{stone}$ by the (small) binder shear force: the Coulomb cap acts on the stone part only
-(PHYSICS D7).
+(D7).
 """),
 ]
 
@@ -293,7 +293,7 @@ $$\\frac{4\\pi}{3}\\sum_i\\left[(r_i+t)^3 - r_i^3\\right] = V_\\text{fines} + V_
 The first half goes from the sieve curve to a set of stones and their film; the second packs the
 stones into a container with the DEM engine.
 
-> **Placeholder data.** The AC11 and SMA11 envelopes are **PLACEHOLDER** curves (PHYSICS §1.4):
+> **Placeholder data.** The AC11 and SMA11 envelopes are **PLACEHOLDER** curves (§1.4):
 > the paper's tables were not available. `SMA11S_DE` is a sourced German SMA 11 S mix design.
 """),
     code(SETUP + """
@@ -311,7 +311,7 @@ viz.gradation_figure(sma, (sma_fit, sma["SMA11 mean"]), title="SMA11 (PLACEHOLDE
 ## 2. The fit
 
 Only stones above the cut-off are simulated. The mass CDF of their diameter is modelled as a normal
-distribution truncated to [2 mm, $d_{100}$] and fitted by least squares (PHYSICS §1.5).
+distribution truncated to [2 mm, $d_{100}$] and fitted by least squares (§1.5).
 """),
     code("""
 # NBVAL_CHECK_OUTPUT
@@ -469,7 +469,7 @@ for r_mm in (1, 2, 4, 5.6, 8):
     md("""
 ## 2. Strengths across an SMA11 gradation
 
-One strength per stone, drawn once when the stone is created (PHYSICS D8), for 5000 stones of the
+One strength per stone, drawn once when the stone is created (D8), for 5000 stones of the
 **PLACEHOLDER** SMA11 mean curve.
 """),
     code("""
@@ -692,7 +692,7 @@ fig
 The laboratory tests last 100–200 s while the stone contacts need $\\Delta t \\sim 10^{-6}$ s.
 Scaling the inertia (mass and moment of inertia, **not** the weight) by $S$ lets the time step grow
 as $\\sqrt{S}$. It is harmless while inertia does not matter: the inertial number
-$I = \\dot\\gamma\\, d\\sqrt{S\\rho/P}$ stays below about $10^{-3}$ (PHYSICS §10.2). The binder's
+$I = \\dot\\gamma\\, d\\sqrt{S\\rho/P}$ stays below about $10^{-3}$ (§10.2). The binder's
 relaxation times are *not* scaled: loading rates stay physical.
 
 Here: 60 stones of an SMA11 mix (6 % binder, 150 °C PLACEHOLDER binder) settled in a
@@ -797,7 +797,7 @@ an initial compression before any uplift.
 Here: a **quick** run (300 stones in a 60 × 40 mm box with a 20 mm strip, 5 mm of travel — the
 start of the test only) at 4 % and 6 % binder. Everything runs from the mix design: stones drawn
 from the gradation, film thickness from Eq (1), a gas at 30 % settled under gravity, then the
-strip. The mass scaling is chosen by the scene from the inertial number (PHYSICS §10.2).
+strip. The mass scaling is chosen by the scene from the inertial number (§10.2).
 
 > **Placeholders.** The binder data (150 °C set), the SMA11 grading envelope and the quick-size
 > box are PLACEHOLDERs; the fines cut-off is 4 mm here instead of 2 mm to keep the run short.
@@ -906,7 +906,7 @@ print(f"SMA11 150 °C, gyration 3: {f.size} compressive contacts, median F/R0s^2
 
 `python -m dem_asphalt gyratory --size paper` writes the air voids per gyration, fractured
 stones, contact-force distributions, plots and VTK snapshots. The mass scaling S is chosen from
-the inertial number (PHYSICS §10.2) and reported; `benchmarks/gyratory_mass_scaling.py` shows how
+the inertial number (§10.2) and reported; `benchmarks/gyratory_mass_scaling.py` shows how
 the air-void curve moves when S is halved.
 """),
 ]
@@ -932,7 +932,7 @@ gyratory compactor on the same samples.
 
 > **Placeholders.** The paper takes its Burgers values from Chen, Jelagin & Partl (2019), which
 > we could not read: every Burgers value here is a **PLACEHOLDER**. Section 1 uses the test set of
-> PHYSICS §7.3 ($E_m$ = 2 MPa, $\\eta_m$ = 4·10⁴ Pa s, $E_k$ = 0.5 MPa, $\\eta_k$ = 2·10⁵ Pa s) —
+> §7.3 ($E_m$ = 2 MPa, $\\eta_m$ = 4·10⁴ Pa s, $E_k$ = 0.5 MPa, $\\eta_k$ = 2·10⁵ Pa s) —
 > the same set from which the 150 °C binder placeholder was converted — so both laws describe
 > one material. The length factor $\\bar R$ (Aspherix uses $2r$), the Poisson ratio of the shear
 > moduli and the no-tension choice are PLACEHOLDERs too (all parameters of `BurgersContact`).
@@ -961,7 +961,7 @@ $u(t) = F\\,[1/K_m + t/C_m + (1 - e^{-K_k t/C_k})/K_k]$.
 """),
     code("""
 t = np.linspace(0.0, 3.0, 3001)
-burgers = BurgersContact()                      # the PLACEHOLDER test set of PHYSICS §7.3
+burgers = BurgersContact()                      # the PLACEHOLDER test set of §7.3
 film = BinderFilmContact(Stone(), Binder.at_temperature(150).scaled(0.43), 0.5e-3)
 curves, exact = {}, {}
 for force in (0.2, 1.0):
@@ -986,7 +986,7 @@ print(f"Burgers against its closed form: max deviation {np.max(np.abs(h[1:] - ex
 ## 2. An impact: a linear law has one restitution
 
 The Burgers law is linear in $u$, so two particles meeting at any speed part with the same
-coefficient of restitution and after the same contact time (PHYSICS check 6(c): $m^*$ = 1 g and
+coefficient of restitution and after the same contact time (§11.6(c): $m^*$ = 1 g and
 $K_m$ = 2·10⁴ N/m, $C_m$ = 50 N s/m, $K_k$ = 5·10³ N/m, $C_k$ = 20 N s/m give e = 0.625 and
 0.716 ms); a Hertz-type contact, whose stiffness grows with the overlap, does not behave so.
 Here the engine runs the impact (its compiled Burgers kernel) at three speeds.
@@ -1184,7 +1184,7 @@ print(f"sample-to-sample: final strain {100 * np.mean([r.strain[-1] for r in see
 
 S multiplies the inertia of every particle (not its weight), so the stable step grows as
 $\\sqrt S$: here S × 4 (twice the step) and S / 4 (half the step) against the default, each at
-its own default step. Unlike the time step, S changes the physics (the inertial number, PHYSICS
+its own default step. Unlike the time step, S changes the physics (the inertial number,
 §10.2), so the finer run is not closer to a converged answer of the same equations: it is closer
 to the quasi-static test.
 """),

@@ -1,11 +1,11 @@
-"""Independent reference formulas for the tests, written from PHYSICS.md, not from the package."""
+"""Independent reference formulas for the tests, written from the model specification (docs/physics.md), not from the package."""
 
 import numpy as np
 from scipy.special import dawsn
 
 
 def lee_radok_constant_rate(t, rate, g0, alphas, taus):
-    """PHYSICS §11.2: Phi(t) = v^{3/2}[G_inf t^{3/2} + sum G_i 1.5 tau^{3/2} (y - D(y))]."""
+    """§11.2: Phi(t) = v^{3/2}[G_inf t^{3/2} + sum G_i 1.5 tau^{3/2} (y - D(y))]."""
     t = np.asarray(t, dtype=float)
     ginf = g0 * (1.0 - sum(alphas))
     out = ginf * t**1.5

@@ -34,7 +34,7 @@ def test_empirical_cdf_ends_at_one():
 
 
 def test_inertial_number_reproduces_the_physics_table():
-    # PHYSICS §10.2 table: gyratory (0.11 /s, 600 kPa, d = 8 mm): I = 5.9e-5 at S = 1, 5.9e-4 at
+    # §10.2 table: gyratory (0.11 /s, 600 kPa, d = 8 mm): I = 5.9e-5 at S = 1, 5.9e-4 at
     # S = 100 (two digits in the table)
     assert inertial_number(0.11, 8e-3, 2650, 600e3) == pytest.approx(5.9e-5, rel=1e-2)
     assert inertial_number(0.11, 8e-3, 2650 * 100, 600e3) == pytest.approx(5.9e-4, rel=1e-2)

@@ -1,4 +1,4 @@
-"""The binder-film law against analytic references (PHYSICS §11) and on hard cases."""
+"""The binder-film law against analytic references (§11) and on hard cases."""
 
 import math
 
@@ -33,7 +33,7 @@ def _ramp_error(dt, backend="cython", rate=2e-3, t_end=0.4):
 
 
 def test_constant_rate_matches_the_dawson_closed_form(backend):
-    # PHYSICS §2.4: the recursion is exact for piecewise-linear u = h^{3/2}; its only error is
+    # §2.4: the recursion is exact for piecewise-linear u = h^{3/2}; its only error is
     # the curvature of u within a step, O(dt^2): 1e-6 needs dt ~ 1e-4 s here (tau_1 = 16.6 ms).
     assert _ramp_error(1e-4, backend) <= 1e-6
 
@@ -62,7 +62,7 @@ def test_stiff_and_soft_branch_limits():
 
 
 def test_viscous_limit_when_tau_is_much_shorter_than_dt():
-    # PHYSICS §11.7: tau << dt turns the branch into a dashpot, F / (C sqrt R) -> G tau du/dt.
+    # §11.7: tau << dt turns the branch into a dashpot, F / (C sqrt R) -> G tau du/dt.
     # With u linear in time the recursion is exact: q_n = G tau c (1 - exp(-t_n / tau)).
     dt = 1e-3
     tau = dt / 100
@@ -92,7 +92,7 @@ def test_relaxation_at_fixed_penetration_tends_to_the_long_time_share():
 
 
 def test_creep_under_constant_load_follows_the_compliance():
-    # PHYSICS §11.3, SLS binder: h(t) = [F0 J(t) / (C sqrt R0b)]^{2/3},
+    # §11.3, SLS binder: h(t) = [F0 J(t) / (C sqrt R0b)]^{2/3},
     # J = 1/Ginf - (1/Ginf - 1/G0) exp(-t / tau_r), tau_r = tau G0 / Ginf.
     g0, a, tau = 1e6, 0.6, 0.02
     b = Binder(g0, (a,), (tau,))
@@ -128,7 +128,7 @@ def test_hertz_regime(backend, wall):
 
 
 def test_force_is_continuous_where_the_stones_touch():
-    # At h = 2t the Hertz term enters at zero force and zero stiffness (PHYSICS §10.4): the jump
+    # At h = 2t the Hertz term enters at zero force and zero stiffness (§10.4): the jump
     # across the first touching step is only the Hertz force at delta < v dt, which vanishes
     # like dt^{3/2}; the binder part is unaffected by the stones.
     jumps = []

@@ -1,4 +1,4 @@
-"""Burgers contact law (PHYSICS §8): the NumPy reference against the closed forms of PHYSICS
+"""Burgers contact law (§8): the NumPy reference against the closed forms of §11.6
 checks 6(a)-(c), written out here from the Burgers ODE (not taken from the law)."""
 
 import numpy as np
@@ -7,7 +7,7 @@ from scipy.linalg import expm
 
 from dem_asphalt.contacts.burgers import BurgersContact
 
-# contact-level test values of PHYSICS check 6(c): K_m = 2e4 N/m, C_m = 50 N s/m, K_k = 5e3 N/m,
+# contact-level test values of §11.6(c): K_m = 2e4 N/m, C_m = 50 N s/m, K_k = 5e3 N/m,
 # C_k = 20 N s/m, given here as material values on Rbar = 1 cm (K = E Rbar)
 RBAR = 0.01
 KM, CM, KK, CK = 2e4, 50.0, 5e3, 20.0
@@ -17,7 +17,7 @@ LAW = BurgersContact(maxwell_modulus=KM / RBAR, maxwell_viscosity=CM / RBAR, kel
 
 def relaxation_terms():
     """(c1, r1, c2, r2) of the relaxation function K(t) = c1 exp(-r1 t) + c2 exp(-r2 t) of the
-    Burgers ODE F + p1 F' + p2 F'' = q1 u' + q2 u'' (PHYSICS §7.3 in contact form)."""
+    Burgers ODE F + p1 F' + p2 F'' = q1 u' + q2 u'' (§7.3 in contact form)."""
     p1 = CM / KM + CM / KK + CK / KK
     p2 = CM * CK / (KM * KK)
     q1, q2 = CM, CM * CK / KK
@@ -59,7 +59,7 @@ def test_constant_velocity_matches_the_closed_form_to_second_order():
 def restitution_exact(m_eff, v0):
     """e and contact time of the linear system u' = v, v' = -F/m, u_k' = (F - K_k u_k)/C_k,
     F' = K_m (v - u_k' - F/C_m), from u = 0, v = v0, by the matrix exponential until F returns
-    to 0 (PHYSICS check 6(c))."""
+    to 0 (§11.6(c))."""
     a = np.array([[0, 1, 0, 0], [0, 0, 0, -1 / m_eff], [0, 0, -KK / CK, 1 / CK],
                   [0, KM, KM * KK / CK, -KM / CK - KM / CM]])
     h = 1e-7

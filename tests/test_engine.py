@@ -1,4 +1,4 @@
-"""The engine with the Hertz-Mindlin law against analytic references (PHYSICS §11.1) and hard cases."""
+"""The engine with the Hertz-Mindlin law against analytic references (§11.1) and hard cases."""
 
 import math
 
@@ -42,7 +42,7 @@ def test_hertz_impact_duration_and_restitution():
     sim = two_spheres(v0, elastic, dt)
     m_eff = sim.state.mass[0] / 2
     y_star = 1e8 / (2 * (1 - 0.3**2))                        # Y* of two equal bodies
-    tc = 2.87 * (m_eff**2 / (R / 2 * y_star**2 * v0)) ** 0.2  # PHYSICS §11.1
+    tc = 2.87 * (m_eff**2 / (R / 2 * y_star**2 * v0)) ** 0.2  # §11.1
     rec = sim.run(steps=int(2 * tc / dt), record_every=1, progress=False,
                   recorders={"d": lambda s: 2 * R - np.linalg.norm(s.state.x[0] - s.state.x[1])})
     touching = np.flatnonzero(rec["d"] > 0)
@@ -364,7 +364,7 @@ def test_wall_rejects_bad_mass():
 
 
 def test_prescribed_gyration_gives_the_commanded_tilt_at_every_step():
-    tilt, omega = math.radians(1.0), math.pi          # 1 degree at 0.5 rev/s (PHYSICS §9.3)
+    tilt, omega = math.radians(1.0), math.pi          # 1 degree at 0.5 rev/s (§9.3)
     st, w = _bed27()
     plate = PlaneWall((0, 0, w + 1e-3), (0, 0, -1), gyration=(tilt, omega, 0.0))
     sim = Simulation(st, HertzMindlin(), dt=1e-5, walls=open_box(w) + [plate])

@@ -22,7 +22,7 @@ def test_particle_on_a_film_settles_where_the_relaxed_film_carries_its_weight():
     sim = Simulation(st, LAW, dt=5e-6, walls=[PlaneWall()], gravity=(0, 0, -9.81))
     sim.advance(200_000)                                   # 1 s = 60 tau_1
     weight = st.mass[0] * 9.81
-    # relaxed wall film: (16/3) sqrt(r + t) G_inf h^{3/2} = m g (PHYSICS §2.3)
+    # relaxed wall film: (16/3) sqrt(r + t) G_inf h^{3/2} = m g (§2.3)
     h_eq = (weight / (16 / 3 * math.sqrt(r + T) * BINDER.long_time_modulus)) ** (2 / 3)
     h = st.radius[0] - st.x[0, 2]
     assert h == pytest.approx(h_eq, rel=5e-3)               # residual oscillation after 1 s

@@ -15,7 +15,7 @@ from dem_asphalt.engine import InstabilityError, ParticleState, Simulation, open
 R = 0.01
 # m* = 1e-3 kg for two equal spheres of R = 1 cm: m = 2e-3 kg
 DENSITY = 2e-3 / (4 / 3 * math.pi * R**3)
-# the contact-level test set of PHYSICS check 6(c) on Rbar = R
+# the contact-level test set of §11.6(c) on Rbar = R
 LAW = BurgersContact(maxwell_modulus=KM / R, maxwell_viscosity=CM / R, kelvin_modulus=KK / R,
                      kelvin_viscosity=CK / R, friction=0.0)
 
@@ -28,7 +28,7 @@ def two_spheres(v0, law, dt, gap=1e-6, threads=1):
 
 @pytest.mark.parametrize("v0", [0.02, 0.2])
 def test_head_on_impact_gives_the_exact_restitution_and_contact_time(v0):
-    # the linear Burgers impact (PHYSICS check 6(c)): e = 0.625 and 0.716 ms at every speed; the
+    # the linear Burgers impact (§11.6(c)): e = 0.625 and 0.716 ms at every speed; the
     # engine (dt = contact time / 716) within 0.5 % of the matrix-exponential solution
     dt = 1e-6
     e_ref, tc_ref = restitution_exact(1e-3, v0)

@@ -1,4 +1,4 @@
-"""Weibull strengths, critical force, fracture plane and stiffness reduction (PHYSICS §6, §11.5)."""
+"""Weibull strengths, critical force, fracture plane and stiffness reduction (§6, §11.5)."""
 
 import math
 
@@ -55,7 +55,7 @@ def test_size_effect_of_the_median():
 
 
 def test_papers_plausibility_estimate():
-    # PHYSICS §6.2: P(sigma_F < 35 MPa) = 2.4e-5 (r = 4 mm) and 1.9e-4 (r = 8 mm)
+    # §6.2: P(sigma_F < 35 MPa) = 2.4e-5 (r = 4 mm) and 1.9e-4 (r = 8 mm)
     assert W.failure_probability(35e6, 4e-3) == pytest.approx(2.4e-5, abs=0.05e-5)
     assert W.failure_probability(35e6, 8e-3) == pytest.approx(1.9e-4, abs=0.05e-4)
     # 5000 SMA11 stones: the expected number weaker than 35 MPa R^2-level is O(0-few), as the
@@ -178,7 +178,7 @@ def test_bad_input():
 
 
 def test_fracture_factor_reduces_the_stone_tangential_stiffness():
-    # k_ts = 8 G* a_s with 1/G* = (2 - nu)/(psi_i G) + (2 - nu)/(psi_j G) (PHYSICS §6.3 step 4)
+    # k_ts = 8 G* a_s with 1/G* = (2 - nu)/(psi_i G) + (2 - nu)/(psi_j G) (§6.3 step 4)
     tiny = Binder(1e-3, (0.5,), (1.0,))
     law = BinderFilmContact(Stone(), tiny, film_thickness=0.5e-3)
     r, delta = 4e-3, 10e-6

@@ -11,7 +11,7 @@ from dem_asphalt.materials import Binder, Stone, binder_presets
 
 def test_granite_defaults_match_the_paper():
     s = Stone()
-    # paper: E = 74 GPa, nu = 0.15 -> G = E / (2 (1 + nu)) = 32.17 GPa (PHYSICS §4)
+    # paper: E = 74 GPa, nu = 0.15 -> G = E / (2 (1 + nu)) = 32.17 GPa (§4)
     assert s.youngs_modulus == 74e9 and s.poisson_ratio == 0.15
     assert s.shear_modulus == pytest.approx(32.17e9, rel=2e-4)  # 4 printed digits
 
@@ -53,7 +53,7 @@ def test_relaxation_modulus_limits():
 
 
 def test_creep_compliance_standard_linear_solid():
-    # PHYSICS §11.3: J = 1/Ginf - (1/Ginf - 1/G0) exp(-t/tau_r), tau_r = tau G0 / Ginf
+    # §11.3: J = 1/Ginf - (1/Ginf - 1/G0) exp(-t/tau_r), tau_r = tau G0 / Ginf
     g0, a, tau = 2e6, 0.8, 0.05
     b = Binder(g0, (a,), (tau,))
     ginf = g0 * (1 - a)
@@ -94,7 +94,7 @@ def test_from_burgers_matches_the_burgers_ode():
     sigma = em * (1.0 - sol.y[0] - sol.y[1])
     # ODE tolerance 1e-11; relative error at the smallest stresses (1e4 Pa) stays below 1e-7
     np.testing.assert_allclose(3.0 * b.relaxation_modulus(times), sigma, rtol=1e-7, atol=1e-3)
-    # PHYSICS §7.3 example, to the digits printed there
+    # §7.3 example, to the digits printed there
     c = 3 * b.shear_modulus_0 * np.array(b.alphas)
     assert c[0] == pytest.approx(1.985e6, rel=5e-4) and c[1] == pytest.approx(1.479e4, rel=5e-4)
     assert b.taus[0] == pytest.approx(0.01655, rel=5e-4) and b.taus[1] == pytest.approx(0.4835, rel=5e-4)

@@ -28,7 +28,7 @@ def test_presets_are_labelled():
 
 
 def test_placeholder_sma_lies_inside_the_sourced_limits():
-    # PHYSICS §1.4a: the placeholder SMA11 mean lies inside the TL Asphalt SMA 11 S limits
+    # §1.4a: the placeholder SMA11 mean lies inside the TL Asphalt SMA 11 S limits
     g = Gradation.preset("SMA11")
     limits = {0.063: (8, 12), 2: (20, 30), 5.6: (35, 45), 8: (50, 65), 11.2: (90, 100), 16: (100, 100)}
     for d_mm, (lo, hi) in limits.items():
@@ -37,7 +37,7 @@ def test_placeholder_sma_lies_inside_the_sourced_limits():
 
 @pytest.mark.parametrize("name, mu, sigma, res", [("SMA11", 8.14, 2.53, 0.05), ("AC11", 5.35, 4.29, 0.02)])
 def test_fit_reproduces_the_specified_parameters(name, mu, sigma, res):
-    # PHYSICS §1.5 (numbers verified there independently), to the printed precision
+    # §1.5 (numbers verified there independently), to the printed precision
     d = fit_size_distribution(Gradation.preset(name))
     assert d.mu * 1e3 == pytest.approx(mu, abs=0.005)
     assert d.sigma * 1e3 == pytest.approx(sigma, abs=0.005)
@@ -45,7 +45,7 @@ def test_fit_reproduces_the_specified_parameters(name, mu, sigma, res):
 
 
 def test_number_distribution_of_sma11():
-    # PHYSICS §1.5 step 4: number-% passing 4 / 5.6 / 8 / 11.2 mm = 37.5 / 60.7 / 85.9 / 98.5
+    # §1.5 step 4: number-% passing 4 / 5.6 / 8 / 11.2 mm = 37.5 / 60.7 / 85.9 / 98.5
     d = fit_size_distribution(Gradation.preset("SMA11"))
     got = 100 * d.number_cdf(np.array([4, 5.6, 8, 11.2]) * 1e-3)
     np.testing.assert_allclose(got, [37.5, 60.7, 85.9, 98.5], atol=0.05)
@@ -94,7 +94,7 @@ def test_same_seed_same_stones():
 
 
 def test_monodisperse_film_thickness():
-    # PHYSICS §11.8: t = r[(1 + V_phase/V_stones)^{1/3} - 1]
+    # §11.8: t = r[(1 + V_phase/V_stones)^{1/3} - 1]
     r = 3.3e-3
     radii = np.full(777, r)
     v_s = 777 * 4 / 3 * math.pi * r**3
@@ -117,7 +117,7 @@ def test_film_thickness_solves_eq1_for_a_polydisperse_set(rng):
     ("AC11", 0.058, 0.59, 0.29, 13.7, 0.009),
 ])
 def test_worked_mix_numbers(name, b, t_mm, phi_b, binder_pct, spread_mm):
-    # PHYSICS §1.3, 5000 stones. phi_b and the binder share do not depend on the sample: to the
+    # §1.3, 5000 stones. phi_b and the binder share do not depend on the sample: to the
     # printed digit. t does: half a printed digit plus 3 standard deviations of t over samples of
     # 5000 stones (measured over 30 seeds: 0.003, 0.003, 0.009 mm; AC11's mean is 0.601 mm).
     mix = MixDesign(Gradation.preset(name), b)
@@ -190,7 +190,7 @@ def test_user_csv(tmp_path):
 
 
 def test_log_diameter_fit_is_available():
-    # PHYSICS §1.5 alternative (open question Q1): the normal on ln d fits the SMA11 curve too
+    # §1.5 alternative (open question Q1): the normal on ln d fits the SMA11 curve too
     g = Gradation.preset("SMA11")
     lin = fit_size_distribution(g)
     log = fit_size_distribution(g, variable="log")

@@ -35,7 +35,7 @@ def test_contact_command_writes_a_results_folder(tmp_path, capsys):
         assert (out / name).stat().st_size > 0, name
     params = json.loads((out / "parameters.json").read_text())
     assert params["binder_placeholder"] is True
-    # the film comes from the mix design (SMA11, 6 %: about 0.51 mm, PHYSICS §1.3)
+    # the film comes from the mix design (SMA11, 6 %: about 0.51 mm, §1.3)
     assert params["law"]["film_thickness"] == pytest.approx(0.51e-3, abs=0.015e-3)
     assert params["mix"]["phi_b"] == pytest.approx(0.43, abs=0.005)
     assert params["gradation_placeholder"] is True and params["mix"]["crush_fractured"] is True

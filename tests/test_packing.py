@@ -1,4 +1,4 @@
-"""Sample generation: the random gas and gravity settling (PHYSICS §9.1)."""
+"""Sample generation: the random gas and gravity settling (§9.1)."""
 
 import math
 

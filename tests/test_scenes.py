@@ -42,7 +42,7 @@ def test_gyratory_plate_holds_600_kpa_and_the_mould_keeps_every_particle(gyr150)
     x = r.sample.sim.state.x
     assert np.all(np.hypot(x[:, 0], x[:, 1]) < 0.025) and np.all(x[:, 2] > 0)
     assert np.all(x[:, 2] < r.height[-1])
-    # voids: computed from the plate height (independent formula, PHYSICS §9.3)
+    # voids: computed from the plate height (independent formula, §9.3)
     vm = 4 / 3 * math.pi * np.sum((r.sample.stone_radii + r.sample.film_thickness) ** 3)
     np.testing.assert_allclose(r.air_voids, 1 - vm / (math.pi / 4 * 0.05**2 * r.height), rtol=1e-12)
     assert np.all(np.diff(r.air_voids) < 0)         # every gyration compacts the loose sample
@@ -75,7 +75,7 @@ def test_a_result_saves_its_folder(gyr150, tmp_path):
 
 
 def test_colder_binder_compacts_more_slowly(gyr150):
-    # PHYSICS §9.3 / paper: lower temperature (stiffer binder) -> slower void reduction (the
+    # §9.3 / paper: lower temperature (stiffer binder) -> slower void reduction (the
     # 130 °C PLACEHOLDER binder has a 4x larger G0 and longer relaxation times). One quick sample
     # is a handful of stone chains, and the drop over 3 gyrations moves by about a third from one
     # sample to the next, so the test averages two samples (seeds) per temperature
@@ -155,7 +155,7 @@ def test_creep_deforms_fast_then_levels_off():
 
 
 def test_burgers_creep_keeps_flowing_where_the_new_model_levels_off():
-    # paper (PHYSICS §9.4): with Burgers contacts, rapid deformation then nearly linear growth
+    # paper (§9.4): with Burgers contacts, rapid deformation then nearly linear growth
     # (the Maxwell dashpots flow under a held load); the same sample with the new model is
     # flat after ~2 s (test above). PLACEHOLDER Burgers values (Kelvin time 1 s)
     law = BurgersContact(maxwell_modulus=5e7, maxwell_viscosity=5e8, kelvin_modulus=2e7,

@@ -6,7 +6,7 @@ is contact_step of _binder_film_law.pxi, fed per pair with
   h = R_i + R_j - |x_i - x_j| (R = stone radius + film thickness: the DEM radii),
   n = (x_i - x_j)/|x_i - x_j|,  ds = [v_i - v_j - (R_i w_i + R_j w_j) x n] dt,
 and per particle-wall contact with h = R_i - (x_i - p).n_w. The force on i is F n - T (T is the
-stored tangential force along ds). Fracture factors (PHYSICS §6.3): a stone whose row of
+stored tangential force along ds). Fracture factors (§6.3): a stone whose row of
 frac_normal is the unit plane normal n_f (zero: intact, or its plane is closed) has
 psi = max(|n . n_f|^p, psi_min) at each contact of normal n, else psi = 1.
 """

@@ -1,5 +1,5 @@
 # cython: boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
-"""Compiled time stepping for the Burgers contact law (the comparison model; PHYSICS §8).
+"""Compiled time stepping for the Burgers contact law (the comparison model; §8).
 
 The step of _hertz_mindlin.pyx (shared: _verlet.pxi and _point_law.pxi): pair forces, one
 independent record per pair of the Verlet list (prange over pairs), then per particle its

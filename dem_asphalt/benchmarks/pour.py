@@ -1,4 +1,4 @@
-"""The peers' Hertz-Mindlin pour scene (../shared/peers/README.md) run by this engine.
+"""The peers' Hertz-Mindlin pour scene (benchmarks/peers/README.md) run by this engine.
 
     python -m dem_asphalt.benchmarks.pour --scene scene.txt --steps 20000 [--threads 2] [--json out.json]
 

@@ -1,4 +1,4 @@
-"""The binder-film contact law of Olsson, Jelagin & Partl (2019), PHYSICS §0, §2-§5.
+"""The binder-film contact law of Olsson, Jelagin & Partl (2019), §0, §2-§5.
 
 Each particle is an elastic stone of radius r wrapped in a viscoelastic film of thickness t;
 h is the overlap of the film surfaces (spheres of radius r + t).
@@ -8,7 +8,7 @@ Normal force (paper Eq 6):  F = F_binder(h, t) + F_stone(h) H(h - gap)
 * Binder (Lee-Radok, D1/D3):  F_binder = C sqrt(R0b) [G_inf u + sum_i q_i],  u = h^{3/2},
   C = 8/3 (pair, two incompressible films, E* = 2G) or 16/3 (wall, one film, E* = 4G),
   1/R0b = 1/(r_i + t) + 1/(r_j + t) (D2, "film"; "stone" uses the stone radii).
-  Exact recursion for piecewise-linear u over a step (PHYSICS §2.4):
+  Exact recursion for piecewise-linear u over a step (§2.4):
       x_i = dt/tau_i,  E_i = exp(-x_i),  phi_i = -expm1(-x_i)/x_i,
       q_i <- E_i q_i + G_i phi_i (u_{n+1} - u_n)
 * Cohesion (D4): a bonded contact carries tension down to -F_c, F_c = 1.5 pi w R0b (JKR); below
@@ -133,7 +133,7 @@ class ContactForces:
 
 @dataclass(frozen=True)
 class BinderFilmContact:
-    """Binder-film contact law (paper Eq 2-6; PHYSICS decisions D1-D7, D14).
+    """Binder-film contact law (paper Eq 2-6; decisions D1-D7, D14).
 
     Parameters
     ----------
@@ -144,7 +144,7 @@ class BinderFilmContact:
     film_thickness : float
         t [m], >= 0. t = 0 means no film: pure Hertz-Mindlin stones, no cohesion.
     surface_energy : float
-        w [J/m^2] in F_c = 1.5 pi w R0b. Default 1e4 (paper's 0.01 J/mm^2; flagged in PHYSICS §3
+        w [J/m^2] in F_c = 1.5 pi w R0b. Default 1e4 (paper's 0.01 J/mm^2; flagged in §3
         as about 5 orders above a physical bitumen surface energy: an effective bond strength).
     friction : float
         Coulomb coefficient mu between stones and against walls (paper 0.7).
@@ -221,7 +221,7 @@ class BinderFilmContact:
         return 1.0 / (1.0 / (r[..., 0] + t) + 1.0 / (r[..., 1] + t))
 
     def pull_off_force(self, stone_radii, wall: bool = False):
-        """JKR critical tensile force F_c = 1.5 pi w R0b [N] (PHYSICS §3)."""
+        """JKR critical tensile force F_c = 1.5 pi w R0b [N] (§3)."""
         return 1.5 * math.pi * self.surface_energy * self.binder_contact_radius(stone_radii, wall)
 
     def _wall_compliance(self) -> tuple[float, float]:
@@ -259,7 +259,7 @@ class BinderFilmContact:
         ])
 
     def branch_factors(self, dt: float):
-        """E_i = exp(-dt/tau_i) and phi_i = -expm1(-x_i)/x_i for one step (PHYSICS §2.4)."""
+        """E_i = exp(-dt/tau_i) and phi_i = -expm1(-x_i)/x_i for one step (§2.4)."""
         x = dt / np.asarray(self.binder.taus, dtype=float)
         return np.exp(-x), -np.expm1(-x) / x
 

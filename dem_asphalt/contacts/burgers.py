@@ -1,4 +1,4 @@
-"""Burgers contact law: the comparison model most asphalt DEM uses (PHYSICS §8; paper Eq. 9).
+"""Burgers contact law: the comparison model most asphalt DEM uses (§8; paper Eq. 9).
 
 A Maxwell unit (spring K_m, dashpot C_m) in series with a Kelvin unit (spring K_k parallel to
 dashpot C_k), acting on the overlap u of the two DEM spheres (R = stone radius + film):
@@ -6,10 +6,10 @@ dashpot C_k), acting on the overlap u of the two DEM spheres (R = stone radius +
     F + [C_k/K_k + C_m (1/K_k + 1/K_m)] F' + (C_k C_m/(K_k K_m)) F'' = C_m u' + (C_k C_m/K_k) u''
 
 with contact parameters from material ones, K = E Rbar and C = eta Rbar, Rbar the mean radius
-of the pair (R_i + R_j)/2, or R for a wall (DERIVED). The length factor is open (PHYSICS Q6:
+of the pair (R_i + R_j)/2, or R for a wall (DERIVED). The length factor is open (Q6:
 Aspherix uses 2 r): ``length_factor`` scales Rbar (PLACEHOLDER, default 1).
 
-Time stepping (trapezoidal, second order, the standard PFC scheme; PHYSICS §8), with
+Time stepping (trapezoidal, second order, the standard PFC scheme; §8), with
 a = K_k dt / (2 C_k), A = 1 + a, B = 1 - a:
 
     F^{n+1} = [du + (1 - B/A) u_k^n - D F^n] / Cc,
@@ -28,7 +28,7 @@ hertz_mindlin.py); a Coulomb slider caps |F_t| <= mu F_n (F_t scaled onto the ca
 updated with the capped force). The force on the first body is F n - F_t.
 
 Material values: the paper takes them from Chen, Jelagin & Partl (2019), NOT FOUND. The defaults
-are the test set of PHYSICS §7.3 in Young form (E_m = 2 MPa, eta_m = 4e4 Pa s, E_k = 0.5 MPa,
+are the test set of §7.3 in Young form (E_m = 2 MPa, eta_m = 4e4 Pa s, E_k = 0.5 MPa,
 eta_k = 2e5 Pa s): PLACEHOLDER values that exercise the code, no physical claim.
 
 The engine's compiled kernel is dem_asphalt/_core/_burgers_engine.pyx; ``step`` below is its
@@ -82,7 +82,7 @@ class BurgersHistory:
 @dataclass(frozen=True)
 class BurgersContact(PointLaw):
     """Burgers law (material Young-type parameters, SI). Defaults: PLACEHOLDER test values
-    (PHYSICS §7.3); friction mu = 0.7 between the bodies (PHYSICS, stone contact). Engine kernel:
+    (§7.3); friction mu = 0.7 between the bodies (§5.2). Engine kernel:
     _core/_burgers_engine.pyx (one state row of STATE_WIDTH per contact)."""
 
     name = "burgers"
@@ -141,7 +141,7 @@ class BurgersContact(PointLaw):
 
     def critical_time_step(self, state, max_overlap_ratio: float = 0.01) -> dict:
         """A fast load locks the Kelvin dashpot, so the instantaneous stiffness is K_m = E_m Rbar
-        (PHYSICS §8); stiffness: 2 sqrt(m*/K_m) for the pair of the smallest (DEM) radius, whose
+        (§8); stiffness: 2 sqrt(m*/K_m) for the pair of the smallest (DEM) radius, whose
         ratio m*/K_m is the smallest (m* ~ r^3, K_m ~ r); rayleigh from the Maxwell modulus and
         the law's Poisson ratio and density (scaled by the mass scaling). The overlap does not
         enter (a linear law)."""
@@ -182,7 +182,7 @@ class BurgersContact(PointLaw):
 
     def instantaneous_stiffness(self, rbar):
         """K_m: the stiffness of a fast load (the Kelvin dashpot locks), which sets the stable step
-        dt < 2 sqrt(m*/K_m) (PHYSICS §8)."""
+        dt < 2 sqrt(m*/K_m) (§8)."""
         return self.contact_parameters(rbar)[0]
 
     def elastic_energy(self, history: BurgersHistory, rbar):

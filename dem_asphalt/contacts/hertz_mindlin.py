@@ -1,5 +1,5 @@
 """Hertz-Mindlin with Coulomb friction and viscous damping: the plain DEM law of the peers'
-benchmark (LIGGGHTS ``model hertz tangential history``; ../shared/peers/README.md).
+benchmark (LIGGGHTS ``model hertz tangential history``; benchmarks/peers/README.md).
 
 Both bodies of one material (walls too: the LIGGGHTS convention, a wall is a second body of the
 same material with infinite mass and radius):
@@ -138,7 +138,7 @@ class HertzMindlin(PointLaw):
         return 0.4 * 4 / 3 * self.y_star * a * h * h + 0.5 * 8 * self.g_star * a * float(xi @ xi)
 
     def contact_duration(self, m_eff: float, r_eff: float, speed: float) -> float:
-        """Elastic Hertz impact duration 2.87 (m*^2 / (R* Y*^2 v))^{1/5} (PHYSICS §11.1)."""
+        """Elastic Hertz impact duration 2.87 (m*^2 / (R* Y*^2 v))^{1/5} (§11.1)."""
         return 2.87 * (m_eff**2 / (r_eff * self.y_star**2 * speed)) ** 0.2
 
     def pair_force(self, delta, r_eff, m_eff, normal, v_rel, xi, dt):

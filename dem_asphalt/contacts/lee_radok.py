@@ -9,8 +9,8 @@ Everything here works with Phi [Pa m^{3/2}], the part that carries the material 
 * ``prony_recursion``      exact for piecewise-linear u, O(n N), unconditionally stable (§2.4).
 * ``hereditary_quadrature`` the convolution summed directly with the midpoint rule, O(n^2).
 * ``maxwell_explicit_euler`` each branch q_i' = G_i u' - q_i/tau_i by forward Euler, O(n N);
-  unstable for dt > 2 tau_i (PHYSICS §10.3: shown here, never used in the engine).
-* ``constant_rate_response`` the closed form for h = v t (PHYSICS §11.2, Dawson integral).
+  unstable for dt > 2 tau_i (§10.3: shown here, never used in the engine).
+* ``constant_rate_response`` the closed form for h = v t (§11.2, Dawson integral).
 
 The schemes take u of shape (n,) or (n, M): M contacts sharing the time grid are advanced
 together, so that their cost per contact-step can be compared fairly.
@@ -41,7 +41,7 @@ def _check(times, u):
 
 
 def prony_recursion(times, u, binder: Binder) -> np.ndarray:
-    """Phi_n by the exact recursion q_i <- E_i q_i + G_i phi_i du (PHYSICS §2.4)."""
+    """Phi_n by the exact recursion q_i <- E_i q_i + G_i phi_i du (§2.4)."""
     times, u = _check(times, u)
     extra = (1,) * (u.ndim - 1)
     g_i = binder.branch_moduli.reshape(-1, *extra)
@@ -88,7 +88,7 @@ def maxwell_explicit_euler(times, u, binder: Binder) -> np.ndarray:
 
 
 def constant_rate_response(times, rate: float, binder: Binder) -> np.ndarray:
-    """Closed form of Phi for h = rate * t (PHYSICS §11.2):
+    """Closed form of Phi for h = rate * t (§11.2):
 
     Phi(t) = v^{3/2} [G_inf t^{3/2} + sum_i G_i (3/2) tau_i^{3/2} (y_i - D(y_i))],
     y_i = sqrt(t / tau_i),  D = Dawson integral.

@@ -167,7 +167,7 @@ def simulate_contact_under_load(law, times, force, *, stone_radii, wall: bool = 
 
     Each step solves F(h_{n+1}; history_n) = F_{n+1} by Brent's method on a copy of the history
     (F is increasing in h at fixed history), to |dh| <= h_tolerance [m], then commits the step.
-    The creep test of PHYSICS §11.3 uses this with a constant force. Forces must be >= 0.
+    The creep test of §11.3 uses this with a constant force. Forces must be >= 0.
     """
     times = v.finite_array("times", times, ndim=1)
     force = v.finite_array("force", force, shape=times.shape)

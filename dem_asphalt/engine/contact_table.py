@@ -8,7 +8,7 @@ tangential branch forces, ...), plus the rows the engine writes every step (the 
 When the neighbour list is rebuilt, a pair that is in both lists keeps its rows bit for bit
 (matched by a linear merge of the two sorted lists); a new pair gets fresh rows. A pair that
 leaves the list was farther apart than the skin, so it was not in contact, and both laws reset a
-contact's state to its fresh values when it separates (the binder film: PHYSICS D4; Hertz-Mindlin:
+contact's state to its fresh values when it separates (the binder film: D4; Hertz-Mindlin:
 the spring): dropping its rows loses nothing.
 
 The table also keeps, for each particle p, its pairs in ascending pair order -- the fixed order

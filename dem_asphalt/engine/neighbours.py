@@ -2,7 +2,7 @@
 
 The list stays valid while no particle has moved more than skin/2 since it was built (then no
 pair can have closed a gap of skin unseen). With the binder-film law the skin must also reach
-across the films (PHYSICS D13): use the DEM radii r + t in ``radius``.
+across the films (D13): use the DEM radii r + t in ``radius``.
 """
 
 from __future__ import annotations

@@ -32,7 +32,7 @@ class ParticleState:
     (default: the whole particle; with the binder-film law radius = stone_radius + t); density
     [kg/m^3] of the stones and film_density of the film shell (default: the stone density,
     PLACEHOLDER); mass_scaling S > 0 multiplies the inertial mass and moment of inertia
-    (I = 2/5 m r^2), not the weight (PHYSICS D12). strength (n,) [Pa]: each stone's Weibull
+    (I = 2/5 m r^2), not the weight (D12). strength (n,) [Pa]: each stone's Weibull
     strength sigma_F (Eq 7; None: no fracture model), fracture_state: the fracture planes and
     counts (default: every stone intact).
     """

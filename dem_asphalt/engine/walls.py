@@ -23,7 +23,7 @@ class PlaneWall:
     particles); it then moves along its normal under m a = (F_applied + F_particles) . n.
     Gyration (a plate whose normal is near +-z): ``gyration = (tilt [rad], angular speed [rad/s],
     phase [rad])`` prescribes n(t) = s (sin a cos(w t + p), sin a sin(w t + p), cos a), s the sign
-    of the normal's z component (PHYSICS §9.3).
+    of the normal's z component (§9.3).
     """
 
     point: tuple = (0.0, 0.0, 0.0)

@@ -1,4 +1,4 @@
-"""Scenes built on the engine: packing, and the paper's laboratory tests (PHYSICS §9)."""
+"""Scenes built on the engine: packing, and the paper's laboratory tests (§9)."""
 
 from .cft import CFTResult, CompactionFlowTest
 from .creep import CreepResult, CreepTest

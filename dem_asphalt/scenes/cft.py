@@ -1,4 +1,4 @@
-"""Compaction flow test (PHYSICS §9.2).
+"""Compaction flow test (§9.2).
 
 A box L x W (paper: 150 x 100 mm, filled to about 100 mm) holds the settled sample; a loading
 strip (a finite rectangle, 50 x 100 mm, the full width) at the end x in [0, 50 mm] moves down at
@@ -76,7 +76,7 @@ class CFTResult:
 class CompactionFlowTest:
     """``CompactionFlowTest(mix, 150).run()``. speed [m/s] of the strip (15 mm/min); travel [m];
     mass_scaling None: from the inertial number at the strip's strain rate v / H and a pressure
-    of 10 kPa (the early test, PHYSICS §10.2). law, fracture: as GyratoryCompaction (e.g.
+    of 10 kPa (the early test, §10.2). law, fracture: as GyratoryCompaction (e.g.
     law=BurgersContact(...) runs the comparison model on the same stones)."""
 
     def __init__(self, mix: MixDesign, temperature_c: float = 150.0, *, size: str = "quick",
@@ -114,7 +114,7 @@ class CompactionFlowTest:
         from tqdm.auto import tqdm
 
         t_start = time.perf_counter()
-        # the strain rate v/H with H about the box length's worth of sample (PHYSICS §10.2)
+        # the strain rate v/H with H about the box length's worth of sample (§10.2)
         rate = self.speed / (0.5 * self.length)
         s = self.mass_scaling or (lambda d: quasi_static_mass_scaling(
             rate, d, self.mix.stone.density, 1e4, self.inertial_target))

@@ -1,4 +1,4 @@
-"""Constant-load creep (PHYSICS §9.4): the gyratory sample under a flat plate, P = 600 kPa ramped
+"""Constant-load creep (§9.4): the gyratory sample under a flat plate, P = 600 kPa ramped
 over 1 s (PLACEHOLDER ramp, as in the gyratory test) and held for 200 s, no gyration.
 
 Records the vertical strain (H0 - H(t)) / H0, H0 the plate height when it is placed on the

@@ -1,4 +1,4 @@
-"""Gyratory compaction (PHYSICS §9.3).
+"""Gyratory compaction (§9.3).
 
 After settling (§9.1) a plate tilted 1 degree is placed on the sample; the vertical pressure P
 (600 kPa) is ramped linearly over 1 s with the tilt fixed, then the tilt turns at 0.5 rev/s:
@@ -12,7 +12,7 @@ fractured stones and, at chosen gyrations, the distribution of F/R0s^2 over the 
 
 Sizes: ``quick`` (300 stones in a 50 mm mould, 5 gyrations: a couple of minutes on 2 cores)
 and ``paper`` (5000 stones in the 100 mm mould, 100 gyrations). The mould diameter of the paper
-is not stated: 100 mm is a PLACEHOLDER (PHYSICS §9.3). The plate's mass is a PLACEHOLDER: the
+is not stated: 100 mm is a PLACEHOLDER (§9.3). The plate's mass is a PLACEHOLDER: the
 sample's inertial (scaled) mass, so that the plate is as slow as the sample.
 """
 
@@ -136,7 +136,7 @@ class GyratoryCompaction:
         return 2.0 * math.pi * self.speed
 
     def strain_rate(self) -> float:
-        """Shear rate of the gyration, 2 w a (PHYSICS §10.2: about 0.11 /s)."""
+        """Shear rate of the gyration, 2 w a (§10.2: about 0.11 /s)."""
         return 2.0 * self.omega * self.tilt
 
     def _prepare(self, progress, tilt=None):

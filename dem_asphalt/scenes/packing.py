@@ -1,4 +1,4 @@
-"""Sample generation (PHYSICS §9.1): a random non-overlapping "gas" of the mix's particles at a
+"""Sample generation (§9.1): a random non-overlapping "gas" of the mix's particles at a
 given packing fraction (paper: 30 %) in a box, then gravity settling until the kinetic energy
 falls below a threshold.
 
@@ -6,7 +6,7 @@ falls below a threshold.
   is chosen so that sum (4 pi/3) R^3 / V_box = packing_fraction; each try is checked against
   the particles already placed with a cell grid; refused after ``max_tries`` per particle.
 * ``settle``: runs a Simulation with local damping (a settling aid only, PLACEHOLDER 0.2) until
-  E_kin < threshold * sum m g z (true masses; PLACEHOLDER 1e-6, PHYSICS §9.1), then switches
+  E_kin < threshold * sum m g z (true masses; PLACEHOLDER 1e-6, §9.1), then switches
   damping off.
 
 Containers: a box [0, width] x [0, depth] x [0, H], or (``cylinder=True``) a cylinder of

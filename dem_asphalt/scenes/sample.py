@@ -3,11 +3,11 @@
 ``prepare_sample`` draws the stones of a ``MixDesign`` (seeded), gets the film thickness t from
 Eq (1) and the binder volume fraction phi_b, builds the contact law (the binder-film law with the
 binder at the chosen temperature scaled by phi_b; or, for the binder-free control case, plain
-Hertz-Mindlin on the stones), places a random gas at 30 % (PHYSICS §9.1) in the container and
+Hertz-Mindlin on the stones), places a random gas at 30 % (§9.1) in the container and
 settles it under gravity. Extra walls of the scene (a plate, a strip) are created with the
 simulation, parked out of reach, and moved into place by the scene.
 
-Mass scaling (PHYSICS §10.2, D12): ``quasi_static_mass_scaling`` returns the largest S (one
+Mass scaling (§10.2, D12): ``quasi_static_mass_scaling`` returns the largest S (one
 significant digit, rounded down) with inertial number I = gamma_dot d sqrt(S rho / P) at or below
 the target (default 1e-3, the quasi-static limit); the scene reports I with its results.
 """
