@@ -1,4 +1,5 @@
-"""Independent reference formulas for the tests, written from the model specification (docs/physics.md), not from the package."""
+"""Independent reference formulas for the tests, written from the equations and their sources
+(docs/physics.md), not from the package."""
 
 import numpy as np
 from scipy.special import dawsn
