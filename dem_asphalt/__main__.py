@@ -25,7 +25,8 @@ def _progress(iterable, desc):
     return tqdm(iterable, desc=desc, disable=None)
 
 
-def main(argv=None) -> int:
+def build_parser() -> argparse.ArgumentParser:
+    """The command line's parser, every sub-command with its options."""
     p = argparse.ArgumentParser(prog="python -m dem_asphalt", description=__doc__.splitlines()[0])
     p.add_argument("--version", action="version", version=f"dem_asphalt {__version__}")
     sub = p.add_subparsers(dest="scene", required=True)
@@ -40,7 +41,13 @@ def main(argv=None) -> int:
     pc = sub.add_parser("contact", help="single binder-film contact histories (notebooks 01-02)")
     pc.add_argument("--out", type=Path, default=None, help="results folder")
     cli_contact.add_arguments(pc)
-    args = p.parse_args(argv)
+    return p
+
+
+def main(argv=None) -> int:
+    from . import cli_contact, cli_scenes
+
+    args = build_parser().parse_args(argv)
 
     stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
     out = args.out or Path("results") / f"{args.scene}-{stamp}"
