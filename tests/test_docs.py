@@ -63,3 +63,13 @@ def test_readme_links_exist():
     readme = (ROOT / "README.md").read_text()
     for target in re.findall(r"\]\(([^)#:]+)\)", readme):
         assert (ROOT / target).exists(), f"README links to a missing {target}"
+
+
+def test_readme_map_names_tests_and_functions_that_exist():
+    readme = (ROOT / "README.md").read_text()
+    for path, name in re.findall(r"`(test_\w+\.py)::(test_\w+)`", readme):
+        assert f"def {name}(" in (ROOT / "tests" / path).read_text(), f"{path}::{name}"
+    for path in re.findall(r"`(test_\w+\.py)`", readme):
+        assert (ROOT / "tests" / path).exists(), path
+    for kernel in re.findall(r"`_core/(_\w+\.pyx)`", readme):
+        assert (ROOT / "dem_asphalt" / "_core" / kernel).exists(), kernel

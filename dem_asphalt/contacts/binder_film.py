@@ -447,8 +447,61 @@ def _kernel_parameters(law: BinderFilmContact, wall: bool) -> np.ndarray:
     return p
 
 
-def _rotate_frame(vec, n_old, n_new):
-    """Minimal rotation taking unit n_old to unit n_new applied to vec (..., 3).
+# --- the law's equations, one small pure function each (the NumPy reference is composed of them;
+# the compiled kernel _binder_film_law.pxi fuses the same steps in one loop) ------------------------
+def prony_step(q, u_prev, u, e_i, phi_i, g_i):
+    """§2.4, the exact recursion of Eq (2) for u = h^{3/2} linear over the step:
+    q_i <- E_i q_i + G_i phi_i (u - u_prev), E_i = exp(-dt/tau_i), phi_i = (1 - E_i) tau_i / dt.
+    q (m, N), u_prev and u (m,); returns the new q."""
+    return e_i * q + g_i * phi_i * (u - u_prev)[:, None]
+
+
+def lee_radok_force(prefactor, r_b, g_inf, u, q):
+    """Eq (2) by the recursion: F_LR = C sqrt(R0b) (G_inf u + sum_i q_i), C = 8/3 pair, 16/3 wall (D1)."""
+    return prefactor * np.sqrt(r_b) * (g_inf * u + q.sum(axis=1))
+
+
+def jkr_limit(f_lr, bonded, f_c):
+    """§3 and D4: a bonded contact carries tension down to -F_c (F_c = 1.5 pi w R0b); below it the
+    bond breaks, and an unbonded film pushes only: F_binder = max(F_LR, 0). Returns (F_binder, the
+    new bonded flags)."""
+    bonded = np.where((bonded == 1) & (f_lr < -f_c), 0, bonded).astype(np.uint8)
+    return np.where(bonded == 1, f_lr, np.maximum(f_lr, 0.0)), bonded
+
+
+def hertz_stone_force(delta, r_s, e_star):
+    """Eq (4): F_stone = (4/3) E* sqrt(R0s) delta^{3/2} for delta = h - gap > 0, else 0."""
+    d = np.maximum(delta, 0.0)
+    return np.where(delta > 0.0, 4.0 / 3.0 * e_star * np.sqrt(r_s * d) * d, 0.0)
+
+
+def binder_shear_stiffness(law, r_b, h, wall):
+    """D6: the binder's tangential stiffness per unit modulus at overlap h: c_t pi a^2 / t_s
+    ("area", a^2 = R0b h, t_s = 2t pair / t wall) or (8/3) a pair, (16/3) a wall ("mindlin")."""
+    a2 = r_b * h
+    if law.binder_tangential == "area":
+        sheared = law.film_thickness if wall else 2.0 * law.film_thickness
+        return law.tangential_coefficient * math.pi * a2 / sheared
+    return law.prefactor(wall) * np.sqrt(a2)
+
+
+def tangential_increment(ds, n_old, n_new):
+    """§5.1: the shear part of the increment ds, first in the mid-step plane (normal n_old + n_new:
+    the step's motion happened while the normal turned), then in the plane of n_new."""
+    m = n_old + n_new
+    dst = ds - (np.sum(ds * m, axis=1) / np.sum(m * m, axis=1))[:, None] * m
+    return dst - np.sum(dst * n_new, axis=1)[:, None] * n_new
+
+
+def coulomb_cap(t_stone, cap):
+    """§5.2: |T_s| <= mu F_stone, a spring force beyond the cap scaled onto it (slip)."""
+    mag = np.linalg.norm(t_stone, axis=1)
+    slip = mag > cap
+    return t_stone * np.where(slip, cap / np.where(slip, mag, 1.0), 1.0)[:, None]
+
+
+def rotate_frame(vec, n_old, n_new):
+    """§5.3: the minimal rotation taking unit n_old to unit n_new, applied to vec (..., 3).
 
     R v = c v + w x v + (w . v) w / (1 + c),  c = n_old . n_new,  w = n_old x n_new (Rodrigues).
     """
@@ -461,13 +514,10 @@ def _rotate_frame(vec, n_old, n_new):
 
 
 def _step_numpy(law: BinderFilmContact, wall, e_i, phi_i, h, r, psi, ds, normal, hist, out, tang):
-    """Readable vectorised reference of one step; returns -1, or the first bad contact index."""
-    t = law.film_thickness
+    """Readable vectorised reference of one step, composed of the functions above; returns -1, or
+    the first contact whose normal turned by 90 degrees or more."""
     binder = law.binder
-    g_i = binder.branch_moduli
-    g_inf = binder.long_time_modulus
     active = h > 0.0
-
     # contacts that have separated: every state variable resets (D4)
     gone = ~active
     hist.q[gone] = 0.0
@@ -476,28 +526,23 @@ def _step_numpy(law: BinderFilmContact, wall, e_i, phi_i, h, r, psi, ds, normal,
     if tang:
         for arr in (hist.t_inf, hist.t_branch, hist.t_stone, hist.normal_prev):
             arr[gone] = 0.0
-
-    # geometry
     r_b = law.binder_contact_radius(r, wall)
     r_s = r[:, 0] if wall else 1.0 / (1.0 / r[:, 0] + 1.0 / r[:, 1])
-
-    # binder: exact Prony recursion on u = h^{3/2}
     hp = np.where(active, h, 0.0)
+
+    # binder (Eq 2, §2.4, §3)
     if law.has_film:
         u = hp * np.sqrt(hp)
-        du = u - hist.u_prev
-        # the step's mid-point overlap (h_prev = u_prev^{2/3}; a new contact: 0): the
-        # tangential stiffnesses are taken there (second order in dt for T += k(h) ds)
+        # the step's mid-point overlap (h_prev = u_prev^{2/3}; a new contact: 0): the tangential
+        # stiffnesses are taken there (second order in dt for T += k(h) ds)
         h_mid = 0.5 * (np.cbrt(hist.u_prev) ** 2 + hp)
-        hist.q[:] = np.where(active[:, None], e_i * hist.q + g_i * phi_i * du[:, None], 0.0)
-        f_lr = law.prefactor(wall) * np.sqrt(r_b) * (g_inf * u + hist.q.sum(axis=1))
+        hist.q[:] = np.where(active[:, None], prony_step(hist.q, hist.u_prev, u, e_i, phi_i,
+                                                         binder.branch_moduli), 0.0)
+        f_lr = lee_radok_force(law.prefactor(wall), r_b, binder.long_time_modulus, u, hist.q)
         hist.u_prev[:] = u
-        adhesive = not (wall and not law.adhesive_walls)
-        if adhesive:
-            f_c = law.pull_off_force(r, wall)
-            breaks = (hist.bonded == 1) & (f_lr < -f_c) & active
-            hist.bonded[breaks] = 0
-            f_b = np.where(hist.bonded == 1, f_lr, np.maximum(f_lr, 0.0))
+        if not (wall and not law.adhesive_walls):
+            f_b, bonded = jkr_limit(f_lr, hist.bonded, law.pull_off_force(r, wall))
+            hist.bonded[:] = np.where(active, bonded, hist.bonded)
         else:
             f_b = np.maximum(f_lr, 0.0)
         f_b = np.where(active, f_b, 0.0)
@@ -505,16 +550,12 @@ def _step_numpy(law: BinderFilmContact, wall, e_i, phi_i, h, r, psi, ds, normal,
         f_b = np.zeros_like(h)
         h_mid = hp            # no film: the previous overlap is not kept
 
-    # stones: Hertz once h exceeds the gap
+    # stones (Eq 4, §4): Hertz once h exceeds the gap, the fracture factors on the compliances
     delta = hp - law.stone_gap(wall)
     touch = delta > 0.0
-    dpos = np.where(touch, delta, 0.0)
     c_s, c_o = _kernel_parameters(law, wall)[[3, 4]]
-    e_star = 1.0 / (c_s / psi[:, 0] + c_o / psi[:, 1])
-    a_s = np.sqrt(r_s * dpos)
-    f_s = np.where(touch, 4.0 / 3.0 * e_star * a_s * dpos, 0.0)
+    f_s = hertz_stone_force(delta, r_s, 1.0 / (c_s / psi[:, 0] + c_o / psi[:, 1]))
 
-    bad = -1
     if tang:
         n_new = normal
         has_prev = np.sum(hist.normal_prev**2, axis=1) > 0.0
@@ -524,37 +565,22 @@ def _step_numpy(law: BinderFilmContact, wall, e_i, phi_i, h, r, psi, ds, normal,
             return int(np.flatnonzero(wrong)[0])
         n_old = np.where(has_prev[:, None], hist.normal_prev, n_new)
         rot = active & has_prev
-        if rot.any():
-            hist.t_inf[rot] = _rotate_frame(hist.t_inf[rot], n_old[rot], n_new[rot])
-            hist.t_branch[rot] = _rotate_frame(hist.t_branch[rot], n_old[rot], n_new[rot])
-            hist.t_stone[rot] = _rotate_frame(hist.t_stone[rot], n_old[rot], n_new[rot])
-        # tangential part only: first in the mid-step plane (normal along n_old + n_new: the
-        # step's motion happened while the normal turned), then in the plane of n_new
-        m = n_old + n_new
-        dst = ds - (np.sum(ds * m, axis=1) / np.sum(m * m, axis=1))[:, None] * m
-        dst = dst - np.sum(dst * n_new, axis=1)[:, None] * n_new
-        dst = np.where(active[:, None], dst, 0.0)
-        if law.has_film:
-            a2 = r_b * h_mid
-            if law.binder_tangential == "area":
-                sheared = t if wall else 2.0 * t
-                k = law.tangential_coefficient * math.pi * a2 / sheared
-            else:
-                k = law.prefactor(wall) * np.sqrt(a2)
-            hist.t_inf += (k * g_inf)[:, None] * dst
-            hist.t_branch[:] = (e_i[None, :, None] * hist.t_branch
-                                + k[:, None, None] * (g_i * phi_i)[None, :, None] * dst[:, None, :])
+        if rot.any():       # §5.3
+            for arr in (hist.t_inf, hist.t_branch, hist.t_stone):
+                arr[rot] = rotate_frame(arr[rot], n_old[rot], n_new[rot])
+        dst = np.where(active[:, None], tangential_increment(ds, n_old, n_new), 0.0)
+        if law.has_film:    # §5.1: viscoelastic stick through the same recursion
+            k = binder_shear_stiffness(law, r_b, h_mid, wall)
+            hist.t_inf += (k * binder.long_time_modulus)[:, None] * dst
+            hist.t_branch[:] = (e_i[None, :, None] * hist.t_branch + k[:, None, None]
+                                * (binder.branch_moduli * phi_i)[None, :, None] * dst[:, None, :])
+        # §5.2: Mindlin spring at the mid-point overlap, Coulomb cap mu F_stone
         g_s, g_o = _kernel_parameters(law, wall)[[5, 6]]
         g_star = 1.0 / (g_s / psi[:, 0] + g_o / psi[:, 1])
-        new_touch = touch & (hist.touching == 0)
-        hist.t_stone[new_touch | ~touch] = 0.0
+        hist.t_stone[(touch & (hist.touching == 0)) | ~touch] = 0.0
         a_mid = np.sqrt(r_s * np.maximum(h_mid - law.stone_gap(wall), 0.0))
         hist.t_stone += (8.0 * g_star * a_mid)[:, None] * np.where(touch[:, None], dst, 0.0)
-        mag = np.linalg.norm(hist.t_stone, axis=1)
-        cap = law.friction * f_s
-        slip = mag > cap
-        scale = np.where(slip, cap / np.where(slip, mag, 1.0), 1.0)
-        hist.t_stone *= scale[:, None]
+        hist.t_stone[:] = coulomb_cap(hist.t_stone, law.friction * f_s)
         out.tangential[:] = hist.t_inf + hist.t_branch.sum(axis=1) + hist.t_stone
         out.tangential[~active] = 0.0
         hist.normal_prev[:] = np.where(active[:, None], n_new, 0.0)
@@ -563,4 +589,4 @@ def _step_numpy(law: BinderFilmContact, wall, e_i, phi_i, h, r, psi, ds, normal,
     out.binder[:] = f_b
     out.stone[:] = f_s
     out.normal[:] = f_b + f_s
-    return bad
+    return -1
