@@ -74,7 +74,7 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
         rj = rad[1]
         rb = (ri + tb) * (rj + tb) / (ri + rj + 2.0 * tb)   # 1/rb = 1/(ri+t) + 1/(rj+t)
         rs = ri * rj / (ri + rj)
-    # binder: exact Prony recursion on u = h^{3/2}
+    # binder: exact Prony recursion on u = h^{3/2} (binder_film.prony_step, lee_radok_force; §2.4)
     f_b = 0.0
     if L.has_film:
         u = hk * sqrt(hk)
@@ -91,7 +91,7 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
             s = s + qk[i]
         f_lr = L.cpref * sqrt(rb) * (L.g_inf * u + s)
         uk[0] = u
-        if L.adhesive:
+        if L.adhesive:          # binder_film.jkr_limit (§3, D4)
             if bonded[0] == 1 and f_lr < -L.fc_per_r * rb:
                 bonded[0] = 0
             if bonded[0] == 1:
@@ -100,7 +100,7 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
                 f_b = f_lr if f_lr > 0.0 else 0.0
         else:
             f_b = f_lr if f_lr > 0.0 else 0.0
-    # stones: Hertz once h exceeds the gap
+    # stones: Hertz once h exceeds the gap (binder_film.hertz_stone_force, Eq 4)
     delta = hk - L.gap
     touch = delta > 0.0
     was_touching = touching[0]
@@ -111,7 +111,7 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
         a_s = sqrt(rs * delta)
         f_s = 4.0 / 3.0 * e_star * a_s * delta
     if L.tangential:
-        if has_prev:
+        if has_prev:            # binder_film.rotate_frame (§5.3)
             w0 = nprev[1] * nk[2] - nprev[2] * nk[1]
             w1 = nprev[2] * nk[0] - nprev[0] * nk[2]
             w2 = nprev[0] * nk[1] - nprev[1] * nk[0]
@@ -125,7 +125,7 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
         # the tangential part of ds: first in the mid-step plane (normal m/|m|, m = n_prev + n,
         # |m|^2 = 2 (1 + c): the step's motion happened while the normal turned), then in the
         # plane of n; with n alone, the normal motion of a turning contact leaks into the shear
-        # at first order in dt
+        # at first order in dt (binder_film.tangential_increment)
         d0 = dsk[0]
         d1 = dsk[1]
         d2 = dsk[2]
@@ -141,7 +141,7 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
         d0 = d0 - dn * nk[0]
         d1 = d1 - dn * nk[1]
         d2 = d2 - dn * nk[2]
-        if L.has_film:
+        if L.has_film:          # binder_film.binder_shear_stiffness (D6), the recursion of §5.1
             if L.mindlin:
                 kb = L.mindlin_factor * sqrt(rb * hm)
             else:
@@ -165,7 +165,7 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
             ts[1] = ts[1] + kts * d1
             ts[2] = ts[2] + kts * d2
             mag = sqrt(ts[0] * ts[0] + ts[1] * ts[1] + ts[2] * ts[2])
-            cap = L.mu * f_s
+            cap = L.mu * f_s    # binder_film.coulomb_cap (§5.2)
             if mag > cap:
                 scale = cap / mag
                 ts[0] = ts[0] * scale
