@@ -45,6 +45,7 @@ py.install_sources(
   'engine/context.py',
   'engine/checkpoint.py',
   'engine/fracture_checks.py',
+  'engine/threads.py',
   subdir: 'dem_asphalt/engine')
 
 py.install_sources(

@@ -432,3 +432,42 @@ def test_simulate_contact_drives_hertz_mindlin_with_the_hertz_force():
     # the recoverable energy is the Hertz potential (8/15) Y* sqrt(R*) h^{5/2}
     assert res.recoverable_energy == pytest.approx(8 / 15 * y_star * math.sqrt(r_eff) * h[-1] ** 2.5,
                                                    rel=1e-12)
+
+
+class _Clock:
+    def __init__(self):
+        self.t = 0.0
+
+    def __call__(self):
+        return self.t
+
+
+@pytest.mark.parametrize("slow", [1, 2])
+def test_thread_chooser_takes_the_faster_count_and_follows_a_change(slow):
+    from dem_asphalt.engine.threads import ThreadChooser
+
+    clock = _Clock()
+    ch = ThreadChooser(2, fixed=False, probe_every=1.0, trial_seconds=0.01, clock=clock)
+    cost = {1: 1e-3, 2: 1e-3}
+    cost[slow] = 1e-2                        # the slow count takes ten times longer per step
+
+    def run(total):
+        while total > 0:
+            k, n = ch.plan(min(total, 100))
+            clock.t += n * cost[k]
+            ch.record(k, n, n * cost[k])
+            total -= n
+    run(5000)
+    assert ch.current == 3 - slow
+    # the machine changes: now the other count is the slow one; a later trial notices
+    cost[1], cost[2] = cost[2], cost[1]
+    run(5000)
+    assert ch.current == slow
+
+
+def test_adaptive_threads_give_the_same_bits_as_one_fixed_thread():
+    a, _ = _pour(threads=1)
+    b, _ = _pour(threads=None)
+    assert set(b.threads._rate) == {1, b.num_threads}      # both counts ran, in calls of their own
+    np.testing.assert_array_equal(a.state.x, b.state.x)
+    np.testing.assert_array_equal(a.contacts["xi"], b.contacts["xi"])

@@ -42,8 +42,6 @@ def save(sim, path) -> None:
 
 
 def load(cls, path, law, walls=(), num_threads=None, fracture=None):
-    from .._core import get_num_threads
-
     z = np.load(path)
     if str(z["law"]) != law.name:
         raise ValueError(f"law does not match the checkpoint's law ({str(z['law'])!r}, got "
@@ -59,7 +57,7 @@ def load(cls, path, law, walls=(), num_threads=None, fracture=None):
     sim.state, sim.law, sim.dt = state, law, float(z["dt"])
     sim._resume = False     # advance() never ends within a step
     sim.skin, sim.rebuilds = float(z["skin"]), int(z["rebuilds"])
-    sim.num_threads = int(num_threads or get_num_threads())
+    sim._set_threads(num_threads)
     sim.tangential = bool(z["tangential"])
     n = state.n
     sim.walls = WallSet(walls, n)

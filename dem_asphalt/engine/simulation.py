@@ -18,6 +18,7 @@ and moment of inertia) is multiplied by S, gravity acts on the true mass.
 from __future__ import annotations
 
 import math
+from time import perf_counter
 
 import numpy as np
 
@@ -27,6 +28,7 @@ from .contact_table import ContactTable
 from .context import StepContext
 from .fracture_checks import check_fracture
 from .state import ParticleState, validate_strengths
+from .threads import ThreadChooser
 from .walls import CylinderWall, PlaneWall, RectangleWall, WallSet, open_box
 
 __all__ = ["ParticleState", "PlaneWall", "CylinderWall", "RectangleWall", "Simulation",
@@ -52,7 +54,9 @@ class Simulation:
     BinderFilmContact, BurgersContact, ...) + walls, advanced by the law's compiled kernel.
 
     dt [s] > 0; gravity (3,) [m/s^2]; skin [m] of the Verlet list (default 0.1 of the smallest
-    radius); num_threads (default: the package setting). Results do not depend on num_threads.
+    radius); num_threads: None (default) chooses 1 or the package setting per call from measured
+    speed (engine/threads.py: robust when another process holds a core), an integer fixes it.
+    Results do not depend on the thread count.
     fracture (a StoneFracture, with a law that supports it) with strength (n,) [Pa], checked
     every fracture_every steps; tangential=False runs a law's normal part alone (binder film).
     Model only what a scene needs: without fracture no checks run.
@@ -62,8 +66,6 @@ class Simulation:
                  skin: float | None = None, num_threads: int | None = None,
                  fracture: StoneFracture | None = None, strength=None, fracture_every: int = 50,
                  tangential: bool = True):
-        from .._core import get_num_threads
-
         missing = [m for m in _LAW_METHODS if not callable(getattr(law, m, None))]
         if missing:
             raise ValueError(f"law must be a contact law (contacts/protocol.py), got {law!r}: it has "
@@ -80,9 +82,7 @@ class Simulation:
                 "an overlap of 1 % of their radius)")
         self.gravity = v.finite_array("gravity", gravity, shape=(3,))
         self.skin = v.positive("skin", 0.1 * float(state.radius.min()) if skin is None else skin)
-        self.num_threads = int(num_threads or get_num_threads())
-        if self.num_threads < 1:
-            raise ValueError(f"num_threads = {num_threads} is outside the valid range [1, inf)")
+        self._set_threads(num_threads)
         n = state.n
         self.walls = WallSet(walls, n)
         self.wall_rows = {k: np.ascontiguousarray(a) for k, a in
@@ -116,6 +116,16 @@ class Simulation:
         self._energy0 = None
         self._energy0 = self.energy()
 
+    def _set_threads(self, num_threads):
+        """num_threads None: up to the package setting, chosen per call from measured speed
+        (threads.py); an integer: exactly that many."""
+        from .._core import get_num_threads
+
+        if num_threads is not None and (int(num_threads) != num_threads or num_threads < 1):
+            raise ValueError(f"num_threads = {num_threads!r} is outside the valid range: integers >= 1")
+        self.num_threads = int(num_threads or get_num_threads())
+        self.threads = ThreadChooser(self.num_threads, fixed=num_threads is not None)
+
     def _alloc_scratch(self):
         n = self.state.n
         self._scratch, self._part_ratio = np.zeros((n, 7)), np.zeros(n)
@@ -134,8 +144,8 @@ class Simulation:
         from .._core import _neighbours
 
         # the engine's positions are finite (the kernels stop on a non-finite state): no checks
-        self.contacts.rebuild(_neighbours.build_pairs(s.x, s.radius, self.skin, self.num_threads),
-                              self.num_threads)
+        k = self.threads.current
+        self.contacts.rebuild(_neighbours.build_pairs(s.x, s.radius, self.skin, k), k)
         self._x_ref = s.x.copy()
         self.rebuilds += 1
 
@@ -159,18 +169,18 @@ class Simulation:
     def fracture_state(self, value: FractureState):
         self.state.fracture_state = value
 
-    def _context(self) -> StepContext:
+    def _context(self, threads: int) -> StepContext:
         return StepContext(
             self.dt, self.gravity, (0.5 * self.skin) ** 2, self.state, self._x_ref, self.contacts,
             self.walls, self.wall_rows, self._part_ratio, self.force, self.torque, self._scratch,
-            self.step_count, self._t_offset, self.damping, self.num_threads, self._resume,
+            self.step_count, self._t_offset, self.damping, threads, self._resume,
             self.tangential, self.fracture, self.fracture_normals)
 
     def _compute_initial_forces(self):
         # forces at the initial positions: a zero-length step (dt = 0) of the same kernel
         dt, self.dt = self.dt, 0.0
         try:
-            self.law.engine_advance(self._context(), 1)
+            self.law.engine_advance(self._context(self.threads.current), 1)
         finally:
             self.dt = dt
         self.step_count = 0
@@ -188,7 +198,10 @@ class Simulation:
             k = left
             if self.fracture is not None:
                 k = min(left, self.fracture_every - self.step_count % self.fracture_every)
-            done, status = self.law.engine_advance(self._context(), k)
+            threads, k = self.threads.plan(k)
+            t0 = perf_counter()
+            done, status = self.law.engine_advance(self._context(threads), k)
+            self.threads.record(threads, done, perf_counter() - t0)
             self._resume = False
             left -= done
             self.step_count += done
@@ -380,7 +393,8 @@ class Simulation:
         buf = io.BytesIO()
         self.save_checkpoint(buf)
         buf.seek(0)
-        return Simulation.load_checkpoint(buf, self.law, self.walls, self.num_threads, self.fracture)
+        threads = self.num_threads if self.threads.fixed else None
+        return Simulation.load_checkpoint(buf, self.law, self.walls, threads, self.fracture)
 
     def set_mass_scaling(self, mass_scaling: float, dt: float | None = None) -> None:
         """Change S from now on (inertial mass and inertia; the weight stays the true weight).
