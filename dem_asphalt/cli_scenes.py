@@ -101,8 +101,21 @@ def run(args, out: Path, extra: dict):
     rows += [("stones", smp.sim.state.n), ("film thickness t [mm]", smp.film_thickness * 1e3),
              ("mass scaling S", res.parameters["mass_scaling"]), ("time step dt [s]", smp.sim.dt),
              *((f"check: {k}", val) for k, val in res.checks.items()),
+             *_timing_rows(res.parameters.get("timings", {})),
              ("wall time [s]", res.wall_time)]
     return rows, res.parameters
+
+
+def _timing_rows(timings: dict):
+    """Wall time of each phase: settle, ramp, ...; the gyrations as their mean and total."""
+    for key, val in timings.items():
+        name = key.removesuffix("_s")
+        if isinstance(val, list):
+            if val:
+                yield (f"time: {name} (mean of {len(val)}) [s]", sum(val) / len(val))
+                yield (f"time: {name} (total) [s]", sum(val))
+        else:
+            yield (f"time: {name} [s]", val)
 
 
 def print_table(rows) -> None:

@@ -1018,7 +1018,8 @@ The creep test holds 600 kPa on the sample in the gyratory mould (ramped over 1 
 The paper: with the new model the sample deforms quickly in the first ~2 s and then hardly at all
 (the stones touch and carry the load); with Burgers contacts it deforms quickly and then keeps
 creeping nearly linearly (the viscous term). Both runs below start from the same 200 stones
-(same seed) in a 50 mm mould. The scene Burgers values are a stiffer PLACEHOLDER set
+(same seed) in a 50 mm mould: the new model's particles are the stones wrapped in their films,
+the Burgers law acts on the bare stones, as in the paper (D16). The scene Burgers values are a stiffer PLACEHOLDER set
 ($E_m$ = 50 MPa, $\\eta_m$ = 5·10⁸ Pa s, $E_k$ = 20 MPa, $\\eta_k$ = 2·10⁷ Pa s: a Kelvin time
 of 1 s): the binder-phase set of section 1 would let the particles pass through each other under
 600 kPa (the Burgers law has no stone contact to stop them).
@@ -1069,9 +1070,10 @@ for name, r in gyr.items():
     print(f"{name:9s}: voids {100 * r.air_voids[0]:.1f} % -> {100 * r.air_voids[-1]:.1f} % after 3 gyrations")
 """),
     md("""
-The Burgers sample ends the ramp looser than the new model's and then loses its voids several
-times faster per gyration: its contacts keep flowing under the plate where the new model's stones
-stand on each other. Three gyrations are not the paper's 100, and the stiffness of the
+The air voids of the Burgers run count the bare stones alone (D16: the binder content does not
+enter its curve), so the two curves start from different levels; compare their slopes. The
+Burgers sample loses its voids faster per gyration: its contacts keep flowing under the plate
+where the new model's stones stand on each other. Three gyrations are not the paper's 100, and the stiffness of the
 PLACEHOLDER Burgers set decides how close the curves start: the run sizes are for teaching. For the full-size comparison build the scene with
 `GyratoryCompaction(mix, 150, size="paper", law=BurgersContact(...))` (or `CreepTest(...,
 size="paper", law=...)`): 5000 stones, 100 gyrations or 200 s of creep. The Burgers values

@@ -71,7 +71,12 @@ def test_gyratory_command_writes_a_results_folder(tmp_path, capsys):
     assert params["diameter_m"] == pytest.approx(0.04) and params["n_stones"] == 80
     assert params["binder_placeholder"] is True and params["diameter_placeholder"] is True
     assert params["mix"]["cutoff_m"] == pytest.approx(4e-3)          # the quick size's cut-off
-    assert "air voids after 1 gyrations" in capsys.readouterr().out
+    # the wall time of each phase, and the parts are within the whole
+    t = params["timings"]
+    assert len(t["gyrations_s"]) == 1 and min(t["settle_s"], t["ramp_s"], t["gyrations_s"][0]) > 0
+    assert t["settle_s"] + t["ramp_s"] + sum(t["gyrations_s"]) <= params["wall_time_s"]
+    printed = capsys.readouterr().out
+    assert "air voids after 1 gyrations" in printed and "time: settle [s]" in printed
 
 
 def test_creep_command_runs_the_burgers_comparison(tmp_path, capsys):

@@ -134,12 +134,15 @@ class CompactionFlowTest:
         sim.set_wall_velocity(k, (0.0, 0.0, -10.0 * self.speed))
         probe = max(1, int(round(1e-5 / (10.0 * self.speed * sim.dt))))     # every 0.01 mm
         t_placed = sim.time
+        clock = time.perf_counter()
         while float(sim.wall_force(k)[2]) == 0.0:
             if z_strip - float(sim.wall_position(k)[2]) > z_strip:
                 raise RuntimeError("the strip reached the floor without touching the sample")
             sim.advance(probe)
         z_strip = float(sim.wall_position(k)[2])
         approach = sim.time - t_placed
+        timings = {**smp.parameters.get("timings", {}), "approach_s": time.perf_counter() - clock}
+        clock = time.perf_counter()
         sim.set_wall_velocity(k, (0.0, 0.0, -self.speed))
         top0 = top_surface(st.x[:, 2], st.radius)
         steps = int(round(self.travel / (self.speed * sim.dt)))
@@ -159,6 +162,7 @@ class CompactionFlowTest:
             rec["pressure"].append(f / self.strip_area)
             rec["uplift"].append(top_surface(st.x[:, 2], st.radius) - top0)
         bar.close()
+        timings["travel_s"] = time.perf_counter() - clock
         out = {key: np.asarray(val) for key, val in rec.items()}
         lo = np.array([0.0, 0.0, 0.0])
         hi = np.array([self.length, self.width, z_strip + 1.0])
@@ -172,6 +176,6 @@ class CompactionFlowTest:
                   "speed_m_s": self.speed, "travel_m": self.travel,
                   "approach_speed_m_s": 10.0 * self.speed, "approach_time_s": approach,
                   "travel_placeholder": self.size == "paper", "strip_start_height_m": z_strip,
-                  "inertial_target": self.inertial_target, **smp.parameters}
+                  "inertial_target": self.inertial_target, **smp.parameters, "timings": timings}
         return CFTResult(out["time"], out["displacement"], out["pressure"], out["uplift"], params,
                          checks, smp, time.perf_counter() - t_start)

@@ -92,8 +92,12 @@ class CreepTest:
             rec["pressure"].append(float(sim.wall_force(k)[2]) / area)
 
         bar = tqdm(total=ramp + hold, desc="creep", unit="step", disable=None if progress else True)
+        clock = time.perf_counter()
         ramp_plate(sim, k, g.pressure, area, g.ramp_time, chunk, bar, record)
+        timings = {**smp.parameters.get("timings", {}), "ramp_s": time.perf_counter() - clock}
+        clock = time.perf_counter()
         advance_in_chunks(sim, hold, chunk, bar, record)
+        timings["hold_s"] = time.perf_counter() - clock
         bar.close()
         out = {key: np.asarray(val) for key, val in rec.items()}
         held = out["time"] > g.ramp_time + 0.5
@@ -106,6 +110,7 @@ class CreepTest:
                   "ramp_placeholder": True, "hold_time_s": self.hold_time,
                   "plate_mass_kg": sim.wall_mass(k), "plate_mass_placeholder": True,
                   "initial_height_m": h0, **smp.parameters,
-                  "dt": sim.dt, "mass_scaling": sim.state.mass_scaling}    # as run (a sample may be re-timed)
+                  # as run (a sample may be re-timed)
+                  "dt": sim.dt, "mass_scaling": sim.state.mass_scaling, "timings": timings}
         return CreepResult(out["time"], (h0 - out["height"]) / h0, out["height"], out["pressure"],
                            params, checks, smp, time.perf_counter() - t_start)

@@ -200,8 +200,11 @@ class GyratoryCompaction:
 
         bar = tqdm(total=total, desc="gyratory", unit="step", disable=None if progress else True)
         t0 = sim.time
+        clock = time.perf_counter()
         ramp_plate(sim, k, self.pressure, area, self.ramp_time, chunk, bar, record)
         sim.set_wall_force(k, (0.0, 0.0, -self.pressure * area))
+        timings = {**smp.parameters.get("timings", {}), "ramp_s": time.perf_counter() - clock,
+                   "gyrations_s": []}
         # 2. gyration: the tilt turns from phase 0 at this instant
         sim.set_wall_gyration(k, self.tilt, self.omega, -self.omega * sim.time)
         gyr, va, height = [0], [voids()], [float(sim.wall_position(k)[2])]
@@ -209,7 +212,9 @@ class GyratoryCompaction:
         forces = {0: normalised_contact_forces(sim)} if 0 in self.force_gyrations else {}
         ke_ratio = []
         for g in range(1, self.gyrations + 1):
+            clock = time.perf_counter()
             advance_in_chunks(sim, per_gyr, chunk, bar, lambda: record(self.pressure))
+            timings["gyrations_s"].append(time.perf_counter() - clock)
             e = sim.energy()
             stored = e["elastic"]
             ke_ratio.append((e["kinetic"] + e["rotational"]) / stored if stored > 0 else math.inf)
@@ -233,7 +238,7 @@ class GyratoryCompaction:
                   "ramp_time_s": self.ramp_time, "tilt_deg": math.degrees(self.tilt),
                   "speed_rev_s": self.speed, "plate_mass_kg": sim.wall_mass(k),
                   "plate_mass_placeholder": True, "steps_per_gyration": per_gyr,
-                  "inertial_target": self.inertial_target, **smp.parameters}
+                  "inertial_target": self.inertial_target, **smp.parameters, "timings": timings}
         return GyratoryResult(np.asarray(gyr), np.asarray(va), np.asarray(height), np.asarray(frac),
                               ser, forces, params, checks, smp, time.perf_counter() - t_start)
 

@@ -15,6 +15,7 @@ the target (default 1e-3, the quasi-static limit); the scene reports I with its 
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -71,8 +72,10 @@ class Sample:
 
     @property
     def material_volume(self) -> float:
-        """sum (4 pi/3)(r + t)^3: stones + binder + fines (Eq 1)."""
-        return 4.0 / 3.0 * math.pi * math.fsum((self.stone_radii + self.film_thickness) ** 3)
+        """sum (4 pi/3) R_i^3 of the simulated particles (§1.1): with the binder film R = r + t,
+        stones + binder + fines (Eq 1); with a law on the bare stones (Burgers, D16; the Hertz
+        control) the stones alone, so that the binder content does not enter."""
+        return 4.0 / 3.0 * math.pi * math.fsum(self.sim.state.radius ** 3)
 
     def top(self) -> float:
         """The highest material point max(z_i + R_i) [m]."""
@@ -144,6 +147,7 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
     if int(n_stones) != n_stones or n_stones < 2:
         raise ValueError(f"n_stones = {n_stones!r} is outside the valid range: integers >= 2")
     v.in_range("dt_safety", dt_safety, 0.0, 1.0, lo_open=True)
+    t_prepare = time.perf_counter()
     rng = np.random.default_rng(seed)
     radii, film, vols = mix.sample(n=int(n_stones), rng=rng)
     materials = MixMaterials(mix, temperature_c, mix.stone,
@@ -186,8 +190,10 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
     all_walls = walls + list(extra_walls)
     sim = Simulation(state, law, dt=dt, walls=all_walls, gravity=(0, 0, -9.81),
                      num_threads=num_threads, fracture=StoneFracture() if fracture else None)
+    t_settle = time.perf_counter()
     res = settle(sim, threshold=settle_threshold, damping=settle_damping,
                  max_mean_speed=settle_speed, max_steps=20_000_000, progress=progress)
+    t_settle = time.perf_counter() - t_settle
     if not res.settled:
         raise RuntimeError(f"the sample did not settle in {res.steps} steps (E_kin = "
                            f"{res.kinetic_energy:.3g} J > {res.threshold:.3g} J)")
@@ -203,7 +209,8 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
               "gas_height_m": gas_height, "settle_threshold": settle_threshold,
               "settle_damping": settle_damping, "settle_max_mean_speed": settle_speed,
               "dt": dt, "dt_stiffness_limit": limit["stiffness"], "dt_rayleigh": limit.get("rayleigh"),
-              "settle": {"steps": res.steps, "time_s": res.time, "settled": res.settled}}
+              "settle": {"steps": res.steps, "time_s": res.time, "settled": res.settled},
+              "timings": {"prepare_s": time.perf_counter() - t_prepare - t_settle, "settle_s": t_settle}}
     return Sample(sim, radii, film, law, params, res, list(range(len(walls), len(all_walls))),
                   sim.state.x.copy(), materials)
 
