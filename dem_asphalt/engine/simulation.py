@@ -139,12 +139,12 @@ class Simulation:
         rows["live"] = np.zeros(k, dtype=np.uint8)       # 1: the rows may differ from these
         return rows
 
-    def _rebuild(self):
+    def _rebuild(self, threads: int | None = None):
         s = self.state
         from .._core import _neighbours
 
         # the engine's positions are finite (the kernels stop on a non-finite state): no checks
-        k = self.threads.current
+        k = threads or self.threads.current
         self.contacts.rebuild(_neighbours.build_pairs(s.x, s.radius, self.skin, k), k)
         self._x_ref = s.x.copy()
         self.rebuilds += 1
@@ -201,7 +201,6 @@ class Simulation:
             threads, k = self.threads.plan(k)
             t0 = perf_counter()
             done, status = self.law.engine_advance(self._context(threads), k)
-            self.threads.record(threads, done, perf_counter() - t0)
             self._resume = False
             left -= done
             self.step_count += done
@@ -209,7 +208,7 @@ class Simulation:
             if status == 1:
                 # the next step has drifted beyond half the skin: rebuild, then resume it at
                 # its forces (so no force is ever computed with a list that may miss a contact)
-                self._rebuild()
+                self._rebuild(threads)
                 self._resume = True
             elif status == 2:
                 self._raise_unstable()
@@ -220,6 +219,8 @@ class Simulation:
                 bad = np.flatnonzero(~(np.isfinite(s.x).all(axis=1) & np.isfinite(s.v).all(axis=1)))
                 raise InstabilityError(f"particle {int(bad[0])} has a non-finite state at step "
                                        f"{self.step_count} (dt = {self.dt:g} s)")
+            # the thread count is judged on the steps and the rebuild they needed
+            self.threads.record(threads, done, perf_counter() - t0)
             if self.fracture is not None and done > 0 and self.step_count % self.fracture_every == 0:
                 check_fracture(self)
 
