@@ -1071,9 +1071,9 @@ for name, r in gyr.items():
 """),
     md("""
 The air voids of the Burgers run count the bare stones alone (D16: the binder content does not
-enter its curve), so the two curves start from different levels; compare their slopes. The
-Burgers sample loses its voids faster per gyration: its contacts keep flowing under the plate
-where the new model's stones stand on each other. Three gyrations are not the paper's 100, and the stiffness of the
+enter its curve). After the ramp both samples hold about the same voids; then the Burgers sample
+loses them several times faster per gyration: its contacts keep flowing under the plate where the
+new model's stones stand on each other. Three gyrations are not the paper's 100, and the stiffness of the
 PLACEHOLDER Burgers set decides how close the curves start: the run sizes are for teaching. For the full-size comparison build the scene with
 `GyratoryCompaction(mix, 150, size="paper", law=BurgersContact(...))` (or `CreepTest(...,
 size="paper", law=...)`): 5000 stones, 100 gyrations or 200 s of creep. The Burgers values
