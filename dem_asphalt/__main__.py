@@ -41,6 +41,19 @@ def build_parser() -> argparse.ArgumentParser:
     pc = sub.add_parser("contact", help="single binder-film contact histories (notebooks 01-02)")
     pc.add_argument("--out", type=Path, default=None, help="results folder")
     cli_contact.add_arguments(pc)
+    pr = sub.add_parser("reproduce", help="the paper's study (figures 4-7) on Dask, with a report")
+    pr.add_argument("--size", default="quick", choices=("quick", "medium", "paper"),
+                    help="quick: minutes; medium: larger samples; paper: the paper's sizes (hours a run)")
+    pr.add_argument("--only", default=None,
+                    help="comma-separated figures to run (fig4,fig5,fig6,fig7; default all)")
+    pr.add_argument("--out", type=Path, default=Path("reproduction"),
+                    help="study folder (runs/, report.md, figures); a run done there is not run again")
+    pr.add_argument("--scheduler", default=None,
+                    help="a Dask scheduler address (default: a local cluster of worker processes)")
+    pr.add_argument("--workers", type=int, default=None,
+                    help="worker processes of the local cluster (default: the number of cores)")
+    pr.add_argument("--stones", type=int, default=None, help="stones of every run (default: by size)")
+    pr.add_argument("--seed", type=int, default=2019, help="seed of every run")
     return p
 
 
@@ -48,6 +61,8 @@ def main(argv=None) -> int:
     from . import cli_contact, cli_scenes
 
     args = build_parser().parse_args(argv)
+    if args.scene == "reproduce":
+        return _reproduce(args)
 
     stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
     out = args.out or Path("results") / f"{args.scene}-{stamp}"
@@ -71,6 +86,19 @@ def main(argv=None) -> int:
     print(f"\nwrote {out}/ (parameters.json, contact_history.csv, summary.csv, crush.csv, *.png) "
           f"in {time.perf_counter() - t0:.1f} s")
     return 0
+
+
+def _reproduce(args) -> int:
+    from .study import run_study
+
+    only = None if args.only is None else [f.strip() for f in args.only.split(",") if f.strip()]
+    t0 = time.perf_counter()
+    res = run_study(args.size, only, args.out, scheduler=args.scheduler, workers=args.workers,
+                    stones=args.stones, seed=args.seed)
+    print((res.out / "report.md").read_text())
+    print(f"{len(res.results) - res.skipped} runs done, {res.skipped} found done, {len(res.failed)} failed; "
+          f"wrote {res.out}/ in {time.perf_counter() - t0:.1f} s")
+    return 1 if res.failed else 0
 
 
 if __name__ == "__main__":

@@ -13,6 +13,7 @@ py.install_sources(
   'analysis.py',
   'io.py',
   'cli_scenes.py',
+  'study.py',
   subdir: 'dem_asphalt')
 
 # Contact laws: each is a module in contacts/ (its parameters, its NumPy reference and the

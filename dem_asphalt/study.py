@@ -1,0 +1,347 @@
+"""The paper's study as independent scene runs on Dask: ``python -m dem_asphalt reproduce``.
+
+Figures of Olsson, Jelagin & Partl (2019) and the runs each needs (150 °C unless stated):
+
+* fig4: compaction flow test, SMA11 at 4 % and 6 % binder: pressure and uplift against the strip
+  displacement;
+* fig5: gyratory compaction, SMA11 and AC11 at 4 % and 6 % binder: the change of air voids per
+  gyration, and the fractured stones of every configuration at 130 and 150 °C;
+* fig6: air voids against gyrations for SMA11 4 %, 6 % and the Burgers law (bare stones, D16), and
+  the cumulative distributions of F/R0s^2 at the last gyration (D15);
+* fig7: constant-load creep, the binder-film law against Burgers.
+
+A run is a ``Run`` (scene, mix, binder content, temperature, law, size options, seed); its key is
+a hash of those, so a run that two figures need is run once, and a study that is started again
+skips every run whose result is already in ``DIR/runs/<key>.json`` (resumable). Runs are Dask
+tasks: a ``LocalCluster`` of worker processes (one OpenMP thread each) by default, or any
+scheduler address (``dask scheduler`` + ``dask worker`` on as many machines as there are). A run
+that fails is reported with its parameters in ``DIR/failed.json``; the rest of the study goes on.
+``DIR/report.md`` puts each of the paper's claims beside our number and says, from the numbers,
+whether it is reproduced at this size.
+
+The Burgers values are the PLACEHOLDER set of notebook 08 (the paper's source is not available).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import traceback
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import _validate as v
+
+__all__ = ["FIGURES", "SIZES", "Run", "execute", "plan", "run_study", "write_report"]
+
+FIGURES = ("fig4", "fig5", "fig6", "fig7")
+
+#: scene options per study size; quick: the scenes' quick sizes (minutes on 2 cores), medium:
+#: larger samples that resolve more of the paper's trends, paper: the paper's sizes (hours each)
+SIZES = {
+    "quick": {"cft": {"size": "quick"}, "gyratory": {"size": "quick"}, "creep": {"size": "quick"}},
+    "medium": {"cft": {"size": "quick", "length": 0.1, "width": 0.06, "strip_length": 0.03,
+                       "n_stones": 1200, "travel": 0.012},
+               "gyratory": {"size": "quick", "diameter": 0.07, "n_stones": 1000, "gyrations": 20},
+               "creep": {"size": "quick", "diameter": 0.07, "n_stones": 1000, "hold_time": 20.0}},
+    "paper": {"cft": {"size": "paper"}, "gyratory": {"size": "paper"}, "creep": {"size": "paper"}},
+}
+
+#: the comparison law's PLACEHOLDER values (notebook 08): E_m, eta_m, E_k, eta_k
+BURGERS = {"maxwell_modulus": 5e7, "maxwell_viscosity": 5e8, "kelvin_modulus": 2e7,
+           "kelvin_viscosity": 2e7}
+
+
+@dataclass(frozen=True)
+class Run:
+    """One scene run of the study."""
+
+    scene: str                   # "cft", "gyratory" or "creep"
+    gradation: str               # "SMA11", "AC11"
+    binder_content: float        # mass fraction of the mix
+    temperature_c: float
+    law: str                     # "binder_film" or "burgers"
+    options: tuple = ()          # sorted (name, value) pairs of the scene's options
+    seed: int = 2019
+    cutoff_mm: float = 4.0
+
+    @property
+    def key(self) -> str:
+        text = json.dumps(asdict(self), sort_keys=True)
+        return hashlib.sha1(text.encode()).hexdigest()[:16]
+
+    @property
+    def label(self) -> str:
+        law = "Burgers" if self.law == "burgers" else f"{self.gradation} {100 * self.binder_content:g} %"
+        return f"{self.scene} {law} {self.temperature_c:g} °C"
+
+
+def plan(size: str = "quick", only=None, *, stones: int | None = None, seed: int = 2019) -> dict:
+    """{figure: [Run, ...]} of the chosen figures. stones overrides every scene's stone count."""
+    size = v.choice("size", size, tuple(SIZES))
+    only = list(FIGURES) if not only else list(only)
+    for f in only:
+        v.choice("only", f, FIGURES)
+    cutoff = 2.0 if size == "paper" else 4.0
+
+    def run(scene, grad="SMA11", binder=0.06, temp=150.0, law="binder_film"):
+        opts = dict(SIZES[size][scene])
+        if stones is not None:
+            opts["n_stones"] = int(stones)
+        return Run(scene, grad, binder, temp, law, tuple(sorted(opts.items())), seed, cutoff)
+
+    out = {}
+    if "fig4" in only:
+        out["fig4"] = [run("cft", binder=b) for b in (0.04, 0.06)]
+    if "fig5" in only:
+        out["fig5"] = [run("gyratory", g, b, t) for t in (150.0, 130.0) for g in ("SMA11", "AC11")
+                       for b in (0.04, 0.06)]
+    if "fig6" in only:
+        out["fig6"] = [run("gyratory", binder=b) for b in (0.04, 0.06)] + [
+            run("gyratory", law="burgers")]
+    if "fig7" in only:
+        out["fig7"] = [run("creep"), run("creep", law="burgers")]
+    return out
+
+
+def execute(run: Run, num_threads: int | None = 1) -> dict:
+    """Run one scene and return its summary (plain JSON: lists, numbers, the parameters)."""
+    import time
+
+    from .contacts import BurgersContact
+    from .mix import Gradation, MixDesign
+    from .scenes import CompactionFlowTest, CreepTest, GyratoryCompaction
+
+    t0 = time.perf_counter()
+    mix = MixDesign(Gradation.preset(run.gradation), run.binder_content, cutoff=run.cutoff_mm * 1e-3)
+    kw = dict(run.options)
+    kw.update(seed=run.seed, num_threads=num_threads)
+    if run.law == "burgers":
+        kw["law"] = BurgersContact(**BURGERS)
+    scene = {"cft": CompactionFlowTest, "gyratory": GyratoryCompaction, "creep": CreepTest}[run.scene]
+    res = scene(mix, run.temperature_c, **kw).run(progress=False)
+    out = {"run": asdict(run), "key": run.key, "wall_time_s": time.perf_counter() - t0,
+           "parameters": json.loads(json.dumps(res.parameters, default=_plain))}
+    if run.scene == "cft":
+        out.update(displacement=res.displacement.tolist(), pressure=res.pressure.tolist(),
+                   uplift=res.uplift.tolist())
+    elif run.scene == "gyratory":
+        last = max(res.force_distributions) if res.force_distributions else None
+        out.update(gyration=res.gyration.tolist(), air_voids=res.air_voids.tolist(),
+                   fractured=res.fractured.tolist(),
+                   forces_last=[] if last is None else res.force_distributions[last].tolist())
+    else:
+        out.update(time=res.time.tolist(), strain=res.strain.tolist())
+    return out
+
+
+def _plain(x):
+    if isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    return str(x)
+
+
+def _safe_execute(run: Run, num_threads: int | None) -> dict:
+    try:
+        return execute(run, num_threads)
+    except Exception:                      # reported with its parameters; the study goes on
+        return {"run": asdict(run), "key": run.key, "error": traceback.format_exc()}
+
+
+@dataclass
+class StudyResult:
+    out: Path
+    results: dict                                  # key -> summary
+    failed: list = field(default_factory=list)     # summaries with "error"
+    skipped: int = 0                               # runs found done in DIR/runs
+
+
+def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: str | None = None,
+              workers: int | None = None, stones: int | None = None, seed: int = 2019,
+              progress: bool = True) -> StudyResult:
+    """Plan the study, run what is not done yet on Dask, write DIR/report.md and its figures.
+
+    scheduler: a Dask scheduler address (default: a LocalCluster on this machine with ``workers``
+    processes, default the number of cores, one thread each)."""
+    import os
+
+    from tqdm.auto import tqdm
+
+    figures = plan(size, only, stones=stones, seed=seed)
+    out = Path(out)
+    runs_dir = out / "runs"
+    runs_dir.mkdir(parents=True, exist_ok=True)
+    todo, results = {}, {}
+    for rs in figures.values():
+        for r in rs:
+            f = runs_dir / f"{r.key}.json"
+            if f.exists():
+                results[r.key] = json.loads(f.read_text())
+            else:
+                todo[r.key] = r
+    skipped = len(results)
+    failed = []
+    if todo:
+        from dask.distributed import Client, LocalCluster, as_completed
+
+        cluster = None
+        if scheduler:
+            try:
+                client = Client(scheduler, timeout="5s")
+            except OSError as err:
+                raise ValueError(f"scheduler = {scheduler!r} does not answer ({err}); valid: the "
+                                 "address of a running Dask scheduler") from None
+            threads = None                  # each worker's own setting
+        else:
+            n = int(workers or os.cpu_count() or 1)
+            if n < 1:
+                raise ValueError(f"workers = {workers} is outside the valid range [1, inf)")
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, host="127.0.0.1")
+            client = Client(cluster)
+            threads = max(1, (os.cpu_count() or 1) // n)
+        try:
+            futures = [client.submit(_safe_execute, r, threads, key=f"run-{k}", pure=False)
+                       for k, r in todo.items()]
+            bar = tqdm(total=len(futures), desc="study", unit="run", disable=None if progress else True)
+            for fut in as_completed(futures):
+                res = fut.result()
+                if "error" in res:
+                    failed.append(res)
+                else:
+                    (runs_dir / f"{res['key']}.json").write_text(json.dumps(res))
+                    results[res["key"]] = res
+                bar.update(1)
+            bar.close()
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    if failed:
+        (out / "failed.json").write_text(json.dumps(failed, indent=2))
+    write_report(out, figures, results, size)
+    return StudyResult(out, results, failed, skipped)
+
+
+# --- the report ---------------------------------------------------------------------------------
+def _get(results, run):
+    return results.get(run.key)
+
+
+def claims(figures: dict, results: dict) -> list[dict]:
+    """The paper's claims beside our numbers, each with a verdict computed from the numbers:
+    reproduced, not reproduced, or not resolved at this size (a run missing: not run)."""
+    rows = []
+
+    def add(claim, paper, ours, verdict):
+        rows.append({"claim": claim, "paper": paper, "ours": ours, "verdict": verdict})
+
+    if "fig4" in figures:
+        c4, c6 = (_get(results, r) for r in figures["fig4"])
+        if c4 and c6:
+            p4, p6 = np.mean(c4["pressure"]), np.mean(c6["pressure"])
+            add("CFT: more binder, more compliant (mean strip pressure, 6 % below 4 %)",
+                "yes", f"{p4 / 1e3:.3g} / {p6 / 1e3:.3g} kPa (4 % / 6 %)",
+                "reproduced" if p6 < p4 else "not reproduced")
+            u4, u6 = max(c4["uplift"]), max(c6["uplift"])
+            ours = f"{1e3 * u4:.2f} / {1e3 * u6:.2f} mm"
+            if u4 <= 0 and u6 <= 0:
+                verdict = "not resolved at this size (no uplift yet)"
+            else:
+                verdict = "reproduced" if u4 > u6 > 0 else "not reproduced"
+            add("CFT: maximum uplift, 4 % above 6 %", "9 / 6 mm (experiment 7.5 / 6)", ours, verdict)
+    if "fig5" in figures:
+        runs = figures["fig5"]
+        fr = {(r.gradation, r.binder_content, r.temperature_c): _get(results, r) for r in runs}
+        if all(fr.values()):
+            n_stones = next(iter(fr.values()))["parameters"]["n_stones"]
+            cold = sum(x["fractured"][-1] for k, x in fr.items() if k[2] == 130.0)
+            warm = sum(x["fractured"][-1] for k, x in fr.items() if k[2] == 150.0)
+            most = max(x["fractured"][-1] for x in fr.values())
+            add(f"fractured stones per run (of {n_stones})", "0-4 of 5000",
+                f"at most {most}; {cold} at 130 °C, {warm} at 150 °C (all 4 mixes)",
+                "reproduced" if most <= max(4, math.ceil(4 * n_stones / 5000)) else "not reproduced")
+            add("more fractures at the lower temperature", "yes", f"{cold} vs {warm}",
+                "reproduced" if cold > warm else
+                ("not resolved at this size (no fracture)" if cold == warm == 0 else "not reproduced"))
+    if "fig6" in figures:
+        g4, g6, gb = (_get(results, r) for r in figures["fig6"])
+        if g6 and gb:
+            fn, fb = np.asarray(g6["forces_last"]), np.asarray(gb["forces_last"])
+            if fn.size and fb.size:
+                add("F_max/R0s^2 at the last gyration, new model vs Burgers", "35 vs 6 MPa",
+                    f"{fn.max() / 1e6:.3g} vs {fb.max() / 1e6:.3g} MPa",
+                    "reproduced" if fn.max() > fb.max() else "not reproduced")
+                ratio = float(np.median(fb) / np.median(fn))
+                add("median F/R0s^2, Burgers over new model", "about 0.5", f"{ratio:.2g}",
+                    "reproduced" if 0.25 <= ratio <= 1.0 else "not reproduced")
+            dn = g6["air_voids"][-1] - g6["air_voids"][0]
+            db = gb["air_voids"][-1] - gb["air_voids"][0]
+            n_g = len(g6["air_voids"]) - 1
+            add(f"air-void change alike for new model and Burgers (first 50 gyrations; here {n_g})",
+                "alike", f"{100 * dn:.2f} vs {100 * db:.2f} %-points",
+                "reproduced" if abs(db - dn) <= 0.5 * max(abs(dn), abs(db)) else "not reproduced")
+    if "fig7" in figures:
+        cn, cb = (_get(results, r) for r in figures["fig7"])
+        if cn and cb:
+            def late(c):
+                t, e = np.asarray(c["time"]), np.asarray(c["strain"])
+                e2 = float(np.interp(2.0, t, e))
+                return (e[-1] - e2) / e2, t[-1]
+            gn, tn = late(cn)
+            gb_, _ = late(cb)
+            add(f"creep: new model levels off after ~2 s, Burgers keeps growing (growth after 2 s "
+                f"relative to the strain at 2 s, to {tn:g} s)", "plateau vs linear growth",
+                f"{100 * gn:.1f} % vs {100 * gb_:.1f} %",
+                "reproduced" if gn < 0.05 and gb_ > 2 * gn else "not reproduced")
+    return rows
+
+
+def write_report(out, figures: dict, results: dict, size: str) -> Path:
+    """DIR/report.md (the claims table, every run with its key and wall time) and the figures."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from . import viz
+
+    out = Path(out)
+    lines = [f"# The paper's study, size `{size}`", "",
+             "Made by `python -m dem_asphalt reproduce` (dem_asphalt.study). Each verdict is computed "
+             "from the numbers. Burgers values: PLACEHOLDER (the paper's source is not available); "
+             "binder sets: PLACEHOLDER (the paper's Table 1 is not available).", "",
+             "| claim | paper | ours | verdict |", "|---|---|---|---|"]
+    for row in claims(figures, results):
+        lines.append(f"| {row['claim']} | {row['paper']} | {row['ours']} | {row['verdict']} |")
+    lines += ["", "| figure | run | key | seed | wall time [s] |", "|---|---|---|---|---|"]
+    for fig, runs in figures.items():
+        for r in runs:
+            res = results.get(r.key)
+            wall = f"{res['wall_time_s']:.0f}" if res else "not run"
+            lines.append(f"| {fig} | {r.label} | {r.key} | {r.seed} | {wall} |")
+    (out / "report.md").write_text("\n".join(lines) + "\n")
+
+    def have(runs):
+        return [r for r in runs if r.key in results]
+
+    if "fig4" in figures and have(figures["fig4"]):
+        viz.cft_figure({r.label: (results[r.key]["displacement"], results[r.key]["pressure"],
+                                  results[r.key]["uplift"]) for r in have(figures["fig4"])}
+                       ).savefig(out / "fig4_cft.png", dpi=120)
+    for fig, name in (("fig5", "fig5_air_void_change.png"), ("fig6", "fig6a_air_voids.png")):
+        if fig in figures and have(figures[fig]):
+            rs = [r for r in have(figures[fig]) if fig == "fig6" or r.temperature_c == 150.0]
+            viz.air_voids_figure({r.label: (results[r.key]["gyration"], results[r.key]["air_voids"])
+                                  for r in rs}, change=fig == "fig5").savefig(out / name, dpi=120)
+    if "fig6" in figures and have(figures["fig6"]):
+        viz.force_distribution_figure({r.label: results[r.key]["forces_last"]
+                                       for r in have(figures["fig6"])}
+                                      ).savefig(out / "fig6b_force_distribution.png", dpi=120)
+    if "fig7" in figures and have(figures["fig7"]):
+        viz.creep_figure({r.label: (results[r.key]["time"], results[r.key]["strain"])
+                          for r in have(figures["fig7"])}).savefig(out / "fig7_creep.png", dpi=120)
+    return out / "report.md"
