@@ -33,6 +33,10 @@ def add_arguments(p, scene: str) -> None:
                    help="mass scaling S (default: from the inertial number, §10.2)")
     p.add_argument("--seed", type=int, default=2019, help="seed of the stones, gas and strengths")
     p.add_argument("--threads", type=int, default=None, help="OpenMP threads")
+    p.add_argument("--law", default=None, choices=("binder_film", "burgers", "hertz_control"),
+                   help="contact law: binder_film (the paper's, default), burgers (the comparison "
+                        "model on the bare stones, D16; values from --burgers, default the PLACEHOLDER "
+                        "set 5e7 5e8 2e7 2e7 of notebook 08) or hertz_control (bare stones, no binder)")
     p.add_argument("--burgers", type=float, nargs=4, default=None,
                    metavar=("E_M", "ETA_M", "E_K", "ETA_K"),
                    help="run the Burgers comparison model instead of the binder-film law, with these "
@@ -55,6 +59,24 @@ def _mix(args) -> MixDesign:
     return MixDesign(Gradation.preset(args.mix), args.binder_content, cutoff=cutoff * 1e-3)
 
 
+def _law(args):
+    """The scene's law= from --law and --burgers (None: the binder-film law)."""
+    law = args.law or ("burgers" if args.burgers is not None else "binder_film")
+    if args.burgers is not None and law != "burgers":
+        raise ValueError(f"--burgers gives the Burgers law's values; it does not go with --law {law}")
+    if law == "burgers":
+        from .contacts import BurgersContact
+
+        e_m, eta_m, e_k, eta_k = args.burgers if args.burgers is not None else (5e7, 5e8, 2e7, 2e7)
+        return BurgersContact(maxwell_modulus=e_m, maxwell_viscosity=eta_m, kelvin_modulus=e_k,
+                              kelvin_viscosity=eta_k)
+    if law == "hertz_control":
+        from .scenes import hertz_control_law
+
+        return hertz_control_law
+    return None
+
+
 def run(args, out: Path, extra: dict):
     """Run the scene of ``args``, write the results folder (the result's ``save``, with ``extra``
     in parameters.json); return (summary rows, parameters)."""
@@ -63,12 +85,7 @@ def run(args, out: Path, extra: dict):
     mix = _mix(args)
     common = {"size": args.size, "n_stones": args.stones, "mass_scaling": args.mass_scaling,
               "seed": args.seed, "num_threads": args.threads}
-    if args.burgers is not None:
-        from .contacts import BurgersContact
-
-        e_m, eta_m, e_k, eta_k = args.burgers
-        common["law"] = BurgersContact(maxwell_modulus=e_m, maxwell_viscosity=eta_m,
-                                           kelvin_modulus=e_k, kelvin_viscosity=eta_k)
+    common["law"] = _law(args)
     if args.scene == "gyratory":
         res = GyratoryCompaction(mix, args.temperature, gyrations=args.gyrations,
                                  diameter=None if args.diameter is None else args.diameter * 1e-3,

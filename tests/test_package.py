@@ -88,6 +88,14 @@ def test_creep_command_runs_the_burgers_comparison(tmp_path, capsys):
     assert params["law"] == "burgers" and "maxwell_viscosity" in params["law_placeholders"]
     assert params["law_parameters"]["maxwell_viscosity"] == pytest.approx(5e8)
     assert (out / "strain.png").stat().st_size > 0
+    control = tmp_path / "control"
+    assert main(["creep", "--stones", "60", "--hold", "0.5", "--diameter", "40", "--law",
+                 "hertz_control", "--out", str(control)]) == 0
+    params = json.loads((control / "parameters.json").read_text())
+    assert params["law"] == "hertz_mindlin" and params["particles"] == "bare stones"
+    with pytest.raises(ValueError, match="--burgers"):
+        main(["creep", "--out", str(tmp_path / "bad2"), "--law", "binder_film", "--burgers", "1", "1", "1",
+              "1"])
     with pytest.raises(ValueError, match="maxwell_modulus"):
         main(["creep", "--out", str(tmp_path / "bad"), "--burgers", "0", "5e8", "2e7", "2e7"])
 
