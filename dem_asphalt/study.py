@@ -35,7 +35,8 @@ import numpy as np
 
 from . import _validate as v
 
-__all__ = ["FIGURES", "SIZES", "Run", "execute", "plan", "run_study", "write_report"]
+__all__ = ["FIGURES", "SIZES", "Run", "claims", "execute", "load_results", "plan", "run_study",
+           "write_report"]
 
 FIGURES = ("fig4", "fig5", "fig6", "fig7")
 
@@ -228,6 +229,12 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
     return StudyResult(out, results, failed, skipped)
 
 
+def load_results(out) -> dict:
+    """key -> summary of every finished run in DIR/runs (a study folder, e.g. a committed one)."""
+    runs = Path(out) / "runs"
+    return {p.stem: json.loads(p.read_text()) for p in sorted(runs.glob("*.json"))}
+
+
 # --- the report ---------------------------------------------------------------------------------
 def _get(results, run):
     return results.get(run.key)
@@ -296,7 +303,7 @@ def claims(figures: dict, results: dict) -> list[dict]:
             gn, tn = late(cn)
             gb_, _ = late(cb)
             add(f"creep: new model levels off after ~2 s, Burgers keeps growing (growth after 2 s "
-                f"relative to the strain at 2 s, to {tn:g} s)", "plateau vs linear growth",
+                f"relative to the strain at 2 s, to {tn:.3g} s)", "plateau vs linear growth",
                 f"{100 * gn:.1f} % vs {100 * gb_:.1f} %",
                 "reproduced" if gn < 0.05 and gb_ > 2 * gn else "not reproduced")
     return rows
@@ -317,7 +324,11 @@ def write_report(out, figures: dict, results: dict, size: str) -> Path:
              "| claim | paper | ours | verdict |", "|---|---|---|---|"]
     for row in claims(figures, results):
         lines.append(f"| {row['claim']} | {row['paper']} | {row['ours']} | {row['verdict']} |")
-    lines += ["", "| figure | run | key | seed | wall time [s] |", "|---|---|---|---|---|"]
+    keys = {r.key for rs in figures.values() for r in rs}
+    wall = sum(results[k]["wall_time_s"] for k in keys if k in results)
+    lines += ["", f"Runs: {len(keys)} (a run two figures share counted once); their wall times sum "
+              f"to {wall:.0f} s.", "",
+              "| figure | run | key | seed | wall time [s] |", "|---|---|---|---|---|"]
     for fig, runs in figures.items():
         for r in runs:
             res = results.get(r.key)

@@ -1230,13 +1230,112 @@ two cores): the questions are the same, the floors lower.
 ]
 
 
+NB10 = [
+    md("""
+# 10 — Reproducing the paper: our numbers beside its Figures 4–7
+
+`python -m dem_asphalt reproduce` runs the scenes the paper's Figures 4–7 need as independent
+Dask tasks (`dem_asphalt.study`) and puts each of the paper's claims beside our number. This
+notebook reads a committed study, made by
+
+```bash
+python -m dem_asphalt reproduce --size quick --out data/reproduction/quick
+```
+
+(13 runs on a local cluster of 2 worker processes: 5 min 52 s on a 2-core machine), and shows its
+figures and its verdicts. The verdicts are computed from the numbers by `study.claims`; nothing in
+the table below is written by hand. The binder sets and the Burgers values are PLACEHOLDERs (the
+paper's Table 1 and its Burgers source are not available), and the quick size is 300 stones in a
+50 mm mould, five gyrations, 5 mm of strip travel and 4 s of creep: a teaching size, not the
+paper's 5000 stones and 100 gyrations (`--size medium` and `--size paper` run larger ones).
+"""),
+    code(SETUP + """
+from pathlib import Path
+from dem_asphalt import study
+
+folder = Path("..") / "data" / "reproduction" / "quick"
+figures = study.plan("quick")
+results = study.load_results(folder)
+print(f"{len(results)} runs, {sum(r['wall_time_s'] for r in results.values()) / 60:.1f} min of run time")
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+for row in study.claims(figures, results):
+    print(f"{row['verdict']:42s} | {row['claim']}: paper {row['paper']}; ours {row['ours']}")
+"""),
+    md("""
+## Figure 4: the compaction flow test
+
+Strip pressure and uplift against the strip displacement at 4 % and 6 % binder (150 °C). The paper:
+more binder, a more compliant response and less uplift (9 and 6 mm simulated, 7.5 and 6 mm
+measured), and compression before the uplift starts.
+"""),
+    code("""
+def res(run):
+    return results[run.key]
+
+viz.cft_figure({r.label: (res(r)["displacement"], res(r)["pressure"], res(r)["uplift"])
+                for r in figures["fig4"]})
+"""),
+    md("""
+At this size the strip has travelled 5 mm over a handful of stones: no uplift yet, and the two
+binder contents come out in the wrong order (see the table) — which stones happen to lie under a
+20 mm strip decides the pressure. The slow test `test_more_binder_gives_a_more_compliant_cft_and_less_uplift`
+runs a 1200-stone box where the paper's order appears.
+
+## Figure 5: gyratory compaction of two gradations and two binder contents
+"""),
+    code("""
+viz.air_voids_figure({r.label: (res(r)["gyration"], res(r)["air_voids"])
+                      for r in figures["fig5"] if r.temperature_c == 150.0})
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+for r in figures["fig5"]:
+    print(f"{r.label:32s}: change of air voids after 5 gyrations {100 * (res(r)['air_voids'][-1] - res(r)['air_voids'][0]):+.2f} %-points, fractured {res(r)['fractured'][-1]}")
+"""),
+    md("""
+## Figure 6: the new model against Burgers
+
+Air voids against gyrations for SMA11 at 4 % and 6 % and for the Burgers law (on the bare stones,
+one line for both binder contents: D16), and the cumulative distribution of the normalised contact
+force F/R0s² at the last gyration (D15: every compressive particle–particle contact).
+"""),
+    code("""
+viz.air_voids_figure({r.label: (res(r)["gyration"], res(r)["air_voids"]) for r in figures["fig6"]},
+                     change=False)
+"""),
+    code("""
+viz.force_distribution_figure({r.label: res(r)["forces_last"] for r in figures["fig6"]})
+"""),
+    md("""
+The new model's distribution reaches far higher (the stone contacts carry the load; its maximum
+is the table's F_max/R0s²), but most of its contacts are binder-only and carry little, so its
+median lies far below the Burgers one: with every touching contact counted (D15) the median ratio
+comes out far above the paper's 0.5. Counting only the stone-bearing contacts, as the paper's
+Fig 6b may, is the open half of D15.
+
+## Figure 7: constant-load creep
+"""),
+    code("""
+viz.creep_figure({r.label: (res(r)["time"], res(r)["strain"]) for r in figures["fig7"]})
+"""),
+    md("""
+As in the paper: the new model deforms fast in the first second and then stops where the stones
+meet; the Burgers sample keeps creeping. What is left for the paper's own sizes is in the table:
+run `python -m dem_asphalt reproduce --size paper` (hours per run on two cores) on as many machines
+as a Dask scheduler reaches.
+"""),
+]
+
 def main(only=()):
     """Write every notebook, or only those whose names start with one of ``only``."""
     for name, cells in (("01_lee_radok_single_contact", NB01), ("02_binder_film_and_stone", NB02),
                         ("03_weibull_fracture", NB03),
                         ("04_mix_design_and_packing", NB04), ("05_dem_engine", NB05),
                         ("06_compaction_flow_test", NB06), ("07_gyratory_compaction", NB07),
-                        ("08_creep_and_burgers", NB08), ("09_speed_against_error", NB09)):
+                        ("08_creep_and_burgers", NB08), ("09_speed_against_error", NB09),
+                        ("10_reproducing_the_paper", NB10)):
         if only and not name.startswith(tuple(only)):
             continue
         nb = nbf.v4.new_notebook()
