@@ -58,15 +58,52 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Run a command; a user error (ValueError: a bad option or value) is printed as one line,
+    ``python -m dem_asphalt <command>: error: ...``, with exit status 2 and no traceback."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        if args.scene == "reproduce":
+            return _reproduce(args)
+        return _run(args, argv)
+    except ValueError as err:
+        print(f"{parser.prog} {args.scene}: error: {err}", file=sys.stderr)
+        return 2
+
+
+def _results_folder(args) -> Path:
+    """--out (new, or an empty folder: results are never written over), or a new
+    results/<command>-<time>[-k] (two runs started in the same second get folders of their own)."""
+    if args.out is not None:
+        if args.out.exists() and (not args.out.is_dir() or any(args.out.iterdir())):
+            raise ValueError(f"--out = {str(args.out)!r} exists and is not empty (valid: a new or an "
+                             "empty folder; results are never written over)")
+        args.out.mkdir(parents=True, exist_ok=True)
+        return args.out
+    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
+    for k in range(1, 1000):
+        out = Path("results") / (f"{args.scene}-{stamp}" + (f"-{k}" if k > 1 else ""))
+        try:
+            out.mkdir(parents=True)
+            return out
+        except FileExistsError:
+            continue
+    raise ValueError("results/: no free folder name for this second")
+
+
+def _run(args, argv) -> int:
     from . import cli_contact, cli_scenes
 
-    args = build_parser().parse_args(argv)
-    if args.scene == "reproduce":
-        return _reproduce(args)
+    out = _results_folder(args)
+    try:
+        return _write(args, argv, out, cli_contact, cli_scenes)
+    except BaseException:
+        if out.is_dir() and not any(out.iterdir()):      # a failed run leaves no empty folder
+            out.rmdir()
+        raise
 
-    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
-    out = args.out or Path("results") / f"{args.scene}-{stamp}"
-    out.mkdir(parents=True, exist_ok=True)
+
+def _write(args, argv, out, cli_contact, cli_scenes) -> int:
     t0 = time.perf_counter()
     if args.scene in cli_scenes.SCENES:
         extra = {"version": __version__, "command_line": sys.argv[1:] if argv is None else list(argv),

@@ -48,11 +48,17 @@ def test_contact_command_writes_a_results_folder(tmp_path, capsys):
     assert "peak F" in capsys.readouterr().out
 
 
-def test_contact_command_rejects_bad_input(tmp_path):
-    with pytest.raises(ValueError, match="film_thickness"):
-        main(["contact", "--out", str(tmp_path), "--film", "-0.1"])
-    with pytest.raises(ValueError, match="temperature_c"):
-        main(["contact", "--out", str(tmp_path), "--temperature", "200"])
+def _refused(capsys, argv, match):
+    """A user error: exit status 2, one line on stderr naming the value, no traceback."""
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert match in err and "Traceback" not in err and err.count("\n") == 1, err
+
+
+def test_contact_command_rejects_bad_input(tmp_path, capsys):
+    _refused(capsys, ["contact", "--out", str(tmp_path / "a"), "--film", "-0.1"], "film_thickness")
+    _refused(capsys, ["contact", "--out", str(tmp_path / "b"), "--temperature", "200"], "temperature_c")
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()   # no empty folders left
 
 
 def test_gyratory_command_writes_a_results_folder(tmp_path, capsys):
@@ -93,18 +99,30 @@ def test_creep_command_runs_the_burgers_comparison(tmp_path, capsys):
                  "hertz_control", "--out", str(control)]) == 0
     params = json.loads((control / "parameters.json").read_text())
     assert params["law"] == "hertz_mindlin" and params["particles"] == "bare stones"
-    with pytest.raises(ValueError, match="--burgers"):
-        main(["creep", "--out", str(tmp_path / "bad2"), "--law", "binder_film", "--burgers", "1", "1", "1",
-              "1"])
-    with pytest.raises(ValueError, match="maxwell_modulus"):
-        main(["creep", "--out", str(tmp_path / "bad"), "--burgers", "0", "5e8", "2e7", "2e7"])
+    capsys.readouterr()
+    _refused(capsys, ["creep", "--out", str(tmp_path / "bad2"), "--law", "binder_film", "--burgers", "1", "1",
+                      "1", "1"], "--burgers")
+    _refused(capsys, ["creep", "--out", str(tmp_path / "bad"), "--burgers", "0", "5e8", "2e7", "2e7"],
+             "maxwell_modulus")
+    # an --out that holds results already is refused, not written over
+    _refused(capsys, ["creep", "--out", str(control)], "not empty")
 
 
-def test_scene_commands_reject_bad_input(tmp_path):
-    with pytest.raises(ValueError, match="gyrations"):
-        main(["gyratory", "--out", str(tmp_path), "--gyrations", "0"])
-    with pytest.raises(ValueError, match="travel"):
-        main(["cft", "--out", str(tmp_path), "--travel", "-1"])
+def test_scene_commands_reject_bad_input(tmp_path, capsys):
+    _refused(capsys, ["gyratory", "--out", str(tmp_path / "g"), "--gyrations", "0"], "gyrations")
+    _refused(capsys, ["cft", "--out", str(tmp_path / "c"), "--travel", "-1"], "travel")
+    _refused(capsys, ["reproduce", "--out", str(tmp_path / "r"), "--only", "fig9"], "fig9")
+
+
+def test_default_results_folders_of_one_second_do_not_collide(tmp_path, monkeypatch):
+    from argparse import Namespace
+
+    from dem_asphalt.__main__ import _results_folder
+
+    monkeypatch.chdir(tmp_path)
+    a = _results_folder(Namespace(out=None, scene="creep"))
+    b = _results_folder(Namespace(out=None, scene="creep"))
+    assert a != b and a.is_dir() and b.is_dir()
 
 
 def test_version():
