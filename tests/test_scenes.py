@@ -192,10 +192,19 @@ def test_law_option_takes_a_law_or_a_factory():
 @pytest.mark.parametrize("kwargs, name", [
     ({"pressure": -1.0}, "pressure"), ({"speed_rev_s": 0.0}, "speed_rev_s"),
     ({"gyrations": 0}, "gyrations"), ({"diameter": -0.1}, "diameter"), ({"size": "huge"}, "size"),
-    ({"force_gyrations": (7,)}, "force_gyrations"), ({"tilt_deg": 0.0}, "tilt_deg")])
+    ({"force_gyrations": (7,)}, "force_gyrations"), ({"tilt_deg": 0.0}, "tilt_deg"),
+    ({"n_stones": 0}, "n_stones"), ({"n_stones": 2.5}, "n_stones")])
 def test_gyratory_rejects_bad_input(kwargs, name):
     with pytest.raises(ValueError, match=name):
         GyratoryCompaction(sma(), 150.0, **kwargs)
+
+
+def test_a_temperature_outside_the_binder_table_is_refused_at_construction():
+    with pytest.raises(ValueError, match="temperature_c = 500"):
+        GyratoryCompaction(sma(), 500.0)
+    with pytest.raises(ValueError, match="temperature_c = 500"):
+        CompactionFlowTest(sma(), 500.0)
+    GyratoryCompaction(sma(), 500.0, law=BurgersContact())     # a law of one's own: any temperature
 
 
 def test_a_sample_that_does_not_fit_is_refused():

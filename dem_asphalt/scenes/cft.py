@@ -31,6 +31,8 @@ from .sample import (
     Sample,
     check_law,
     check_size,
+    check_stones,
+    check_temperature,
     inertial_number,
     prepare_sample,
     quasi_static_mass_scaling,
@@ -97,12 +99,13 @@ class CompactionFlowTest:
         if self.strip_length >= self.length:
             raise ValueError(f"strip_length = {self.strip_length:g} m is outside the valid range "
                              f"(0, {self.length:g}) m (the box length)")
-        self.n_stones = int(d["n_stones"] if n_stones is None else n_stones)
+        self.n_stones = check_stones(d["n_stones"] if n_stones is None else n_stones)
         self.speed = v.positive("speed", speed)
         self.travel = v.positive("travel", d["travel"] if travel is None else travel)
         self.mass_scaling = None if mass_scaling is None else v.positive("mass_scaling", mass_scaling)
         self.dt = None if dt is None else v.positive("dt", dt)
         self.seed, self.law, self.fracture = seed, check_law(law), fracture
+        check_temperature(self.temperature_c, self.law)
         self.inertial_target = v.positive("inertial_target", inertial_target)
         self.num_threads = num_threads
 

@@ -32,6 +32,8 @@ from .sample import (
     Sample,
     check_law,
     check_size,
+    check_stones,
+    check_temperature,
     inertial_number,
     prepare_sample,
     quasi_static_mass_scaling,
@@ -110,7 +112,7 @@ class GyratoryCompaction:
         d = SIZES[check_size(size)]
         self.mix, self.temperature_c, self.size = mix, v.real("temperature_c", temperature_c), size
         self.diameter = v.positive("diameter", d["diameter"] if diameter is None else diameter)
-        self.n_stones = int(d["n_stones"] if n_stones is None else n_stones)
+        self.n_stones = check_stones(d["n_stones"] if n_stones is None else n_stones)
         self.gyrations = d["gyrations"] if gyrations is None else gyrations
         if int(self.gyrations) != self.gyrations or self.gyrations < 1:
             raise ValueError(f"gyrations = {gyrations!r} is outside the valid range: integers >= 1")
@@ -122,6 +124,7 @@ class GyratoryCompaction:
         self.mass_scaling = None if mass_scaling is None else v.positive("mass_scaling", mass_scaling)
         self.dt = None if dt is None else v.positive("dt", dt)
         self.seed, self.law, self.fracture = seed, check_law(law), fracture
+        check_temperature(self.temperature_c, self.law)
         self.inertial_target = v.positive("inertial_target", inertial_target)
         self.num_threads = num_threads
         fg = (1, self.gyrations) if force_gyrations is None else tuple(force_gyrations)

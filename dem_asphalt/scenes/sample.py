@@ -257,3 +257,17 @@ def check_law(law):
         return law
     raise ValueError(f"law = {law!r} is not valid: give None (the binder-film law), a contact law "
                      "(e.g. BurgersContact(...)) or a factory f(MixMaterials) -> law")
+
+
+def check_stones(n_stones) -> int:
+    """A scene's stone count: an integer >= 2."""
+    if isinstance(n_stones, bool) or int(n_stones) != n_stones or n_stones < 2:
+        raise ValueError(f"n_stones = {n_stones!r} is outside the valid range: integers >= 2")
+    return int(n_stones)
+
+
+def check_temperature(temperature_c: float, law) -> None:
+    """With the default law the binder comes from the PLACEHOLDER table at temperature_c, which
+    is interpolated and never extrapolated: refuse a temperature outside it at construction."""
+    if law is None:
+        Binder.at_temperature(temperature_c, interpolate=True)
