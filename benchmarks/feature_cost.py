@@ -10,7 +10,8 @@ fixed number of steps with each feature set; particle-steps per second and the c
 the plainest (frictionless Hertz) run.
 Features: friction and rotation (Hertz-Mindlin, mu = 0.5 vs 0), the Burgers comparison law (with
 its Coulomb slider, on the Hertz lattice), the binder film (Prony state,
-2 branches; normal only vs with tangential stick), and Weibull fracture checks (every 50 steps;
+2 branches; normal only vs with tangential stick, without and with the twist of D18), and Weibull
+fracture checks (every 50 steps;
 strengths so high that no stone breaks: the cost of checking alone).
 
     python benchmarks/feature_cost.py [--particles 8000] [--steps 2000] [--repeat 3] [--threads 1 2]
@@ -73,7 +74,8 @@ def build(feature, n, threads):
         return Simulation(st, law, dt=5e-6, walls=closed_box(width), num_threads=threads,
                           gravity=(0, 0, 0))
     x, r, vel, width = bed(n, 0.06)
-    law = BinderFilmContact(stone, Binder.at_temperature(150).scaled(0.43), T)
+    law = BinderFilmContact(stone, Binder.at_temperature(150).scaled(0.43), T,
+                            twist="no twist" not in feature)
     st = ParticleState.from_stones(x, r, T, density=2650, mass_scaling=100, v=vel)
     kw = {}
     if "fracture" in feature:
@@ -83,7 +85,8 @@ def build(feature, n, threads):
 
 
 FEATURES = ("hertz, frictionless", "hertz + friction", "burgers + friction", "binder film, normal only",
-            "binder film + tangential", "binder film + tangential + fracture checks")
+            "binder film + tangential, no twist", "binder film + tangential",
+            "binder film + tangential + fracture checks")
 
 
 def main(argv=None):

@@ -6,7 +6,7 @@ refactor: the same inputs through the same arithmetic must give the same bits. W
 alters the arithmetic on purpose, regenerate the files and say in the commit which run changed
 and why:
 
-    python tests/regression_runs.py          # rewrites tests/data/regression_*.npz
+    python tests/regression_runs.py [NAME ...]   # rewrites tests/data/regression_*.npz
 """
 
 from __future__ import annotations
@@ -89,12 +89,16 @@ def end_state(sim: Simulation) -> dict:
     return {k: np.asarray(a) for k, a in out.items()}
 
 
-def main():
+def main(names=()):
     DATA.mkdir(exist_ok=True)
     for name, run in RUNS.items():
+        if names and name not in names:
+            continue
         np.savez_compressed(DATA / f"regression_{name}.npz", **end_state(run()))
         print("wrote", DATA / f"regression_{name}.npz")
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+
+    main(sys.argv[1:])

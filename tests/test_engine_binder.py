@@ -155,3 +155,52 @@ def test_an_oblique_film_contact_converges_at_second_order_in_dt(v0):
     errs = np.array([np.abs(end(dt) - ref).max() for dt in (4e-6, 2e-6, 1e-6)])
     orders = np.log2(errs[:-1] / errs[1:])
     assert np.all(np.abs(orders - 2.0) < 0.15), (errs, orders)
+
+
+@pytest.mark.parametrize("spin", [3.0, -40.0])
+def test_stored_shear_turns_with_a_pair_that_spins_about_its_normal(spin):
+    # D18: two particles in binder contact (h < 2t) spin together about their common normal n
+    # at the same rate: their contact points do not move relative to each other (ds = 0), so
+    # the stored tangential force must turn with the pair about n, by spin x time, its magnitude
+    # kept (the equilibrium branch T_inf does not relax). Inertia x 1e12: the forces do not
+    # change the motion. Reference: Rodrigues' rotation of the first vector about n.
+    r = 4e-3
+    x = np.array([[0.0, 0, 0], [2 * (r + T) - 2e-4, 0, 0]])
+    st = ParticleState.from_stones(x, np.array([r, r]), T, density=2650, mass_scaling=1e12,
+                                   v=np.array([[0.0, 2e-3, 0], [0, 0, 0]]))
+    sim = Simulation(st, LAW, dt=1e-5, gravity=(0, 0, 0), skin=1e-3)
+    sim.advance(100)                                  # shear the film along y by 2 um
+    sim.state.v[:] = 0.0
+    d = sim.state.x[0] - sim.state.x[1]
+    n = d / np.linalg.norm(d)                         # the contact normal, from 1 to 0
+    sim.state.omega[:] = spin * n
+    t0 = sim.contacts["t_inf"][0].copy()
+    assert np.linalg.norm(t0) > 0 and abs(t0 @ n) < 1e-9 * np.linalg.norm(t0)
+    steps = 2000
+    sim.advance(steps)
+    a = spin * steps * 1e-5                           # the pair's turn about n
+    expect = t0 * np.cos(a) + np.cross(n, t0) * np.sin(a) + n * (n @ t0) * (1 - np.cos(a))
+    # tolerance 1e-7 |T|: the per-step rotation is exact to theta^5/120 < 1e-18, the rest is the
+    # slow drift of the (heavy) particles over 2000 steps (measured: 5e-9 |T|); without the twist
+    # the error is the whole turn, 6 % of |T| and more
+    np.testing.assert_allclose(sim.contacts["t_inf"][0], expect, rtol=0, atol=1e-7 * np.linalg.norm(t0))
+    assert abs(a) > 0.05                              # it did turn
+
+
+def test_without_the_twist_the_stored_shear_stays_put_while_the_pair_spins():
+    # the option of D18 (model only what a scene needs): twist=False leaves out the turn about n
+    import dataclasses
+
+    law = dataclasses.replace(LAW, twist=False)
+    r = 4e-3
+    x = np.array([[0.0, 0, 0], [2 * (r + T) - 2e-4, 0, 0]])
+    st = ParticleState.from_stones(x, np.array([r, r]), T, density=2650, mass_scaling=1e12,
+                                   v=np.array([[0.0, 2e-3, 0], [0, 0, 0]]))
+    sim = Simulation(st, law, dt=1e-5, gravity=(0, 0, 0), skin=1e-3)
+    sim.advance(100)
+    sim.state.v[:] = 0.0
+    d = sim.state.x[0] - sim.state.x[1]
+    sim.state.omega[:] = 3.0 * d / np.linalg.norm(d)
+    t0 = sim.contacts["t_inf"][0].copy()
+    sim.advance(2000)
+    np.testing.assert_allclose(sim.contacts["t_inf"][0], t0, rtol=0, atol=1e-7 * np.linalg.norm(t0))

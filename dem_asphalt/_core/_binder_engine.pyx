@@ -17,7 +17,7 @@ from cython.parallel cimport parallel, prange, threadid
 include "_binder_film_law.pxi"
 include "_verlet.pxi"
 
-from libc.math cimport pow
+from libc.math cimport cos, pow, sin
 
 import array
 
@@ -55,8 +55,11 @@ cdef inline int binder_contact(const Law* L, const double* g_i, const double* e_
                                const Hist* H, Py_ssize_t c, double h, double r_i, double r_j,
                                double psi_i, double psi_j,
                                double nx, double ny, double nz, double vx, double vy, double vz,
-                               double dt, double m_eff, double* f6, double* ratio) noexcept nogil:
-    """One binder-film contact: f6 = (force on the first body, n x its tangential part)."""
+                               double dt, double m_eff, double* f6, double* ratio,
+                               double spin_n) noexcept nogil:
+    """One binder-film contact: f6 = (force on the first body, n x its tangential part).
+    spin_n: the mean spin of the two bodies about n [rad/s] (D18: the stored tangential vectors
+    turn with it by dt spin_n)."""
     cdef double rad[2]
     cdef double ps[2]
     cdef double ds[3]
@@ -72,6 +75,17 @@ cdef inline int binder_contact(const Law* L, const double* g_i, const double* e_
             f6[d] = 0.0
         ratio[0] = 0.0
         return 0
+    # the twist angle theta = dt spin_n, cos and sin by their series for small angles (the usual
+    # case: error below theta^5/120 < 1e-12 for |theta| < 1e-2, no libm call per contact)
+    cdef double th = dt * spin_n, th2, ct = 1.0, st = 0.0
+    if L.twist and th != 0.0:
+        th2 = th * th
+        if th2 < 1e-4:
+            ct = 1.0 - 0.5 * th2 * (1.0 - th2 / 12.0)
+            st = th * (1.0 - th2 / 6.0 * (1.0 - th2 / 20.0))
+        else:
+            ct = cos(th)
+            st = sin(th)
     rad[0] = r_i
     rad[1] = r_j
     ps[0] = psi_i
@@ -84,7 +98,7 @@ cdef inline int binder_contact(const Law* L, const double* g_i, const double* e_
     nk[2] = nz
     bad = contact_step(L, g_i, e_i, phi_i, h, rad, ps, ds, nk, &H.q[nb * c], &H.u[c], &H.bonded[c],
                        &H.touching[c], &H.t_inf[3 * c], &H.t_branch[3 * nb * c], &H.t_stone[3 * c],
-                       &H.n_prev[3 * c], &H.out3[3 * c], &H.ft[3 * c])
+                       &H.n_prev[3 * c], &H.out3[3 * c], &H.ft[3 * c], ct, st)
     fn = H.out3[3 * c]
     tx = -H.ft[3 * c]
     ty = -H.ft[3 * c + 1]
@@ -120,14 +134,18 @@ cdef inline void pair_contact(const Law* L, const double* gp, const double* ep, 
     if not live[c] and dx * dx + dy * dy + dz * dz >= rr * rr:
         return
     cdef double h = pair_geometry(A, i, j, g)
+    cdef double spin_n = 0.0
     if h == -1.0:
         g[0] = 1.0
         g[1] = 0.0
         g[2] = 0.0
+    elif L.twist:            # the pair's mean spin about n (D18)
+        spin_n = 0.5 * (g[0] * (A.w[3 * i] + A.w[3 * j]) + g[1] * (A.w[3 * i + 1] + A.w[3 * j + 1])
+                        + g[2] * (A.w[3 * i + 2] + A.w[3 * j + 2]))
     binder_contact(L, gp, ep, pp, H, c, h, stone_radius[i], stone_radius[j],
                    psi_of(F, i, g[0], g[1], g[2]), psi_of(F, j, g[0], g[1], g[2]), g[0], g[1], g[2], g[3],
                    g[4], g[5], dt, 1.0 / (A.inv_mass[i] + A.inv_mass[j]), &A.pair_out[6 * c],
-                   &A.pair_ratio[c])
+                   &A.pair_ratio[c], spin_n)
     live[c] = h > 0.0          # h <= 0: the step reset the contact to its fresh rows
 
 
@@ -147,7 +165,9 @@ cdef inline int binder_particle(const Law* L, const double* gp, const double* ep
         h = wall_geometry(A, i, e, g)
         binder_contact(L, gp, ep, pp, H, A.nw * i + e, h, stone_radius[i], 0.0,
                        psi_of(F, i, g[0], g[1], g[2]), 1.0, g[0], g[1], g[2],
-                       g[3], g[4], g[5], dt, 1.0 / A.inv_mass[i], sc, &sc[6])
+                       g[3], g[4], g[5], dt, 1.0 / A.inv_mass[i], sc, &sc[6],
+                       0.5 * (g[0] * A.w[3 * i] + g[1] * A.w[3 * i + 1] + g[2] * A.w[3 * i + 2])
+                       if L.twist else 0.0)
         add_wall_force(A, i, e, sc, ri, acc)
         if sc[6] > worst:
             worst = sc[6]

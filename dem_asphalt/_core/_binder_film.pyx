@@ -9,6 +9,7 @@ params layout (BinderFilmContact.kernel_parameters):
  0 t   1 C   2 gap   3 c_stone   4 c_other   5 g_stone   6 g_other   7 mu   8 F_c/R0b
  9 binder radius mode (0 film, 1 stone)   10 binder tangential (0 area, 1 mindlin)   11 c_t
  12 sheared thickness   13 mindlin binder factor   14 adhesive   15 wall
+ 16 twist (D18: the engine turns the stored vectors with the spins; a single contact has none)
 """
 
 from cython.parallel cimport prange
@@ -53,12 +54,13 @@ def step(const double[::1] params, const double[::1] g_i, double g_inf,
                                          &normal[k, 0], &q[k, 0], &u_prev[k],
                                          &bonded[k], &touching[k], &t_inf[k, 0],
                                          &t_branch[k, 0], &t_stone[k, 0],
-                                         &normal_prev[k, 0], &forces[k, 0], &f_tang[k, 0])
+                                         &normal_prev[k, 0], &forces[k, 0], &f_tang[k, 0], 1.0,
+                                         0.0)
                 n_bad += status[k]
         else:
             for k in prange(m, schedule="static", num_threads=num_threads):
                 status[k] = contact_step(&L, gp, ep, pp, h[k], &radii[k, 0], &psi[k, 0], zero3,
                                          zero3, &q[k, 0], &u_prev[k], &bonded[k],
                                          &touching[k], zero3, zero3, zero3, zero3, &forces[k, 0],
-                                         &f_tang[k, 0])
+                                         &f_tang[k, 0], 1.0, 0.0)
     return n_bad

@@ -7,7 +7,7 @@ from libc.math cimport M_PI, cbrt, sqrt
 cdef struct Law:
     double t, cpref, gap, c_s, c_o, g_s, g_o, mu, fc_per_r, g_inf
     double area_factor, mindlin_factor
-    int stone_radius_mode, mindlin, adhesive, wall, has_film, tangential
+    int stone_radius_mode, mindlin, adhesive, wall, has_film, tangential, twist
     Py_ssize_t nb
 
 
@@ -22,13 +22,25 @@ cdef inline void rotate(double* vec, double c, double w0, double w1, double w2,
     vec[2] = c * z + (w0 * y - w1 * x) + wv * w2
 
 
+cdef inline void spin(double* vec, const double* n, double ct, double st) noexcept nogil:
+    """Rotation about the unit normal n by the angle theta (ct = cos, st = sin), Rodrigues:
+    R v = ct v + st n x v + (1 - ct)(n . v) n (D18: the twist of the stored tangential vectors)."""
+    cdef double x = vec[0], y = vec[1], z = vec[2]
+    cdef double nv = (1.0 - ct) * (n[0] * x + n[1] * y + n[2] * z)
+    vec[0] = ct * x + st * (n[1] * z - n[2] * y) + nv * n[0]
+    vec[1] = ct * y + st * (n[2] * x - n[0] * z) + nv * n[1]
+    vec[2] = ct * z + st * (n[0] * y - n[1] * x) + nv * n[2]
+
+
 cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
                               const double* phi_i, double hk, const double* rad, const double* ps,
                               const double* dsk, const double* nk, double* qk, double* uk,
                               unsigned char* bonded, unsigned char* touching, double* tinf,
                               double* tbr, double* ts, double* nprev, double* out,
-                              double* ft) noexcept nogil:
-    """One contact, one step. out = (F_normal, F_binder, F_stone); ft = T (3).
+                              double* ft, double twist_c, double twist_s) noexcept nogil:
+    """One contact, one step. out = (F_normal, F_binder, F_stone); ft = T (3). (twist_c,
+    twist_s): cos and sin of the frame's twist about the normal over the step (D18; the engine
+    gives the mean spin of the two bodies about n times dt; a single contact: none).
 
     Returns 1 (and changes nothing) if the contact normal turned by 90 degrees or more since the
     previous step, else 0."""
@@ -122,6 +134,13 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
                     rotate(&tbr[3 * i], c, w0, w1, w2, inv)
             if was_touching:
                 rotate(ts, c, w0, w1, w2, inv)
+            if twist_s != 0.0:      # D18: the frame also turns about the normal with the spins
+                if L.has_film:
+                    spin(tinf, nk, twist_c, twist_s)
+                    for i in range(nb):
+                        spin(&tbr[3 * i], nk, twist_c, twist_s)
+                if was_touching:
+                    spin(ts, nk, twist_c, twist_s)
         # the tangential part of ds: first in the mid-step plane (normal m/|m|, m = n_prev + n,
         # |m|^2 = 2 (1 + c): the step's motion happened while the normal turned), then in the
         # plane of n; with n alone, the normal motion of a turning contact leaks into the shear
@@ -217,6 +236,7 @@ cdef inline void fill_law(Law* L, const double[::1] params, double g_inf, Py_ssi
     L.mindlin_factor = params[13]
     L.adhesive = <int> params[14]
     L.wall = <int> params[15]
+    L.twist = <int> params[16] and tangential
     L.has_film = params[0] > 0.0
     L.g_inf = g_inf
     L.nb = nb

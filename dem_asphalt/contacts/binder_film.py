@@ -160,6 +160,9 @@ class BinderFilmContact:
         c_t of the "area" law, k_t = c_t G pi a^2 / (2t). Default 4 (PLACEHOLDER).
     wall_youngs_modulus, wall_poisson_ratio : float
         Wall material for the stone-wall Hertz and Mindlin terms; inf (default) = rigid wall.
+    twist : bool
+        D18: in the engine, the stored tangential vectors also turn about the normal with the
+        pair's mean spin (default True). False leaves it out (cheaper; feature_cost.py measures it).
     """
 
     stone: Stone = field(default_factory=Stone)
@@ -174,6 +177,7 @@ class BinderFilmContact:
     tangential_coefficient: float = 4.0
     wall_youngs_modulus: float = math.inf
     wall_poisson_ratio: float = 0.3
+    twist: bool = True
 
     def __post_init__(self):
         if not isinstance(self.stone, Stone):
@@ -195,6 +199,7 @@ class BinderFilmContact:
         set_("wall_poisson_ratio",
              v.in_range("wall_poisson_ratio", self.wall_poisson_ratio, 0.0, 0.5, hi_open=True))
         set_("adhesive_walls", bool(self.adhesive_walls))
+        set_("twist", bool(self.twist))
 
     # --- derived constants ----------------------------------------------------------------------
     @property
@@ -256,6 +261,7 @@ class BinderFilmContact:
             16.0 / 3.0 if wall else 8.0 / 3.0,              # 13 Mindlin binder factor
             0.0 if (wall and not self.adhesive_walls) else 1.0,  # 14 adhesive
             1.0 if wall else 0.0,                           # 15 wall
+            1.0 if self.twist else 0.0,                     # 16 twist of the stored vectors (D18)
         ])
 
     def branch_factors(self, dt: float):
