@@ -885,7 +885,7 @@ viz.air_voids_figure({f"{g} {t:.0f} °C": (r.gyration, r.air_voids) for (g, t), 
 For each gradation the 130 °C sample ends the 1 s ramp looser (its stiffer binder resists the
 load) and loses its voids more slowly in the first gyrations — the paper's trend. How large the
 gap is varies from sample to sample at this size (a few hundred stones are a handful of stone
-chains; for SMA11 it nearly closes by gyration 3 here): `tests/test_scenes.py` averages two seeds
+chains): `tests/test_scenes.py` averages two seeds
 per temperature. No stone fractures in these short runs. The contact forces at the last gyration
 (cumulative distribution of F/R0s², R0s the stone radius of the contact — the quantity that
 Eq (8) compares with the Weibull strength):
@@ -1242,8 +1242,8 @@ notebook reads a committed study, made by
 python -m dem_asphalt reproduce --size quick --out data/reproduction/quick
 ```
 
-(13 runs on a local cluster of 2 worker processes: 5 min 52 s on a 2-core machine), and shows its
-figures and its verdicts. The verdicts are computed from the numbers by `study.claims`; nothing in
+(13 runs on a local cluster of 2 worker processes; on a 2-core machine the whole quick study took
+5 min 52 s when nothing else ran), and shows its figures and its verdicts. The verdicts are computed from the numbers by `study.claims`; nothing in
 the table below is written by hand. The binder sets and the Burgers values are PLACEHOLDERs (the
 paper's Table 1 and its Burgers source are not available), and the quick size is 300 stones in a
 50 mm mould, five gyrations, 5 mm of strip travel and 4 s of creep: a teaching size, not the
@@ -1278,10 +1278,12 @@ viz.cft_figure({r.label: (res(r)["displacement"], res(r)["pressure"], res(r)["up
                 for r in figures["fig4"]})
 """),
     md("""
-At this size the strip has travelled 5 mm over a handful of stones: no uplift yet, and the two
-binder contents come out in the wrong order (see the table) — which stones happen to lie under a
-20 mm strip decides the pressure. The slow test `test_more_binder_gives_a_more_compliant_cft_and_less_uplift`
-runs a 1200-stone box where the paper's order appears.
+At this size the strip has travelled 5 mm over a handful of stones: no uplift yet, and which
+stones happen to lie under a 20 mm strip decides the pressure, so whether the two binder contents
+come out in the paper's order is one sample's answer (the table says which it is; adding the
+twist of D18 to the law flipped it from wrong to right). The slow test
+`test_more_binder_gives_a_more_compliant_cft_and_less_uplift` runs a 1200-stone box where the
+paper's order appears.
 
 ## Figure 5: gyratory compaction of two gradations and two binder contents
 """),
@@ -1309,11 +1311,12 @@ viz.air_voids_figure({r.label: (res(r)["gyration"], res(r)["air_voids"]) for r i
 viz.force_distribution_figure({r.label: res(r)["forces_last"] for r in figures["fig6"]})
 """),
     md("""
-The new model's distribution reaches far higher (the stone contacts carry the load; its maximum
-is the table's F_max/R0s²), but most of its contacts are binder-only and carry little, so its
-median lies far below the Burgers one: with every touching contact counted (D15) the median ratio
-comes out far above the paper's 0.5. Counting only the stone-bearing contacts, as the paper's
-Fig 6b may, is the open half of D15.
+Most of the new model's contacts are binder-only and carry little, so its median lies far below
+the Burgers one: with every touching contact counted (D15) the median ratio comes out far above
+the paper's 0.5. Counting only the stone-bearing contacts, as the paper's Fig 6b may, is the open
+half of D15. The maxima rest on a handful of contacts of one 300-stone sample after five
+gyrations: at this size they are not a result (the table's verdict on them changed with the twist
+of D18); the paper's 35 against 6 MPa is for 5000 stones after 100 gyrations.
 
 ## Figure 7: constant-load creep
 """),
