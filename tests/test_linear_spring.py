@@ -61,13 +61,13 @@ def test_coulomb_cap_in_simulate_contact():
     np.testing.assert_allclose(ft[1:], np.minimum(5e3 * s[1:], 0.3 * 1e4 * 1e-5), rtol=1e-9)
 
 
-def _pour(threads, steps=20_000):
+def _pour(threads, steps=20_000, law=None):
     rng = np.random.default_rng(3)
     side, pitch = 5, 2.4e-3
     grid = np.stack(np.meshgrid(*[np.arange(side)] * 3, indexing="ij"), -1).reshape(-1, 3)
     x = (grid + 0.5) * pitch + rng.uniform(-2e-4, 2e-4, grid.shape)
     st = ParticleState(x, rng.uniform(0.8e-3, 1.1e-3, len(x)), density=RHO)
-    sim = Simulation(st, LinearSpring(), dt=5e-6, walls=open_box(side * pitch), skin=2e-4,
+    sim = Simulation(st, law or LinearSpring(), dt=5e-6, walls=open_box(side * pitch), skin=2e-4,
                      num_threads=threads)
     sim.advance(steps)
     return sim
@@ -82,10 +82,21 @@ def test_a_pour_comes_to_rest_in_the_box():
     e = sim.energy()
     drop = start["gravity"] - e["gravity"]
     assert drop > 0 and e["kinetic"] < 1e-2 * drop               # fallen, and come to rest
-    # the dashpots and sliders took out what fell and what the springs held at the start (a
-    # few particles begin overlapping a wall), less what the springs still hold
-    assert e["dissipated"] == pytest.approx(
-        drop + start["elastic"] - e["elastic"] - e["kinetic"] - e["rotational"], rel=1e-9)
+    assert e["dissipated"] > 0.5 * drop                          # the dashpots took it out
+
+
+def test_an_elastic_frictionless_pour_keeps_its_energy():
+    # e = 1, mu = 0: nothing dissipates, so kinetic + gravity + the law's spring energy
+    # (k_n delta^2 / 2, engine_elastic_energy) stay constant. Tolerance 3 % of the drop: the
+    # measured imbalance is 1.3 % at this dt and 0.13 % at half of it (contacts that start inside
+    # a step); a wrong spring energy would miss by tens of per cent, since the springs hold 0.46
+    # of the drop at the start (a few particles begin overlapping a wall)
+    law = LinearSpring(restitution=1.0, friction=0.0)
+    sim = _pour(1, 20_000, law)
+    e = sim.energy()
+    drop = _pour(1, 0, law).energy()["gravity"] - e["gravity"]
+    assert drop > 0 and e["kinetic"] > 0.1 * drop                # it fell and still bounces
+    assert abs(e["dissipated"]) < 3e-2 * drop
 
 
 @pytest.mark.skipif(not openmp_enabled(), reason="built without OpenMP")

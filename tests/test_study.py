@@ -52,12 +52,16 @@ def test_a_small_study_on_a_local_cluster_writes_its_report(local_study):
     assert all(r["parameters"]["n_stones"] == 60 and r["parameters"]["seed"] == 2019 for r in runs)
 
 
-def test_a_study_started_again_runs_nothing_it_has(local_study):
+def test_a_study_started_again_runs_nothing_it_has(local_study, monkeypatch):
+    import dask.distributed
+
+    def no_cluster(*args, **kw):
+        raise AssertionError("a cluster was started for a study that has all its runs")
+
+    monkeypatch.setattr(dask.distributed, "LocalCluster", no_cluster)
     out, _ = local_study
-    t0 = time.perf_counter()
     again = run_study("quick", ["fig7"], out, workers=2, stones=60, progress=False)
     assert again.skipped == 2 and len(again.results) == 2
-    assert time.perf_counter() - t0 < 10           # no cluster was needed
 
 
 @pytest.mark.skipif(shutil.which("dask") is None, reason="the dask command comes with the package")
