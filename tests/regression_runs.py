@@ -1,16 +1,26 @@
-"""The stored regression tier: one small seeded run per law whose end state is committed under
-tests/data/ and compared bit for bit by test_regression.py.
+"""The stored regression tier: one small seeded run per law whose states are committed under
+tests/data/ and compared by test_regression.py.
 
 A regression run is not a physics test (the physics tests hold the references); it guards a
-refactor: the same inputs through the same arithmetic must give the same bits. When a change
-alters the arithmetic on purpose, regenerate the files and say in the commit which run changed
-and why:
+refactor: the same inputs through the same arithmetic must give the same bits. Bits are only
+comparable on the platform that wrote them (another CPU can take other SIMD paths in numpy and
+libm: last-bit differences, which a pour amplifies to O(1) over its 40 000 steps), so each file
+holds two states:
+- ``end``: the run's end state, compared bit for bit where the platform fingerprint matches;
+- ``early``: the same run stopped after EARLY steps (contacts carry force by then), short enough
+  that a last-bit perturbation of every position grows to at most 1.2e-9 of a field's largest
+  value (measured on x, v, force: hertz_pour 1.2e-11 after 2000 steps, binder_compression 2.6e-12
+  after 5000, burgers_creep 1.2e-9 after 9000, its first impacts), compared on any platform to
+  1e-6 of it (a refactor's mistake moves them by far more).
+When a change alters the arithmetic on purpose, regenerate the files and say in the commit which
+run changed and why:
 
     python tests/regression_runs.py [NAME ...]   # rewrites tests/data/regression_*.npz
 """
 
 from __future__ import annotations
 
+import platform
 from pathlib import Path
 
 import numpy as np
@@ -32,16 +42,16 @@ def _lattice(seed, side, pitch, r_lo, r_hi, jitter):
     return x, rng.uniform(r_lo, r_hi, n)
 
 
-def hertz_pour() -> Simulation:
+def hertz_pour(steps: int = 40_000) -> Simulation:
     """125 spheres of the peers' material poured into an open box (friction, rebuilds)."""
     x, r = _lattice(11, 5, 2.4e-3, 0.8e-3, 1.1e-3, 2e-4)
     st = ParticleState(x, r, density=2500.0)
     sim = Simulation(st, HertzMindlin(), dt=2e-6, walls=open_box(5 * 2.4e-3), skin=2e-4)
-    sim.advance(40_000)
+    sim.advance(steps)
     return sim
 
 
-def binder_compression() -> Simulation:
+def binder_compression(steps: int = 14_000) -> Simulation:
     """64 binder-coated stones under a force-controlled lid; four weak stones fracture."""
     t = 0.5e-3
     law = BinderFilmContact(Stone(), Binder.at_temperature(150).scaled(0.43), t, surface_energy=20.0)
@@ -53,11 +63,11 @@ def binder_compression() -> Simulation:
     strength[[0, 4, 8, 12]] = 5e6
     sim = Simulation(st, law, dt=4e-6, walls=open_box(w) + [lid], skin=1e-3,
                      fracture=StoneFracture(), strength=strength, fracture_every=20)
-    sim.advance(14_000)
+    sim.advance(steps)
     return sim
 
 
-def burgers_creep() -> Simulation:
+def burgers_creep(steps: int = 60_000) -> Simulation:
     """27 particles under a force-controlled plate with the Burgers law (creep, with slider)."""
     law = BurgersContact(maxwell_modulus=5e7, maxwell_viscosity=5e8, kelvin_modulus=2e7,
                          kelvin_viscosity=2e7, friction=0.5)
@@ -66,12 +76,26 @@ def burgers_creep() -> Simulation:
     w = 3 * 6e-3
     plate = PlaneWall((0, 0, w), (0, 0, -1), mass=0.02, force=(0, 0, -5.0))
     sim = Simulation(st, law, dt=2e-6, walls=open_box(w) + [plate], skin=5e-4)
-    sim.advance(60_000)
+    sim.advance(steps)
     return sim
 
 
 RUNS = {"hertz_pour": hertz_pour, "binder_compression": binder_compression,
         "burgers_creep": burgers_creep}
+#: steps of each run's ``early`` state (the cross-platform comparison, module docstring)
+EARLY = {"hertz_pour": 2000, "binder_compression": 5000, "burgers_creep": 9000}
+
+
+def fingerprint() -> str:
+    """The platform whose bits a file holds: CPU model, machine, numpy version."""
+    model = platform.processor()
+    try:
+        with open("/proc/cpuinfo") as f:
+            model = next((ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name")),
+                         model)
+    except OSError:
+        pass
+    return f"{model} | {platform.machine()} | numpy {np.__version__}"
 
 
 def end_state(sim: Simulation) -> dict:
@@ -94,7 +118,10 @@ def main(names=()):
     for name, run in RUNS.items():
         if names and name not in names:
             continue
-        np.savez_compressed(DATA / f"regression_{name}.npz", **end_state(run()))
+        state = {"end_" + k: a for k, a in end_state(run()).items()}
+        state.update({"early_" + k: a for k, a in end_state(run(EARLY[name])).items()})
+        np.savez_compressed(DATA / f"regression_{name}.npz", platform=np.array(fingerprint()),
+                            **state)
         print("wrote", DATA / f"regression_{name}.npz")
 
 

@@ -66,7 +66,7 @@ def test_kernel_matches_numpy_reference_on_random_histories(case):
     assert np.abs(a).max() > 0
     # same operations in the same order; rtol 1e-12 leaves room for libm/vectorised differences
     np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-12 * np.abs(a).max())
-    for name in ("q", "u_prev", "t_inf", "t_branch", "t_stone", "normal_prev"):
+    for name in ("q", "h_prev", "t_inf", "t_branch", "t_stone", "normal_prev"):
         x, y = getattr(ha, name), getattr(hb, name)
         np.testing.assert_allclose(y, x, rtol=1e-12, atol=1e-12 * max(np.abs(x).max(initial=0), 1e-300))
     np.testing.assert_array_equal(ha.bonded, hb.bonded)

@@ -24,7 +24,7 @@ import array
 
 cdef struct Hist:
     double* q
-    double* u
+    double* h
     unsigned char* bonded
     unsigned char* touching
     double* t_inf
@@ -51,15 +51,15 @@ cdef inline double psi_of(const Frac* F, Py_ssize_t i, double nx, double ny, dou
     return c if c > F.psi_min else F.psi_min
 
 
-cdef inline int binder_contact(const Law* L, const double* g_i, const double* e_i, const double* phi_i,
+cdef inline int binder_contact(const Law* L, const double* g_i, const double* e_i,
                                const Hist* H, Py_ssize_t c, double h, double r_i, double r_j,
                                double psi_i, double psi_j,
                                double nx, double ny, double nz, double vx, double vy, double vz,
-                               double dt, double m_eff, double* f6, double* ratio,
+                               double dt, double inv_m, double* f6, double* ratio,
                                double spin_n) noexcept nogil:
     """One binder-film contact: f6 = (force on the first body, n x its tangential part).
     spin_n: the mean spin of the two bodies about n [rad/s] (D18: the stored tangential vectors
-    turn with it by dt spin_n)."""
+    turn with it by dt spin_n). g_i: the branch weights G_i phi_i."""
     cdef double rad[2]
     cdef double ps[2]
     cdef double ds[3]
@@ -68,7 +68,7 @@ cdef inline int binder_contact(const Law* L, const double* g_i, const double* e_
     cdef int bad
     cdef double fn, tx, ty, tz, delta, rs, e_star
     cdef Py_ssize_t d
-    if not h > 0.0 and H.u[c] == 0.0 and H.n_prev[3 * c] == 0.0 and H.n_prev[3 * c + 1] == 0.0 \
+    if not h > 0.0 and H.h[c] == 0.0 and H.n_prev[3 * c] == 0.0 and H.n_prev[3 * c + 1] == 0.0 \
             and H.n_prev[3 * c + 2] == 0.0 and H.bonded[c] == 1:
         # out of contact and already reset: nothing to update (the common case near walls)
         for d in range(6):
@@ -96,7 +96,7 @@ cdef inline int binder_contact(const Law* L, const double* g_i, const double* e_
     nk[0] = nx
     nk[1] = ny
     nk[2] = nz
-    bad = contact_step(L, g_i, e_i, phi_i, h, rad, ps, ds, nk, &H.q[nb * c], &H.u[c], &H.bonded[c],
+    bad = contact_step(L, g_i, e_i, h, rad, ps, ds, nk, &H.q[nb * c], &H.h[c], &H.bonded[c],
                        &H.touching[c], &H.t_inf[3 * c], &H.t_branch[3 * nb * c], &H.t_stone[3 * c],
                        &H.n_prev[3 * c], &H.out3[3 * c], &H.ft[3 * c], ct, st)
     fn = H.out3[3 * c]
@@ -114,13 +114,13 @@ cdef inline int binder_contact(const Law* L, const double* g_i, const double* e_
     if delta > 0.0:          # the stone contact sets the stable step: k = 2 E* sqrt(R0s delta)
         rs = r_i if L.wall else r_i * r_j / (r_i + r_j)
         e_star = 1.0 / (L.c_s + L.c_o)
-        ratio[0] = dt * dt * 2.0 * e_star * sqrt(rs * delta) / m_eff
+        ratio[0] = dt * dt * 2.0 * e_star * sqrt(rs * delta) * inv_m
     if bad:
         ratio[0] = 1e300     # a contact normal that flipped in one step: far too large a step
     return bad
 
 
-cdef inline void pair_contact(const Law* L, const double* gp, const double* ep, const double* pp,
+cdef inline void pair_contact(const Law* L, const double* gp, const double* ep,
                               const Hist* H, const Arrays* A, const double* stone_radius,
                               const Frac* F, unsigned char* live, Py_ssize_t c, double dt) noexcept nogil:
     """Pair c's contact step. live[c] = 1 while its rows may differ from their fresh values
@@ -142,14 +142,14 @@ cdef inline void pair_contact(const Law* L, const double* gp, const double* ep, 
     elif L.twist:            # the pair's mean spin about n (D18)
         spin_n = 0.5 * (g[0] * (A.w[3 * i] + A.w[3 * j]) + g[1] * (A.w[3 * i + 1] + A.w[3 * j + 1])
                         + g[2] * (A.w[3 * i + 2] + A.w[3 * j + 2]))
-    binder_contact(L, gp, ep, pp, H, c, h, stone_radius[i], stone_radius[j],
+    binder_contact(L, gp, ep, H, c, h, stone_radius[i], stone_radius[j],
                    psi_of(F, i, g[0], g[1], g[2]), psi_of(F, j, g[0], g[1], g[2]), g[0], g[1], g[2], g[3],
-                   g[4], g[5], dt, 1.0 / (A.inv_mass[i] + A.inv_mass[j]), &A.pair_out[6 * c],
+                   g[4], g[5], dt, A.inv_mass[i] + A.inv_mass[j], &A.pair_out[6 * c],
                    &A.pair_ratio[c], spin_n)
     live[c] = h > 0.0          # h <= 0: the step reset the contact to its fresh rows
 
 
-cdef inline int binder_particle(const Law* L, const double* gp, const double* ep, const double* pp,
+cdef inline int binder_particle(const Law* L, const double* gp, const double* ep,
                                 const Hist* H, const Arrays* A, const double* stone_radius,
                                 const Frac* F, Py_ssize_t i, double dt, int drift,
                                 double half_skin_sq) noexcept nogil:
@@ -163,9 +163,9 @@ cdef inline int binder_particle(const Law* L, const double* gp, const double* ep
     for k in range(A.ncand[i]):
         e = A.cand[A.nw * i + k]
         h = wall_geometry(A, i, e, g)
-        binder_contact(L, gp, ep, pp, H, A.nw * i + e, h, stone_radius[i], 0.0,
+        binder_contact(L, gp, ep, H, A.nw * i + e, h, stone_radius[i], 0.0,
                        psi_of(F, i, g[0], g[1], g[2]), 1.0, g[0], g[1], g[2],
-                       g[3], g[4], g[5], dt, 1.0 / A.inv_mass[i], sc, &sc[6],
+                       g[3], g[4], g[5], dt, A.inv_mass[i], sc, &sc[6],
                        0.5 * (g[0] * A.w[3 * i] + g[1] * A.w[3 * i + 1] + g[2] * A.w[3 * i + 2])
                        if L.twist else 0.0)
         add_wall_force(A, i, e, sc, ri, acc)
@@ -176,7 +176,7 @@ cdef inline int binder_particle(const Law* L, const double* gp, const double* ep
 
 cdef inline int row_fresh(const Hist* H, Py_ssize_t c) noexcept nogil:
     """1 if contact row c is at its fresh value (binder_contact's test for a reset contact)."""
-    return (H.u[c] == 0.0 and H.n_prev[3 * c] == 0.0 and H.n_prev[3 * c + 1] == 0.0
+    return (H.h[c] == 0.0 and H.n_prev[3 * c] == 0.0 and H.n_prev[3 * c + 1] == 0.0
             and H.n_prev[3 * c + 2] == 0.0 and H.bonded[c] == 1)
 
 
@@ -197,13 +197,13 @@ cdef inline void wall_candidates(const Arrays* A, const Hist* H, Py_ssize_t i, d
     A.ncand[i] = k
 
 
-cdef inline void fill_hist(Hist* H, Py_ssize_t rows, Py_ssize_t nb, double[:, ::1] q, double[::1] u,
+cdef inline void fill_hist(Hist* H, Py_ssize_t rows, Py_ssize_t nb, double[:, ::1] q, double[::1] h,
                            unsigned char[::1] bonded, unsigned char[::1] touching,
                            double[:, ::1] t_inf, double[:, ::1] t_branch, double[:, ::1] t_stone,
                            double[:, ::1] n_prev, double[:, ::1] out3, double[:, ::1] ft,
                            double* dummy, unsigned char* bdummy) noexcept:
     H.q = &q[0, 0] if rows > 0 and nb > 0 else dummy
-    H.u = &u[0] if rows > 0 else dummy
+    H.h = &h[0] if rows > 0 else dummy
     H.bonded = &bonded[0] if rows > 0 else bdummy
     H.touching = &touching[0] if rows > 0 else bdummy
     H.t_inf = &t_inf[0, 0] if rows > 0 else dummy
@@ -229,10 +229,10 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
             double[:, ::1] wall_pp, const double[::1] wall_inv_mass, const double[:, ::1] wall_applied,
             double[:, ::1] wall_energy, double[::1] part_ratio,
             double[:, ::1] force, double[:, ::1] torque, double[:, ::1] scratch,
-            double[:, ::1] pq, double[::1] pu, unsigned char[::1] pbond, unsigned char[::1] ptouch,
+            double[:, ::1] pq, double[::1] ph, unsigned char[::1] pbond, unsigned char[::1] ptouch,
             double[:, ::1] pt_inf, double[:, ::1] pt_branch, double[:, ::1] pt_stone,
             double[:, ::1] pn_prev, double[:, ::1] pout3, double[:, ::1] pft,
-            double[:, ::1] wq, double[::1] wu, unsigned char[::1] wbond, unsigned char[::1] wtouch,
+            double[:, ::1] wq, double[::1] wh, unsigned char[::1] wbond, unsigned char[::1] wtouch,
             double[:, ::1] wt_inf, double[:, ::1] wt_branch, double[:, ::1] wt_stone,
             double[:, ::1] wn_prev, double[:, ::1] wout3, double[:, ::1] wft,
             const double[:, ::1] frac_normal, double frac_p, double psi_min,
@@ -257,13 +257,15 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
                 pair_ratio, row_ptr, col_ptr, col_pair, wall_point, wall_normal, wall_velocity,
                 wall_gyration, wall_shape, wall_pp, part_ratio, force, torque, scratch, gravity, dummy, ldummy, cdummy)
     A.damping = damping
-    fill_hist(&HP, m, nb, pq, pu, pbond, ptouch, pt_inf, pt_branch, pt_stone, pn_prev, pout3, pft,
+    fill_hist(&HP, m, nb, pq, ph, pbond, ptouch, pt_inf, pt_branch, pt_stone, pn_prev, pout3, pft,
               dummy, bdummy)
-    fill_hist(&HW, n * nw, nb, wq, wu, wbond, wtouch, wt_inf, wt_branch, wt_stone, wn_prev, wout3, wft,
+    fill_hist(&HW, n * nw, nb, wq, wh, wbond, wtouch, wt_inf, wt_branch, wt_stone, wn_prev, wout3, wft,
               dummy, bdummy)
-    cdef const double* gp = &g_i[0] if nb > 0 else dummy
+    cdef double[::1] weights = array.clone(array.array("d"), nb + 1, False)
+    for d in range(nb):      # the branch weights G_i phi_i, once per call
+        weights[d] = g_i[d] * phi_i[d]
+    cdef const double* gp = &weights[0]
     cdef const double* ep = &e_i[0] if nb > 0 else dummy
-    cdef const double* pp = &phi_i[0] if nb > 0 else dummy
     cdef const double* srad = &stone_radius[0]
     cdef unsigned char* live_p = &pair_live[0] if m > 0 else bdummy
     cdef Frac F
@@ -326,11 +328,11 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
             for step in range(n_steps):
                 # pair forces
                 for c in prange(m, schedule="static"):
-                    pair_contact(&LP, gp, ep, pp, &HP, Ap, srad, &F, live_p, c, dt)
+                    pair_contact(&LP, gp, ep, &HP, Ap, srad, &F, live_p, c, dt)
                 # walls, gravity, reduction in pair order, the second half kick, and (but in
                 # the call's last step) the next step's first half kick and drift
                 for i in prange(n, schedule="static"):
-                    fl[i] = binder_particle(&LW, gp, ep, pp, &HW, Ap, srad, &F, i, dt, step < last,
+                    fl[i] = binder_particle(&LW, gp, ep, &HW, Ap, srad, &F, i, dt, step < last,
                                             half_skin_sq)
                 status = step_status(fl, n)
                 if threadid() == 0:

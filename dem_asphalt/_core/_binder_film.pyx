@@ -12,7 +12,10 @@ params layout (BinderFilmContact.kernel_parameters):
  16 twist (D18: the engine turns the stored vectors with the spins; a single contact has none)
 """
 
+from cpython cimport array
 from cython.parallel cimport prange
+
+import array
 
 
 include "_binder_film_law.pxi"
@@ -22,7 +25,7 @@ def step(const double[::1] params, const double[::1] g_i, double g_inf,
          const double[::1] e_i, const double[::1] phi_i,
          const double[::1] h, const double[:, ::1] radii, const double[:, ::1] psi,
          const double[:, ::1] ds, const double[:, ::1] normal,
-         double[:, ::1] q, double[::1] u_prev, unsigned char[::1] bonded,
+         double[:, ::1] q, double[::1] h_prev, unsigned char[::1] bonded,
          unsigned char[::1] touching, double[:, ::1] t_inf, double[:, ::1] t_branch,
          double[:, ::1] t_stone, double[:, ::1] normal_prev,
          double[:, ::1] forces, double[:, ::1] f_tang, unsigned char[::1] status,
@@ -44,14 +47,16 @@ def step(const double[::1] params, const double[::1] g_i, double g_inf,
     fill_law(&L, params, g_inf, g_i.shape[0], tangential)
     if num_threads < 1:
         num_threads = 1
-    cdef const double* gp = &g_i[0] if L.nb > 0 else zero3
+    cdef double[::1] weights = array.clone(array.array("d"), L.nb + 1, False)
+    for k in range(L.nb):    # the branch weights G_i phi_i
+        weights[k] = g_i[k] * phi_i[k]
+    cdef const double* gp = &weights[0]
     cdef const double* ep = &e_i[0] if L.nb > 0 else zero3
-    cdef const double* pp = &phi_i[0] if L.nb > 0 else zero3
     with nogil:
         if tangential:
             for k in prange(m, schedule="static", num_threads=num_threads):
-                status[k] = contact_step(&L, gp, ep, pp, h[k], &radii[k, 0], &psi[k, 0], &ds[k, 0],
-                                         &normal[k, 0], &q[k, 0], &u_prev[k],
+                status[k] = contact_step(&L, gp, ep, h[k], &radii[k, 0], &psi[k, 0], &ds[k, 0],
+                                         &normal[k, 0], &q[k, 0], &h_prev[k],
                                          &bonded[k], &touching[k], &t_inf[k, 0],
                                          &t_branch[k, 0], &t_stone[k, 0],
                                          &normal_prev[k, 0], &forces[k, 0], &f_tang[k, 0], 1.0,
@@ -59,8 +64,8 @@ def step(const double[::1] params, const double[::1] g_i, double g_inf,
                 n_bad += status[k]
         else:
             for k in prange(m, schedule="static", num_threads=num_threads):
-                status[k] = contact_step(&L, gp, ep, pp, h[k], &radii[k, 0], &psi[k, 0], zero3,
-                                         zero3, &q[k, 0], &u_prev[k], &bonded[k],
+                status[k] = contact_step(&L, gp, ep, h[k], &radii[k, 0], &psi[k, 0], zero3,
+                                         zero3, &q[k, 0], &h_prev[k], &bonded[k],
                                          &touching[k], zero3, zero3, zero3, zero3, &forces[k, 0],
                                          &f_tang[k, 0], 1.0, 0.0)
     return n_bad

@@ -11,44 +11,86 @@ cdef struct Law:
     Py_ssize_t nb
 
 
-cdef inline void rotate(double* vec, double c, double w0, double w1, double w2,
-                        double inv) noexcept nogil:
-    """Minimal rotation taking n0 to n1: R v = c v + w x v + (w.v) w / (1 + c),
-    c = n0 . n1, w = n0 x n1, inv = 1 / (1 + c)."""
-    cdef double x = vec[0], y = vec[1], z = vec[2]
-    cdef double wv = (w0 * x + w1 * y + w2 * z) * inv
-    vec[0] = c * x + (w1 * z - w2 * y) + wv * w0
-    vec[1] = c * y + (w2 * x - w0 * z) + wv * w1
-    vec[2] = c * z + (w0 * y - w1 * x) + wv * w2
+cdef struct Frame:
+    # how the stored tangential vectors turn over the step (§5.3, D18): M = S A, A the minimal
+    # rotation n_prev -> n, S the twist about n (identity without twist); turn = 0: no turn
+    int turn
+    double M[9]
 
 
-cdef inline void spin(double* vec, const double* n, double ct, double st) noexcept nogil:
-    """Rotation about the unit normal n by the angle theta (ct = cos, st = sin), Rodrigues:
-    R v = ct v + st n x v + (1 - ct)(n . v) n (D18: the twist of the stored tangential vectors)."""
+cdef inline void frame_matrix(Frame* R, double c, double w0, double w1, double w2, double inv,
+                              const double* n, int twist, double ct, double st) noexcept nogil:
+    """R.M = S A as a 3 x 3 matrix (row major): A v = c v + w x v + (w.v) w / (1 + c) (rotate),
+    S v = ct v + st n x v + (1 - ct)(n.v) n (spin); one product per contact, then 15 flops a
+    stored vector instead of a rotate and a spin each."""
+    cdef double a[9]
+    cdef double b[9]
+    cdef double k
+    cdef int r, q
+    a[0] = c + w0 * w0 * inv
+    a[1] = -w2 + w0 * w1 * inv
+    a[2] = w1 + w0 * w2 * inv
+    a[3] = w2 + w1 * w0 * inv
+    a[4] = c + w1 * w1 * inv
+    a[5] = -w0 + w1 * w2 * inv
+    a[6] = -w1 + w2 * w0 * inv
+    a[7] = w0 + w2 * w1 * inv
+    a[8] = c + w2 * w2 * inv
+    R.turn = 1
+    if not twist:
+        for r in range(9):
+            R.M[r] = a[r]
+        return
+    k = 1.0 - ct
+    b[0] = ct + k * n[0] * n[0]
+    b[1] = -st * n[2] + k * n[0] * n[1]
+    b[2] = st * n[1] + k * n[0] * n[2]
+    b[3] = st * n[2] + k * n[1] * n[0]
+    b[4] = ct + k * n[1] * n[1]
+    b[5] = -st * n[0] + k * n[1] * n[2]
+    b[6] = -st * n[1] + k * n[2] * n[0]
+    b[7] = st * n[0] + k * n[2] * n[1]
+    b[8] = ct + k * n[2] * n[2]
+    for r in range(3):
+        for q in range(3):
+            R.M[3 * r + q] = b[3 * r] * a[q] + b[3 * r + 1] * a[3 + q] + b[3 * r + 2] * a[6 + q]
+
+
+cdef inline void turned(const Frame* R, const double* vec, double* v) noexcept nogil:
+    """v = the stored vector vec carried into this step's frame (M vec, or vec if no turn)."""
     cdef double x = vec[0], y = vec[1], z = vec[2]
-    cdef double nv = (1.0 - ct) * (n[0] * x + n[1] * y + n[2] * z)
-    vec[0] = ct * x + st * (n[1] * z - n[2] * y) + nv * n[0]
-    vec[1] = ct * y + st * (n[2] * x - n[0] * z) + nv * n[1]
-    vec[2] = ct * z + st * (n[0] * y - n[1] * x) + nv * n[2]
+    if R.turn:
+        v[0] = R.M[0] * x + R.M[1] * y + R.M[2] * z
+        v[1] = R.M[3] * x + R.M[4] * y + R.M[5] * z
+        v[2] = R.M[6] * x + R.M[7] * y + R.M[8] * z
+    else:
+        v[0] = x
+        v[1] = y
+        v[2] = z
 
 
 cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
-                              const double* phi_i, double hk, const double* rad, const double* ps,
-                              const double* dsk, const double* nk, double* qk, double* uk,
+                              double hk, const double* rad, const double* ps,
+                              const double* dsk, const double* nk, double* qk, double* hprev,
                               unsigned char* bonded, unsigned char* touching, double* tinf,
                               double* tbr, double* ts, double* nprev, double* out,
                               double* ft, double twist_c, double twist_s) noexcept nogil:
     """One contact, one step. out = (F_normal, F_binder, F_stone); ft = T (3). (twist_c,
     twist_s): cos and sin of the frame's twist about the normal over the step (D18; the engine
     gives the mean spin of the two bodies about n times dt; a single contact: none).
+    g_i: the branch weights G_i phi_i (BinderFilmContact.branch_factors); hprev: the overlap of
+    the previous step (0: a new contact).
 
     Returns 1 (and changes nothing) if the contact normal turned by 90 degrees or more since the
     previous step, else 0."""
     cdef Py_ssize_t i, nb = L.nb
     cdef double tb, ri, rj, rb, rs, u, du, s, f_lr, f_b, delta, a_s, f_s, e_star
-    cdef double c, w0, w1, w2, inv, dn, d0, d1, d2, kb, g_star, kts, mag, cap, scale
+    cdef double c = 1.0, inv, dn, d0, d1, d2, kb, kg, kw, g_star, kts, mag, cap, scale
+    cdef double m0, m1, m2, f0, f1, f2
+    cdef double v[3]
     cdef double hm = hk, dm, hq
     cdef int touch, was_touching, has_prev = 0
+    cdef Frame R
     if L.tangential and hk > 0.0:
         has_prev = nprev[0] != 0.0 or nprev[1] != 0.0 or nprev[2] != 0.0
         if has_prev:
@@ -59,7 +101,7 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
         # out of contact: every state variable resets (D4)
         for i in range(nb):
             qk[i] = 0.0
-        uk[0] = 0.0
+        hprev[0] = 0.0
         bonded[0] = 1
         touching[0] = 0
         out[0] = 0.0
@@ -90,19 +132,17 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
     f_b = 0.0
     if L.has_film:
         u = hk * sqrt(hk)
-        du = u - uk[0]
-        # the step's mid-point overlap (h_prev from u_prev = h_prev^{3/2}; a new contact: 0):
-        # the tangential stiffnesses below are taken there, so that the incremental springs
-        # T += k(h) ds are integrated to second order in dt like the motion
-        if L.tangential:
-            hq = cbrt(uk[0])
-            hm = 0.5 * (hq * hq + hk)
+        hq = hprev[0]
+        du = u - hq * sqrt(hq)
+        # the step's mid-point overlap: the tangential stiffnesses below are taken there, so that
+        # the incremental springs T += k(h) ds are integrated to second order in dt like the motion
+        hm = 0.5 * (hq + hk)
         s = 0.0
         for i in range(nb):
-            qk[i] = e_i[i] * qk[i] + g_i[i] * phi_i[i] * du
+            qk[i] = e_i[i] * qk[i] + g_i[i] * du
             s = s + qk[i]
         f_lr = L.cpref * sqrt(rb) * (L.g_inf * u + s)
-        uk[0] = u
+        hprev[0] = hk
         if L.adhesive:          # binder_film.jkr_limit (§3, D4)
             if bonded[0] == 1 and f_lr < -L.fc_per_r * rb:
                 bonded[0] = 0
@@ -123,39 +163,27 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
         a_s = sqrt(rs * delta)
         f_s = 4.0 / 3.0 * e_star * a_s * delta
     if L.tangential:
-        if has_prev:            # binder_film.rotate_frame (§5.3)
-            w0 = nprev[1] * nk[2] - nprev[2] * nk[1]
-            w1 = nprev[2] * nk[0] - nprev[0] * nk[2]
-            w2 = nprev[0] * nk[1] - nprev[1] * nk[0]
-            inv = 1.0 / (1.0 + c)
-            if L.has_film:
-                rotate(tinf, c, w0, w1, w2, inv)
-                for i in range(nb):
-                    rotate(&tbr[3 * i], c, w0, w1, w2, inv)
-            if was_touching:
-                rotate(ts, c, w0, w1, w2, inv)
-            if twist_s != 0.0:      # D18: the frame also turns about the normal with the spins
-                if L.has_film:
-                    spin(tinf, nk, twist_c, twist_s)
-                    for i in range(nb):
-                        spin(&tbr[3 * i], nk, twist_c, twist_s)
-                if was_touching:
-                    spin(ts, nk, twist_c, twist_s)
-        # the tangential part of ds: first in the mid-step plane (normal m/|m|, m = n_prev + n,
-        # |m|^2 = 2 (1 + c): the step's motion happened while the normal turned), then in the
-        # plane of n; with n alone, the normal motion of a turning contact leaks into the shear
-        # at first order in dt (binder_film.tangential_increment)
+        # how the stored vectors turn (binder_film.rotate_frame, §5.3; the twist of D18)
+        R.turn = 0
         d0 = dsk[0]
         d1 = dsk[1]
         d2 = dsk[2]
         if has_prev:
-            w0 = nprev[0] + nk[0]
-            w1 = nprev[1] + nk[1]
-            w2 = nprev[2] + nk[2]
-            dn = 0.5 * inv * (d0 * w0 + d1 * w1 + d2 * w2)
-            d0 = d0 - dn * w0
-            d1 = d1 - dn * w1
-            d2 = d2 - dn * w2
+            inv = 1.0 / (1.0 + c)
+            frame_matrix(&R, c, nprev[1] * nk[2] - nprev[2] * nk[1],
+                         nprev[2] * nk[0] - nprev[0] * nk[2], nprev[0] * nk[1] - nprev[1] * nk[0],
+                         inv, nk, twist_s != 0.0, twist_c, twist_s)
+            # the tangential part of ds: first in the mid-step plane (normal m/|m|,
+            # m = n_prev + n, |m|^2 = 2 (1 + c): the step's motion happened while the normal
+            # turned), then in the plane of n; with n alone, the normal motion of a turning
+            # contact leaks into the shear at first order in dt (binder_film.tangential_increment)
+            m0 = nprev[0] + nk[0]
+            m1 = nprev[1] + nk[1]
+            m2 = nprev[2] + nk[2]
+            dn = 0.5 * inv * (d0 * m0 + d1 * m1 + d2 * m2)
+            d0 = d0 - dn * m0
+            d1 = d1 - dn * m1
+            d2 = d2 - dn * m2
         dn = d0 * nk[0] + d1 * nk[1] + d2 * nk[2]
         d0 = d0 - dn * nk[0]
         d1 = d1 - dn * nk[1]
@@ -165,45 +193,64 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
                 kb = L.mindlin_factor * sqrt(rb * hm)
             else:
                 kb = L.area_factor * rb * hm
-            tinf[0] = tinf[0] + kb * L.g_inf * d0
-            tinf[1] = tinf[1] + kb * L.g_inf * d1
-            tinf[2] = tinf[2] + kb * L.g_inf * d2
+            kg = kb * L.g_inf
+            turned(&R, tinf, v)
+            f0 = v[0] + kg * d0
+            f1 = v[1] + kg * d1
+            f2 = v[2] + kg * d2
+            tinf[0] = f0
+            tinf[1] = f1
+            tinf[2] = f2
             for i in range(nb):
-                tbr[3 * i] = e_i[i] * tbr[3 * i] + kb * (g_i[i] * phi_i[i]) * d0
-                tbr[3 * i + 1] = e_i[i] * tbr[3 * i + 1] + kb * (g_i[i] * phi_i[i]) * d1
-                tbr[3 * i + 2] = e_i[i] * tbr[3 * i + 2] + kb * (g_i[i] * phi_i[i]) * d2
+                kw = kb * g_i[i]
+                turned(&R, &tbr[3 * i], v)
+                v[0] = e_i[i] * v[0] + kw * d0
+                v[1] = e_i[i] * v[1] + kw * d1
+                v[2] = e_i[i] * v[2] + kw * d2
+                tbr[3 * i] = v[0]
+                tbr[3 * i + 1] = v[1]
+                tbr[3 * i + 2] = v[2]
+                f0 = f0 + v[0]
+                f1 = f1 + v[1]
+                f2 = f2 + v[2]
+        else:                   # no film: its vectors stay as they are (zero)
+            f0 = tinf[0]
+            f1 = tinf[1]
+            f2 = tinf[2]
+            for i in range(nb):
+                f0 = f0 + tbr[3 * i]
+                f1 = f1 + tbr[3 * i + 1]
+                f2 = f2 + tbr[3 * i + 2]
         if touch:
             g_star = ps[0] * ps[1] / (L.g_s * ps[1] + L.g_o * ps[0])
             dm = hm - L.gap          # the mid-point stone overlap (as the binder's, above)
             kts = 8.0 * g_star * sqrt(rs * dm) if dm > 0.0 else 0.0
-            if not was_touching:   # the stone spring starts when the stones first touch
-                ts[0] = 0.0
-                ts[1] = 0.0
-                ts[2] = 0.0
-            ts[0] = ts[0] + kts * d0
-            ts[1] = ts[1] + kts * d1
-            ts[2] = ts[2] + kts * d2
-            mag = sqrt(ts[0] * ts[0] + ts[1] * ts[1] + ts[2] * ts[2])
+            if was_touching:
+                turned(&R, ts, v)
+            else:               # the stone spring starts when the stones first touch
+                v[0] = 0.0
+                v[1] = 0.0
+                v[2] = 0.0
+            v[0] = v[0] + kts * d0
+            v[1] = v[1] + kts * d1
+            v[2] = v[2] + kts * d2
+            mag = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
             cap = L.mu * f_s    # binder_film.coulomb_cap (§5.2)
             if mag > cap:
                 scale = cap / mag
-                ts[0] = ts[0] * scale
-                ts[1] = ts[1] * scale
-                ts[2] = ts[2] * scale
+                v[0] = v[0] * scale
+                v[1] = v[1] * scale
+                v[2] = v[2] * scale
         else:
-            ts[0] = 0.0
-            ts[1] = 0.0
-            ts[2] = 0.0
-        ft[0] = tinf[0]
-        ft[1] = tinf[1]
-        ft[2] = tinf[2]
-        for i in range(nb):
-            ft[0] = ft[0] + tbr[3 * i]
-            ft[1] = ft[1] + tbr[3 * i + 1]
-            ft[2] = ft[2] + tbr[3 * i + 2]
-        ft[0] = ft[0] + ts[0]
-        ft[1] = ft[1] + ts[1]
-        ft[2] = ft[2] + ts[2]
+            v[0] = 0.0
+            v[1] = 0.0
+            v[2] = 0.0
+        ts[0] = v[0]
+        ts[1] = v[1]
+        ts[2] = v[2]
+        ft[0] = f0 + v[0]
+        ft[1] = f1 + v[1]
+        ft[2] = f2 + v[2]
         nprev[0] = nk[0]
         nprev[1] = nk[1]
         nprev[2] = nk[2]

@@ -63,7 +63,7 @@ class ContactHistory:
     """Per-contact state of the binder-film law, one row per contact (structure of arrays).
 
     q (m, N)          Prony branch states q_i [m^{3/2} Pa]
-    u_prev (m,)       u = h^{3/2} at the previous step [m^{3/2}]
+    h_prev (m,)       the overlap h at the previous step [m] (0: a new contact)
     bonded (m,)       1 while the cohesive bond holds
     touching (m,)     1 while the stones touch (h > gap)
     t_inf (m, 3)      equilibrium-branch binder tangential force [N]
@@ -76,7 +76,7 @@ class ContactHistory:
     """
 
     q: np.ndarray
-    u_prev: np.ndarray
+    h_prev: np.ndarray
     bonded: np.ndarray
     touching: np.ndarray
     t_inf: np.ndarray
@@ -90,7 +90,7 @@ class ContactHistory:
         mt = m if tangential else 0
         return cls(
             q=np.zeros((m, n_branches)),
-            u_prev=np.zeros(m),
+            h_prev=np.zeros(m),
             bonded=np.ones(m, dtype=np.uint8),
             touching=np.zeros(m, dtype=np.uint8),
             t_inf=np.zeros((mt, 3)),
@@ -101,7 +101,7 @@ class ContactHistory:
 
     @property
     def n_contacts(self) -> int:
-        return self.u_prev.shape[0]
+        return self.h_prev.shape[0]
 
     @property
     def has_tangential(self) -> bool:
@@ -316,7 +316,7 @@ class BinderFilmContact:
 
         def flat(h):
             tb = h["t_branch"]
-            return (h["q"], h["u_prev"], h["bonded"], h["touching"], h["t_inf"],
+            return (h["q"], h["h_prev"], h["bonded"], h["touching"], h["t_inf"],
                     tb.reshape(tb.shape[0], 3 * tb.shape[1]), h["t_stone"], h["normal_prev"])
 
         fr = ctx.fracture
@@ -429,7 +429,7 @@ class BinderFilmContact:
             n_bad = _binder_film.step(
                 _kernel_parameters(self, wall), self.binder.branch_moduli,
                 self.binder.long_time_modulus, e_i, phi_i, h, r, psi, ds, normal,
-                history.q, history.u_prev, history.bonded, history.touching,
+                history.q, history.h_prev, history.bonded, history.touching,
                 history.t_inf, history.t_branch.reshape(m if tang else 0, 3 * history.t_branch.shape[1]),
                 history.t_stone, history.normal_prev, out.block, out.tangential, status, int(tang),
                 int(num_threads),
@@ -527,7 +527,7 @@ def _step_numpy(law: BinderFilmContact, wall, e_i, phi_i, h, r, psi, ds, normal,
     # contacts that have separated: every state variable resets (D4)
     gone = ~active
     hist.q[gone] = 0.0
-    hist.u_prev[gone] = 0.0
+    hist.h_prev[gone] = 0.0
     hist.bonded[gone] = 1
     if tang:
         for arr in (hist.t_inf, hist.t_branch, hist.t_stone, hist.normal_prev):
@@ -539,13 +539,14 @@ def _step_numpy(law: BinderFilmContact, wall, e_i, phi_i, h, r, psi, ds, normal,
     # binder (Eq 2, §2.4, §3)
     if law.has_film:
         u = hp * np.sqrt(hp)
-        # the step's mid-point overlap (h_prev = u_prev^{2/3}; a new contact: 0): the tangential
-        # stiffnesses are taken there (second order in dt for T += k(h) ds)
-        h_mid = 0.5 * (np.cbrt(hist.u_prev) ** 2 + hp)
-        hist.q[:] = np.where(active[:, None], prony_step(hist.q, hist.u_prev, u, e_i, phi_i,
+        u_prev = hist.h_prev * np.sqrt(hist.h_prev)
+        # the step's mid-point overlap (a new contact: h_prev = 0): the tangential stiffnesses
+        # are taken there (second order in dt for T += k(h) ds)
+        h_mid = 0.5 * (hist.h_prev + hp)
+        hist.q[:] = np.where(active[:, None], prony_step(hist.q, u_prev, u, e_i, phi_i,
                                                          binder.branch_moduli), 0.0)
         f_lr = lee_radok_force(law.prefactor(wall), r_b, binder.long_time_modulus, u, hist.q)
-        hist.u_prev[:] = u
+        hist.h_prev[:] = hp
         if not (wall and not law.adhesive_walls):
             f_b, bonded = jkr_limit(f_lr, hist.bonded, law.pull_off_force(r, wall))
             hist.bonded[:] = np.where(active, bonded, hist.bonded)
