@@ -84,9 +84,10 @@ class HertzMindlin(PointLaw):
         return self.kernel_parameters()
 
     def critical_time_step(self, state, max_overlap_ratio: float = 0.01) -> dict:
-        """Hertz between the smallest particles at an overlap of max_overlap_ratio r (§10.1)."""
+        """Hertz (normal) and, with friction, Mindlin (tangential) between the smallest particles
+        at an overlap of max_overlap_ratio r (§10.1)."""
         return hertz_time_step(state, self.youngs_modulus, self.poisson_ratio, self.y_star,
-                               max_overlap_ratio)
+                               max_overlap_ratio, g_star=self.g_star if self.friction > 0 else None)
 
     def engine_elastic_energy(self, sim) -> float:
         """(8/15) Y* sqrt(R*) d^{5/2} of every pair and wall contact [J] (normal springs)."""

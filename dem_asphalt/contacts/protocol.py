@@ -13,8 +13,9 @@ engine_rows(k, *, wall, tangential) -> {name: array with k rows}
     checkpoint; a law's state is whatever it declares here.
 engine_advance(ctx, n_steps) -> (steps done, status)
     Run its compiled kernel on the engine's arrays (``engine.context.StepContext``).
-critical_time_step(state, max_overlap_ratio=0.01) -> {"stiffness": s, "rayleigh": s, ...}
-    2 sqrt(m*/k) for its stiffest expected contact; the engine refuses a larger dt.
+critical_time_step(state, max_overlap_ratio=0.01) -> {"stiffness": s, "normal": s, ...}
+    2 sqrt(m*/k) for its stiffest expected contact, per spring ("normal", "tangential"); the
+    engine refuses a dt above "stiffness" (the smaller).
 engine_elastic_energy(sim) -> float
     Energy [J] its springs hold now; the engine reports it as ``energy()["elastic"]`` for every
     law and books the rest of the balance as ``dissipated``.
@@ -76,12 +77,18 @@ class ContactStep:
     force: np.ndarray
 
 
-def hertz_time_step(state, youngs_modulus, poisson_ratio, y_star, max_overlap_ratio=0.01) -> dict:
-    """Time-step estimates [s] of a Hertz contact between the smallest stones (§10.1).
+def hertz_time_step(state, youngs_modulus, poisson_ratio, y_star, max_overlap_ratio=0.01, *,
+                    g_star=None, extra_normal=0.0, extra_tangential=0.0) -> dict:
+    """Time-step estimates [s] of a contact between the smallest stones (§10.1).
 
-    rayleigh: pi r sqrt(rho_inertial / G) / (0.1631 nu + 0.8766); stiffness: 2 sqrt(m*/k) with
-    k = 2 Y* sqrt(R* delta) at delta = max_overlap_ratio r (the smallest pair of equal spheres).
-    The explicit scheme diverges beyond ``stiffness``."""
+    rayleigh: pi r sqrt(rho_inertial / G) / (0.1631 nu + 0.8766);
+    normal: 2 sqrt(m*/k_n), k_n = 2 Y* sqrt(R* delta) + extra_normal at delta = max_overlap_ratio r
+    (the smallest pair of equal spheres; extra_normal: another spring in parallel, e.g. a film);
+    tangential (when g_star is given): 2 sqrt(m*/(3.5 k_t)), k_t = 8 G* sqrt(R* delta) +
+    extra_tangential: a shear spring between two equal spheres moves their centres and turns
+    them (R^2/I = 2.5/m each), omega^2 = k_t (1/m* + 2 R^2/I) = 3.5 k_t/m*;
+    stiffness: the smaller of normal and tangential, beyond which the explicit scheme diverges
+    (normal alone without g_star)."""
     k = int(np.argmin(state.stone_radius))
     r = float(state.stone_radius[k])
     nu = poisson_ratio
@@ -89,8 +96,23 @@ def hertz_time_step(state, youngs_modulus, poisson_ratio, y_star, max_overlap_ra
     rho = state.density * state.mass_scaling
     rayleigh = math.pi * r * math.sqrt(rho / g) / (0.1631 * nu + 0.8766)
     m_eff = 0.5 * state.inertial_mass[k]
-    kn = 2 * y_star * math.sqrt(0.5 * r * max_overlap_ratio * r)
-    return {"rayleigh": rayleigh, "stiffness": 2 * math.sqrt(m_eff / kn)}
+    a = math.sqrt(0.5 * r * max_overlap_ratio * r)
+    kn = 2 * y_star * a + extra_normal
+    out = {"rayleigh": rayleigh, "normal": 2 * math.sqrt(m_eff / kn)}
+    if g_star is not None:
+        kt = 8 * g_star * a + extra_tangential
+        out["tangential"] = 2 * math.sqrt(m_eff / (3.5 * kt)) if kt > 0 else math.inf
+    out["stiffness"] = min(out["normal"], out.get("tangential", math.inf))
+    return out
+
+
+def limiting_spring(estimates: dict) -> str:
+    """Which estimate of critical_time_step sets its 'stiffness' (for messages)."""
+    names = [k for k in ("normal", "tangential") if k in estimates]
+    if not names:
+        return "the stiffest expected contact"
+    k = min(names, key=lambda n: estimates[n])
+    return f"the {k} spring of the stiffest expected contact"
 
 
 class PointLaw:

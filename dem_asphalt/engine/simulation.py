@@ -23,6 +23,7 @@ from time import perf_counter
 import numpy as np
 
 from .. import _validate as v
+from ..contacts.protocol import limiting_spring
 from ..fracture import FractureState, StoneFracture
 from .contact_table import ContactTable
 from .context import StepContext
@@ -40,6 +41,10 @@ _LAW_METHODS = ("engine_check", "engine_rows", "engine_advance", "critical_time_
 
 class InstabilityError(FloatingPointError):
     """The explicit integration would diverge; the message names the contact and dt."""
+
+
+def _fmt_estimates(est: dict) -> str:
+    return ", ".join(f"{k} {val:.3g} s" for k, val in est.items() if k != "stiffness")
 
 
 def critical_time_step(state: ParticleState, law, max_overlap_ratio: float = 0.01) -> dict:
@@ -74,12 +79,13 @@ class Simulation:
         law.engine_check(state, tangential=self.tangential)
         self.state, self.law = state, law
         self.dt = v.positive("dt", dt)
-        limit = law.critical_time_step(state)["stiffness"]
+        est = law.critical_time_step(state)
+        limit = est["stiffness"]
         if self.dt > limit:
             raise ValueError(
                 f"dt = {self.dt:.3g} s is outside the valid range (0, {limit:.3g}] s: the critical "
-                "time step 2 sqrt(m*/k) of the stiffest expected contact (the smallest particles at "
-                "an overlap of 1 % of their radius)")
+                f"time step of {limiting_spring(est)} (the smallest particles at an overlap of 1 % "
+                f"of their radius; estimates {_fmt_estimates(est)})")
         self.gravity = v.finite_array("gravity", gravity, shape=(3,))
         self.skin = v.positive("skin", 0.1 * float(state.radius.min()) if skin is None else skin)
         self._set_threads(num_threads)
@@ -408,11 +414,13 @@ class Simulation:
         s.mass_scaling = new
         s.inertial_mass = new * s.mass
         s.inertia = 0.4 * s.inertial_mass * s.radius**2
-        limit = self.law.critical_time_step(s)["stiffness"]
+        est = self.law.critical_time_step(s)
+        limit = est["stiffness"]
         if dt > limit:
             s.mass_scaling, s.inertial_mass, s.inertia = old
             raise ValueError(f"dt = {dt:.3g} s is outside the valid range (0, {limit:.3g}] s for "
-                             f"mass_scaling = {new:g}")
+                             f"mass_scaling = {new:g}: the critical time step of "
+                             f"{limiting_spring(est)}")
         self.dt = dt
         # the time stays continuous: later steps count from the current time at the new dt
         self._t_offset = self.time - self.step_count * self.dt

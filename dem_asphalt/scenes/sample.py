@@ -138,9 +138,11 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
     supports it; True demands it. container: ("cylinder", diameter) with a floor at z = 0 and the
     axis on z, or ("box", length, width) with the open box of ``engine.open_box``. extra_walls:
     walls the scene moves later (created now, so each has its contact history from the start).
-    dt: default dt_safety x the stiffness estimate of the law's critical time step (§10.1
-    suggests 0.1-0.2). settle_speed: also require the mean particle speed below this [m/s]
-    before the sample counts as settled. The parameter record is written once, from the objects.
+    dt: default dt_safety x the normal estimate of the law's critical time step (§10.1
+    suggests 0.1-0.2; the tangential limit, about 0.58 of the normal one for Mindlin, is then
+    at least 3x away), never above its overall estimate. settle_speed: also require the mean
+    particle speed below this [m/s] before the sample counts as settled. The parameter record
+    is written once, from the objects.
     """
     if not isinstance(mix, MixDesign):
         raise ValueError(f"mix must be a MixDesign, got {mix!r}")
@@ -186,7 +188,10 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
     state = ParticleState(x, dem_radius, stone_radius=radii, density=mix.stone.density,
                           film_density=film_density, mass_scaling=s, strength=strength)
     limit = law.critical_time_step(state)
-    dt = dt_safety * limit["stiffness"] if dt is None else v.positive("dt", dt)
+    if dt is None:
+        dt = min(dt_safety * limit.get("normal", limit["stiffness"]), limit["stiffness"])
+    else:
+        dt = v.positive("dt", dt)
     all_walls = walls + list(extra_walls)
     sim = Simulation(state, law, dt=dt, walls=all_walls, gravity=(0, 0, -9.81),
                      num_threads=num_threads, fracture=StoneFracture() if fracture else None)
