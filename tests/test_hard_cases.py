@@ -81,3 +81,33 @@ def test_a_time_step_between_the_tangential_and_normal_limits_is_refused_naming_
     with pytest.raises(ValueError, match="tangential spring"):
         Simulation(st, HertzMindlin(friction=0.5), dt=dt, gravity=(0, 0, 0))
     Simulation(st, HertzMindlin(friction=0.0), dt=dt, gravity=(0, 0, 0))   # no shear spring: fine
+
+
+def _weak_stone_compression(fracture_every):
+    """64 binder-coated stones under a force-controlled lid; four weak stones fracture (the
+    regression tier's binder run, at a chosen check interval)."""
+    import regression_runs
+
+    orig = Simulation.__init__
+
+    def init(self, *a, **kw):
+        kw["fracture_every"] = fracture_every
+        orig(self, *a, **kw)
+
+    Simulation.__init__ = init
+    try:
+        return regression_runs.binder_compression()
+    finally:
+        Simulation.__init__ = orig
+
+
+def test_fracture_is_caught_at_the_step_the_strength_is_exceeded_whatever_the_check_interval():
+    # the kernel stops a call at the step in which a stone contact exceeds sigma_F R0s^2, so the
+    # periodic check (planes opening and closing) no longer decides when a stone breaks: every
+    # stone breaks at the same step with checks every step, every 50 (the default) or every 1000
+    # (with checks only every 50 steps, the events used to land on multiples of 50, up to 49
+    # steps after the peak that caused them)
+    every_step = _weak_stone_compression(1).fracture_events
+    assert len(every_step) == 4 and any(step % 50 for step, _ in every_step)
+    for every in (50, 1000):
+        assert _weak_stone_compression(every).fracture_events == every_step

@@ -17,7 +17,7 @@ from cython.parallel cimport parallel, prange, threadid
 include "_binder_film_law.pxi"
 include "_verlet.pxi"
 
-from libc.math cimport cos, pow, sin
+from libc.math cimport INFINITY, cos, pow, sin
 
 import array
 
@@ -149,14 +149,44 @@ cdef inline void pair_contact(const Law* L, const double* gp, const double* ep,
     live[c] = h > 0.0          # h <= 0: the step reset the contact to its fresh rows
 
 
+cdef inline int over_strength(const Hist* HP, const Hist* HW, const Arrays* A,
+                              const double* stone_radius, const double* lim, Py_ssize_t i) noexcept nogil:
+    """16 if a stone contact of stone i carries F_stone > sigma_F,i R0s^2 (Eq 8; R0s = r_i r_j /
+    (r_i + r_j) for a pair, r_i at a wall) after this step's forces, else 0 (lim: sigma_F,i)."""
+    cdef double ri = stone_radius[i], rj, r0, f
+    cdef Py_ssize_t k, c, j, e
+    for c in range(A.row_ptr[i], A.row_ptr[i + 1]):
+        f = HP.out3[3 * c + 2]
+        if f > 0.0:
+            j = A.pairs[2 * c + 1]
+            rj = stone_radius[j]
+            r0 = ri * rj / (ri + rj)
+            if f > lim[i] * r0 * r0:
+                return 16
+    for k in range(A.col_ptr[i], A.col_ptr[i + 1]):
+        c = A.col_pair[k]
+        f = HP.out3[3 * c + 2]
+        if f > 0.0:
+            j = A.pairs[2 * c]
+            rj = stone_radius[j]
+            r0 = ri * rj / (ri + rj)
+            if f > lim[i] * r0 * r0:
+                return 16
+    for e in range(A.nw):
+        if HW.out3[3 * (A.nw * i + e) + 2] > lim[i] * ri * ri:
+            return 16
+    return 0
+
+
 cdef inline int binder_particle(const Law* L, const double* gp, const double* ep,
                                 const Hist* H, const Arrays* A, const double* stone_radius,
                                 const Frac* F, Py_ssize_t i, double dt, int drift,
-                                double half_skin_sq) noexcept nogil:
+                                double half_skin_sq, const Hist* HP, const double* lim) noexcept nogil:
     cdef double acc[6]
     cdef double g[6]
     cdef double worst = 0.0, h, ri = A.radius[i]
     cdef Py_ssize_t e, d, k
+    cdef int over = 0
     cdef double* sc = &A.scratch[7 * i]
     for d in range(6):
         acc[d] = 0.0
@@ -171,7 +201,10 @@ cdef inline int binder_particle(const Law* L, const double* gp, const double* ep
         add_wall_force(A, i, e, sc, ri, acc)
         if sc[6] > worst:
             worst = sc[6]
-    return finish_particle(A, i, dt, drift, half_skin_sq, acc[0], acc[1], acc[2], acc[3], acc[4], acc[5], worst)
+    if lim != NULL and lim[i] < INFINITY:
+        over = over_strength(HP, H, A, stone_radius, lim, i)
+    return over | finish_particle(A, i, dt, drift, half_skin_sq, acc[0], acc[1], acc[2], acc[3], acc[4],
+                                  acc[5], worst)
 
 
 cdef inline int row_fresh(const Hist* H, Py_ssize_t c) noexcept nogil:
@@ -236,7 +269,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
             double[:, ::1] wt_inf, double[:, ::1] wt_branch, double[:, ::1] wt_stone,
             double[:, ::1] wn_prev, double[:, ::1] wout3, double[:, ::1] wft,
             const double[:, ::1] frac_normal, double frac_p, double psi_min,
-            double damping=0.0, int num_threads=1, int tangential=1,
+            const double[::1] frac_limit, double damping=0.0, int num_threads=1, int tangential=1,
             bint resume=False):
     """Run up to n_steps steps; returns (steps_done, status) as _hertz_mindlin.advance.
 
@@ -268,6 +301,8 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
     cdef const double* ep = &e_i[0] if nb > 0 else dummy
     cdef const double* srad = &stone_radius[0]
     cdef unsigned char* live_p = &pair_live[0] if m > 0 else bdummy
+    cdef const double* lim = &frac_limit[0] if frac_limit.shape[0] > 0 else NULL
+    cdef Hist* HPp = &HP
     cdef Frac F
     F.nf = &frac_normal[0, 0]
     F.p = frac_p
@@ -333,7 +368,7 @@ def advance(int n_steps, double dt, const double[::1] pair_params, const double[
                 # the call's last step) the next step's first half kick and drift
                 for i in prange(n, schedule="static"):
                     fl[i] = binder_particle(&LW, gp, ep, &HW, Ap, srad, &F, i, dt, step < last,
-                                            half_skin_sq)
+                                            half_skin_sq, HPp, lim)
                 status = step_status(fl, n)
                 if threadid() == 0:
                     move_force_walls(Ap, n, dt, wim, wap, wen)

@@ -338,7 +338,8 @@ cdef inline void fill_arrays(Arrays* A, double[:, ::1] x, double[:, ::1] v, doub
 cdef inline int step_status(const unsigned char* flags, Py_ssize_t n) noexcept nogil:
     """The most serious status among the particles' bits (finish_particle, kick_drift):
     3 non-finite, 4 a particle drifted more than half the skin in one step, 2 a contact too
-    stiff for dt, 1 a particle is more than half the skin from its position of the last build
+    stiff for dt, 5 a stone contact exceeded the stone's strength (check fracture now; 6: and
+    rebuild), 1 a particle is more than half the skin from its position of the last build
     (rebuild before the next forces), else 0. Every thread reads the same flags after the
     loop's barrier, so all take the same branch."""
     cdef Py_ssize_t i
@@ -351,6 +352,8 @@ cdef inline int step_status(const unsigned char* flags, Py_ssize_t n) noexcept n
         return 4
     if bits & 2:
         return 2
+    if bits & 16:            # a stone reached its strength (the binder kernel): 5, or 6 with a rebuild
+        return 5 + (bits & 1)
     return bits & 1
 
 

@@ -343,7 +343,7 @@ class BinderFilmContact:
             ctx.t_offset, w.velocity, w.shape, w.pp, w.inv_mass, w.applied, w.energy, ctx.part_ratio,
             ctx.force, ctx.torque, ctx.scratch, *flat(c.arrays), c["forces"], c["tangential_force"],
             *flat(wr), wr["forces"], wr["tangential_force"], ctx.frac_normal,
-            float(fr.p) if fr else 2.0, float(fr.psi_min) if fr else 1e-6, ctx.damping,
+            float(fr.p) if fr else 2.0, float(fr.psi_min) if fr else 1e-6, ctx.frac_limit, ctx.damping,
             ctx.num_threads, int(ctx.tangential), ctx.resume)
 
     def engine_elastic_energy(self, sim) -> float:

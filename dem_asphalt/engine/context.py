@@ -29,7 +29,10 @@ class StepContext:
     t_offset + step_count dt, for prescribed wall motion); damping: local damping share;
     num_threads; resume: the first step resumes at its forces (after a rebuild); tangential:
     False runs a law's normal part alone; fracture: the StoneFracture or None, and frac_normal
-    (n, 3): each stone's open fracture plane (0: none or closed)."""
+    (n, 3): each stone's open fracture plane (0: none or closed); frac_limit (n,): each stone's
+    strength sigma_F while it may still fracture (inf once it may not; empty without fracture):
+    a kernel stops the call at a step in which a stone contact exceeds sigma_F R0s^2 (Eq 8), so
+    that no peak between the periodic checks is missed."""
 
     dt: float
     gravity: np.ndarray
@@ -51,3 +54,4 @@ class StepContext:
     tangential: bool
     fracture: object
     frac_normal: np.ndarray
+    frac_limit: np.ndarray

@@ -62,8 +62,10 @@ class Simulation:
     radius); num_threads: None (default) chooses 1 or the package setting per call from measured
     speed (engine/threads.py: robust when another process holds a core), an integer fixes it.
     Results do not depend on the thread count.
-    fracture (a StoneFracture, with a law that supports it) with strength (n,) [Pa], checked
-    every fracture_every steps; tangential=False runs a law's normal part alone (binder film).
+    fracture (a StoneFracture, with a law that supports it) with strength (n,) [Pa]: a stone
+    fractures at the step its contact first exceeds sigma_F R0s^2 (the kernel stops there), the
+    planes open and close every fracture_every steps; tangential=False runs a law's normal part
+    alone (binder film).
     Model only what a scene needs: without fracture no checks run.
     """
 
@@ -180,7 +182,15 @@ class Simulation:
             self.dt, self.gravity, (0.5 * self.skin) ** 2, self.state, self._x_ref, self.contacts,
             self.walls, self.wall_rows, self._part_ratio, self.force, self.torque, self._scratch,
             self.step_count, self._t_offset, self.damping, threads, self._resume,
-            self.tangential, self.fracture, self.fracture_normals)
+            self.tangential, self.fracture, self.fracture_normals, self._fracture_limit())
+
+    def _fracture_limit(self) -> np.ndarray:
+        """sigma_F of every stone that may still fracture, inf for the others (StepContext)."""
+        if self.fracture is None:
+            return np.zeros(0)
+        lim = np.array(self.state.strength, dtype=float)
+        lim[self.fracture_state.count >= self.fracture.max_fractures] = np.inf
+        return lim
 
     def _compute_initial_forces(self):
         # forces at the initial positions: a zero-length step (dt = 0) of the same kernel
@@ -196,7 +206,8 @@ class Simulation:
     def advance(self, n_steps: int) -> None:
         """Exactly n_steps steps, rebuilding the Verlet list when needed; with fracture, the
         stones are checked every ``fracture_every`` steps (at step counts that are multiples of it,
-        so the result does not depend on how a run is chunked)."""
+        so the result does not depend on how a run is chunked) and at every step in which a stone
+        contact exceeds the stone's sigma_F R0s^2 (the kernel stops there: no peak is missed)."""
         left = int(n_steps)
         if left < 0:
             raise ValueError(f"n_steps = {n_steps} is outside the valid range [0, inf)")
@@ -211,7 +222,15 @@ class Simulation:
             left -= done
             self.step_count += done
             self.time = self._t_offset + self.step_count * self.dt
-            if status == 1:
+            if status in (5, 6):
+                # a stone contact exceeded sigma_F R0s^2 in the last step: check now (a peak
+                # between the periodic checks is not missed), then go on; the kernel had already
+                # drifted into the next step unless the call ended there
+                check_fracture(self)
+                self._resume = done < k
+                if status == 6:
+                    self._rebuild(threads)
+            elif status == 1:
                 # the next step has drifted beyond half the skin: rebuild, then resume it at
                 # its forces (so no force is ever computed with a list that may miss a contact)
                 self._rebuild(threads)
@@ -227,7 +246,8 @@ class Simulation:
                                        f"{self.step_count} (dt = {self.dt:g} s)")
             # the thread count is judged on the steps and the rebuild they needed
             self.threads.record(threads, done, perf_counter() - t0)
-            if self.fracture is not None and done > 0 and self.step_count % self.fracture_every == 0:
+            if (self.fracture is not None and done > 0 and status not in (5, 6)
+                    and self.step_count % self.fracture_every == 0):
                 check_fracture(self)
 
     def _raise_too_fast(self):
