@@ -164,11 +164,17 @@ def test_stored_shear_turns_with_a_pair_that_spins_about_its_normal(spin):
     # the stored tangential force must turn with the pair about n, by spin x time, its magnitude
     # kept (the equilibrium branch T_inf does not relax). Inertia x 1e12: the forces do not
     # change the motion. Reference: Rodrigues' rotation of the first vector about n.
+    # D6 alone (shear_in_series=False): in series with the stones' spring (D17) the relaxing
+    # Maxwell branches would feed the equilibrium branch a little (5e-4 of their relaxation),
+    # which is not what this test isolates
+    import dataclasses
+
+    law = dataclasses.replace(LAW, shear_in_series=False)
     r = 4e-3
     x = np.array([[0.0, 0, 0], [2 * (r + T) - 2e-4, 0, 0]])
     st = ParticleState.from_stones(x, np.array([r, r]), T, density=2650, mass_scaling=1e12,
                                    v=np.array([[0.0, 2e-3, 0], [0, 0, 0]]))
-    sim = Simulation(st, LAW, dt=1e-5, gravity=(0, 0, 0), skin=1e-3)
+    sim = Simulation(st, law, dt=1e-5, gravity=(0, 0, 0), skin=1e-3)
     sim.advance(100)                                  # shear the film along y by 2 um
     sim.state.v[:] = 0.0
     d = sim.state.x[0] - sim.state.x[1]
@@ -191,7 +197,7 @@ def test_without_the_twist_the_stored_shear_stays_put_while_the_pair_spins():
     # the option of D18 (model only what a scene needs): twist=False leaves out the turn about n
     import dataclasses
 
-    law = dataclasses.replace(LAW, twist=False)
+    law = dataclasses.replace(LAW, twist=False, shear_in_series=False)   # D6 alone: as above
     r = 4e-3
     x = np.array([[0.0, 0, 0], [2 * (r + T) - 2e-4, 0, 0]])
     st = ParticleState.from_stones(x, np.array([r, r]), T, density=2650, mass_scaling=1e12,

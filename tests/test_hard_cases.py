@@ -111,3 +111,51 @@ def test_fracture_is_caught_at_the_step_the_strength_is_exceeded_whatever_the_ch
     assert len(every_step) == 4 and any(step % 50 for step, _ in every_step)
     for every in (50, 1000):
         assert _weak_stone_compression(every).fracture_events == every_step
+
+
+# --- D17: the film's shear spring in series with the stones' Mindlin spring --------------------
+GLASSY = dataclasses.replace(Binder.at_temperature(150), shear_modulus_0=1e9)
+
+
+def _shear_step(law, hist, h, ds, dt=1e-12):
+    """One step of a single pair contact along x (normal z) with shear increment ds along x."""
+    out = law.step(hist, np.array([h]), dt, stone_radii=np.array([[R, R]]),
+                   ds=np.array([[ds, 0.0, 0.0]]), normal=np.array([[0.0, 0.0, 1.0]]))
+    return float(out.tangential[0, 0])
+
+
+def test_as_the_film_vanishes_the_shear_stiffness_becomes_the_stones_mindlin_spring():
+    # t = 1 pm of a glassy binder: the film alone (D6) would be ~2500x stiffer than the stones'
+    # Mindlin spring 8 G* a at the film's contact radius a = sqrt(R0b h); in series the contact is
+    # as stiff as the stones (reference: Mindlin's 8 G* a, 1/G* = 2 (2 - nu)/G for equal stones;
+    # the series error k_M/k_film ~ 4e-4 sets the tolerance)
+    t = 1e-12
+    h = 1.5 * t
+    stone = Stone()
+    g = stone.youngs_modulus / (2 * (1 + stone.poisson_ratio))
+    k_mindlin = 8 * g / (2 * (2 - stone.poisson_ratio)) * math.sqrt(0.5 * (R + t) * h)
+    ds = 1e-15
+    series = BinderFilmContact(stone, GLASSY, t)
+    alone = BinderFilmContact(stone, GLASSY, t, shear_in_series=False)
+    k = {}
+    for name, law in (("series", series), ("alone", alone)):
+        hist = ContactHistory.empty(1, law.binder.n_branches)
+        _shear_step(law, hist, h, 0.0)        # reach h first: the next step's mid-point is h
+        k[name] = _shear_step(law, hist, h, ds) / ds
+    assert k["series"] == pytest.approx(k_mindlin, rel=1e-3)
+    assert k["alone"] > 1000 * k_mindlin          # D6 alone grows without bound as t -> 0
+
+
+def test_the_stored_film_shear_falls_with_the_film_stiffness_as_the_contact_shrinks():
+    # shear a film contact, then halve its overlap with no further shear, in steps of 1e-12 s
+    # (no relaxation): the stored shear follows k_film(h)/k_film(h_prev) = h/h_prev (the "area"
+    # law, D6) and so goes to 0 as h -> 0, where D6 alone keeps it until the contact resets
+    t = 0.05e-3
+    for in_series, expect in ((True, 0.5), (False, 1.0)):
+        law = BinderFilmContact(Stone(), Binder.at_temperature(150), t, shear_in_series=in_series)
+        hist = ContactHistory.empty(1, law.binder.n_branches)
+        h1 = 0.5 * t
+        _shear_step(law, hist, h1, 0.0)
+        before = _shear_step(law, hist, h1, 1e-7)
+        after = _shear_step(law, hist, 0.5 * h1, 0.0)
+        assert after / before == pytest.approx(expect, rel=1e-6)

@@ -10,6 +10,7 @@ params layout (BinderFilmContact.kernel_parameters):
  9 binder radius mode (0 film, 1 stone)   10 binder tangential (0 area, 1 mindlin)   11 c_t
  12 sheared thickness   13 mindlin binder factor   14 adhesive   15 wall
  16 twist (D18: the engine turns the stored vectors with the spins; a single contact has none)
+ 17 film shear in series with the stones' Mindlin spring, scaled as the contact shrinks (D17)
 """
 
 from cpython cimport array

@@ -7,7 +7,7 @@ from libc.math cimport M_PI, cbrt, sqrt
 cdef struct Law:
     double t, cpref, gap, c_s, c_o, g_s, g_o, mu, fc_per_r, g_inf
     double area_factor, mindlin_factor
-    int stone_radius_mode, mindlin, adhesive, wall, has_film, tangential, twist
+    int stone_radius_mode, mindlin, adhesive, wall, has_film, tangential, twist, series
     Py_ssize_t nb
 
 
@@ -86,7 +86,8 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
     cdef Py_ssize_t i, nb = L.nb
     cdef double tb, ri, rj, rb, rs, u, du, s, f_lr, f_b, delta, a_s, f_s, e_star
     cdef double c = 1.0, inv, dn, d0, d1, d2, kb, kg, kw, g_star, kts, mag, cap, scale
-    cdef double m0, m1, m2, f0, f1, f2
+    cdef double m0, m1, m2, f0, f1, f2, o0, o1, o2, p0, p1, p2, d0f, d1f, d2f
+    cdef double shrink, wsum, km, inv_k
     cdef double v[3]
     cdef double hm = hk, dm, hq
     cdef int touch, was_touching, has_prev = 0
@@ -188,7 +189,68 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
         d0 = d0 - dn * nk[0]
         d1 = d1 - dn * nk[1]
         d2 = d2 - dn * nk[2]
-        if L.has_film:          # binder_film.binder_shear_stiffness (D6), the recursion of §5.1
+        if L.has_film and L.series:     # D6 in series with the stones' Mindlin spring (D17)
+            if L.mindlin:
+                kb = L.mindlin_factor * sqrt(rb * hm)
+            else:
+                kb = L.area_factor * rb * hm
+            # the stored film shear falls with the film's stiffness as the contact shrinks
+            shrink = 1.0
+            if hk < hq:
+                shrink = sqrt(hk / hq) if L.mindlin else hk / hq
+            # pass 1: every stored film vector turned and scaled in place; T_old = their sum,
+            # T_rel = their sum relaxed over the step (sum of E_i T_i)
+            turned(&R, tinf, v)
+            tinf[0] = v[0] * shrink
+            tinf[1] = v[1] * shrink
+            tinf[2] = v[2] * shrink
+            o0 = tinf[0]
+            o1 = tinf[1]
+            o2 = tinf[2]
+            p0 = o0
+            p1 = o1
+            p2 = o2
+            wsum = L.g_inf
+            for i in range(nb):
+                turned(&R, &tbr[3 * i], v)
+                v[0] = v[0] * shrink
+                v[1] = v[1] * shrink
+                v[2] = v[2] * shrink
+                tbr[3 * i] = v[0]
+                tbr[3 * i + 1] = v[1]
+                tbr[3 * i + 2] = v[2]
+                o0 = o0 + v[0]
+                o1 = o1 + v[1]
+                o2 = o2 + v[2]
+                p0 = p0 + e_i[i] * v[0]
+                p1 = p1 + e_i[i] * v[1]
+                p2 = p2 + e_i[i] * v[2]
+                wsum = wsum + g_i[i]
+            # the film's share of ds: T_new = T_rel + K ds_f = T_old + k_M (ds - ds_f), K = kb
+            # (G_inf + sum G_i phi_i), k_M = 8 G* sqrt(R0b h) the stones' Mindlin spring at the
+            # film's contact radius (binder_film.series_film_increment)
+            g_star = ps[0] * ps[1] / (L.g_s * ps[1] + L.g_o * ps[0])
+            km = 8.0 * g_star * sqrt(rb * hm)
+            inv_k = 1.0 / (kb * wsum + km)
+            d0f = (km * d0 + (o0 - p0)) * inv_k
+            d1f = (km * d1 + (o1 - p1)) * inv_k
+            d2f = (km * d2 + (o2 - p2)) * inv_k
+            kg = kb * L.g_inf
+            f0 = tinf[0] + kg * d0f
+            f1 = tinf[1] + kg * d1f
+            f2 = tinf[2] + kg * d2f
+            tinf[0] = f0
+            tinf[1] = f1
+            tinf[2] = f2
+            for i in range(nb):
+                kw = kb * g_i[i]
+                tbr[3 * i] = e_i[i] * tbr[3 * i] + kw * d0f
+                tbr[3 * i + 1] = e_i[i] * tbr[3 * i + 1] + kw * d1f
+                tbr[3 * i + 2] = e_i[i] * tbr[3 * i + 2] + kw * d2f
+                f0 = f0 + tbr[3 * i]
+                f1 = f1 + tbr[3 * i + 1]
+                f2 = f2 + tbr[3 * i + 2]
+        elif L.has_film:          # binder_film.binder_shear_stiffness (D6), the recursion of §5.1
             if L.mindlin:
                 kb = L.mindlin_factor * sqrt(rb * hm)
             else:
@@ -284,6 +346,7 @@ cdef inline void fill_law(Law* L, const double[::1] params, double g_inf, Py_ssi
     L.adhesive = <int> params[14]
     L.wall = <int> params[15]
     L.twist = <int> params[16] and tangential
+    L.series = <int> params[17]
     L.has_film = params[0] > 0.0
     L.g_inf = g_inf
     L.nb = nb

@@ -163,6 +163,11 @@ class BinderFilmContact:
     twist : bool
         D18: in the engine, the stored tangential vectors also turn about the normal with the
         pair's mean spin (default True). False leaves it out (cheaper; feature_cost.py measures it).
+    shear_in_series : bool
+        D17: the film's shear spring (D6) in series with the stones' Mindlin spring at the film's
+        contact radius, 1/k = 1/k_film + 1/(8 G* a), a = sqrt(R0b h), so that it stays finite as
+        t -> 0, and the stored film shear scaled by k_film(h)/k_film(h_prev) as the contact
+        shrinks (default True). False: D6 alone (the paper's wording).
     """
 
     stone: Stone = field(default_factory=Stone)
@@ -178,6 +183,7 @@ class BinderFilmContact:
     wall_youngs_modulus: float = math.inf
     wall_poisson_ratio: float = 0.3
     twist: bool = True
+    shear_in_series: bool = True
 
     def __post_init__(self):
         if not isinstance(self.stone, Stone):
@@ -200,6 +206,7 @@ class BinderFilmContact:
              v.in_range("wall_poisson_ratio", self.wall_poisson_ratio, 0.0, 0.5, hi_open=True))
         set_("adhesive_walls", bool(self.adhesive_walls))
         set_("twist", bool(self.twist))
+        set_("shear_in_series", bool(self.shear_in_series))
 
     # --- derived constants ----------------------------------------------------------------------
     @property
@@ -262,6 +269,7 @@ class BinderFilmContact:
             0.0 if (wall and not self.adhesive_walls) else 1.0,  # 14 adhesive
             1.0 if wall else 0.0,                           # 15 wall
             1.0 if self.twist else 0.0,                     # 16 twist of the stored vectors (D18)
+            1.0 if self.shear_in_series else 0.0,           # 17 film shear in series (D17)
         ])
 
     def branch_factors(self, dt: float):
@@ -505,6 +513,19 @@ def binder_shear_stiffness(law, r_b, h, wall):
     return law.prefactor(wall) * np.sqrt(a2)
 
 
+def series_film_increment(ds, t_inf, t_branch, e_i, k_film, k_m):
+    """D17: the film's share ds_f of the shear increment ds when the film (incremental stiffness
+    k_film = k_b (G_inf + sum G_i phi_i) over the step, stored forces t_inf (m, 3) and t_branch
+    (m, N, 3)) is in series with the stones' spring k_m: T_rel + k_film ds_f = T_old + k_m (ds -
+    ds_f), T_old = t_inf + sum t_i, T_rel = t_inf + sum E_i t_i (relaxed over the step), so
+    ds_f = (k_m ds + T_old - T_rel) / (k_film + k_m) (0 where both springs are 0: no contact)."""
+    t_old = t_inf + t_branch.sum(axis=1)
+    t_rel = t_inf + (e_i[None, :, None] * t_branch).sum(axis=1)
+    k = k_film + k_m
+    num = np.where((k > 0)[:, None], k_m[:, None] * ds + (t_old - t_rel), 0.0)
+    return num / np.where(k > 0, k, 1.0)[:, None]
+
+
 def tangential_increment(ds, n_old, n_new):
     """§5.1: the shear part of the increment ds, first in the mid-step plane (normal n_old + n_new:
     the step's motion happened while the normal turned), then in the plane of n_new."""
@@ -549,6 +570,7 @@ def _step_numpy(law: BinderFilmContact, wall, e_i, phi_i, h, r, psi, ds, normal,
     r_b = law.binder_contact_radius(r, wall)
     r_s = r[:, 0] if wall else 1.0 / (1.0 / r[:, 0] + 1.0 / r[:, 1])
     hp = np.where(active, h, 0.0)
+    h_before = hist.h_prev.copy()
 
     # binder (Eq 2, §2.4, §3)
     if law.has_film:
@@ -592,9 +614,22 @@ def _step_numpy(law: BinderFilmContact, wall, e_i, phi_i, h, r, psi, ds, normal,
         dst = np.where(active[:, None], tangential_increment(ds, n_old, n_new), 0.0)
         if law.has_film:    # §5.1: viscoelastic stick through the same recursion
             k = binder_shear_stiffness(law, r_b, h_mid, wall)
-            hist.t_inf += (k * binder.long_time_modulus)[:, None] * dst
+            dsf = dst
+            if law.shear_in_series:     # D17
+                k_prev = binder_shear_stiffness(law, r_b, h_before, wall)
+                shrink = active & (hp < h_before)
+                scale = np.where(shrink, binder_shear_stiffness(law, r_b, hp, wall)
+                                 / np.where(shrink, k_prev, 1.0), 1.0)
+                hist.t_inf *= scale[:, None]
+                hist.t_branch *= scale[:, None, None]
+                g_s, g_o = _kernel_parameters(law, wall)[[5, 6]]
+                k_m = 8.0 / (g_s / psi[:, 0] + g_o / psi[:, 1]) * np.sqrt(r_b * h_mid)
+                dsf = series_film_increment(dst, hist.t_inf, hist.t_branch, e_i,
+                                            k * (binder.long_time_modulus
+                                                 + np.sum(binder.branch_moduli * phi_i)), k_m)
+            hist.t_inf += (k * binder.long_time_modulus)[:, None] * dsf
             hist.t_branch[:] = (e_i[None, :, None] * hist.t_branch + k[:, None, None]
-                                * (binder.branch_moduli * phi_i)[None, :, None] * dst[:, None, :])
+                                * (binder.branch_moduli * phi_i)[None, :, None] * dsf[:, None, :])
         # §5.2: Mindlin spring at the mid-point overlap, Coulomb cap mu F_stone
         g_s, g_o = _kernel_parameters(law, wall)[[5, 6]]
         g_star = 1.0 / (g_s / psi[:, 0] + g_o / psi[:, 1])
