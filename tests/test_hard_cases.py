@@ -14,7 +14,7 @@ import pytest
 from dem_asphalt.contacts import BinderFilmContact
 from dem_asphalt.contacts.binder_film import ContactHistory
 from dem_asphalt.contacts.hertz_mindlin import HertzMindlin
-from dem_asphalt.engine import ParticleState, Simulation, critical_time_step
+from dem_asphalt.engine import ParticleState, Simulation, critical_time_step, open_box
 from dem_asphalt.materials import Binder, Stone
 
 R, T = 0.5e-3, 0.05e-3
@@ -159,3 +159,109 @@ def test_the_stored_film_shear_falls_with_the_film_stiffness_as_the_contact_shri
         before = _shear_step(law, hist, h1, 1e-7)
         after = _shear_step(law, hist, 0.5 * h1, 0.0)
         assert after / before == pytest.approx(expect, rel=1e-6)
+
+
+# --- engine-level hard cases: each runs with bounded energy and no NaN, or stops naming why -----
+def _scene_dt(state, law):
+    """The scenes' choice: 0.2 of the normal estimate, never above the overall one."""
+    est = critical_time_step(state, law)
+    return min(0.2 * est["normal"], est["stiffness"])
+
+
+def _impact(law, speed, r=2e-3, t=0.1e-3, steps=None):
+    """Two equal stones meeting head-on at a closing speed, no gravity; returns the simulation
+    after the rebound (or after ``steps``) and the largest stone force seen."""
+    gap = 2 * (r + t) + 1e-5
+    x = np.array([[0.0, 0.0, 0.0], [gap, 0.0, 0.0]])
+    v = np.array([[0.5 * speed, 0.0, 0.0], [-0.5 * speed, 0.0, 0.0]])
+    st = ParticleState.from_stones(x, np.full(2, r), t, density=2650, mass_scaling=1, v=v)
+    sim = Simulation(st, law, dt=_scene_dt(st, law), gravity=(0, 0, 0), skin=0.5 * r)
+    e0 = sim.energy()["total"]
+    f_stone = 0.0
+    n = steps or int(4 * (gap / speed) / sim.dt) + 2000
+    for _ in range(n // 10 + 1):          # the stone contact lasts microseconds: look often
+        sim.advance(10)
+        if sim.contacts["forces"].shape[0]:
+            f_stone = max(f_stone, float(sim.contacts["forces"][:, 2].max()))
+    return sim, e0, f_stone
+
+
+@pytest.mark.parametrize("speed, gain", [(1.0, 1e-6), (10.0, 5e-3)])
+def test_an_impact_through_the_film_into_stone_contact_keeps_its_energy_bounded(speed, gain):
+    # at 1-10 m/s the films are pierced in microseconds (the binder's Maxwell branches act as a
+    # dashpot at that rate) and the stones meet: the stones' Hertz force must appear, and the
+    # pair may only lose energy (films dissipate, Hertz is elastic, no damping) -- up to the
+    # integration error: the scenes' step is set for an overlap of 1 % of r, a 10 m/s impact of
+    # 2 mm stones reaches ~3.5 % (Hertz: (15 m* v^2 / (16 E* sqrt(R*)))^(2/5)), omega dt ~ 0.55
+    # at the peak, and velocity Verlet then gains 1.2e-3 of the energy (measured); at 1 m/s
+    # nothing measurable
+    law = BinderFilmContact(Stone(), Binder.at_temperature(150), 0.1e-3)
+    sim, e0, f_stone = _impact(law, speed)
+    assert np.all(np.isfinite(sim.state.x)) and np.all(np.isfinite(sim.state.v))
+    assert f_stone > 0.0                                   # the stones touched
+    e1 = sim.energy()["total"]
+    assert e1 <= e0 * (1 + gain)                           # no energy from nowhere
+    assert np.all(sim.state.x[0, 0] < sim.state.x[1, 0])   # nobody passed through
+
+
+def test_a_glassy_binder_impact_runs_at_the_scenes_time_step():
+    # G0 = 1 GPa: the film's instantaneous stiffness enters the estimate (the step is shorter), and
+    # the impact then runs without an instability
+    law = BinderFilmContact(Stone(), GLASSY, 0.1e-3)
+    sim, e0, f_stone = _impact(law, 1.0)
+    assert np.all(np.isfinite(sim.state.v)) and sim.energy()["total"] <= e0 * (1 + 1e-6)
+
+
+def test_a_prony_time_far_below_the_step_acts_as_its_relaxed_share():
+    # tau = dt/100: the branch relaxes within each step (E = exp(-100), phi = 0.01), so it adds
+    # 1 % of its modulus instantaneously and the rest never acts; driven at a constant closing
+    # speed (inertia x 1e12: the force does not change the motion) into h = t, the force must stay
+    # between the relaxed and the instantaneous Lee-Radok forces (§2.4) and finite
+    r, t, dt = 2e-3, 0.1e-3, 1e-6
+    binder = Binder(shear_modulus_0=1e6, alphas=[0.5, 0.4], taus=[dt / 100, 1.0])
+    law = BinderFilmContact(Stone(), binder, t)
+    x0 = np.array([[0.0, 0.0, 0.0], [2 * (r + t) + 1e-5, 0.0, 0.0]])
+    v = np.array([[5e-3, 0.0, 0.0], [-5e-3, 0.0, 0.0]])
+    st = ParticleState.from_stones(x0, np.full(2, r), t, density=2650, mass_scaling=1e12, v=v)
+    sim = Simulation(st, law, dt=dt, gravity=(0, 0, 0), skin=0.5 * r)
+    sim.advance(int((1e-5 + t) / 1e-2 / dt))
+    h = float(sim.pair_overlaps()[0])
+    f = float(sim.contacts["forces"][0, 1])
+    assert np.all(np.isfinite(sim.state.x)) and 0.5 * t < h < 2 * t
+    pre = 8 / 3 * math.sqrt(0.5 * (r + t)) * h**1.5
+    assert pre * binder.long_time_modulus < f < pre * binder.shear_modulus_0
+
+
+def test_a_one_nanometre_film_pour_with_a_size_ratio_of_ten_stays_finite_and_in_its_box():
+    # the film's shear bounded by D17, a 10:1 size ratio (the small stones' step sets dt), a pour
+    # into a box under gravity: no NaN, nobody leaves the box, the kinetic energy never exceeds
+    # the potential energy the pour has released (+ the initial kinetic energy)
+    rng = np.random.default_rng(4)
+    t = 1e-9
+    big, small = 2.5e-3, 0.25e-3
+    width = 12e-3
+    # two big stones a layer (4 layers), 6 x 6 small stones on a lattice above them, no overlaps
+    xb = np.array([[3e-3 + 6e-3 * (k % 2), 3e-3 + 6e-3 * ((k // 2) % 2), 3e-3 + 6e-3 * (k // 4)]
+                   for k in range(8)]) + rng.uniform(-2e-4, 2e-4, (8, 3))
+    g = (np.arange(6) + 0.5) * (width / 6)
+    xs = np.array([[a, b, 28e-3 + 1.2e-3 * c] for a in g for b in g for c in range(2)])
+    xs += rng.uniform(-1e-4, 1e-4, xs.shape)
+    x = np.concatenate([xb, xs])
+    r = np.concatenate([np.full(len(xb), big), np.full(len(xs), small)])
+    law = BinderFilmContact(Stone(), Binder.at_temperature(150), t)
+    st = ParticleState.from_stones(x, r, t, density=2650, mass_scaling=100)
+    sim = Simulation(st, law, dt=_scene_dt(st, law), walls=open_box(width),
+                     gravity=(0, 0, -9.81), skin=0.4 * small)
+    e0 = sim.energy()
+    kin_max = 0.0
+    for _ in range(20):
+        sim.advance(1500)
+        e = sim.energy()
+        kin_max = max(kin_max, e["kinetic"] + e["rotational"])
+        released = e0["gravity"] - e["gravity"]
+        assert e["kinetic"] + e["rotational"] <= e0["kinetic"] + released * (1 + 1e-9) + 1e-15
+    s = sim.state
+    assert np.all(np.isfinite(s.x))
+    inside = (s.x[:, :2] > -1e-6) & (s.x[:, :2] < width + 1e-6)
+    assert inside.all() and np.all(s.x[:, 2] > 0)
+    assert kin_max > 0.0

@@ -6,67 +6,20 @@ from libc.math cimport M_PI, cbrt, sqrt
 
 cdef struct Law:
     double t, cpref, gap, c_s, c_o, g_s, g_o, mu, fc_per_r, g_inf
-    double area_factor, mindlin_factor
+    double area_factor, mindlin_factor, mindlin8
     int stone_radius_mode, mindlin, adhesive, wall, has_film, tangential, twist, series
     Py_ssize_t nb
 
 
-cdef struct Frame:
-    # how the stored tangential vectors turn over the step (§5.3, D18): M = S A, A the minimal
-    # rotation n_prev -> n, S the twist about n (identity without twist); turn = 0: no turn
-    int turn
-    double M[9]
-
-
-cdef inline void frame_matrix(Frame* R, double c, double w0, double w1, double w2, double inv,
-                              const double* n, int twist, double ct, double st) noexcept nogil:
-    """R.M = S A as a 3 x 3 matrix (row major): A v = c v + w x v + (w.v) w / (1 + c) (rotate),
-    S v = ct v + st n x v + (1 - ct)(n.v) n (spin); one product per contact, then 15 flops a
-    stored vector instead of a rotate and a spin each."""
-    cdef double a[9]
-    cdef double b[9]
-    cdef double k
-    cdef int r, q
-    a[0] = c + w0 * w0 * inv
-    a[1] = -w2 + w0 * w1 * inv
-    a[2] = w1 + w0 * w2 * inv
-    a[3] = w2 + w1 * w0 * inv
-    a[4] = c + w1 * w1 * inv
-    a[5] = -w0 + w1 * w2 * inv
-    a[6] = -w1 + w2 * w0 * inv
-    a[7] = w0 + w2 * w1 * inv
-    a[8] = c + w2 * w2 * inv
-    R.turn = 1
-    if not twist:
-        for r in range(9):
-            R.M[r] = a[r]
-        return
-    k = 1.0 - ct
-    b[0] = ct + k * n[0] * n[0]
-    b[1] = -st * n[2] + k * n[0] * n[1]
-    b[2] = st * n[1] + k * n[0] * n[2]
-    b[3] = st * n[2] + k * n[1] * n[0]
-    b[4] = ct + k * n[1] * n[1]
-    b[5] = -st * n[0] + k * n[1] * n[2]
-    b[6] = -st * n[1] + k * n[2] * n[0]
-    b[7] = st * n[0] + k * n[2] * n[1]
-    b[8] = ct + k * n[2] * n[2]
-    for r in range(3):
-        for q in range(3):
-            R.M[3 * r + q] = b[3 * r] * a[q] + b[3 * r + 1] * a[3 + q] + b[3 * r + 2] * a[6 + q]
-
-
-cdef inline void turned(const Frame* R, const double* vec, double* v) noexcept nogil:
-    """v = the stored vector vec carried into this step's frame (M vec, or vec if no turn)."""
-    cdef double x = vec[0], y = vec[1], z = vec[2]
-    if R.turn:
-        v[0] = R.M[0] * x + R.M[1] * y + R.M[2] * z
-        v[1] = R.M[3] * x + R.M[4] * y + R.M[5] * z
-        v[2] = R.M[6] * x + R.M[7] * y + R.M[8] * z
-    else:
-        v[0] = x
-        v[1] = y
-        v[2] = z
+cdef extern from "_frame.h":
+    # how the stored tangential vectors turn over the step (§5.3, D18): one 3 x 3 matrix per
+    # contact (the minimal rotation, then the twist), in C so that it is always inlined
+    ctypedef struct Frame "dem_frame":
+        int turn
+    void frame_set "dem_frame_set"(Frame* R, double c, double w0, double w1, double w2,
+                                   double inv, const double* n, int twist, double ct,
+                                   double st) noexcept nogil
+    void turned "dem_turned"(const Frame* R, const double* vec, double* v) noexcept nogil
 
 
 cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
@@ -86,7 +39,7 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
     cdef Py_ssize_t i, nb = L.nb
     cdef double tb, ri, rj, rb, rs, u, du, s, f_lr, f_b, delta, a_s, f_s, e_star
     cdef double c = 1.0, inv, dn, d0, d1, d2, kb, kg, kw, g_star, kts, mag, cap, scale
-    cdef double m0, m1, m2, f0, f1, f2, o0, o1, o2, p0, p1, p2, d0f, d1f, d2f
+    cdef double m0, m1, m2, f0, f1, f2, d0f, d1f, d2f
     cdef double shrink, wsum, km, inv_k
     cdef double v[3]
     cdef double hm = hk, dm, hq
@@ -171,9 +124,9 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
         d2 = dsk[2]
         if has_prev:
             inv = 1.0 / (1.0 + c)
-            frame_matrix(&R, c, nprev[1] * nk[2] - nprev[2] * nk[1],
-                         nprev[2] * nk[0] - nprev[0] * nk[2], nprev[0] * nk[1] - nprev[1] * nk[0],
-                         inv, nk, twist_s != 0.0, twist_c, twist_s)
+            frame_set(&R, c, nprev[1] * nk[2] - nprev[2] * nk[1],
+                      nprev[2] * nk[0] - nprev[0] * nk[2], nprev[0] * nk[1] - nprev[1] * nk[0],
+                      inv, nk, twist_s != 0.0, twist_c, twist_s)
             # the tangential part of ds: first in the mid-step plane (normal m/|m|,
             # m = n_prev + n, |m|^2 = 2 (1 + c): the step's motion happened while the normal
             # turned), then in the plane of n; with n alone, the normal motion of a turning
@@ -198,58 +151,50 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
             shrink = 1.0
             if hk < hq:
                 shrink = sqrt(hk / hq) if L.mindlin else hk / hq
-            # pass 1: every stored film vector turned and scaled in place; T_old = their sum,
-            # T_rel = their sum relaxed over the step (sum of E_i T_i)
-            turned(&R, tinf, v)
-            tinf[0] = v[0] * shrink
-            tinf[1] = v[1] * shrink
-            tinf[2] = v[2] * shrink
-            o0 = tinf[0]
-            o1 = tinf[1]
-            o2 = tinf[2]
-            p0 = o0
-            p1 = o1
-            p2 = o2
+            # what relaxes over the step, T_old - T_rel = sum (1 - E_i) T_i (the branches as
+            # stored; turned and scaled once below, as every vector is)
+            v[0] = 0.0
+            v[1] = 0.0
+            v[2] = 0.0
             wsum = L.g_inf
             for i in range(nb):
-                turned(&R, &tbr[3 * i], v)
-                v[0] = v[0] * shrink
-                v[1] = v[1] * shrink
-                v[2] = v[2] * shrink
-                tbr[3 * i] = v[0]
-                tbr[3 * i + 1] = v[1]
-                tbr[3 * i + 2] = v[2]
-                o0 = o0 + v[0]
-                o1 = o1 + v[1]
-                o2 = o2 + v[2]
-                p0 = p0 + e_i[i] * v[0]
-                p1 = p1 + e_i[i] * v[1]
-                p2 = p2 + e_i[i] * v[2]
+                kw = 1.0 - e_i[i]
+                v[0] = v[0] + kw * tbr[3 * i]
+                v[1] = v[1] + kw * tbr[3 * i + 1]
+                v[2] = v[2] + kw * tbr[3 * i + 2]
                 wsum = wsum + g_i[i]
-            # the film's share of ds: T_new = T_rel + K ds_f = T_old + k_M (ds - ds_f), K = kb
+            turned(&R, v, v)
+            # the film's share of ds: T_rel + K ds_f = T_old + k_M (ds - ds_f), K = kb
             # (G_inf + sum G_i phi_i), k_M = 8 G* sqrt(R0b h) the stones' Mindlin spring at the
             # film's contact radius (binder_film.series_film_increment)
-            g_star = ps[0] * ps[1] / (L.g_s * ps[1] + L.g_o * ps[0])
-            km = 8.0 * g_star * sqrt(rb * hm)
+            if ps[0] == 1.0 and ps[1] == 1.0:
+                km = L.mindlin8 * sqrt(rb * hm)      # 8 G* of intact bodies, once per call
+            else:
+                km = 8.0 * (ps[0] * ps[1] / (L.g_s * ps[1] + L.g_o * ps[0])) * sqrt(rb * hm)
             inv_k = 1.0 / (kb * wsum + km)
-            d0f = (km * d0 + (o0 - p0)) * inv_k
-            d1f = (km * d1 + (o1 - p1)) * inv_k
-            d2f = (km * d2 + (o2 - p2)) * inv_k
+            d0f = (km * d0 + shrink * v[0]) * inv_k
+            d1f = (km * d1 + shrink * v[1]) * inv_k
+            d2f = (km * d2 + shrink * v[2]) * inv_k
             kg = kb * L.g_inf
-            f0 = tinf[0] + kg * d0f
-            f1 = tinf[1] + kg * d1f
-            f2 = tinf[2] + kg * d2f
+            turned(&R, tinf, v)
+            f0 = shrink * v[0] + kg * d0f
+            f1 = shrink * v[1] + kg * d1f
+            f2 = shrink * v[2] + kg * d2f
             tinf[0] = f0
             tinf[1] = f1
             tinf[2] = f2
             for i in range(nb):
                 kw = kb * g_i[i]
-                tbr[3 * i] = e_i[i] * tbr[3 * i] + kw * d0f
-                tbr[3 * i + 1] = e_i[i] * tbr[3 * i + 1] + kw * d1f
-                tbr[3 * i + 2] = e_i[i] * tbr[3 * i + 2] + kw * d2f
-                f0 = f0 + tbr[3 * i]
-                f1 = f1 + tbr[3 * i + 1]
-                f2 = f2 + tbr[3 * i + 2]
+                turned(&R, &tbr[3 * i], v)
+                v[0] = e_i[i] * (shrink * v[0]) + kw * d0f
+                v[1] = e_i[i] * (shrink * v[1]) + kw * d1f
+                v[2] = e_i[i] * (shrink * v[2]) + kw * d2f
+                tbr[3 * i] = v[0]
+                tbr[3 * i + 1] = v[1]
+                tbr[3 * i + 2] = v[2]
+                f0 = f0 + v[0]
+                f1 = f1 + v[1]
+                f2 = f2 + v[2]
         elif L.has_film:          # binder_film.binder_shear_stiffness (D6), the recursion of §5.1
             if L.mindlin:
                 kb = L.mindlin_factor * sqrt(rb * hm)
@@ -347,6 +292,7 @@ cdef inline void fill_law(Law* L, const double[::1] params, double g_inf, Py_ssi
     L.wall = <int> params[15]
     L.twist = <int> params[16] and tangential
     L.series = <int> params[17]
+    L.mindlin8 = 8.0 * (1.0 / (L.g_s + L.g_o))
     L.has_film = params[0] > 0.0
     L.g_inf = g_inf
     L.nb = nb
