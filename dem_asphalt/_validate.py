@@ -16,7 +16,9 @@ def _fmt(value) -> str:
 
 
 def real(name: str, value) -> float:
-    """Return ``value`` as a finite float, or raise naming ``name``."""
+    """Return ``value`` as a finite float, or raise naming ``name`` (a bool is not a number)."""
+    if isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
     try:
         x = float(value)
     except (TypeError, ValueError):
@@ -83,3 +85,13 @@ def finite_array(name: str, value, *, shape: tuple | None = None, ndim: int | No
             f"(valid range: finite real numbers)"
         )
     return a
+
+
+def contact_law(name: str, law, methods=("new_history", "contact_step")):
+    """A single-contact law (contacts/protocol.py): an object with ``methods``."""
+    missing = [m for m in methods if not callable(getattr(law, m, None))]
+    if missing:
+        raise ValueError(f"{name} must be a contact law (contacts/protocol.py: BinderFilmContact, "
+                         f"BurgersContact, HertzMindlin, ...), got {law!r}: it has no "
+                         f"{', '.join(missing)}")
+    return law

@@ -70,6 +70,14 @@ class Stone:
 GRANITE = Stone()
 
 
+def _times(name, t):
+    """Finite times >= 0 [s] as an array (G and J are defined from the load's start on)."""
+    a = v.finite_array(name, t)
+    if a.size and not a.min() >= 0.0:
+        raise ValueError(f"{name} = {a.min():.6g} s is outside the valid range [0, inf) s")
+    return a
+
+
 @dataclass(frozen=True)
 class Binder:
     """Generalised Maxwell (Prony series) binder phase, in shear.
@@ -140,7 +148,7 @@ class Binder:
 
     def relaxation_modulus(self, t):
         """G(t) [Pa] for t >= 0 (array-valued)."""
-        t = np.asarray(t, dtype=float)
+        t = _times("t", t)
         g = np.full(t.shape, self.long_time_modulus)
         for gi, ti in zip(self.branch_moduli, self.taus, strict=True):
             g = g + gi * np.exp(-t / ti)
@@ -157,7 +165,7 @@ class Binder:
         * G_inf = 0:  J grows without bound, J(t) = t/eta + sum_i G_i tau_i^2 / eta^2 - sum_k ...
           (double pole at s = 0, eta = sum G_i tau_i; the remaining N - 1 roots as above).
         """
-        t = np.asarray(t, dtype=float)
+        t = _times("t", t)
         lam, res = self._creep_poles()
         j = np.zeros(t.shape)
         ginf = self.long_time_modulus

@@ -86,17 +86,26 @@ class Gradation:
     def from_csv(cls, path, name: str | None = None) -> Gradation:
         """Read ``sieve_mm,passing_percent`` rows; '#' lines form the source note."""
         path = Path(path)
-        notes, rows = [], []
+        notes, rows, lines = [], [], []
         with open(path, newline="") as f:
-            for line in f:
+            for number, line in enumerate(f, 1):
                 if line.lstrip().startswith("#"):
                     notes.append(line.strip().lstrip("#").strip())
                 elif line.strip():
                     rows.append(line)
+                    lines.append(number)
         reader = csv.DictReader(rows)
         if reader.fieldnames is None or not {"sieve_mm", "passing_percent"} <= set(reader.fieldnames):
             raise ValueError(f"{path}: the header must name the columns sieve_mm and passing_percent")
-        data = [(float(r["sieve_mm"]), float(r["passing_percent"])) for r in reader]
+        data = []
+        for number, r in zip(lines[1:], reader, strict=False):
+            try:
+                data.append((v.real("sieve_mm", r["sieve_mm"]),
+                             v.real("passing_percent", r["passing_percent"])))
+            except ValueError as e:
+                raise ValueError(f"{path}, line {number}: {e}") from None
+        if not data:
+            raise ValueError(f"{path}: no sieve rows below the header")
         d, p = zip(*data, strict=True)
         return cls(tuple(np.asarray(d) * 1e-3), p, name=name or path.stem, source=" ".join(notes),
                    placeholder="placeholder" in " ".join(notes).lower())

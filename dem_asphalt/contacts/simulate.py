@@ -78,6 +78,7 @@ def simulate_contact(law, times, penetration, *, stone_radii, tangential=None, n
     wall : the contact is particle-wall (one film, rigid wall unless the law says otherwise).
     effective_mass : m* [kg] for a law with velocity damping (HertzMindlin); None: undamped.
     """
+    v.contact_law("law", law)
     times = v.finite_array("times", times, ndim=1)
     n = times.size
     if n < 2:
@@ -90,6 +91,9 @@ def simulate_contact(law, times, penetration, *, stone_radii, tangential=None, n
     if h.shape != (n,):
         raise ValueError(f"penetration has length {h.size}, times has length {n}: they must match")
 
+    if np.ndim(stone_radii) != 1 or len(stone_radii) != 2:
+        raise ValueError(f"stone_radii must be a pair (r_i, r_j) [m] (r_j None at a wall), got "
+                         f"{stone_radii!r}")
     r_i, r_j = stone_radii
     r_i = v.positive("stone_radii[0]", r_i)
     if wall:
@@ -169,6 +173,7 @@ def simulate_contact_under_load(law, times, force, *, stone_radii, wall: bool = 
     (F is increasing in h at fixed history), to |dh| <= h_tolerance [m], then commits the step.
     The creep test of §11.3 uses this with a constant force. Forces must be >= 0.
     """
+    v.contact_law("law", law)
     times = v.finite_array("times", times, ndim=1)
     force = v.finite_array("force", force, shape=times.shape)
     if np.any(force < 0):
