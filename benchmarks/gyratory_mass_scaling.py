@@ -5,16 +5,13 @@
    2S: air voids per gyration, the largest difference to the S/2 run (the better converged one),
    and the wall time of the test. Also the same three S with the sample settled at that S too
    (what a user gets from --mass-scaling alone).
-2. ``--paper-probe``: the paper size (5000 stones, 100 mm mould, 2 mm cut-off) prepared and
-   settled, then timed over a fraction of a gyration; the full 100-gyration wall time is
-   extrapolated from that throughput (stated as an extrapolation, not a measured run).
+The paper size's cost per step: ``benchmarks/paper_size_step.py``.
 
-    python benchmarks/gyratory_mass_scaling.py [--gyrations 5] [--paper-probe]
+    python benchmarks/gyratory_mass_scaling.py [--gyrations 5]
 """
 
 import argparse
 import copy
-import time
 
 import _common
 import numpy as np
@@ -52,31 +49,10 @@ def mass_scaling_rows(gyrations, n_stones):
     return rows, s_scene
 
 
-def paper_probe(fraction):
-    mix = MixDesign(Gradation.preset("SMA11"), 0.06)
-    g = GyratoryCompaction(mix, 150.0, size="paper", gyrations=1)
-    t0 = time.perf_counter()
-    smp = g._prepare(progress=True)
-    t_prep = time.perf_counter() - t0
-    sim = smp.sim
-    steps = int(round(fraction / (g.speed * sim.dt)))
-    t0 = time.perf_counter()
-    sim.advance(steps)
-    wall = time.perf_counter() - t0
-    per_gyr = wall / fraction
-    ramp = g.ramp_time * g.speed * per_gyr
-    return dict(stones=sim.state.n, mass_scaling=smp.parameters["mass_scaling"], dt=sim.dt,
-                prepare_settle_s=t_prep, probe_fraction=fraction, probe_wall_s=wall,
-                particle_steps_per_s=sim.state.n * steps / wall,
-                extrapolated_100_gyrations_h=(t_prep + ramp + 100 * per_gyr) / 3600)
-
-
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--gyrations", type=int, default=5)
     p.add_argument("--stones", type=int, default=300)
-    p.add_argument("--paper-probe", action="store_true")
-    p.add_argument("--probe-fraction", type=float, default=0.02, help="of one gyration")
     a = p.parse_args(argv)
     rows, s_scene = mass_scaling_rows(a.gyrations, a.stones)
     lines = ["# Gyratory compaction: mass scaling against the air-void curve", "",
@@ -93,16 +69,6 @@ def main(argv=None):
                      f"{100 * r['voids_end']:.2f} | {100 * r['change_end']:.3f} | "
                      f"{100 * r['max_change_diff_vs_half']:.3f} | {r['wall_time'] / t_ref:.2f} |")
     _common.write("gyratory_mass_scaling", rows, "\n".join(lines))
-    if a.paper_probe:
-        r = paper_probe(a.probe_fraction)
-        md = ["# Gyratory compaction, paper size: measured throughput, extrapolated run time", "",
-              f"{r['stones']} stones, S = {r['mass_scaling']:g}, dt = {r['dt']:.3g} s; preparing and "
-              f"settling took {r['prepare_settle_s']:.0f} s; {r['probe_fraction']:g} of a gyration took "
-              f"{r['probe_wall_s']:.1f} s ({r['particle_steps_per_s']:.3g} particle-steps/s).",
-              f"Extrapolated (not run): 100 gyrations would take about "
-              f"{r['extrapolated_100_gyrations_h']:.1f} h on this machine.",
-              f"Environment: {_common.environment()}."]
-        _common.write("gyratory_paper_cost", [r], "\n".join(md))
 
 
 if __name__ == "__main__":

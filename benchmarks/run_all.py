@@ -1,7 +1,8 @@
 """Run the benchmarks that need no peer codes and write their tables to benchmarks/out/.
 
 The side-by-side runs against LIGGGHTS and YADE are separate: ``python benchmarks/peers_pour.py``;
-the paper-size gyratory probe: ``python benchmarks/gyratory_mass_scaling.py --paper-probe``.
+the paper-size gyratory's cost per step (settles 5000 stones first, minutes):
+``python benchmarks/paper_size_step.py``.
 """
 
 import engine_scaling

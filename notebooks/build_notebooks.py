@@ -772,6 +772,100 @@ What the table and the figure show, read honestly:
 The scenes choose S from the inertial number of their own loading (`quasi_static_mass_scaling`)
 and report it with the results.
 """),
+    md("""
+## 6. Hard cases: where an explicit step breaks
+
+**The stiffness jump at 2t.** Below h = 2t only the film carries the load; once the films are
+pierced the stones' Hertz contact adds a spring three to four orders stiffer. The critical step
+2√(m*/k) of the contact therefore falls by orders at h = 2t, and the time step has to be chosen
+for the stones, not the film — unless the binder is glassy: at G0 = 1 GPa (a cold binder) the
+film's own instantaneous stiffness is in the same range as the stones', and
+`critical_time_step` adds it (docs/physics.md §10.1). Below: k = dF/dh of the law's own force at
+its instantaneous modulus (one step of 1e-12 s from a fresh contact), for two 0.5 mm stones with
+t = 50 µm, and the step a scene would take (0.2 of the normal estimate, dashed).
+"""),
+    code("""
+import dataclasses
+from dem_asphalt.contacts import BinderFilmContact
+from dem_asphalt.contacts.binder_film import ContactHistory
+from dem_asphalt.materials import Binder, Stone
+
+r6, t6 = 0.5e-3, 0.05e-3
+st6 = ParticleState.from_stones(np.array([[0.0, 0, 0], [0.01, 0, 0]]), np.full(2, r6), t6, density=2650,
+                                mass_scaling=1)
+m6 = 0.5 * st6.inertial_mass[0]
+
+def f_instant(law, h):
+    hist = ContactHistory.empty(1, law.binder.n_branches, tangential=False)
+    return float(law.step(hist, np.array([h]), 1e-12, stone_radii=np.array([[r6, r6]])).normal[0])
+
+binders6 = {"placeholder binder, 150 °C": Binder.at_temperature(150),
+            "glassy binder, G0 = 1 GPa": dataclasses.replace(Binder.at_temperature(150), shear_modulus_0=1e9)}
+h6 = np.linspace(0.25 * t6, 2 * t6 + 0.012 * r6, 300)
+fig = Figure(figsize=(7, 3.8), layout="constrained")
+ax = fig.subplots()
+for (name, binder), colour in zip(binders6.items(), ("C0", "C3")):
+    law6 = BinderFilmContact(Stone(), binder, t6)
+    eps = 1e-10
+    k6 = np.array([(f_instant(law6, h + eps) - f_instant(law6, h - eps)) / (2 * eps) for h in h6])
+    est6 = critical_time_step(st6, law6)
+    ax.semilogy(h6 / t6, 2 * np.sqrt(m6 / k6), color=colour, label=f"{name}: 2 sqrt(m*/k(h))")
+    ax.axhline(0.2 * est6["normal"], color=colour, ls="--", lw=1, label=f"{name}: the scene's dt")
+    print(f"{name}: normal estimate {est6['normal']:.3g} s, tangential {est6['tangential']:.3g} s")
+ax.axvline(2.0, color="0.5", lw=0.8)
+ax.text(2.02, ax.get_ylim()[1] / 3, "h = 2t: stones touch", fontsize=8)
+ax.set_xlabel("film overlap h / t"); ax.set_ylabel("critical time step [s]")
+ax.set_title("Two 0.5 mm stones, t = 50 µm: the step the contact allows")
+ax.legend(fontsize=7, loc="center left")
+fig
+"""),
+    md("""
+The placeholder binder's film allows about 1e-4 s until the stones touch, a hundred times what the
+stones allow after; the glassy film allows 2–4e-6 s, already close to the stones', and its
+estimate (the stones' Hertz and the film in parallel) is 11 % shorter than the stones' alone. The
+scenes' dashed steps stay well below both curves up to the 1 % overlap the estimate assumes.
+
+**The film's shear at a contact's end (D17).** The paper's film shear spring (D6) is incremental:
+T grows with the shear displacement and keeps its value when the contact shrinks, so a sheared
+film that opens still carries its whole shear force until h reaches 0, where the contact resets
+and the force drops to zero in one step. With D17 (the default) the stored film shear falls with
+the film's stiffness, k ∝ h, and reaches zero with the contact. Below: one pair contact pressed to
+h = t, sheared by 2 µm, then opened to h = 0 with no further shear, in steps of 10 µs.
+"""),
+    code("""
+def open_a_sheared_contact(in_series, steps=100, dt=1e-5):
+    law = BinderFilmContact(Stone(), Binder.at_temperature(150), t6, shear_in_series=in_series)
+    hist = ContactHistory.empty(1, law.binder.n_branches)
+    rad, nrm = np.array([[r6, r6]]), np.array([[0.0, 0.0, 1.0]])
+    h_path = np.concatenate([np.full(steps, t6), np.linspace(t6, -0.05 * t6, steps)])
+    ds = np.concatenate([np.full(steps, 2e-6 / steps), np.zeros(steps)])
+    shear = []
+    for h, d in zip(h_path, ds):
+        out = law.step(hist, np.array([h]), dt, stone_radii=rad, ds=np.array([[d, 0.0, 0.0]]), normal=nrm)
+        shear.append(out.tangential[0, 0])
+    return h_path[steps:], np.array(shear[steps:])
+
+fig = Figure(figsize=(7, 3.5), layout="constrained")
+ax = fig.subplots()
+for in_series, label in ((False, "D6 alone (the paper's wording)"), (True, "D17: scaled with the film stiffness")):
+    h_open, t_open = open_a_sheared_contact(in_series)
+    ax.plot(h_open / t6, t_open * 1e3, "o-", ms=2, label=label)
+    last = int(np.flatnonzero(h_open > 0)[-1])        # the last step with the films in contact
+    print(f"{label}: shear force at h = {h_open[last] / t6:.3f} t: {t_open[last] * 1e3:.3g} mN, "
+          f"one step later (h <= 0): {t_open[last + 1] * 1e3:.3g} mN")
+ax.set_xlabel("film overlap h / t (opening: right to left)"); ax.set_ylabel("film shear force [mN]")
+ax.set_title("A sheared binder contact opens")
+ax.invert_xaxis(); ax.legend(fontsize=8)
+fig
+"""),
+    md("""
+With D6 alone the shear force (relaxing slowly through the binder's branches) is still there at the
+last step before the contact opens and vanishes in one step; with D17 it goes to zero with h. On
+the quick gyratory run this one rule changed the result a lot: the air-void change over five
+gyrations is −1.1 %-points with `shear_in_series=False` and −4.5 with D17, on the same seeded
+sample (one sample: the locked-in shear of shrinking contacts had acted as extra friction). The normal film force of a bonded contact in tension still drops in
+one step at h = 0 (D19): that rule is open.
+"""),
 ]
 
 

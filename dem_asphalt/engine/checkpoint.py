@@ -57,7 +57,7 @@ def load(cls, path, law, walls=(), num_threads=None, fracture=None):
     sim.state, sim.law, sim.dt = state, law, float(z["dt"])
     sim._resume = False     # advance() never ends within a step
     sim.skin, sim.rebuilds = float(z["skin"]), int(z["rebuilds"])
-    sim._set_threads(num_threads)
+    sim.set_threads(num_threads)
     sim.tangential = bool(z["tangential"])
     n = state.n
     sim.walls = WallSet(walls, n)

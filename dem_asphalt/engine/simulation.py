@@ -90,7 +90,7 @@ class Simulation:
                 f"of their radius; estimates {_fmt_estimates(est)})")
         self.gravity = v.finite_array("gravity", gravity, shape=(3,))
         self.skin = v.positive("skin", 0.1 * float(state.radius.min()) if skin is None else skin)
-        self._set_threads(num_threads)
+        self.set_threads(num_threads)
         n = state.n
         self.walls = WallSet(walls, n)
         self.wall_rows = {k: np.ascontiguousarray(a) for k, a in
@@ -124,7 +124,7 @@ class Simulation:
         self._energy0 = None
         self._energy0 = self.energy()
 
-    def _set_threads(self, num_threads):
+    def set_threads(self, num_threads) -> None:
         """num_threads None: up to the package setting, chosen per call from measured speed
         (threads.py); an integer: exactly that many."""
         from .._core import get_num_threads
