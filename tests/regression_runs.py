@@ -51,7 +51,7 @@ def hertz_pour(steps: int = 40_000) -> Simulation:
     return sim
 
 
-def binder_compression(steps: int = 14_000) -> Simulation:
+def binder_compression(steps: int = 14_000, fracture_every: int = 20) -> Simulation:
     """64 binder-coated stones under a force-controlled lid; four weak stones fracture."""
     t = 0.5e-3
     law = BinderFilmContact(Stone(), Binder.at_temperature(150).scaled(0.43), t, surface_energy=20.0)
@@ -62,7 +62,7 @@ def binder_compression(steps: int = 14_000) -> Simulation:
     strength = np.full(x.shape[0], 1e12)
     strength[[0, 4, 8, 12]] = 5e6
     sim = Simulation(st, law, dt=4e-6, walls=open_box(w) + [lid], skin=1e-3,
-                     fracture=StoneFracture(), strength=strength, fracture_every=20)
+                     fracture=StoneFracture(), strength=strength, fracture_every=fracture_every)
     sim.advance(steps)
     return sim
 

@@ -88,17 +88,7 @@ def _weak_stone_compression(fracture_every):
     regression tier's binder run, at a chosen check interval)."""
     import regression_runs
 
-    orig = Simulation.__init__
-
-    def init(self, *a, **kw):
-        kw["fracture_every"] = fracture_every
-        orig(self, *a, **kw)
-
-    Simulation.__init__ = init
-    try:
-        return regression_runs.binder_compression()
-    finally:
-        Simulation.__init__ = orig
+    return regression_runs.binder_compression(fracture_every=fracture_every)
 
 
 def test_fracture_is_caught_at_the_step_the_strength_is_exceeded_whatever_the_check_interval():
