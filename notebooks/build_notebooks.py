@@ -1178,9 +1178,8 @@ for name, r in gyr.items():
     md("""
 The air voids of the Burgers run count the bare stones alone (D16: the binder content does not
 enter its curve). After the ramp both samples hold about the same voids, and over these three
-gyrations they lose them at similar rates (the numbers above; with the film-shear rule D17 — before
-it, the new model's sample lost its voids several times more slowly). That is the paper's "similar
-for the first 50 gyrations" in direction only: one sample, three gyrations. Three gyrations are not the paper's 100, and the stiffness of the
+gyrations they lose them at similar rates (the numbers above). That is the paper's "similar for
+the first 50 gyrations" in direction only: one sample, three gyrations. Three gyrations are not the paper's 100, and the stiffness of the
 PLACEHOLDER Burgers set decides how close the curves start: the run sizes are for teaching. For the full-size comparison build the scene with
 `GyratoryCompaction(mix, 150, size="paper", law=BurgersContact(...))` (or `CreepTest(...,
 size="paper", law=...)`): 5000 stones, 100 gyrations or 200 s of creep. The Burgers values
