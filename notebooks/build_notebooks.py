@@ -870,8 +870,47 @@ With D6 alone the shear force (relaxing slowly through the binder's branches) is
 last step before the contact opens and vanishes in one step; with D17 it goes to zero with h. On
 the quick gyratory run this one rule changed the result a lot: the air-void change over five
 gyrations is −1.1 %-points with `shear_in_series=False` and −4.5 with D17, on the same seeded
-sample (one sample: the locked-in shear of shrinking contacts had acted as extra friction). The normal film force of a bonded contact in tension still drops in
-one step at h = 0 (D19): that rule is open.
+sample (one sample: the locked-in shear of shrinking contacts had acted as extra friction).
+
+**The normal force at a bonded contact's end (D19).** A bonded film unloaded faster than it relaxes
+is in tension when its surfaces part (h = 0). The paper's rule (D4) then resets the contact: the
+tension drops to zero in one step. The default now lets the film stretch into a *neck*: for
+−h_s < h ≤ 0 its Prony branches go on relaxing at u = 0 and the force fades linearly with the
+stretch, F = (1 + h/h_s) F_LR, h_s = `film_stretch` × t (default t, a PLACEHOLDER); the JKR break
+still applies. Below: one pair contact pressed to h = 0.8 t in 10 ms, held 20 ms, then pulled
+apart to −1.5 t in 5 ms (steps of 10 µs), with both rules; the work column is ∫F dh done on the
+contact along h ≤ 0, taken from the separating bodies.
+"""),
+    code("""
+from dem_asphalt.contacts import simulate_contact
+t_path = np.arange(0.0, 0.035 + 1e-9, 1e-5)
+h_path = np.interp(t_path, [0.0, 0.010, 0.030, 0.035], [0.0, 0.8 * t6, 0.8 * t6, -1.5 * t6])
+fig = Figure(figsize=(7, 3.5), layout="constrained")
+ax = fig.subplots()
+for stretch, label in ((0.0, "D4: reset at h = 0 (film_stretch = 0)"), (1.0, "D19: a neck to h = -t (default)")):
+    law = BinderFilmContact(Stone(), Binder.at_temperature(150), t6, film_stretch=stretch)
+    res = simulate_contact(law, t_path, h_path, stone_radii=(r6, r6))
+    opening = t_path >= 0.030
+    ax.plot(h_path[opening] / t6, res.normal_force[opening] * 1e3, "o-", ms=2, label=label)
+    k = int(np.argmax(opening & (h_path <= 0)))
+    jump = np.abs(np.diff(res.normal_force[opening])).max()
+    work = res.work[-1] - res.work[k - 1]
+    print(f"{label}: F at the last h > 0 {res.normal_force[k - 1] * 1e3:.3g} mN, largest one-step change "
+          f"{jump * 1e3:.3g} mN, work along h <= 0 {work * 1e9:.3g} nJ")
+ax.axvline(0.0, color="0.5", lw=0.8)
+ax.set_xlabel("film overlap h / t (opening: right to left)"); ax.set_ylabel("normal force [mN]")
+ax.set_title("A bonded binder contact pulled apart")
+ax.invert_xaxis(); ax.legend(fontsize=8)
+fig
+"""),
+    md("""
+With the reset the tension at h = 0 vanishes in one step; the neck carries it on and lets it fall
+to zero by h = −t, so the largest change per step is the path's own rate, and the separating
+bodies pay the neck's work (a test pulls a bonded pair apart in the engine and finds the kinetic
+energy lost equal to that work). A neck can outlast the Verlet skin: the engine keeps a pair whose
+rows are live in its list at every rebuild. On the quick gyratory runs the neck changed the
+air-void change over five gyrations by less than the spread between seeds (README: the numbers of
+this build's runs).
 """),
 ]
 

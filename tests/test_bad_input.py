@@ -34,6 +34,13 @@ def test_simulate_contact_refuses_what_is_not_a_law_and_a_scalar_radius():
         simulate_contact(law, times, h, stone_radii=1e-3)
 
 
+@pytest.mark.parametrize("value", [-0.5, np.nan, np.inf])
+def test_the_necks_length_must_be_a_finite_non_negative_multiple_of_t(value):
+    # D19: film_stretch = h_s / t; a negative or infinite neck has no meaning
+    with pytest.raises(ValueError, match="film_stretch"):
+        BinderFilmContact(Stone(), BINDER, 1e-4, film_stretch=value)
+
+
 def test_a_bad_cell_in_a_gradation_csv_names_the_file_and_line(tmp_path):
     f = tmp_path / "mix.csv"
     f.write_text("# a test sieve curve\nsieve_mm,passing_percent\n11.2,100\n8,abc\n2,20\n")

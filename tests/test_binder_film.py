@@ -284,11 +284,12 @@ def test_jump_from_zero_to_beyond_two_films_in_one_step():
         hertz(STONE.youngs_modulus, STONE.poisson_ratio, R0S, h1 - 2 * T_FILM), rel=1e-13)
 
 
-def test_separation_while_bonded_resets_the_contact():
+def test_separation_while_bonded_resets_the_contact_with_film_stretch_zero():
+    # film_stretch = 0 is D4's reset (the option D19 replaced): the tension drops at h = 0
     t = np.linspace(0, 0.2, 2001)
     h = np.interp(t, [0, 0.01, 0.05, 0.052, 0.06, 0.07], [0, 0.8e-3, 0.8e-3, -1e-5, -1e-5, 0.5e-3])
     unscaled = Binder(0.67e6, (0.99, 0.01), (0.0166, 0.48))   # G_inf = 0: relaxed memory pulls
-    c = law(binder=unscaled, surface_energy=1e6)  # the bond holds through the fast unloading
+    c = law(binder=unscaled, surface_energy=1e6, film_stretch=0.0)  # the bond holds
     res = simulate_contact(c, t, h, stone_radii=(R_I, R_J))
     k_sep = int(np.argmax((h <= 0) & (t > 0.01)))
     assert res.bonded[k_sep - 1] and res.binder_force[k_sep - 1] < 0   # in tension, bonded
@@ -297,6 +298,121 @@ def test_separation_while_bonded_resets_the_contact():
     k_back = int(np.argmax((h > 0) & (np.arange(h.size) > k_sep)))
     fresh = simulate_contact(c, t[k_back - 1:] - t[k_back - 1], h[k_back - 1:], stone_radii=(R_I, R_J))
     np.testing.assert_allclose(res.normal_force[k_back - 1:], fresh.normal_force, rtol=1e-12)
+
+
+# --- D19: the end of a bonded contact, a neck without a force jump ---------------------------------
+UNSCALED = Binder(0.67e6, (0.99, 0.01), (0.0166, 0.48))      # G_inf = 0: the memory pulls
+
+
+def _neck_path(n=4000, stretch=1.0):
+    """u = h^{3/2} piecewise linear in time (the recursion is then exact): up to u1 in 10 ms,
+    down to 0 in 2 ms (fast: tension), then h linear from 0 to -1.5 h_s in 20 ms."""
+    h_s = stretch * T_FILM
+    u1 = (0.8e-3) ** 1.5
+    t = np.linspace(0.0, 0.032, n + 1)
+    u = np.interp(t, [0.0, 0.010, 0.012], [0.0, u1, 0.0])
+    h = np.where(t <= 0.012, u ** (2.0 / 3.0), -1.5 * h_s * (t - 0.012) / 0.020)
+    return t, h, h_s, [(0.0, 0.010, u1 / 0.010), (0.010, 0.012, -u1 / 0.002)]
+
+
+def _lee_radok_closed_form(t, pieces, binder, prefactor, r_b):
+    """F_LR(t) = C sqrt(R0b) integral G(t - s) du/ds ds for u linear on each piece (a, b, rate):
+    integral_a^b G(t - s) ds = G_inf (b - a) + sum G_i tau_i (exp(-(t-b)/tau_i) - exp(-(t-a)/tau_i))."""
+    t = np.asarray(t, dtype=float)
+    out = np.zeros_like(t)
+    for a, b, rate in pieces:
+        lo, hi = np.minimum(t, a), np.minimum(t, b)
+        part = binder.long_time_modulus * (hi - lo)
+        for gi, tau in zip(binder.branch_moduli, binder.taus, strict=True):
+            part = part + gi * tau * (np.exp(-(t - hi) / tau) - np.exp(-(t - lo) / tau))
+        out += rate * part
+    return prefactor * math.sqrt(r_b) * out
+
+
+def test_a_bonded_film_that_parts_stretches_into_a_neck_that_follows_the_closed_form(backend):
+    # D19: for -h_s < h <= 0 the recursion relaxes the tension at u = 0 and F = (1 + h/h_s) F_LR.
+    # Reference: the hereditary integral in closed form for the piecewise-linear u of the path;
+    # the recursion is exact there, so only round-off is left (1e-9 of the peak force)
+    c = law(binder=UNSCALED, surface_energy=1e6)     # the bond holds (JKR far away)
+    t, h, h_s, pieces = _neck_path()
+    res = simulate_contact(c, t, h, stone_radii=(R_I, R_J), backend=backend)
+    f_lr = _lee_radok_closed_form(t, pieces, UNSCALED, 8 / 3, R0B)
+    neck = (h <= 0) & (h > -h_s) & (t >= 0.012)
+    ref = np.where(h > 0, f_lr, np.where(neck, (1 + h / h_s) * f_lr, 0.0))
+    peak = np.abs(ref).max()
+    assert f_lr[np.argmax(t >= 0.012)] < -0.05 * peak             # the film parts in tension
+    np.testing.assert_allclose(res.binder_force, ref, rtol=0, atol=1e-9 * peak)
+    assert np.all(res.bonded)                                      # no break: the neck ended it
+
+
+def test_the_neck_has_no_force_jump_where_the_reset_had_one():
+    # the largest change of force over one step around the parting (h = 0): with the neck it is
+    # the path's own rate (~ the loading steps'), with the reset (film_stretch = 0) it is the
+    # whole tension at h = 0 in one step
+    t, h, h_s, pieces = _neck_path()
+    around = (t > 0.0115) & (t < 0.0125)
+    jumps = {}
+    for stretch in (1.0, 0.0):
+        res = simulate_contact(law(binder=UNSCALED, surface_energy=1e6, film_stretch=stretch), t, h,
+                               stone_radii=(R_I, R_J))
+        jumps[stretch] = np.abs(np.diff(res.normal_force))[around[1:]].max()
+    f_part = abs(_lee_radok_closed_form(np.array([0.012]), pieces, UNSCALED, 8 / 3, R0B)[0])
+    assert jumps[0.0] == pytest.approx(f_part, rel=0.02)           # the reset: one jump of F(0)
+    assert jumps[1.0] < 0.02 * f_part                              # the neck: the rate alone
+
+
+def test_the_neck_takes_its_work_from_the_separating_bodies_and_then_resets():
+    # the energy balance through the contact's end: the work done on the contact along the neck
+    # (int F dh > 0: tension while separating) equals the closed form's, to the trapezoid error of
+    # the sampled path (O(dt^2) of a smooth integrand, 1e-4 here); after h = -h_s nothing is left:
+    # zero force, fresh state, and a later contact starts as a fresh one
+    c = law(binder=UNSCALED, surface_energy=1e6)
+    t, h, h_s, pieces = _neck_path()
+    res = simulate_contact(c, t, h, stone_radii=(R_I, R_J))
+    neck = (t >= 0.012) & (h > -h_s)
+    f_ref = (1 + h / h_s) * _lee_radok_closed_form(t, pieces, UNSCALED, 8 / 3, R0B)
+    k = np.flatnonzero(neck)
+    w_ref = np.trapezoid(f_ref[k], h[k])
+    w = res.work[k[-1]] - res.work[k[0]]
+    assert w > 0 and w == pytest.approx(w_ref, rel=1e-4)
+    assert np.all(res.normal_force[h <= -h_s] == 0.0)
+    # back into contact after the neck ended: the same forces as a fresh contact
+    t2 = np.concatenate([t, t[-1] + np.linspace(1e-4, 0.01, 100)])
+    h2 = np.concatenate([h, np.linspace(-1.4 * h_s, 0.4e-3, 100)])
+    again = simulate_contact(c, t2, h2, stone_radii=(R_I, R_J))
+    k0 = t.size - 1
+    fresh = simulate_contact(c, t2[k0:] - t2[k0], h2[k0:], stone_radii=(R_I, R_J))
+    np.testing.assert_allclose(again.normal_force[k0:], fresh.normal_force, rtol=1e-12, atol=0)
+
+
+def test_a_neck_that_comes_back_into_contact_keeps_its_memory():
+    # u = 0 through the neck: re-entering contact continues the same hereditary integral (the
+    # closed form with the pieces so far), no reset
+    c = law(binder=UNSCALED, surface_energy=1e6)
+    h_s = T_FILM
+    u1 = (0.8e-3) ** 1.5
+    t = np.linspace(0.0, 0.024, 2401)
+    # up, down to u = 0 at 12 ms, neck to -0.5 h_s and back to 0 by 16 ms, then u up again
+    u = np.interp(t, [0.0, 0.010, 0.012, 0.016, 0.024], [0.0, u1, 0.0, 0.0, 0.5 * u1])
+    h = np.where((t > 0.012) & (t < 0.016), -0.5 * h_s * (1 - np.abs(t - 0.014) / 0.002),
+                 u ** (2.0 / 3.0))
+    res = simulate_contact(c, t, h, stone_radii=(R_I, R_J))
+    pieces = [(0.0, 0.010, u1 / 0.010), (0.010, 0.012, -u1 / 0.002), (0.016, 0.024, 0.5 * u1 / 0.008)]
+    f_lr = _lee_radok_closed_form(t, pieces, UNSCALED, 8 / 3, R0B)
+    ref = np.where(h > 0, f_lr, (1 + h / h_s) * f_lr)
+    np.testing.assert_allclose(res.binder_force, ref, rtol=0, atol=1e-9 * np.abs(ref).max())
+
+
+def test_the_neck_breaks_by_jkr_when_its_tension_exceeds_the_pull_off_force():
+    # a weak bond: the tension at parting is beyond F_c, so the bond breaks (D4) and the neck
+    # never forms -- the force is max(F_LR, 0) while h > 0 and zero after
+    t, h, h_s, pieces = _neck_path()
+    f_part = abs(_lee_radok_closed_form(np.array([0.012]), pieces, UNSCALED, 8 / 3, R0B)[0])
+    w = 0.5 * f_part / (1.5 * math.pi * R0B)           # F_c = half the tension at parting
+    res = simulate_contact(law(binder=UNSCALED, surface_energy=w), t, h, stone_radii=(R_I, R_J))
+    broke = np.flatnonzero(~res.bonded)
+    assert broke.size and t[broke[0]] < 0.012                 # it broke before the parting
+    assert np.all(res.normal_force[broke[0]:] >= 0.0)
 
 
 def test_very_large_steps_stay_bounded():

@@ -106,8 +106,10 @@ def test_fracture_is_caught_at_the_step_the_strength_is_exceeded_whatever_the_ch
 def test_a_stone_over_strength_without_a_fracture_direction_does_not_stop_every_step(monkeypatch):
     # one weak stone squeezed by six walls: every stone contact far above sigma_F R0s^2, the
     # stress compressive on all sides (no fracture direction, §6.3), so it cannot fracture. The
-    # kernel stops at the first step for the check; before the recheck margin it stopped at
-    # every step after that (one call of the kernel per step: a 1.8x slower quick gyratory)
+    # kernel tests the direction itself and does not stop for it at all (it once stopped at
+    # every step: one call of the kernel per step, a 1.8x slower quick gyratory); the periodic
+    # check (at step 1000) finds it over strength and leaves it to the kernel's test (no recheck
+    # margin: a direction may appear at the same load)
     from dem_asphalt.engine import PlaneWall
     from dem_asphalt.fracture import StoneFracture
 
@@ -124,14 +126,16 @@ def test_a_stone_over_strength_without_a_fracture_direction_does_not_stop_every_
     inner = BinderFilmContact.engine_advance
 
     def counted(self, ctx, n):
-        calls.append(n)
-        return inner(self, ctx, n)
+        done, status = inner(self, ctx, n)
+        calls.append(status)
+        return done, status
 
     monkeypatch.setattr(BinderFilmContact, "engine_advance", counted)
-    sim.advance(500)
+    sim.advance(1500)
     assert sim.fracture_state.count[0] == 0 and not sim.fracture_events
-    assert sim.fracture_recheck[0] > 100         # the load ratio is ~2e3: well over strength
-    assert len(calls) <= 3, calls               # the first stop, then the rest in one call
+    assert sim.wall_rows["forces"][:, 2].max() > 100 * 1e3 * r**2    # ~2e3 x over strength
+    assert 5 not in calls and 6 not in calls, calls     # no stop for it (before: every step)
+    assert sim.fracture_recheck[0] == 1.0
 
 
 # --- D17: the film's shear spring in series with the stones' Mindlin spring --------------------
@@ -286,3 +290,83 @@ def test_a_one_nanometre_film_pour_with_a_size_ratio_of_ten_stays_finite_and_in_
     inside = (s.x[:, :2] > -1e-6) & (s.x[:, :2] < width + 1e-6)
     assert inside.all() and np.all(s.x[:, 2] > 0)
     assert kin_max > 0.0
+
+
+# --- D19: a bonded contact's end in the engine ---------------------------------------------------
+def _pull_apart(film_stretch, skin_ratio=0.2, speed=0.5, r=2e-3, t=0.1e-3):
+    """Two stones held at a film overlap h0 = t/2 for five relaxation times (the test zeroes their
+    velocities), then sent apart at a relative speed: returns per step (h, F on the pair, kinetic
+    energy), the number of pairs listed while h < -skin, and the simulation."""
+    binder = Binder(shear_modulus_0=0.67e6, alphas=[0.9], taus=[2e-4])   # G_inf = 0.1 G0
+    law = BinderFilmContact(Stone(), binder, t, film_stretch=film_stretch)
+    x = np.array([[0.0, 0.0, 0.0], [2 * (r + t) - 0.5 * t, 0.0, 0.0]])
+    st = ParticleState.from_stones(x, np.full(2, r), t, density=2650, mass_scaling=1)
+    h_s = max(film_stretch, 0.5) * t
+    sim = Simulation(st, law, dt=0.5 * critical_time_step(st, law)["stiffness"], gravity=(0, 0, 0),
+                     skin=skin_ratio * h_s)
+    for _ in range(int(1e-3 / sim.dt / 50)):
+        sim.advance(50)
+        sim.state.v[:] = 0.0
+    sim.state.v[:, 0] = [-0.5 * speed, 0.5 * speed]
+    rec, listed_beyond = [], []
+    m = sim.state.mass[0]
+    for _ in range(int(2.5 * h_s / speed / sim.dt)):
+        sim.advance(1)
+        d = float(np.linalg.norm(sim.state.x[1] - sim.state.x[0]))
+        h = 2 * (r + t) - d
+        f = float(sim.contacts["forces"][0, 0]) if len(sim.pairs) else 0.0
+        rec.append((h, f, 0.5 * m * float(np.sum(sim.state.v**2))))
+        if -h_s < h < -sim.skin:
+            listed_beyond.append((len(sim.pairs), f))
+    return np.array(rec), listed_beyond, sim
+
+
+def test_a_bonded_pair_pulled_apart_in_the_engine_ends_without_a_jump_and_pays_the_necks_work():
+    # D19 in the engine: the pair stays a contact beyond the skin while its neck holds tension,
+    # its force has no jump at h = 0 (the reset's jump is the whole tension there), the neck ends
+    # with zero force at h = -h_s, and the kinetic energy the pair loses is the work of the
+    # recorded force, -int F dh (trapezoid of per-step records: O(dt) of the step's force change,
+    # 1e-3 of the work here)
+    rec, beyond, sim = _pull_apart(1.0)
+    h, f, kin = rec.T
+    part = int(np.argmax(h <= 0))
+    f_part = abs(f[part])
+    assert f[part] < 0 and f_part > 1e-3                  # the film parts in tension
+    assert np.abs(np.diff(f)).max() < 0.05 * f_part      # no jump anywhere
+    assert beyond and all(n == 1 for n, _ in beyond) and min(fb for _, fb in beyond) < 0
+    assert f[-1] == 0.0 and not sim.contacts["live"].any()
+    work = np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(h))      # done on the contact (h falls, F < 0)
+    assert work > 0
+    assert kin[0] - kin[-1] == pytest.approx(work, rel=1e-3)
+    # the reset (film_stretch = 0): the same tension at h = 0 drops in one step
+    rec0, _, _ = _pull_apart(0.0)
+    h0, f0, _ = rec0.T
+    k0 = int(np.argmax(h0 <= 0))
+    assert f0[k0] == 0.0 and abs(f0[k0 - 1]) > 0.5 * f_part
+
+
+def test_the_per_step_stability_check_sees_a_glassy_film():
+    # the film's own stiffness is in the kernel's dt^2 k / m* check: a glassy binder (G0 = 1 GPa)
+    # at a film overlap below the stones' contact, with a dt twice the film's critical
+    # step stops with the instability diagnostic; the stones alone (no stone contact here) would
+    # never trip it
+    from dem_asphalt.engine.simulation import InstabilityError
+
+    r, t = 2e-3, 0.1e-3
+    law = BinderFilmContact(Stone(), GLASSY, t)
+    h0 = 0.2 * t
+    x = np.array([[0.0, 0.0, 0.0], [2 * (r + t) - h0, 0.0, 0.0]])
+    st = ParticleState.from_stones(x, np.full(2, r), t, density=2650, mass_scaling=1)
+    r_b = 0.5 * (r + t)
+    k_film = 1.5 * 8 / 3 * math.sqrt(r_b * h0) * GLASSY.shear_modulus_0   # dF/dh at G0
+    m_star = 0.5 * st.mass[0]
+    dt_film = 2 * math.sqrt(m_star / k_film)
+    sim = Simulation(st, law, dt=min(0.99 * critical_time_step(st, law)["stiffness"], 1.0),
+                     gravity=(0, 0, 0))
+    sim.dt = 2.0 * dt_film            # past the refusal at construction: the kernel must see it
+    # velocities that the first half kick cancels: the pair stays at h0 for the check
+    sim.state.v[:] = -0.5 * sim.dt * sim.force / st.inertial_mass[:, None]
+    with pytest.raises(InstabilityError, match="between particles 0 and 1 is too stiff") as err:
+        sim.advance(1)                # at its first step, before any motion could blow up
+    crit = float(err.value.args[0].split("2 sqrt(m*/k) = ")[1].split(" s")[0])
+    assert crit == pytest.approx(dt_film, rel=0.05)   # G_inf + sum G_i phi_i ~ G0 at this dt

@@ -11,6 +11,7 @@ params layout (BinderFilmContact.kernel_parameters):
  12 sheared thickness   13 mindlin binder factor   14 adhesive   15 wall
  16 twist (D18: the engine turns the stored vectors with the spins; a single contact has none)
  17 film shear in series with the stones' Mindlin spring, scaled as the contact shrinks (D17)
+ 18 h_s = film_stretch t, the length over which a parted bonded film's tension fades (D19)
 """
 
 from cpython cimport array

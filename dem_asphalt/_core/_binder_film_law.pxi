@@ -6,7 +6,8 @@ from libc.math cimport M_PI, cbrt, sqrt
 
 cdef struct Law:
     double t, cpref, gap, c_s, c_o, g_s, g_o, mu, fc_per_r, g_inf
-    double area_factor, mindlin_factor, mindlin8
+    double area_factor, mindlin_factor, mindlin8, stretch
+    double g_sum      # G_inf + sum G_i phi_i: the film's modulus over one step (the engine sets it)
     int stone_radius_mode, mindlin, adhesive, wall, has_film, tangential, twist, series
     Py_ssize_t nb
 
@@ -20,6 +21,39 @@ cdef extern from "_frame.h":
                                    double inv, const double* n, int twist, double ct,
                                    double st) noexcept nogil
     void turned "dem_turned"(const Frame* R, const double* vec, double* v) noexcept nogil
+
+
+cdef inline double binder_radius(const Law* L, const double* rad) noexcept nogil:
+    """R0b: 1/R0b = 1/(r_i + t) + 1/(r_j + t) (pair), r_i + t (wall); t = 0 with D2 "stone"."""
+    cdef double tb = 0.0 if L.stone_radius_mode else L.t
+    if L.wall:
+        return rad[0] + tb
+    return (rad[0] + tb) * (rad[1] + tb) / (rad[0] + rad[1] + 2.0 * tb)
+
+
+cdef inline int neck_step(const Law* L, const double* g_i, const double* e_i, double hk,
+                          const double* rad, double* qk, double* hprev, double* out) noexcept nogil:
+    """D19, a bonded film whose surfaces have parted (-h_s < h <= 0, h_s = L.stretch): the
+    recursion goes on with u = 0 (its tension relaxes) and the force fades linearly with the
+    stretch, F = (1 + h/h_s) F_LR (binder_film.neck_force). Returns 1 and sets out while that
+    tension holds (hprev = min(h, -tiny) marks the neck: u_prev = 0); 0 if the contact ends here
+    (no tension left, or F < -F_c: the JKR break) -- the caller resets it."""
+    cdef Py_ssize_t i
+    cdef double hq = hprev[0] if hprev[0] > 0.0 else 0.0
+    cdef double du = -hq * sqrt(hq), s = 0.0, f_lr, f_b, rb
+    for i in range(L.nb):      # (a contact that ends here is reset by the caller)
+        qk[i] = e_i[i] * qk[i] + g_i[i] * du
+        s = s + qk[i]
+    rb = binder_radius(L, rad)
+    f_lr = L.cpref * sqrt(rb) * s
+    f_b = (1.0 + hk / L.stretch) * f_lr
+    if not f_lr < 0.0 or f_b < -L.fc_per_r * rb:
+        return 0
+    hprev[0] = hk if hk < 0.0 else -1e-300
+    out[0] = f_b
+    out[1] = f_b
+    out[2] = 0.0
+    return 1
 
 
 cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
@@ -52,6 +86,21 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
             if not c > 0.0:
                 return 1
     if not hk > 0.0:
+        if L.has_film and L.adhesive and L.stretch > 0.0 and bonded[0] == 1 and hprev[0] != 0.0 \
+                and hk > -L.stretch:
+            if neck_step(L, g_i, e_i, hk, rad, qk, hprev, out):
+                touching[0] = 0
+                ft[0] = 0.0
+                ft[1] = 0.0
+                ft[2] = 0.0
+                if L.tangential:         # no shear in a neck; its normal is kept (fracture reads it)
+                    for i in range(3):
+                        tinf[i] = 0.0
+                        ts[i] = 0.0
+                        nprev[i] = nk[i]
+                    for i in range(3 * nb):
+                        tbr[i] = 0.0
+                return 0
         # out of contact: every state variable resets (D4)
         for i in range(nb):
             qk[i] = 0.0
@@ -86,7 +135,7 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
     f_b = 0.0
     if L.has_film:
         u = hk * sqrt(hk)
-        hq = hprev[0]
+        hq = hprev[0] if hprev[0] > 0.0 else 0.0     # < 0: out of the neck (D19), u_prev = 0
         du = u - hq * sqrt(hq)
         # the step's mid-point overlap: the tangential stiffnesses below are taken there, so that
         # the incremental springs T += k(h) ds are integrated to second order in dt like the motion
@@ -292,6 +341,8 @@ cdef inline void fill_law(Law* L, const double[::1] params, double g_inf, Py_ssi
     L.wall = <int> params[15]
     L.twist = <int> params[16] and tangential
     L.series = <int> params[17]
+    L.stretch = params[18]
+    L.g_sum = g_inf
     L.mindlin8 = 8.0 * (1.0 / (L.g_s + L.g_o))
     L.has_film = params[0] > 0.0
     L.g_inf = g_inf

@@ -14,6 +14,9 @@ Normal force (paper Eq 6):  F = F_binder(h, t) + F_stone(h) H(h - gap)
 * Cohesion (D4): a bonded contact carries tension down to -F_c, F_c = 1.5 pi w R0b (JKR); below
   that the bond breaks and the binder force is max(F_LR, 0) (memory kept) until h <= 0, where all
   state resets and a later contact starts bonded with zero memory.
+* Contact end (D19): a bonded film still in tension at h <= 0 is a neck for -h_s < h <= 0,
+  h_s = film_stretch t: the recursion goes on at u = 0 and F = (1 + h/h_s) F_LR, so the force
+  fades to zero without a jump; it ends (resets) at h <= -h_s, when F_LR >= 0, or at F < -F_c.
 * Stone (Hertz, Eq 4, D14):  F_stone = (4/3) E* sqrt(R0s) delta^{3/2},  delta = h - gap,
   gap = 2t (pair) or t (wall, D5), 1/R0s = 1/r_i + 1/r_j (pair) or r (wall),
   1/E* = (1 - nu^2)/(psi_i E) + (1 - nu^2)/(psi_j E)  (psi: fracture stiffness factor, 1 = intact;
@@ -168,6 +171,12 @@ class BinderFilmContact:
         contact radius, 1/k = 1/k_film + 1/(8 G* a), a = sqrt(R0b h), so that it stays finite as
         t -> 0, and the stored film shear scaled by k_film(h)/k_film(h_prev) as the contact
         shrinks (default True). False: D6 alone (the paper's wording).
+    film_stretch : float
+        D19, h_s / t >= 0: a bonded film in tension whose surfaces part (h <= 0) stretches into a
+        neck whose force fades linearly to zero over the separation h_s = film_stretch t while its
+        tension relaxes, F = (1 + h/h_s) F_LR(u = 0), so the contact ends without a force jump
+        (default 1, PLACEHOLDER: a bridge of binder parts when pulled by about its own
+        thickness). 0: the tension drops to zero at h = 0 (the reset of D4).
     """
 
     stone: Stone = field(default_factory=Stone)
@@ -184,6 +193,7 @@ class BinderFilmContact:
     wall_poisson_ratio: float = 0.3
     twist: bool = True
     shear_in_series: bool = True
+    film_stretch: float = 1.0
 
     def __post_init__(self):
         if not isinstance(self.stone, Stone):
@@ -207,6 +217,7 @@ class BinderFilmContact:
         set_("adhesive_walls", bool(self.adhesive_walls))
         set_("twist", bool(self.twist))
         set_("shear_in_series", bool(self.shear_in_series))
+        set_("film_stretch", v.non_negative("film_stretch", self.film_stretch))
 
     # --- derived constants ----------------------------------------------------------------------
     @property
@@ -270,6 +281,7 @@ class BinderFilmContact:
             1.0 if wall else 0.0,                           # 15 wall
             1.0 if self.twist else 0.0,                     # 16 twist of the stored vectors (D18)
             1.0 if self.shear_in_series else 0.0,           # 17 film shear in series (D17)
+            self.film_stretch * t,                          # 18 h_s, the neck's length (D19)
         ])
 
     def branch_factors(self, dt: float):
@@ -283,7 +295,7 @@ class BinderFilmContact:
     # --- the engine's protocol (contacts/protocol.py) ---------------------------------------------
     name = "binder_film"
     placeholders = ("binder", "binder_radius", "wall_stone_gap", "binder_tangential",
-                    "tangential_coefficient")     # D2, D5, D6 and the binder sets of §7.4
+                    "tangential_coefficient", "film_stretch")   # D2, D5, D6, D19, the sets of §7.4
     supports_fracture = True
 
     def particle_radius(self, stone_radius):
@@ -355,7 +367,9 @@ class BinderFilmContact:
             ctx.t_offset, w.velocity, w.shape, w.pp, w.inv_mass, w.applied, w.energy, ctx.part_ratio,
             ctx.force, ctx.torque, ctx.scratch, *flat(c.arrays), c["forces"], c["tangential_force"],
             *flat(wr), wr["forces"], wr["tangential_force"], ctx.frac_normal,
-            float(fr.p) if fr else 2.0, float(fr.psi_min) if fr else 1e-6, ctx.frac_limit, ctx.damping,
+            float(fr.p) if fr else 2.0, float(fr.psi_min) if fr else 1e-6,
+            float(fr.eps) if fr else 0.02, ctx.frac_limit,
+            ctx.frac_plane, ctx.frac_strength, ctx.damping,
             ctx.num_threads, int(ctx.tangential), ctx.resume)
 
     def engine_elastic_energy(self, sim) -> float:
@@ -501,6 +515,15 @@ def jkr_limit(f_lr, bonded, f_c):
     return np.where(bonded == 1, f_lr, np.maximum(f_lr, 0.0)), bonded
 
 
+def neck_force(f_lr, h, h_s):
+    """D19: the force of a bonded film stretched beyond the parting of its surfaces, -h_s < h <= 0:
+    F = (1 + h/h_s) F_LR, F_LR the Lee-Radok force at u = 0 (the recursion relaxing its tension),
+    so that F is continuous at h = 0 and falls to zero at h = -h_s. While it holds (F_LR < 0 and
+    F > -F_c) the separating bodies do the work -integral F dh > 0 on the film (taken from their
+    motion); the memory left when it ends at h = -h_s gives no force."""
+    return (1.0 + h / h_s) * f_lr
+
+
 def hertz_stone_force(delta, r_s, e_star):
     """Eq (4): F_stone = (4/3) E* sqrt(R0s) delta^{3/2} for delta = h - gap > 0, else 0."""
     d = np.maximum(delta, 0.0)
@@ -563,7 +586,23 @@ def _step_numpy(law: BinderFilmContact, wall, e_i, phi_i, h, r, psi, ds, normal,
     the first contact whose normal turned by 90 degrees or more."""
     binder = law.binder
     active = h > 0.0
-    # contacts that have separated: every state variable resets (D4)
+    r_b = law.binder_contact_radius(r, wall)
+    # D19: bonded films whose surfaces have parted, with tension left, stay as a neck
+    h_s = law.film_stretch * law.film_thickness
+    neck = np.zeros(h.shape, dtype=bool)
+    if law.has_film and h_s > 0.0 and not (wall and not law.adhesive_walls):
+        cand = np.flatnonzero(~active & (hist.bonded == 1) & (hist.h_prev != 0.0) & (h > -h_s))
+        if cand.size:
+            hq = np.maximum(hist.h_prev[cand], 0.0)
+            q_neck = prony_step(hist.q[cand], hq * np.sqrt(hq), np.zeros(cand.size), e_i, phi_i,
+                                binder.branch_moduli)
+            f_lr = lee_radok_force(law.prefactor(wall), r_b[cand], binder.long_time_modulus,
+                                   0.0, q_neck)
+            f_neck = neck_force(f_lr, h[cand], h_s)
+            keep = (f_lr < 0.0) & ~(f_neck < -law.pull_off_force(r[cand], wall))
+            cand, q_neck, f_neck = cand[keep], q_neck[keep], f_neck[keep]
+            neck[cand] = True
+    # contacts that have separated (and the necks' other rows): every state variable resets (D4)
     gone = ~active
     hist.q[gone] = 0.0
     hist.h_prev[gone] = 0.0
@@ -571,18 +610,17 @@ def _step_numpy(law: BinderFilmContact, wall, e_i, phi_i, h, r, psi, ds, normal,
     if tang:
         for arr in (hist.t_inf, hist.t_branch, hist.t_stone, hist.normal_prev):
             arr[gone] = 0.0
-    r_b = law.binder_contact_radius(r, wall)
     r_s = r[:, 0] if wall else 1.0 / (1.0 / r[:, 0] + 1.0 / r[:, 1])
     hp = np.where(active, h, 0.0)
-    h_before = hist.h_prev.copy()
+    h_before = np.maximum(hist.h_prev, 0.0)      # < 0: out of a neck (D19), u_prev = 0
 
     # binder (Eq 2, §2.4, §3)
     if law.has_film:
         u = hp * np.sqrt(hp)
-        u_prev = hist.h_prev * np.sqrt(hist.h_prev)
+        u_prev = h_before * np.sqrt(h_before)
         # the step's mid-point overlap (a new contact: h_prev = 0): the tangential stiffnesses
         # are taken there (second order in dt for T += k(h) ds)
-        h_mid = 0.5 * (hist.h_prev + hp)
+        h_mid = 0.5 * (h_before + hp)
         hist.q[:] = np.where(active[:, None], prony_step(hist.q, u_prev, u, e_i, phi_i,
                                                          binder.branch_moduli), 0.0)
         f_lr = lee_radok_force(law.prefactor(wall), r_b, binder.long_time_modulus, u, hist.q)
@@ -646,6 +684,13 @@ def _step_numpy(law: BinderFilmContact, wall, e_i, phi_i, h, r, psi, ds, normal,
         hist.normal_prev[:] = np.where(active[:, None], n_new, 0.0)
 
     hist.touching[:] = touch.astype(np.uint8)
+    if neck.any():
+        hist.q[neck] = q_neck
+        hist.h_prev[neck] = np.minimum(h[neck], -1e-300)
+        if tang:            # no shear in a neck; its normal is kept
+            hist.normal_prev[neck] = normal[neck]
+        f_b = np.where(neck, 0.0, f_b)
+        f_b[neck] = f_neck
     out.binder[:] = f_b
     out.stone[:] = f_s
     out.normal[:] = f_b + f_s

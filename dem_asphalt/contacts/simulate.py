@@ -158,7 +158,7 @@ def simulate_contact(law, times, penetration, *, stone_radii, tangential=None, n
             raise FloatingPointError(
                 f"contact force became non-finite at step {k} (t = {times[k]:g} s, h = {h[k]:g} m, "
                 f"dt = {dts[k - 1]:g} s)")
-        dh = max(h[k], 0.0) - max(h[k - 1], 0.0)
+        dh = h[k] - h[k - 1]         # (no force at h <= 0 but in a neck, D19)
         work[k] = work[k - 1] + 0.5 * (fn[k] + fn[k - 1]) * dh + 0.5 * np.dot(ft[k] + ft[k - 1],
                                                                              ds[k - 1])
     recoverable = law.recoverable_energy(hist, h[-1], radii[0], psi_arr[0], fs[-1], wall)

@@ -7,9 +7,11 @@ tangential branch forces, ...), plus the rows the engine writes every step (the 
 
 When the neighbour list is rebuilt, a pair that is in both lists keeps its rows bit for bit
 (matched by a linear merge of the two sorted lists); a new pair gets fresh rows. A pair that
-leaves the list was farther apart than the skin, so it was not in contact, and both laws reset a
+leaves the list was farther apart than the skin, so it was not in contact, and the laws reset a
 contact's state to its fresh values when it separates (the binder film: D4; Hertz-Mindlin:
-the spring): dropping its rows loses nothing.
+the spring): dropping its rows loses nothing. The one exception is a contact that holds state
+beyond the skin -- a bonded film stretched into a neck (D19): ``with_live_pairs`` adds every
+pair whose ``live`` row is set to the new list, so it keeps its rows until its law ends it.
 
 The table also keeps, for each particle p, its pairs in ascending pair order -- the fixed order
 in which the engine sums pair forces, so that the sums do not depend on the number of threads --
@@ -49,6 +51,23 @@ class ContactTable:
 
     def __contains__(self, name: str) -> bool:
         return name in self.arrays
+
+    def with_live_pairs(self, new_pairs) -> np.ndarray:
+        """``new_pairs`` (sorted) and every pair of this table whose ``live`` row is set that it
+        lacks, sorted; new_pairs itself when there are none (the usual case: a live contact is
+        within the skin)."""
+        if not len(self) or "live" not in self.arrays or not self.arrays["live"].any():
+            return new_pairs
+        from .._core import _neighbours
+
+        held = np.ascontiguousarray(self.pairs[self.arrays["live"] != 0])
+        idx = np.empty(held.shape[0], dtype=np.int64)
+        _neighbours.match_pairs(new_pairs, held, idx)
+        extra = held[idx < 0]
+        if not extra.size:
+            return new_pairs
+        both = np.concatenate([new_pairs, extra])
+        return np.ascontiguousarray(both[np.lexsort((both[:, 1], both[:, 0]))])
 
     def rebuild(self, new_pairs, num_threads: int = 1) -> int:
         """Replace the pairs by ``new_pairs`` (sorted (i, j), i < j); returns how many pairs

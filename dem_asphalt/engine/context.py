@@ -32,7 +32,10 @@ class StepContext:
     (n, 3): each stone's open fracture plane (0: none or closed); frac_limit (n,): each stone's
     strength sigma_F while it may still fracture (inf once it may not; empty without fracture):
     a kernel stops the call at a step in which a stone contact exceeds sigma_F R0s^2 (Eq 8), so
-    that no peak between the periodic checks is missed."""
+    that no peak between the periodic checks is missed; frac_plane (n, 3): every fractured
+    stone's plane, open or closed (0: intact), and frac_strength (n,) its sigma_F (both empty
+    without fracture): the kernel opens and closes those planes at every step (§6.3) and leaves
+    the state in frac_normal."""
 
     dt: float
     gravity: np.ndarray
@@ -55,3 +58,5 @@ class StepContext:
     fracture: object
     frac_normal: np.ndarray
     frac_limit: np.ndarray
+    frac_plane: np.ndarray
+    frac_strength: np.ndarray

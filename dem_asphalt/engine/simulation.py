@@ -191,7 +191,8 @@ class Simulation:
 
         # the engine's positions are finite (the kernels stop on a non-finite state): no checks
         k = threads or self.threads.current
-        self.contacts.rebuild(_neighbours.build_pairs(s.x, s.radius, self.skin, k), k)
+        new = _neighbours.build_pairs(s.x, s.radius, self.skin, k)
+        self.contacts.rebuild(self.contacts.with_live_pairs(new), k)
         self._x_ref = s.x.copy()
         self.rebuilds += 1
 
@@ -220,7 +221,16 @@ class Simulation:
             self.dt, self.gravity, (0.5 * self.skin) ** 2, self.state, self._x_ref, self.contacts,
             self.walls, self.wall_rows, self._part_ratio, self.force, self.torque, self._scratch,
             self.step_count, self._t_offset, self.damping, threads, self._resume,
-            self.tangential, self.fracture, self.fracture_normals, self._fracture_limit())
+            self.tangential, self.fracture, self.fracture_normals, self._fracture_limit(),
+            *self._fracture_planes())
+
+    def _fracture_planes(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every fractured stone's plane normal (n, 3; 0: intact) and the strengths (n,), for the
+        kernel's per-step opening and closing of the planes; empty without fracture."""
+        if self.fracture is None:
+            return np.zeros((0, 3)), np.zeros(0)
+        return (np.ascontiguousarray(self.fracture_state.normal, dtype=float),
+                np.ascontiguousarray(self.state.strength, dtype=float))
 
     def _fracture_limit(self) -> np.ndarray:
         """sigma_F (x fracture_recheck) of every stone that may still fracture, inf for the
