@@ -878,8 +878,8 @@ tension drops to zero in one step. The default now lets the film stretch into a 
 −h_s < h ≤ 0 its Prony branches go on relaxing at u = 0 and the force fades linearly with the
 stretch, F = (1 + h/h_s) F_LR, h_s = `film_stretch` × t (default t, a PLACEHOLDER); the JKR break
 still applies. Below: one pair contact pressed to h = 0.8 t in 10 ms, held 20 ms, then pulled
-apart to −1.5 t in 5 ms (steps of 10 µs), with both rules; the work column is ∫F dh done on the
-contact along h ≤ 0, taken from the separating bodies.
+apart to −1.5 t in 5 ms (steps of 10 µs), with both rules; the work is ∫F dh done on the contact
+from the last step before the surfaces part, taken from the separating bodies.
 """),
     code("""
 from dem_asphalt.contacts import simulate_contact
@@ -896,7 +896,7 @@ for stretch, label in ((0.0, "D4: reset at h = 0 (film_stretch = 0)"), (1.0, "D1
     jump = np.abs(np.diff(res.normal_force[opening])).max()
     work = res.work[-1] - res.work[k - 1]
     print(f"{label}: F at the last h > 0 {res.normal_force[k - 1] * 1e3:.3g} mN, largest one-step change "
-          f"{jump * 1e3:.3g} mN, work along h <= 0 {work * 1e9:.3g} nJ")
+          f"{jump * 1e3:.3g} mN, work from that step on {work * 1e9:.3g} nJ")
 ax.axvline(0.0, color="0.5", lw=0.8)
 ax.set_xlabel("film overlap h / t (opening: right to left)"); ax.set_ylabel("normal force [mN]")
 ax.set_title("A bonded binder contact pulled apart")
@@ -908,9 +908,15 @@ With the reset the tension at h = 0 vanishes in one step; the neck carries it on
 to zero by h = −t, so the largest change per step is the path's own rate, and the separating
 bodies pay the neck's work (a test pulls a bonded pair apart in the engine and finds the kinetic
 energy lost equal to that work). A neck can outlast the Verlet skin: the engine keeps a pair whose
-rows are live in its list at every rebuild. On the quick gyratory runs the neck changed the
-air-void change over five gyrations by less than the spread between seeds (README: the numbers of
-this build's runs).
+rows are live in its list at every rebuild.
+
+On the quick gyratory test (300 stones, five gyrations, three seeds 2019/7/11, the same settled
+gas each) the neck is not a detail: after the ramp the sample is 1.5 %-points looser (45.4 against
+43.9 % air voids, looser in all three), over the five gyrations it compacts by 5.6 instead of 5.0
+%-points (mixed signs between seeds: +0.2, −0.8, −1.2), the median F/R0² at the last gyration is
+14 % lower (in all three), and the largest F/R0² falls from 42–102 MPa to 14–30 MPa: the reset's
+one-step drop of the tension had acted as an impulse on the stones. Three seeds are not an
+ensemble; benchmarks/gyratory_levers.py measured the levers with the reset rule.
 """),
 ]
 
