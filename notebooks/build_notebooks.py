@@ -1034,7 +1034,7 @@ viz.air_voids_figure({f"{g} {t:.0f} °C": (r.gyration, r.air_voids) for (g, t), 
 For each gradation the 130 °C sample ends the 1 s ramp looser (its stiffer binder resists the
 load) and loses its voids more slowly in the first gyrations — the paper's trend. How large the
 gap is varies from sample to sample at this size (a few hundred stones are a handful of stone
-chains): `tests/test_scenes.py` averages two seeds
+chains): `tests/test_scenes.py` averages four seeds
 per temperature. No stone fractures in these short runs. The contact forces at the last gyration
 (cumulative distribution of F/R0s², R0s the stone radius of the contact — the quantity that
 Eq (8) compares with the Weibull strength):
