@@ -1,8 +1,9 @@
 """Stone fracture inside a run (§6.2, §6.3): every ``fracture_every`` steps the engine asks the
 law for each contact's stone force (``law.fracture_terms``), fractures the stones whose stone
-contacts exceed sigma_F R0s^2 (Eq 8) and have a fracture direction, and opens or closes the planes
-of fractured stones. The kernel then applies psi = max(cos^p theta, psi_min) to the contacts of a
-stone whose plane is open (``frac_normal`` non-zero)."""
+contacts exceed sigma_F R0s^2 (Eq 8) and have a fracture direction, and sets each new plane's
+first state; the kernel stops a call at the step a stone reaches that state, opens and closes the
+planes of fractured stones at every step, and applies psi = max(cos^p theta, psi_min) to the
+contacts of a stone whose plane is open (``frac_normal`` non-zero)."""
 
 from __future__ import annotations
 
