@@ -54,3 +54,34 @@ def test_a_binder_gas_settles_into_the_box():
     s = sim.state
     assert s.x[:, 2].max() < 0.8 * height                              # it fell and packed
     assert np.all(s.x[:, 2] > 0) and np.all((s.x[:, :2] > 0) & (s.x[:, :2] < 0.03))
+
+
+def test_settling_waits_for_a_stone_still_falling_under_mass_scaling():
+    """The weight is not mass-scaled (D12): with S = 1e4 a free stone falls at (1 - d) g / S
+    (local damping d), so a stone released 20 mm above a resting one lands only after
+    t = sqrt(2 x 20 mm / ((1 - d) g / S)) ~ 7 s, while the energy test alone passes at once
+    (its kinetic energy is ~1e-9 of the threshold's scale). The kinematic landing time is the
+    reference: settling must not end before it, and it ends with the stone resting on the other
+    (centre 2r above it to 1 % of r: Hertz overlap under its own weight is ~1e-5 r)."""
+    from dem_asphalt.contacts.hertz_mindlin import HertzMindlin
+
+    r, gap, s_mass, damping = 2e-3, 20e-3, 1e4, 0.2
+    x0 = np.array([[5e-3, 5e-3, r], [5e-3, 5e-3, 3 * r + gap]])
+    law = HertzMindlin(youngs_modulus=1e8, restitution=0.1)
+    st = ParticleState(x0.copy(), np.full(2, r), density=2650, mass_scaling=s_mass)
+    sim = Simulation(st, law, dt=2e-4, walls=open_box(0.01), skin=1e-3)
+    g = 9.81
+    t_land = math.sqrt(2 * gap / ((1 - damping) * g / s_mass))
+    res = settle(sim, threshold=1e-6, damping=damping, max_floating=0.0, check_every=250,
+                 max_steps=200_000, progress=False)
+    assert res.settled and res.floating == 0
+    assert res.time >= t_land
+    assert sim.state.x[1, 2] - sim.state.x[0, 2] == pytest.approx(2 * r, abs=0.01 * r)
+    # with one particle allowed to float, the energy test decides: it ends long before landing
+    sim2 = Simulation(ParticleState(x0.copy(), np.full(2, r), density=2650, mass_scaling=s_mass), law, dt=2e-4,
+                      walls=open_box(0.01), skin=1e-3)
+    early = settle(sim2, threshold=1e-6, damping=damping, max_floating=0.5, check_every=250,
+                   max_steps=200_000, progress=False)
+    assert early.settled and early.floating == 1 and early.time < 0.2 * t_land
+    with pytest.raises(ValueError, match="max_floating"):
+        settle(sim2, max_floating=1.5, progress=False)

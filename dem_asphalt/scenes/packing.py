@@ -81,6 +81,19 @@ def random_gas(radii, width: float, depth: float | None = None, *, packing_fract
     return x - shift, height
 
 
+def floating_particles(sim) -> int:
+    """How many particles touch nothing: no list pair and no wall with overlap h > 0."""
+    n = sim.state.n
+    touching = np.zeros(n, dtype=bool)
+    if sim.pairs.shape[0]:
+        hit = sim.pair_overlaps() > 0.0
+        touching[sim.pairs[hit, 0]] = True
+        touching[sim.pairs[hit, 1]] = True
+    if sim.walls.point.shape[0]:
+        touching |= np.any(sim.wall_overlaps() > 0.0, axis=1)
+    return int(n - np.count_nonzero(touching))
+
+
 @dataclass
 class SettleResult:
     steps: int
@@ -88,19 +101,32 @@ class SettleResult:
     kinetic_energy: float
     threshold: float
     settled: bool
+    floating: int = 0        # particles touching nothing at the last check
 
 
 def settle(sim, *, threshold: float = 1e-6, damping: float = 0.2, check_every: int = 1000,
            max_steps: int = 2_000_000, max_mean_speed: float | None = None,
-           progress: bool = True) -> SettleResult:
-    """Run ``sim`` with local damping until E_kin < threshold * sum m g z (z above the floor) and,
-    if ``max_mean_speed`` [m/s] is given, the mean particle speed is below it too (a sample with a
-    viscoelastic binder still creeps under its own weight when its kinetic energy is tiny).
+           max_floating: float = 0.01, progress: bool = True) -> SettleResult:
+    """Run ``sim`` with local damping until E_kin < threshold * sum m g z (z above the floor),
+    at most max(1, floor(max_floating n)) of the n particles touch no neighbour and no wall
+    (h > 0; none with max_floating = 0), and, if ``max_mean_speed`` [m/s] is
+    given, the mean particle speed is below it too (a sample with a viscoelastic binder still
+    creeps under its own weight when its kinetic energy is tiny).
+
+    The contact condition is there because the weight is not mass-scaled (D12): under mass
+    scaling S a free particle falls at g / S, so the last stones of a tall gas are still raining
+    down slowly when the kinetic energy of the whole sample is already far below its threshold
+    (seen: 2000 stones in the 100 mm mould, the highest stone 27 mm above the 99th percentile of
+    the bed when the energy test alone passed). A few small stones caged in the pores of the
+    skeleton (the smallest fall slowest under graded scaling, D21) may touch nothing for a long
+    time: 1 % of 300 stones is reached when the top of the bed has stopped moving (seen: the
+    99th percentile of the stone tops of the quick gyratory sample then stays within 0.05 mm).
 
     The criterion is applied only after the time a particle needs to fall from the top of the
     gas to the floor, slowed by the damping: sqrt(2 z_max / ((1 - damping) g)) (a gas released
     at rest has no kinetic energy at the start)."""
     threshold = v.positive("threshold", threshold)
+    v.in_range("max_floating", max_floating, 0.0, 1.0)
     if max_mean_speed is not None:
         v.positive("max_mean_speed", max_mean_speed)
     sim.damping = v.in_range("damping", damping, 0.0, 1.0, hi_open=True)
@@ -111,6 +137,7 @@ def settle(sim, *, threshold: float = 1e-6, damping: float = 0.2, check_every: i
     from ..progress import progress_bar
 
     bar = progress_bar(None, "settling", enabled=progress)      # no total: it waits for E_kin
+    floating_allowed = max(1, int(max_floating * s.n)) if max_floating > 0 else 0
     steps = 0
     t_fall = math.sqrt(2.0 * float(s.x[:, 2].max()) / ((1.0 - sim.damping) * g))
     min_steps = int(math.ceil(t_fall / sim.dt))
@@ -122,10 +149,12 @@ def settle(sim, *, threshold: float = 1e-6, damping: float = 0.2, check_every: i
             kin = 0.5 * float(np.sum(s.mass * np.sum(s.v**2, axis=1)))   # true masses
             scale = float(np.sum(s.mass * g * s.x[:, 2]))
             slow = max_mean_speed is None or float(np.mean(np.linalg.norm(s.v, axis=1))) < max_mean_speed
-            bar.set_postfix_str(f"E_kin = {kin / (threshold * scale):.3g} x its threshold")
-            if steps >= min_steps and kin < threshold * scale and slow:
-                return SettleResult(steps, sim.time, kin, threshold * scale, True)
-        return SettleResult(steps, sim.time, kin, threshold * scale, False)
+            floating = floating_particles(sim)
+            bar.set_postfix_str(f"E_kin = {kin / (threshold * scale):.3g} x its threshold, "
+                                f"{floating} touching nothing")
+            if steps >= min_steps and kin < threshold * scale and slow and floating <= floating_allowed:
+                return SettleResult(steps, sim.time, kin, threshold * scale, True, floating)
+        return SettleResult(steps, sim.time, kin, threshold * scale, False, floating)
     finally:
         sim.damping = 0.0
         bar.close()

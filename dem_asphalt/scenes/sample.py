@@ -214,7 +214,8 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
     t_settle = time.perf_counter() - t_settle
     if not res.settled:
         raise RuntimeError(f"the sample did not settle in {res.steps} steps (E_kin = "
-                           f"{res.kinetic_energy:.3g} J > {res.threshold:.3g} J)")
+                           f"{res.kinetic_energy:.3g} J > {res.threshold:.3g} J, or {res.floating} "
+                           "particles touching nothing)")
     params = {"seed": seed, "n_stones": int(n_stones), "temperature_c": temperature_c,
               "mix": {"gradation": mix.gradation.name, "binder_content": mix.binder_content,
                       "cutoff_m": mix.cutoff, "binder_density": mix.binder_density},
@@ -229,7 +230,8 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
               "gas_height_m": gas_height, "settle_threshold": settle_threshold,
               "settle_damping": settle_damping, "settle_max_mean_speed": settle_speed,
               "dt": dt, "dt_stiffness_limit": limit["stiffness"], "dt_rayleigh": limit.get("rayleigh"),
-              "settle": {"steps": res.steps, "time_s": res.time, "settled": res.settled},
+              "settle": {"steps": res.steps, "time_s": res.time, "settled": res.settled,
+                         "floating": res.floating},
               "timings": {"prepare_s": time.perf_counter() - t_prepare - t_settle, "settle_s": t_settle}}
     return Sample(sim, radii, film, law, params, res, list(range(len(walls), len(all_walls))),
                   sim.state.x.copy(), materials)
