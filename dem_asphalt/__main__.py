@@ -4,7 +4,10 @@ Scenes: ``gyratory`` (the main job: a gyratory compaction from the mix design to
 gyration), ``cft`` (compaction flow test), ``creep`` (constant load), each ``--size quick`` or
 ``paper``; ``contact`` (one binder-film contact through load-hold-unload-pull histories). Every
 run writes a results folder (default ./results/<scene>-<timestamp>/) with parameters.json, CSV
-time series and PNG plots (the scenes also VTK snapshots), and prints a summary table.
+time series and PNG plots (the scenes also VTK snapshots and frames.npz), and prints a summary
+table. ``animate DIR`` turns a gyratory or cft results folder into animation.gif (and .mp4 with
+ffmpeg); ``explore`` serves the explorers as a Voilà app on 127.0.0.1; ``reproduce`` runs the
+paper's study.
 """
 
 from __future__ import annotations
@@ -54,6 +57,13 @@ def build_parser() -> argparse.ArgumentParser:
                     help="worker processes of the local cluster (default: the number of cores)")
     pr.add_argument("--stones", type=int, default=None, help="stones of every run (default: by size)")
     pr.add_argument("--seed", type=int, default=2019, help="seed of every run")
+    pe = sub.add_parser("explore", help="the explorers (contact laws, Weibull, mix design) as a Voilà app")
+    pe.add_argument("--port", type=int, default=None, help="port on 127.0.0.1 (default: a free one)")
+    pe.add_argument("--no-browser", action="store_true", help="do not open a browser")
+    pa = sub.add_parser("animate", help="a GIF (and an MP4 with ffmpeg) of a gyratory or cft results folder")
+    pa.add_argument("folder", type=Path, help="a results folder with frames.npz")
+    pa.add_argument("--fps", type=float, default=10.0, help="frames per second (default: 10)")
+    pa.add_argument("--no-mp4", action="store_true", help="only the GIF, even when ffmpeg is present")
     return p
 
 
@@ -65,6 +75,17 @@ def main(argv=None) -> int:
     try:
         if args.scene == "reproduce":
             return _reproduce(args)
+        if args.scene == "explore":
+            from .app import serve
+
+            return serve(args.port, open_browser=not args.no_browser)
+        if args.scene == "animate":
+            from .frames import write_animation
+
+            t0 = time.perf_counter()
+            files = write_animation(args.folder, fps=args.fps, mp4=False if args.no_mp4 else None)
+            print(f"wrote {', '.join(str(f) for f in files)} in {time.perf_counter() - t0:.1f} s")
+            return 0
         return _run(args, argv)
     except ValueError as err:
         print(f"{parser.prog} {args.scene}: error: {err}", file=sys.stderr)

@@ -15,6 +15,9 @@ py.install_sources(
   'progress.py',
   'cli_scenes.py',
   'study.py',
+  'frames.py',
+  'app.py',
+  'explore.ipynb',
   subdir: 'dem_asphalt')
 
 # Contact laws: each is a module in contacts/ (its parameters, its NumPy reference and the

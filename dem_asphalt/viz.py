@@ -7,6 +7,8 @@ registers a PNG formatter for Figure when it is imported there).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator, NullFormatter
@@ -16,7 +18,7 @@ __all__ = ["relaxation_modulus_figure", "ramp_figure", "contact_history_figure",
            "mass_vs_number_figure", "film_thickness_figure", "weibull_figure", "strengths_figure",
            "compression_figure", "air_voids_figure", "force_distribution_figure",
            "cft_figure", "creep_figure", "overlap_creep_figure", "sample_figure",
-           "lever_ensemble_figure"]
+           "lever_ensemble_figure", "law_comparison_figure", "mix_figure", "animation_frame_figure"]
 
 
 def _show_figures_in_ipython() -> None:
@@ -221,13 +223,19 @@ def film_thickness_figure(series: dict, *, xlabel="binder content [mass-% of mix
     return fig
 
 
-def weibull_figure(strength, radii=(1e-3, 2e-3, 4e-3, 8e-3)) -> Figure:
+def weibull_figure(strength, radii=(1e-3, 2e-3, 4e-3, 8e-3), *, mark=None) -> Figure:
     """Failure probability against stress for several stone radii, and the size effect of the
-    median strength (∝ r^{-3/m})."""
+    median strength (∝ r^{-3/m}). ``mark``: (stress [Pa], radius [m]) drawn as a point on its
+    curve (the explorer's stone under a force)."""
     fig, (a1, a2) = _fig(2)
     s = np.logspace(6, 10, 400)
     for k, r in enumerate(radii):
         a1.semilogx(s / 1e6, strength.failure_probability(s, r), color=f"C{k}", label=f"r = {r * 1e3:g} mm")
+    if mark is not None:
+        sm, rm = mark
+        pf = float(strength.failure_probability(sm, rm))
+        a1.semilogx([sm / 1e6], [pf], "o", color="k", ms=7, mfc="none",
+                    label=f"σ = {sm / 1e6:.3g} MPa: P_f = {pf:.3g}")
     a1.set_xlabel("stress σ_F [MPa]")
     a1.set_ylabel("failure probability P_f")
     a1.set_title(f"Weibull: σ0 = {strength.sigma0 / 1e6:.4g} MPa, m = {strength.modulus:.3g}")
@@ -431,4 +439,107 @@ def lever_ensemble_figure(runs: dict, reference: str, floor_pair: tuple[str, str
         ax.set_ylabel(f"minus {reference} [%-points]")
         ax.set_title(title, fontsize=10)
         ax.legend(fontsize=7, loc="best")
+    return fig
+
+
+def law_comparison_figure(times, approach, results: dict, film_thickness: float) -> Figure:
+    """One prescribed approach history (top, [mm]) and each law's normal force under it, one
+    panel a law side by side (bottom): label -> ContactResult."""
+    k = len(results)
+    fig = Figure(figsize=(3.6 * k + 0.6, 5.2), layout="constrained")
+    axd = fig.subplot_mosaic([["h"] * k, [f"f{i}" for i in range(k)]], height_ratios=[1, 1.6])
+    ah = axd["h"]
+    ah.plot(times, np.asarray(approach) * 1e3, color="k")
+    ah.axhline(2e3 * film_thickness, color="grey", ls="--", lw=0.8)
+    ah.annotate("2t: the stones touch", (times[0], 2e3 * film_thickness), xytext=(2, 3),
+                textcoords="offset points", color="grey", fontsize=8, va="bottom")
+    ah.set_ylabel("approach δ [mm]")
+    ah.set_title("the drawn history: load at the rate, hold, unload past first contact", fontsize=9)
+    for i, (label, r) in enumerate(results.items()):
+        ax = axd[f"f{i}"]
+        ax.plot(r.times, r.normal_force, color=f"C{i}")
+        ax.axhline(0.0, color="k", lw=0.5)
+        ax.set_title(label, fontsize=9)
+        ax.set_xlabel("time [s]")
+        if i == 0:
+            ax.set_ylabel("normal force [N]")
+    return fig
+
+
+def mix_figure(gradation, cutoff: float, stone_radii) -> Figure:
+    """The sieve curve with the fines cut-off (below it: the binder phase), and the sampled
+    stones' diameters."""
+    fig, (a1, a2) = _fig(2, width=4.4, height=3.4)
+    d = np.asarray(gradation.sieve_sizes) * 1e3
+    a1.semilogx(d, gradation.passing, "o-", ms=3, color="C0")
+    a1.axvspan(d[0], cutoff * 1e3, color="C1", alpha=0.15)
+    a1.axvline(cutoff * 1e3, color="C1", lw=1)
+    a1.text(cutoff * 1e3, 95, " cut-off", color="C1", fontsize=8, va="top")
+    a1.text(d[0], 50, " fines +\n binder", color="C1", fontsize=8)
+    a1.set_xlabel("sieve size [mm]")
+    a1.set_ylabel("passing [%]")
+    a1.set_title(gradation.name + (" (PLACEHOLDER)" if gradation.placeholder else ""), fontsize=9)
+    dia = 2e3 * np.asarray(stone_radii)
+    a2.hist(dia, bins=np.geomspace(dia.min(), dia.max() * 1.0001, 20), color="C0", alpha=0.8)
+    a2.set_xscale("log")
+    ticks = [q for q in (1, 2, 4, 8, 16, 32) if dia.min() / 1.5 <= q <= dia.max() * 1.5]
+    a2.set_xticks(ticks, [f"{q:g}" for q in ticks])
+    a2.xaxis.set_minor_formatter(NullFormatter())
+    a2.set_xlabel("stone diameter [mm]")
+    a2.set_ylabel("stones")
+    a2.set_title(f"{dia.size} stones drawn", fontsize=9)
+    return fig
+
+
+def animation_frame_figure(frame: dict, *, vmax: float, title: str = "",
+                           clabel: str = "largest contact force F/R0s² [MPa]") -> Figure:
+    """One frame of a results folder's animation: a side view (x-z) of the stones whose centres
+    lie in the slab |y - y_centre| < slab_half_width, coloured by ``frame["color"]`` (fractured
+    stones drawn with a thick red edge), the walls of ``frame["walls"]`` (a plane wall: its
+    trace in the x-z plane; a strip: a grey block). Keys: x, radius, color, fractured, walls,
+    x_range, z_range, y_centre, slab_half_width (SI)."""
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Circle, Rectangle
+
+    x = np.asarray(frame["x"]) * 1e3
+    r = np.asarray(frame["radius"]) * 1e3
+    keep = np.abs(x[:, 1] - frame["y_centre"] * 1e3) < frame["slab_half_width"] * 1e3
+    fig, (ax,) = _fig(1, width=5.4, height=4.2)
+    order = np.flatnonzero(keep)[np.argsort(x[keep, 1])]
+    patches = [Circle((x[k, 0], x[k, 2]), r[k]) for k in order]
+    coll = PatchCollection(patches, cmap="inferno_r", edgecolor="0.3", linewidth=0.2)
+    coll.set_array(np.asarray(frame["color"], dtype=float)[order])
+    coll.set_clim(0.0, vmax)
+    frac = np.asarray(frame.get("fractured", np.zeros(x.shape[0], bool)), dtype=bool)[order]
+    coll.set_edgecolor(np.where(frac[:, None], [[0.85, 0.0, 0.0, 1.0]], [[0.3, 0.3, 0.3, 1.0]]))
+    coll.set_linewidth(np.where(frac, 1.6, 0.2))
+    ax.add_collection(coll)
+    x_lo, x_hi = frame["x_range"][0] * 1e3, frame["x_range"][1] * 1e3
+    for wall in frame.get("walls", []):
+        if wall["kind"] == "plane":
+            p, n = np.asarray(wall["point"]) * 1e3, np.asarray(wall["normal"])
+            xs = np.array([x_lo, x_hi])
+            ax.plot(xs, p[2] - n[0] * (xs - p[0]) / n[2], color="C0", lw=2.5)
+            tilt = math.hypot(n[0], n[1])
+            if tilt > 0:      # a tilted plate: where it leans, seen from above
+                ins = ax.inset_axes([0.74, 0.80, 0.18, 0.18])
+                ins.add_patch(Circle((0, 0), 1.0, fill=False, color="0.4"))
+                ins.annotate("", xy=(-n[0] / tilt, -n[1] / tilt), xytext=(0, 0),
+                             arrowprops={"arrowstyle": "->", "color": "C0", "lw": 1.5})
+                ins.set_xlim(-1.2, 1.2)
+                ins.set_ylim(-1.2, 1.2)
+                ins.set_aspect("equal")
+                ins.axis("off")
+                ins.set_title(f"tilt {math.degrees(math.asin(tilt)):.1f}°", fontsize=7)
+        elif wall["kind"] == "strip":
+            lo, hi, z = (q * 1e3 for q in (wall["x0"], wall["x1"], wall["z"]))
+            ax.add_patch(Rectangle((lo, z), hi - lo, 0.15 * (x_hi - x_lo), color="0.5"))
+    z_top = frame["z_range"][1] * 1e3
+    ax.set_xlim(x_lo, x_hi)
+    ax.set_ylim(frame["z_range"][0] * 1e3, z_top)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("z [mm]")
+    ax.set_title(title, fontsize=9)
+    fig.colorbar(coll, ax=ax, label=clabel, shrink=0.8)
     return fig

@@ -44,3 +44,30 @@ def test_a_figure_shows_as_a_picture_in_a_kernel_without_matplotlib_inline():
     viz._show_figures_in_ipython()
     data, _ = shell.display_formatter.format(viz.weibull_figure(WeibullStrength()))
     assert "image/png" in data and data["image/png"][:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_every_explorer_starts_at_a_value_its_slider_can_hold():
+    """A slider snaps its value to min + k step in the browser: a default off that grid (the
+    paper's sigma0 = 386.5 MPa on a 10 MPa grid, seen) would be changed without a word."""
+    pytest.importorskip("ipywidgets")
+    import math
+
+    import ipywidgets as w
+
+    def sliders(box):
+        for c in getattr(box, "children", ()):
+            if isinstance(c, w.FloatLogSlider):
+                yield c, math.log(c.value, c.base)
+            elif isinstance(c, (w.FloatSlider, w.IntSlider)):
+                yield c, c.value
+            else:
+                yield from sliders(c)
+
+    found = 0
+    for make in (widgets.contact_explorer, widgets.weibull_explorer, widgets.mix_explorer,
+                 widgets.lee_radok_explorer):
+        for s, value in sliders(make()):
+            k = (value - s.min) / s.step
+            assert abs(k - round(k)) < 1e-9, (s.description, s.value, s.min, s.step)
+            found += 1
+    assert found >= 15

@@ -61,13 +61,16 @@ class CFTResult:
     checks: dict
     sample: Sample = field(repr=False)
     wall_time: float = 0.0
+    frames: object = field(default=None, repr=False)     # frames.FrameRecorder of the run
 
     def save(self, out_dir, extra: dict | None = None):
-        """parameters.json, cft.csv, pressure_uplift.png, settled.vtk, final.vtk, sample.png; returns the
-        folder."""
+        """parameters.json, cft.csv, pressure_uplift.png, settled.vtk, final.vtk, sample.png,
+        frames.npz (for ``animate``); returns the folder."""
         from .. import io, viz
 
         out = save_common(self, out_dir, "cft", extra)
+        if self.frames is not None:
+            self.frames.save(out / "frames.npz")
         io.write_csv(out / "cft.csv", {"time_s": self.time, "displacement_m": self.displacement,
                                        "pressure_pa": self.pressure, "uplift_m": self.uplift})
         label = LAW_LABELS.get(self.parameters.get("law"), self.parameters.get("law"))
@@ -158,6 +161,16 @@ class CompactionFlowTest:
         chunk = max(1, int(round(1e-4 / (self.speed * sim.dt))))     # a record every 0.1 mm
         rec = {"time": [0.0], "displacement": [0.0], "pressure": [0.0], "uplift": [0.0]}
         t0 = sim.time
+        from ..frames import FrameRecorder
+
+        z_top = z_strip + 0.2 * self.length
+        frames = FrameRecorder(
+            sim, ticks=-(-steps // chunk),
+            walls=lambda: [{"kind": "strip", "x0": 0.0, "x1": self.strip_length,
+                            "z": float(sim.wall_position(k)[2])}],
+            geometry={"scene": "cft", "x_range": [0.0, self.length], "z_range": [0.0, z_top],
+                      "y_centre": 0.5 * self.width, "slab_half_width": 0.25 * self.width})
+        frames.take("start")
         bar = progress_bar(steps, "cft", enabled=progress)
         left = steps
         while left > 0:
@@ -165,6 +178,7 @@ class CompactionFlowTest:
             sim.advance(n)
             left -= n
             bar.update(n)
+            frames.tick(f"strip down {1e3 * (z_strip - float(sim.wall_position(k)[2])):.1f} mm")
             rec["time"].append(sim.time - t0)
             rec["displacement"].append(z_strip - float(sim.wall_position(k)[2]))
             f = float(sim.wall_force(k)[2])
@@ -187,4 +201,4 @@ class CompactionFlowTest:
                   "travel_placeholder": self.size == "paper", "strip_start_height_m": z_strip,
                   "inertial_target": self.inertial_target, **smp.parameters, "timings": timings}
         return CFTResult(out["time"], out["displacement"], out["pressure"], out["uplift"], params,
-                         checks, smp, time.perf_counter() - t_start)
+                         checks, smp, time.perf_counter() - t_start, frames)

@@ -64,6 +64,7 @@ class GyratoryResult:
     checks: dict
     sample: Sample = field(repr=False)
     wall_time: float = 0.0
+    frames: object = field(default=None, repr=False)     # frames.FrameRecorder of the run
 
     @property
     def air_void_change(self) -> np.ndarray:
@@ -73,10 +74,13 @@ class GyratoryResult:
     def save(self, out_dir, extra: dict | None = None):
         """Write the results folder: parameters.json, gyratory.csv (gyration, air_voids, ...),
         timeseries.csv, contact_forces_gyrationNNN.csv, air_voids.png, contact_forces.png,
-        settled.vtk, final.vtk, sample.png. Returns the folder (a Path)."""
+        settled.vtk, final.vtk, sample.png, frames.npz (for ``animate``). Returns the folder (a
+        Path)."""
         from .. import io, viz
 
         out = save_common(self, out_dir, "gyratory", extra)
+        if self.frames is not None:
+            self.frames.save(out / "frames.npz")
         io.write_csv(out / "gyratory.csv", {"gyration": self.gyration, "air_voids": self.air_voids,
                                             "air_void_change": self.air_void_change,
                                             "height_m": self.height, "fractured_stones": self.fractured})
@@ -213,12 +217,24 @@ class GyratoryCompaction:
         total = ramp_steps + self.gyrations * per_gyr
         series = {"time": [], "height": [], "pressure": [], "applied_pressure": []}
         vm = smp.material_volume
+        from ..frames import FrameRecorder
+
+        ticks = -(-ramp_steps // chunk) + self.gyrations * -(-per_gyr // chunk)
+        z_top = float(sim.wall_position(k)[2]) + 0.5 * self.diameter * math.tan(self.tilt) + 2e-3
+        frames = FrameRecorder(
+            sim, ticks=ticks, walls=lambda: [{"kind": "plane", "point": sim.wall_position(k).tolist(),
+                                              "normal": sim.wall_normal(k).tolist()}],
+            geometry={"scene": "gyratory", "x_range": [-0.5 * self.diameter, 0.5 * self.diameter],
+                      "z_range": [0.0, z_top], "y_centre": 0.0, "slab_half_width": 0.25 * self.diameter})
+        phase = {"label": "ramp"}
+        frames.take("start")
 
         def record(applied):
             series["time"].append(sim.time)
             series["height"].append(float(sim.wall_position(k)[2]))
             series["pressure"].append(float(sim.wall_force(k)[2]) / area)
             series["applied_pressure"].append(applied)
+            frames.tick(phase["label"])
 
         def voids():
             return cylinder_air_voids(vm, self.diameter, float(sim.wall_position(k)[2]))
@@ -237,6 +253,7 @@ class GyratoryCompaction:
         forces = {0: normalised_contact_forces(sim)} if 0 in self.force_gyrations else {}
         ke_ratio = []
         for g in range(1, self.gyrations + 1):
+            phase["label"] = f"gyration {g}"
             clock = time.perf_counter()
             advance_in_chunks(sim, per_gyr, chunk, bar, lambda: record(self.pressure))
             timings["gyrations_s"].append(time.perf_counter() - clock)
@@ -265,7 +282,7 @@ class GyratoryCompaction:
                   "plate_mass_placeholder": True, "steps_per_gyration": per_gyr,
                   "inertial_target": self.inertial_target, **smp.parameters, "timings": timings}
         return GyratoryResult(np.asarray(gyr), np.asarray(va), np.asarray(height), np.asarray(frac),
-                              ser, forces, params, checks, smp, time.perf_counter() - t_start)
+                              ser, forces, params, checks, smp, time.perf_counter() - t_start, frames)
 
 
 def place_plate(smp: Sample, diameter: float, tilt: float) -> None:

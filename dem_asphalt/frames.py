@@ -1,0 +1,134 @@
+"""Snapshots of a scene's run for its animation (``python -m dem_asphalt animate DIR``).
+
+A scene takes a frame every so many of its record intervals (at most ``limit`` frames a run):
+the positions (float32), each stone's largest normalised contact force
+
+    f_i = max over the compressive contacts c of i of F_c / R0s,c^2   [Pa]   (D15's measure)
+
+its fracture count, the time, a label (phase, gyration) and the walls to draw (a plate: point and
+normal; the CFT strip: its x extent and height). ``save_frames`` writes them to ``frames.npz`` in
+the results folder, ``load_frames`` reads them back, ``write_animation`` renders them with
+``viz.animation_frame_figure`` into a GIF (Pillow) and, when ffmpeg is on the PATH, an MP4.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["FrameRecorder", "particle_force_levels", "load_frames", "write_animation"]
+
+
+def particle_force_levels(sim) -> np.ndarray:
+    """f_i = max_c F_c / R0s,c^2 [Pa] over the compressive pair contacts of each particle (0 for
+    a particle without one)."""
+    f = sim.pair_normal_forces()
+    rs = sim.state.stone_radius
+    i, j = sim.pairs[:, 0], sim.pairs[:, 1]
+    level = np.where(f > 0.0, f / (rs[i] * rs[j] / (rs[i] + rs[j])) ** 2, 0.0)
+    out = np.zeros(sim.state.n)
+    np.maximum.at(out, i, level)
+    np.maximum.at(out, j, level)
+    return out
+
+
+class FrameRecorder:
+    """Collects frames: ``tick(label)`` once per record interval of the scene takes a frame every
+    ``every`` ticks; ``walls()`` returns the walls to draw at that instant (list of dicts)."""
+
+    def __init__(self, sim, *, ticks: int, walls, limit: int = 120, geometry: dict):
+        if int(limit) < 2:
+            raise ValueError(f"limit = {limit!r} is outside the valid range: integers >= 2")
+        self.sim, self.walls, self.geometry = sim, walls, dict(geometry)
+        self.every = max(1, math.ceil(int(ticks) / (int(limit) - 1)))
+        self.count = 0
+        self.frames = []
+
+    def take(self, label: str) -> None:
+        sim = self.sim
+        self.frames.append({"x": sim.state.x.astype(np.float32), "color": particle_force_levels(sim),
+                            "fractured": sim.fracture_state.count.copy(), "time": sim.time,
+                            "label": label, "walls": self.walls()})
+
+    def tick(self, label: str) -> None:
+        self.count += 1
+        if self.count % self.every == 0:
+            self.take(label)
+
+    def save(self, path) -> None:
+        """frames.npz: x (frames, n, 3) float32, color (frames, n) [Pa], fractured (frames, n),
+        time (frames,), radius (n,), and a JSON record of the labels, walls and geometry."""
+        if not self.frames:
+            return
+        meta = {"labels": [f["label"] for f in self.frames], "walls": [f["walls"] for f in self.frames],
+                "geometry": self.geometry}
+        np.savez_compressed(path, x=np.stack([f["x"] for f in self.frames]),
+                            color=np.stack([f["color"] for f in self.frames]).astype(np.float32),
+                            fractured=np.stack([f["fractured"] for f in self.frames]).astype(np.int16),
+                            time=np.array([f["time"] for f in self.frames]),
+                            radius=self.sim.state.radius.copy(), meta=np.array(json.dumps(meta)))
+
+
+def load_frames(folder) -> dict:
+    """The frames of a results folder: the arrays of frames.npz and its ``meta`` record."""
+    path = Path(folder) / "frames.npz"
+    if not path.is_file():
+        raise ValueError(f"folder = {str(folder)!r} holds no frames.npz (valid: a results folder of "
+                         "gyratory or cft from this version)")
+    with np.load(path) as z:
+        out = {k: z[k] for k in ("x", "color", "fractured", "time", "radius")}
+        out["meta"] = json.loads(str(z["meta"]))
+    return out
+
+
+def write_animation(folder, *, fps: float = 10.0, mp4: bool | None = None) -> list[Path]:
+    """Render a results folder's frames into ``animation.gif`` (and ``animation.mp4`` when ffmpeg
+    is on the PATH, or mp4=True, which then requires it). Colour: each stone's largest
+    F/R0s^2 on one scale for the whole run (0 to the 99th percentile over all frames); stones
+    that fractured have a red edge. Returns the files written."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from PIL import Image
+
+    from .viz import animation_frame_figure
+
+    folder = Path(folder)
+    fr = load_frames(folder)
+    if not math.isfinite(fps) or fps <= 0:
+        raise ValueError(f"fps = {fps!r} is outside the valid range (0, inf)")
+    use_mp4 = shutil.which("ffmpeg") is not None if mp4 is None else bool(mp4)
+    if use_mp4 and shutil.which("ffmpeg") is None:
+        raise ValueError("mp4 = True needs ffmpeg on the PATH (apt-get install -y ffmpeg)")
+    geo = fr["meta"]["geometry"]
+    positive = fr["color"][fr["color"] > 0]
+    vmax = float(np.percentile(positive, 99)) / 1e6 if positive.size else 1.0
+    images = []
+    for k in range(fr["x"].shape[0]):
+        frame = {"x": fr["x"][k], "radius": fr["radius"], "color": fr["color"][k] / 1e6,
+                 "fractured": fr["fractured"][k] > 0, "walls": fr["meta"]["walls"][k], **geo}
+        title = (f"{geo.get('scene', '')}  t = {fr['time'][k] - fr['time'][0]:.2f} s  "
+                 f"{fr['meta']['labels'][k]}  fractured: {int(np.count_nonzero(fr['fractured'][k]))}")
+        fig = animation_frame_figure(frame, vmax=vmax, title=title)
+        canvas = FigureCanvasAgg(fig)
+        canvas.draw()
+        images.append(Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3].copy()))
+    written = []
+    gif = folder / "animation.gif"
+    images[0].save(gif, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0,
+                   optimize=False)
+    written.append(gif)
+    if use_mp4:
+        mp4_path = folder / "animation.mp4"
+        with tempfile.TemporaryDirectory() as tmp:
+            for k, im in enumerate(images):
+                im.save(Path(tmp) / f"f{k:05d}.png")
+            subprocess.run(["ffmpeg", "-y", "-loglevel", "error", "-framerate", f"{fps:g}", "-i",
+                            str(Path(tmp) / "f%05d.png"), "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                            "-pix_fmt", "yuv420p", str(mp4_path)], check=True)
+        written.append(mp4_path)
+    return written
