@@ -13,7 +13,6 @@ import hashlib
 import re
 import shutil
 import subprocess
-import sys
 import time
 import urllib.request
 from pathlib import Path

@@ -78,8 +78,8 @@ def test_settling_waits_for_a_stone_still_falling_under_mass_scaling():
     assert res.time >= t_land
     assert sim.state.x[1, 2] - sim.state.x[0, 2] == pytest.approx(2 * r, abs=0.01 * r)
     # with one particle allowed to float, the energy test decides: it ends long before landing
-    sim2 = Simulation(ParticleState(x0.copy(), np.full(2, r), density=2650, mass_scaling=s_mass), law, dt=2e-4,
-                      walls=open_box(0.01), skin=1e-3)
+    st2 = ParticleState(x0.copy(), np.full(2, r), density=2650, mass_scaling=s_mass)
+    sim2 = Simulation(st2, law, dt=2e-4, walls=open_box(0.01), skin=1e-3)
     early = settle(sim2, threshold=1e-6, damping=damping, max_floating=0.5, check_every=250,
                    max_steps=200_000, progress=False)
     assert early.settled and early.floating == 1 and early.time < 0.2 * t_land

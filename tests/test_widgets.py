@@ -71,3 +71,37 @@ def test_every_explorer_starts_at_a_value_its_slider_can_hold():
             assert abs(k - round(k)) < 1e-9, (s.description, s.value, s.min, s.step)
             found += 1
     assert found >= 15
+
+
+def test_the_contact_explorers_hertz_mindlin_peak_is_hertz_by_hand():
+    """Bare granite stones (r = 4 mm) pressed to delta - 2t = 0.1 x 2t: F = 4/3 E* sqrt(R*) d^1.5,
+    E* = E / (2 (1 - nu^2)), R* = r/2 (the history's peak is a sample point)."""
+    from dem_asphalt.materials import Stone
+
+    times, delta, res = widgets.contact_case("Hertz–Mindlin", peak_over_2t=1.1, film_thickness_mm=0.5)
+    s = Stone()
+    d = 0.1 * 1e-3
+    f = 4 / 3 * s.youngs_modulus / (2 * (1 - s.poisson_ratio**2)) * (2e-3) ** 0.5 * d**1.5
+    assert widgets.contact_numbers(res)["peak"] == pytest.approx(f, rel=1e-9)
+    # below first stone contact the bare stones carry nothing
+    assert widgets.contact_numbers(widgets.contact_case("Hertz–Mindlin", peak_over_2t=0.9)[2])["peak"] == 0.0
+
+
+def test_the_weibull_and_mix_explorers_numbers_by_hand():
+    import math
+
+    q = widgets.weibull_case(386.5, 3.87, 4.0, 2000.0)
+    sigma = 2000 / 2e-3**2
+    assert q["stress"] == pytest.approx(sigma, rel=1e-12)
+    assert q["p_f"] == pytest.approx(1 - math.exp(-((sigma / 386.5e6) ** 3.87) * 4e-3**3 / 244e-9), rel=1e-12)
+    m = widgets.mix_case("SMA11", 2.0, 6.0, 1.2, 65.0)
+    mix = m["mix"]
+    v_stones = 4 / 3 * math.pi * float((m["radii"] ** 3).sum())
+    # the stones' mass is the coarse share of the aggregate in 1.2 kg of mix (the last stone kept)
+    target = 1.2 * 0.94 * (1 - mix.fines_fraction) / mix.stone.density
+    assert target <= v_stones < target + 4 / 3 * math.pi * m["radii"].max() ** 3
+    shells = 4 / 3 * math.pi * float(((m["radii"] + m["film_thickness"]) ** 3).sum())
+    va = 1 - shells / (math.pi / 4 * 0.1**2 * 0.065)
+    assert m["air_voids"] == pytest.approx(va, rel=1e-12)
+    with pytest.raises(ValueError, match="law"):
+        widgets.contact_case("Maxwell")
