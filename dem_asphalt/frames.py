@@ -39,14 +39,16 @@ def particle_force_levels(sim) -> np.ndarray:
 
 
 class FrameRecorder:
-    """Collects frames: ``tick(label)`` once per record interval of the scene takes a frame every
-    ``every`` ticks; ``walls()`` returns the walls to draw at that instant (list of dicts)."""
+    """Collects frames: ``take("start")``, then ``tick(label)`` once per record interval of the
+    scene (``ticks`` of them in the run) takes a frame every ``every`` ticks, and ``finish(label)``
+    the last; ``walls()`` returns the walls to draw at that instant (list of dicts)."""
 
     def __init__(self, sim, *, ticks: int, walls, limit: int = 120, geometry: dict):
-        if int(limit) < 2:
-            raise ValueError(f"limit = {limit!r} is outside the valid range: integers >= 2")
         self.sim, self.walls, self.geometry = sim, walls, dict(geometry)
-        self.every = max(1, math.ceil(int(ticks) / (int(limit) - 1)))
+        if int(limit) < 3:
+            raise ValueError(f"limit = {limit!r} is outside the valid range: integers >= 3")
+        # the start, one every ``every`` ticks, and the end: at most ``limit`` frames
+        self.every = max(1, math.ceil(int(ticks) / (int(limit) - 2)))
         self.count = 0
         self.frames = []
 
@@ -59,6 +61,11 @@ class FrameRecorder:
     def tick(self, label: str) -> None:
         self.count += 1
         if self.count % self.every == 0:
+            self.take(label)
+
+    def finish(self, label: str) -> None:
+        """The run's end: a last frame unless the last tick took one."""
+        if self.count % self.every != 0 or not self.frames:
             self.take(label)
 
     def save(self, path) -> None:
@@ -87,11 +94,11 @@ def load_frames(folder) -> dict:
     return out
 
 
-def write_animation(folder, *, fps: float = 10.0, mp4: bool | None = None) -> list[Path]:
-    """Render a results folder's frames into ``animation.gif`` (and ``animation.mp4`` when ffmpeg
-    is on the PATH, or mp4=True, which then requires it). Colour: each stone's largest
-    F/R0s^2 on one scale for the whole run (0 to the 99th percentile over all frames); stones
-    that fractured have a red edge. Returns the files written."""
+def write_animation(folder, *, fps: float = 10.0, mp4: bool | None = None, every: int = 1) -> list[Path]:
+    """Render a results folder's frames (every ``every``-th, and the last) into ``animation.gif``
+    (and ``animation.mp4`` when ffmpeg is on the PATH, or mp4=True, which then requires it).
+    Colour: each stone's largest F/R0s^2 on one scale for the whole run (0 to the 99th
+    percentile over all frames); stones that fractured have a red edge. Returns the files written."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from PIL import Image
 
@@ -101,6 +108,8 @@ def write_animation(folder, *, fps: float = 10.0, mp4: bool | None = None) -> li
     fr = load_frames(folder)
     if not math.isfinite(fps) or fps <= 0:
         raise ValueError(f"fps = {fps!r} is outside the valid range (0, inf)")
+    if isinstance(every, bool) or int(every) != every or every < 1:
+        raise ValueError(f"every = {every!r} is outside the valid range: integers >= 1")
     use_mp4 = shutil.which("ffmpeg") is not None if mp4 is None else bool(mp4)
     if use_mp4 and shutil.which("ffmpeg") is None:
         raise ValueError("mp4 = True needs ffmpeg on the PATH (apt-get install -y ffmpeg)")
@@ -108,7 +117,8 @@ def write_animation(folder, *, fps: float = 10.0, mp4: bool | None = None) -> li
     positive = fr["color"][fr["color"] > 0]
     vmax = float(np.percentile(positive, 99)) / 1e6 if positive.size else 1.0
     images = []
-    for k in range(fr["x"].shape[0]):
+    count = fr["x"].shape[0]
+    for k in sorted(set(range(0, count, int(every))) | {count - 1}):
         frame = {"x": fr["x"][k], "radius": fr["radius"], "color": fr["color"][k] / 1e6,
                  "fractured": fr["fractured"][k] > 0, "walls": fr["meta"]["walls"][k], **geo}
         title = (f"{geo.get('scene', '')}  t = {fr['time'][k] - fr['time'][0]:.2f} s  "

@@ -55,6 +55,19 @@ history $h(t)$.
 """),
     code(SETUP),
     md("""
+## 0. Try it first
+
+The explorer of the app (`python -m dem_asphalt explore`): two stones of radius 4 mm whose films
+just touch; their centres approach along the drawn history, and each law answers in its own panel
+— the binder film of this notebook, the Burgers law most asphalt DEM uses (PLACEHOLDER constants)
+and bare Hertz–Mindlin stones (which touch only at δ = 2t). Move the rate: the binder film's peak
+grows with it, Hertz does not care. The sections below build each piece.
+"""),
+    code("""
+from dem_asphalt.widgets import contact_explorer
+contact_explorer()
+"""),
+    md("""
 ## 1. The relaxation modulus and its Prony terms
 
 The paper multiplies the $\\alpha_i$ by the binder volume fraction $\\varphi_b$ of the binder phase
@@ -458,6 +471,18 @@ from dem_asphalt.mix import Gradation, sample_stone_radii
 weibull = WeibullStrength()
 """),
     md("""
+## 0. Try it first
+
+The Weibull explorer of the app (`python -m dem_asphalt explore`): the failure probability of a
+stone against stress for a few radii, and of your stone (radius r) under a force F that you type,
+pressed against an equal stone (R0s = r/2, Eq 8). A force outside its range is refused on the
+control. The sections below take Eq 7 and Eq 8 apart.
+"""),
+    code("""
+from dem_asphalt.widgets import weibull_explorer
+weibull_explorer()
+"""),
+    md("""
 ## 1. The Weibull law and its size effect
 
 Bigger stones are weaker: the chance of containing a critical flaw grows with the volume, so the
@@ -526,11 +551,8 @@ viz.compression_figure(crush, 4e-3, 4e-3, 0.5e-3, intact=unbreakable)
 A stone compressed from all sides (hydrostatic confinement) has no direction without compression
 and does not fracture at any load until one opens (tested in `tests/test_fracture.py`).
 
-## 5. Explore the Weibull parameters
-"""),
-    code("""
-from dem_asphalt.widgets import weibull_explorer
-weibull_explorer()
+The explorer at the top of this notebook lets you move σ0, m and the radius and see where a
+stone under a given force sits on its curve.
 """),
 ]
 
@@ -969,9 +991,9 @@ viz.cft_figure({f"{100 * b:.0f} % binder": (r.displacement, r.pressure, r.uplift
 """),
     md("""
 Both samples first **compress** — the free surface goes down, not up — as the paper's simulation
-does in the first millimetres. In this run the 4 % mix is the stiffer one (the pressure printed
-above), the paper's direction (more binder, a more compliant response) — but one quick run cannot
-show that trend: under a 20 × 40 mm strip sit only a handful of stones, and whether one of them
+does in the first millimetres. In the run stored in this notebook the 6 % mix came out the stiffer
+one (the pressures printed above), against the paper's direction (more binder, a more compliant
+response) — but one quick run cannot show that trend either way: under a 20 × 40 mm strip sit only a handful of stones, and whether one of them
 reaches stone contact with the strip decides the
 pressure. Which mix comes out stiffer changes with the seed at this size; the trend needs the
 larger box of the slow test `test_more_binder_gives_a_more_compliant_cft_and_less_uplift` or the
@@ -984,6 +1006,20 @@ fig = viz.sample_figure(st.x, st.radius, color=st.x[:, 2] * 1e3, clabel="z [mm]"
 z_strip = (r6.parameters["strip_start_height_m"] - r6.displacement[-1]) * 1e3
 fig.axes[0].plot([0, r6.parameters["strip_length_m"] * 1e3], [z_strip, z_strip], "r-", lw=3)
 fig
+"""),
+    md("""
+The whole test as a film: the stones in a slab through the middle of the box, coloured by each
+stone's largest contact force F/R0s² (one colour scale for the run), the strip in grey. The same
+picture comes from the command line for any results folder: `python -m dem_asphalt animate DIR`.
+"""),
+    code("""
+import tempfile
+from IPython.display import Image
+from dem_asphalt.frames import write_animation
+
+folder = r6.save(tempfile.mkdtemp(prefix="cft-"))
+gif = write_animation(folder, every=2, mp4=False)[0]
+Image(filename=gif)
 """),
     md("""
 ## The full-size test
@@ -1050,6 +1086,21 @@ f = r.force_distributions[3]
 print(f"SMA11 150 °C, gyration 3: {f.size} compressive contacts, median F/R0s^2 {np.median(f) / 1e6:.2f} MPa, "
       f"max {f[-1] / 1e6:.1f} MPa; the weakest of the {r.sample.sim.state.n} stones has "
       f"sigma_F = {r.sample.sim.strength.min() / 1e6:.0f} MPa (Eq 7)")
+"""),
+    md("""
+The SMA11 run at 150 °C as a film: the stones in a slab through the mould's axis, coloured by each
+stone's largest contact force F/R0s² (one colour scale for the run; a fractured stone would be
+edged red), the plate in blue and, top right, the direction it leans as the tilt turns. The
+command line makes the same for any results folder: `python -m dem_asphalt animate DIR`.
+"""),
+    code("""
+import tempfile
+from IPython.display import Image
+from dem_asphalt.frames import write_animation
+
+folder = r.save(tempfile.mkdtemp(prefix="gyratory-"))
+gif = write_animation(folder, every=2, mp4=False)[0]
+Image(filename=gif)
 """),
     md("""
 ## The full-size run and its cost

@@ -38,7 +38,9 @@ def test_the_recorder_keeps_to_its_frame_budget_and_its_files_read_back(tmp_path
     rec.take("start")
     for k in range(550):
         rec.tick(f"tick {k}")          # distinct titles: a GIF writer merges identical frames
-    assert 100 <= len(rec.frames) <= 120                   # one every ceil(550 / 119) = 5 ticks, + start
+    rec.finish("end")
+    # the start, one every ceil(550 / 118) = 5 ticks (the 550th among them), no extra end frame
+    assert len(rec.frames) == 1 + 110 and rec.frames[-1]["label"] == "tick 549"
     rec.save(tmp_path / "frames.npz")
     fr = load_frames(tmp_path)
     assert fr["x"].shape == (len(rec.frames), 3, 3) and fr["x"].dtype == np.float32
@@ -49,7 +51,7 @@ def test_the_recorder_keeps_to_its_frame_budget_and_its_files_read_back(tmp_path
     with Image.open(files[0]) as im:
         assert im.format == "GIF" and im.n_frames == len(rec.frames)
     with pytest.raises(ValueError, match="limit"):
-        FrameRecorder(sim, ticks=10, limit=1, walls=list, geometry={})
+        FrameRecorder(sim, ticks=10, limit=2, walls=list, geometry={})
 
 
 def test_animate_refuses_a_folder_without_frames_and_a_bad_rate(tmp_path):

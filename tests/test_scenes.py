@@ -80,6 +80,16 @@ def test_a_result_saves_its_folder(gyr150, tmp_path):
     np.testing.assert_allclose(back.gyratory["air_voids"], gyr150.air_voids, rtol=1e-9)
     np.testing.assert_allclose(back.timeseries["pressure"], gyr150.series["pressure"], rtol=1e-9)
     np.testing.assert_allclose(back.final["x"], gyr150.sample.sim.state.x, rtol=1e-8, atol=1e-12)
+    # the frames for ``animate``: the first at the start, the last at the end of the run; the
+    # plate in the frames is where the run left it
+    from dem_asphalt.frames import load_frames
+
+    fr = load_frames(out)
+    assert 50 <= fr["x"].shape[0] <= 120 and fr["meta"]["labels"][0] == "start"
+    assert fr["meta"]["labels"][-1] == "gyration 3"
+    np.testing.assert_allclose(fr["x"][-1], gyr150.sample.sim.state.x, rtol=1e-6, atol=1e-9)   # float32
+    plate = fr["meta"]["walls"][-1][0]
+    assert plate["point"][2] == pytest.approx(gyr150.height[-1], rel=1e-12)
 
 
 def test_colder_binder_compacts_more_slowly(gyr150):

@@ -185,6 +185,7 @@ class CompactionFlowTest:
             rec["pressure"].append(f / self.strip_area)
             rec["uplift"].append(top_surface(st.x[:, 2], st.radius) - top0)
         bar.close()
+        frames.finish(f"strip down {1e3 * (z_strip - float(sim.wall_position(k)[2])):.1f} mm")
         timings["travel_s"] = time.perf_counter() - clock
         out = {key: np.asarray(val) for key, val in rec.items()}
         lo = np.array([0.0, 0.0, 0.0])

@@ -267,6 +267,7 @@ class GyratoryCompaction:
             if g in self.force_gyrations:
                 forces[g] = normalised_contact_forces(sim)
         bar.close()
+        frames.finish(phase["label"])
         ser = {key: np.asarray(val) for key, val in series.items()}
         gyrating = ser["time"] > t0 + self.ramp_time + 0.1 / self.speed
         p_dev = ser["pressure"][gyrating] / self.pressure - 1.0
