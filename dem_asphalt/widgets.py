@@ -153,6 +153,8 @@ def contact_explorer():
     gamma = w.FloatSlider(value=50.0, min=0.0, max=1000.0, step=5.0, description="γ [J/m²]")
     peak = w.FloatSlider(value=0.9, min=0.3, max=1.3, step=0.05, description="peak δ / 2t", style=style)
     readout = _readout("contact-readout")
+    for c in (temperature, rate, hold, film, phi, gamma, peak):
+        c.continuous_update = False          # three simulations a change: recompute on release
 
     def make(law_name, temperature_c, rate_v, hold_v, film_v, phi_v, gamma_v, peak_v):
         names = CONTACT_LAWS if law_name == "all three" else (law_name,)

@@ -10,6 +10,7 @@ Screenshots of the page and of each explorer go to tests/output/browser/ (look a
 from __future__ import annotations
 
 import hashlib
+import json
 import re
 import shutil
 import subprocess
@@ -85,9 +86,18 @@ def _picture(pg, css) -> str:
     return hashlib.sha256(pg.locator(css).screenshot()).hexdigest()
 
 
-def _changed(pg, css, before):
+TIMES = {}
+
+
+def _changed(pg, css, before, what=None):
+    """Wait for the text of ``css`` to change; records how long the page took (a number for
+    tests/output/browser/response_times.json, not a timed test)."""
+    t0 = time.perf_counter()
     pg.wait_for_function("([c, o]) => document.querySelector(c).innerText !== o", arg=[css, before],
                          timeout=60_000)
+    if what:
+        TIMES[what] = round(time.perf_counter() - t0, 3)
+        (OUT / "response_times.json").write_text(json.dumps(TIMES, indent=1))
     pg.wait_for_timeout(1500)        # the new PNG lands after the text
 
 
@@ -97,9 +107,8 @@ def test_the_contact_explorer_follows_its_rate_slider_and_law_dropdown(page):
     readout = ".contact-readout"
     before, pic0 = page.locator(readout).inner_text(), _picture(page, ".contact-output")
     page.locator(".contact-rate .noUi-handle").first.click()
-    for _ in range(4):                           # four steps of 0.25 decades: 1 -> 10 mm/s
-        page.keyboard.press("ArrowRight")
-    _changed(page, readout, before)
+    page.keyboard.press("ArrowRight")           # one step of 0.25 decades: 1 -> 10^0.25 mm/s
+    _changed(page, readout, before, "contact: rate slider, three laws")
     text = page.locator(readout).inner_text()
     assert _picture(page, ".contact-output") != pic0
     page.locator(".contact-output").screenshot(path=str(OUT / "contact_explorer.png"))
@@ -107,7 +116,7 @@ def test_the_contact_explorer_follows_its_rate_slider_and_law_dropdown(page):
     assert len(lines) == 3
     for name, line in zip(CONTACT_LAWS, lines, strict=True):
         assert line.startswith(name)
-        q = contact_numbers(contact_case(name, rate_mm_per_s=10.0)[2])
+        q = contact_numbers(contact_case(name, rate_mm_per_s=10**0.25)[2])
         peak, least, dissipated = _values(line.split(":", 1)[1])
         # the page prints 4 significant digits
         assert peak == pytest.approx(q["peak"], rel=6e-4, abs=1e-12)
@@ -116,7 +125,7 @@ def test_the_contact_explorer_follows_its_rate_slider_and_law_dropdown(page):
     # one law alone: one line, one panel
     before = text
     page.locator(".contact-law select").select_option("Burgers")
-    _changed(page, readout, before)
+    _changed(page, readout, before, "contact: law dropdown, Burgers alone")
     one = page.locator(readout).inner_text()
     assert one.startswith("Burgers") and len(one.splitlines()) == 1
 
@@ -131,7 +140,7 @@ def test_the_mix_explorer_follows_its_gradation_dropdown(page):
     readout = ".mix-readout"
     before, pic0 = page.locator(readout).inner_text(), _picture(page, ".mix-output")
     page.locator(".mix-gradation select").select_option("AC11")
-    _changed(page, readout, before)
+    _changed(page, readout, before, "mix: gradation dropdown")
     assert _picture(page, ".mix-output") != pic0
     page.locator(".mix-output").screenshot(path=str(OUT / "mix_explorer.png"))
     stones, t_mm, phi_b, voids = _values(page.locator(readout).inner_text())[:4]
@@ -155,7 +164,7 @@ def test_the_weibull_explorer_takes_a_typed_force_and_refuses_a_bad_one(page):
     before = page.locator(readout).inner_text()
     box.fill("2000")
     box.press("Enter")
-    _changed(page, readout, before)
+    _changed(page, readout, before, "weibull: typed force")
     text = page.locator(readout).inner_text()
     found = re.search(rf"stress F/R0s² = ({NUMBER}) MPa, median strength ({NUMBER}) MPa, failure "
                       rf"probability ({NUMBER})", text)
