@@ -8,7 +8,9 @@ the positions (float32), each stone's largest normalised contact force
 its fracture count, the time, a label (phase, gyration) and the walls to draw (a plate: point and
 normal; the CFT strip: its x extent and height). ``save_frames`` writes them to ``frames.npz`` in
 the results folder, ``load_frames`` reads them back, ``write_animation`` renders them with
-``viz.animation_frame_figure`` into a GIF (Pillow) and, when ffmpeg is on the PATH, an MP4.
+``viz.animation_frame_figure`` into a GIF (Pillow) and, when ffmpeg is on the PATH, an MP4;
+``write_vtk_series`` into a ParaView time series (vtk/series.pvd: particles, contact forces as
+lines, walls as polygons).
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["FrameRecorder", "particle_force_levels", "load_frames", "write_animation"]
+__all__ = ["FrameRecorder", "particle_force_levels", "load_frames", "write_animation", "write_vtk_series"]
 
 
 def particle_force_levels(sim) -> np.ndarray:
@@ -54,9 +56,13 @@ class FrameRecorder:
 
     def take(self, label: str) -> None:
         sim = self.sim
+        f = sim.pair_normal_forces()
+        touching = f > 0.0
         self.frames.append({"x": sim.state.x.astype(np.float32), "color": particle_force_levels(sim),
                             "fractured": sim.fracture_state.count.copy(), "time": sim.time,
-                            "label": label, "walls": self.walls()})
+                            "label": label, "walls": self.walls(),
+                            "pairs": sim.pairs[touching].astype(np.int32),
+                            "pair_force": f[touching].astype(np.float32)})
 
     def tick(self, label: str) -> None:
         self.count += 1
@@ -70,7 +76,9 @@ class FrameRecorder:
 
     def save(self, path) -> None:
         """frames.npz: x (frames, n, 3) float32, color (frames, n) [Pa], fractured (frames, n),
-        time (frames,), radius (n,), and a JSON record of the labels, walls and geometry."""
+        time (frames,), radius (n,), stone_radius (n,), the compressive contacts of all frames
+        (pairs (k, 2), pair_force (k,) [N], frame k's rows pair_start[k]:pair_start[k + 1]), and a
+        JSON record of the labels, walls and geometry."""
         if not self.frames:
             return
         meta = {"labels": [f["label"] for f in self.frames], "walls": [f["walls"] for f in self.frames],
@@ -79,7 +87,12 @@ class FrameRecorder:
                             color=np.stack([f["color"] for f in self.frames]).astype(np.float32),
                             fractured=np.stack([f["fractured"] for f in self.frames]).astype(np.int16),
                             time=np.array([f["time"] for f in self.frames]),
-                            radius=self.sim.state.radius.copy(), meta=np.array(json.dumps(meta)))
+                            radius=self.sim.state.radius.copy(),
+                            stone_radius=self.sim.state.stone_radius.copy(),
+                            pairs=np.concatenate([f["pairs"] for f in self.frames]).reshape(-1, 2),
+                            pair_force=np.concatenate([f["pair_force"] for f in self.frames]),
+                            pair_start=np.cumsum([0] + [f["pairs"].shape[0] for f in self.frames]),
+                            meta=np.array(json.dumps(meta)))
 
 
 def load_frames(folder) -> dict:
@@ -89,7 +102,8 @@ def load_frames(folder) -> dict:
         raise ValueError(f"folder = {str(folder)!r} holds no frames.npz (valid: a results folder of "
                          "gyratory or cft from this version)")
     with np.load(path) as z:
-        out = {k: z[k] for k in ("x", "color", "fractured", "time", "radius")}
+        out = {k: z[k] for k in ("x", "color", "fractured", "time", "radius", "stone_radius", "pairs",
+                                 "pair_force", "pair_start")}
         out["meta"] = json.loads(str(z["meta"]))
     return out
 
@@ -142,3 +156,59 @@ def write_animation(folder, *, fps: float = 10.0, mp4: bool | None = None, every
                             "-pix_fmt", "yuv420p", str(mp4_path)], check=True)
         written.append(mp4_path)
     return written
+
+
+def _wall_polygon(wall: dict, geometry: dict) -> np.ndarray:
+    """The corners (4, 3) [m] of a wall as drawn in the VTK series: a plane wall as the square of
+    the container's x range centred on its point, in its plane; the CFT strip as its rectangle."""
+    lo, hi = geometry["x_range"]
+    if wall["kind"] == "strip":
+        y0 = geometry["y_centre"] - 2 * geometry["slab_half_width"]
+        y1 = geometry["y_centre"] + 2 * geometry["slab_half_width"]
+        z = wall["z"]
+        return np.array([[wall["x0"], y0, z], [wall["x1"], y0, z], [wall["x1"], y1, z], [wall["x0"], y1, z]])
+    p, n = np.asarray(wall["point"], float), np.asarray(wall["normal"], float)
+    n = n / np.linalg.norm(n)
+    e1 = np.cross(n, [0.0, 1.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(n, e1)
+    h = 0.5 * (hi - lo)
+    return np.array([p + h * (a * e1 + b * e2) for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
+
+
+def write_vtk_series(folder) -> Path:
+    """Write a results folder's frames as a ParaView time series: vtk/particles_NNNN.vtp (points
+    with radius, stone_radius, force_level [Pa], fractured), vtk/contacts_NNNN.vtp (a line between
+    the centres of every compressive contact, cell data normal_force [N]), vtk/walls_NNNN.vtp (the
+    moving walls as polygons), and vtk/series.pvd tying them to the frames' times. Returns the
+    .pvd path (open it in ParaView; Glyph the particles by ``radius``)."""
+    from .io import write_vtp
+
+    folder = Path(folder)
+    fr = load_frames(folder)
+    out = folder / "vtk"
+    out.mkdir(exist_ok=True)
+    entries = []
+    geo = fr["meta"]["geometry"]
+    for k in range(fr["x"].shape[0]):
+        x = fr["x"][k].astype(float)
+        a, b = fr["pair_start"][k], fr["pair_start"][k + 1]
+        files = {
+            "particles": write_vtp(out / f"particles_{k:04d}.vtp", x, point_data={
+                "radius": fr["radius"], "stone_radius": fr["stone_radius"],
+                "force_level": fr["color"][k], "fractured": fr["fractured"][k]}),
+            "contacts": write_vtp(out / f"contacts_{k:04d}.vtp", x, lines=fr["pairs"][a:b],
+                                  cell_data={"normal_force": fr["pair_force"][a:b]}),
+        }
+        walls = fr["meta"]["walls"][k]
+        if walls:
+            corners = np.concatenate([_wall_polygon(w, geo) for w in walls])
+            polys = np.arange(corners.shape[0]).reshape(-1, 4)
+            files["walls"] = write_vtp(out / f"walls_{k:04d}.vtp", corners, polys=polys)
+        for part, path in files.items():
+            entries.append(f'    <DataSet timestep="{fr["time"][k]:.9g}" group="{part}" part="'
+                           f'{list(files).index(part)}" file="{path.name}"/>')
+    pvd = out / "series.pvd"
+    pvd.write_text('<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n  <Collection>\n'
+                   + "\n".join(entries) + "\n  </Collection>\n</VTKFile>\n")
+    return pvd

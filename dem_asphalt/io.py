@@ -3,19 +3,23 @@
 
 VTK: the legacy ASCII format (POLYDATA, one vertex per particle) with point data ``radius``,
 ``stone_radius``, ``velocity`` and any extra per-particle fields; ParaView draws the spheres with
-its Glyph filter (scale by ``radius``).
+its Glyph filter (scale by ``radius``). ``write_vtp``: one XML PolyData file (binary arrays) with points,
+optional lines or polygons, point and cell data: the pieces of a time series
+(frames.write_vtk_series).
 """
 
 from __future__ import annotations
 
+import base64
 import csv
 import json
+import struct
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["write_parameters", "write_csv", "write_vtk", "read_csv", "read_vtk", "load_results",
-           "Results"]
+__all__ = ["write_parameters", "write_csv", "write_vtk", "write_vtp", "read_csv", "read_vtk",
+           "load_results", "Results"]
 
 
 def _plain(obj):
@@ -68,6 +72,47 @@ def write_vtk(path, x, radius, *, stone_radius=None, velocity=None, fields: dict
         lines += ["VECTORS velocity double"] + [f"{p[0]:.9g} {p[1]:.9g} {p[2]:.9g}"
                                                 for p in np.asarray(velocity, dtype=float)]
     Path(path).write_text("\n".join(lines) + "\n")
+
+
+def _data_array(name, values) -> str:
+    """A DataArray in VTK's inline binary format: base64 of a UInt32 byte count and the
+    little-endian values (Int32 for integers, Float64 otherwise)."""
+    a = np.asarray(values)
+    kind, dtype = ("Int32", "<i4") if np.issubdtype(a.dtype, np.integer) else ("Float64", "<f8")
+    comps = 1 if a.ndim == 1 else a.shape[1]
+    raw = np.ascontiguousarray(a, dtype=dtype).tobytes()
+    body = base64.b64encode(struct.pack("<I", len(raw)) + raw).decode("ascii")
+    return (f'<DataArray type="{kind}" Name="{name}" NumberOfComponents="{comps}" format="binary">'
+            f"{body}</DataArray>")
+
+
+def write_vtp(path, points, *, point_data: dict | None = None, lines=None, polys=None,
+              cell_data: dict | None = None) -> Path:
+    """One VTK XML PolyData file (inline binary arrays): points (n, 3) [m]; vertices for every
+    point unless ``lines`` (k, 2) or ``polys`` (k, c) index rows are given; point_data (n,) or
+    (n, 3) and cell_data (k,) arrays by name. Returns the path."""
+    pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    n = pts.shape[0]
+    cells = {"Verts": np.arange(n).reshape(-1, 1)} if lines is None and polys is None else {}
+    if lines is not None:
+        cells["Lines"] = np.asarray(lines, dtype=np.int64).reshape(-1, 2)
+    if polys is not None:
+        cells["Polys"] = np.asarray(polys, dtype=np.int64)
+    counts = {k: (c.shape[0] if c.size else 0) for k, c in cells.items()}
+    head = " ".join(f'NumberOf{k}="{counts.get(k, 0)}"' for k in ("Verts", "Lines", "Strips", "Polys"))
+    parts = ['<?xml version="1.0"?>', '<VTKFile type="PolyData" version="0.1" byte_order="LittleEndian">',
+             "<PolyData>", f'<Piece NumberOfPoints="{n}" {head}>',
+             "<Points>" + _data_array("Points", pts) + "</Points>"]
+    for tag, data in (("PointData", point_data), ("CellData", cell_data)):
+        if data:
+            parts.append(f"<{tag}>" + "".join(_data_array(k, v) for k, v in data.items()) + f"</{tag}>")
+    for kind, c in cells.items():
+        offsets = np.arange(1, c.shape[0] + 1) * (c.shape[1] if c.ndim == 2 else 1)
+        parts.append(f"<{kind}>" + _data_array("connectivity", c.astype(np.int32).ravel())
+                     + _data_array("offsets", offsets.astype(np.int32)) + f"</{kind}>")
+    parts += ["</Piece>", "</PolyData>", "</VTKFile>"]
+    Path(path).write_text("\n".join(parts) + "\n")
+    return Path(path)
 
 
 def read_csv(path) -> dict:

@@ -59,3 +59,55 @@ def test_animate_refuses_a_folder_without_frames_and_a_bad_rate(tmp_path):
         load_frames(tmp_path)
     with pytest.raises(ValueError, match="holds no frames.npz"):
         write_animation(tmp_path)
+
+
+def test_the_vtk_series_holds_every_frame_its_contacts_and_the_plate(tmp_path):
+    """Read back with an XML parser of its own (ElementTree), not with the writer's code: every
+    frame is in the .pvd at its time; a frame's particles, its compressive contact (the pressed
+    pair's Hertz force by hand) and the plate's four corners, which lie in the plate's plane."""
+    import base64
+    import struct
+    import xml.etree.ElementTree as ET
+
+    sim, delta, r, e, nu = _pressed_pair()
+    normal = np.array([0.01745, 0.0, -0.99985])
+    rec = FrameRecorder(sim, ticks=4, limit=10,
+                        walls=lambda: [{"kind": "plane", "point": [0, 0, 0.03], "normal": normal.tolist()}],
+                        geometry={"scene": "test", "x_range": [-0.01, 0.01], "z_range": [-0.005, 0.03],
+                                  "y_centre": 0.0, "slab_half_width": 0.005})
+    rec.take("start")
+    for k in range(4):
+        sim.advance(1)
+        rec.tick(f"tick {k}")
+    rec.save(tmp_path / "frames.npz")
+    from dem_asphalt.frames import write_vtk_series
+
+    pvd = write_vtk_series(tmp_path)
+    sets = ET.parse(pvd).getroot().findall(".//DataSet")
+    assert len(sets) == 3 * 5                                   # particles, contacts, walls a frame
+    times = sorted({float(d.get("timestep")) for d in sets})
+    np.testing.assert_allclose(times, [f["time"] for f in rec.frames], rtol=1e-9)
+
+    def decode(a):       # VTK inline binary: base64 of a UInt32 byte count, then the values
+        raw = base64.b64decode(a.text)
+        (nbytes,) = struct.unpack("<I", raw[:4])
+        assert a.get("format") == "binary" and nbytes == len(raw) - 4
+        return np.frombuffer(raw[4:], dtype={"Float64": "<f8", "Int32": "<i4"}[a.get("type")]).astype(float)
+
+    def arrays(file):
+        piece = ET.parse(tmp_path / "vtk" / file).getroot().find(".//Piece")
+        return piece, {a.get("Name"): decode(a) for a in piece.iter("DataArray")}
+
+    piece, a = arrays("particles_0000.vtp")
+    assert piece.get("NumberOfPoints") == "3" and piece.get("NumberOfVerts") == "3"
+    np.testing.assert_allclose(a["radius"], r)
+    piece, a = arrays("contacts_0000.vtp")
+    assert piece.get("NumberOfLines") == "1"
+    assert list(a["connectivity"]) == [0, 1]
+    f_hertz = 4 / 3 * e / (2 * (1 - nu**2)) * math.sqrt(r / 2) * delta**1.5
+    assert a["normal_force"][0] == pytest.approx(f_hertz, rel=1e-6)     # float32 storage
+    piece, a = arrays("walls_0000.vtp")
+    corners = a["Points"].reshape(-1, 3)
+    n = normal / np.linalg.norm(normal)
+    np.testing.assert_allclose((corners - [0, 0, 0.03]) @ n, 0.0, atol=1e-12)
+    assert piece.get("NumberOfPolys") == "1"

@@ -65,12 +65,15 @@ class CFTResult:
 
     def save(self, out_dir, extra: dict | None = None):
         """parameters.json, cft.csv, pressure_uplift.png, settled.vtk, final.vtk, sample.png,
-        frames.npz (for ``animate``); returns the folder."""
+        frames.npz (for ``animate``) and its ParaView series vtk/series.pvd; returns the folder."""
         from .. import io, viz
 
         out = save_common(self, out_dir, "cft", extra)
         if self.frames is not None:
+            from ..frames import write_vtk_series
+
             self.frames.save(out / "frames.npz")
+            write_vtk_series(out)
         io.write_csv(out / "cft.csv", {"time_s": self.time, "displacement_m": self.displacement,
                                        "pressure_pa": self.pressure, "uplift_m": self.uplift})
         label = LAW_LABELS.get(self.parameters.get("law"), self.parameters.get("law"))

@@ -74,13 +74,16 @@ class GyratoryResult:
     def save(self, out_dir, extra: dict | None = None):
         """Write the results folder: parameters.json, gyratory.csv (gyration, air_voids, ...),
         timeseries.csv, contact_forces_gyrationNNN.csv, air_voids.png, contact_forces.png,
-        settled.vtk, final.vtk, sample.png, frames.npz (for ``animate``). Returns the folder (a
-        Path)."""
+        settled.vtk, final.vtk, sample.png, frames.npz (for ``animate``) and its ParaView series
+        vtk/series.pvd. Returns the folder (a Path)."""
         from .. import io, viz
 
         out = save_common(self, out_dir, "gyratory", extra)
         if self.frames is not None:
+            from ..frames import write_vtk_series
+
             self.frames.save(out / "frames.npz")
+            write_vtk_series(out)
         io.write_csv(out / "gyratory.csv", {"gyration": self.gyration, "air_voids": self.air_voids,
                                             "air_void_change": self.air_void_change,
                                             "height_m": self.height, "fractured_stones": self.fractured})
