@@ -8,7 +8,7 @@ stopped), Verlet rebuilds, the periodic fracture checks, the rest (Python betwee
 recorders). The table gives each part's wall time and share and the kernel's particle-step rate
 in the test against the settled bed's: the per-step cost of the compressed, gyrating bed.
 
-    python benchmarks/gyratory_profile.py [--stones 2000] [--gyrations 1]
+    python benchmarks/gyratory_profile.py [--stones 2000] [--gyrations 1] [--threads N]
 """
 
 import argparse
@@ -27,9 +27,11 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--stones", type=int, default=2000)
     p.add_argument("--gyrations", type=int, default=1)
+    p.add_argument("--threads", type=int, default=None, help="fixed thread count (default: adaptive)")
     a = p.parse_args(argv)
     mix = MixDesign(Gradation.preset("SMA11"), 0.06, cutoff=2e-3)
-    scene = GyratoryCompaction(mix, 150, size="paper", n_stones=a.stones, gyrations=a.gyrations)
+    scene = GyratoryCompaction(mix, 150, size="paper", n_stones=a.stones, gyrations=a.gyrations,
+                               num_threads=a.threads)
     t0 = time.perf_counter()
     smp = scene.prepare(progress=False)
     t_prep = time.perf_counter() - t0
@@ -62,6 +64,14 @@ def main(argv=None):
         count["rebuilds"] += 1
 
     sim._rebuild = timed_rebuild
+    plan = sim.threads.plan
+
+    def counted_plan(steps):
+        threads, k = plan(steps)
+        count[f"steps planned on {threads} thread(s)"] += k
+        return threads, k
+
+    sim.threads.plan = counted_plan
     check = simmod.check_fracture
 
     def timed_check(s):
@@ -91,7 +101,9 @@ def main(argv=None):
               f"{count['rebuilds']} (one every "
               f"{count['kernel steps'] / max(1, count['rebuilds']):.0f} steps), fracture checks "
               f"{count['fracture checks']}; stops: "
-              + ", ".join(f"{k} x{v}" for k, v in sorted(count.items()) if k.startswith("stops")) + ".",
+              + ", ".join(f"{k} x{v}" for k, v in sorted(count.items()) if k.startswith("stops")) + "; "
+              + ", ".join(f"{k}: {v}" for k, v in sorted(count.items()) if k.startswith("steps planned"))
+              + f" (thread choice: {'fixed' if sim.threads.fixed else 'adaptive'}).",
               f"List pairs a particle: settled bed {bed.pairs.shape[0] / bed.state.n:.2f}, end of the test "
               f"{sim.pairs.shape[0] / sim.state.n:.2f}. Kernel rate: settled bed {bed_rate:.3g}, test "
               f"{test_rate:.3g} particle-steps/s ({bed_rate / test_rate:.2f}x the cost a step).",

@@ -111,3 +111,27 @@ def test_the_vtk_series_holds_every_frame_its_contacts_and_the_plate(tmp_path):
     n = normal / np.linalg.norm(normal)
     np.testing.assert_allclose((corners - [0, 0, 0.03]) @ n, 0.0, atol=1e-12)
     assert piece.get("NumberOfPolys") == "1"
+
+
+@pytest.mark.skipif(__import__("shutil").which("ffmpeg") is None,
+                    reason="ffmpeg is not installed (apt-get install -y ffmpeg); .ci/run installs it")
+def test_with_ffmpeg_the_animation_is_also_an_mp4_of_every_frame(tmp_path):
+    """ffprobe (ffmpeg's own reader) counts the MP4's frames: one a frame, none dropped."""
+    import shutil
+    import subprocess
+
+    sim, *_ = _pressed_pair()
+    rec = FrameRecorder(sim, ticks=6, limit=10, walls=list,
+                        geometry={"scene": "test", "x_range": [-0.01, 0.01], "z_range": [-0.005, 0.03],
+                                  "y_centre": 0.0, "slab_half_width": 0.005})
+    rec.take("start")
+    for k in range(6):
+        rec.tick(f"tick {k}")
+    rec.save(tmp_path / "frames.npz")
+    files = write_animation(tmp_path, fps=5)
+    assert [f.name for f in files] == ["animation.gif", "animation.mp4"]
+    if shutil.which("ffprobe"):
+        count = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0",
+                                "-show_entries", "stream=nb_read_frames", "-of", "csv=p=0", str(files[1])],
+                               capture_output=True, text=True, check=True).stdout.strip()
+        assert int(count) == len(rec.frames)
