@@ -110,7 +110,8 @@ def main(argv=None):
               f"Air voids {100 * res.air_voids[0]:.2f} % after the ramp, {100 * res.air_voids[-1]:.2f} % "
               "at the end."]
     rows.append(dict(part="kernel rate ratio bed/test", wall_s=bed_rate / test_rate, share=float("nan")))
-    _common.write("gyratory_profile", rows, "\n".join(lines))
+    _common.write("gyratory_profile" + ("" if a.threads is None else f"_threads{a.threads}"), rows,
+                  "\n".join(lines))
 
 
 if __name__ == "__main__":
