@@ -1481,12 +1481,13 @@ for name, rs in runs.items():
 
 Read the printed tables together (all from fixed seeds, so they repeat exactly):
 
-- **Time step.** Compare each run's deviation from the dt × ¼ run with the chaos floor. Here the
-  deviation halves with each halving of the step, and at the default it is about twice the chaos
-  floor and some twenty times below the sample-to-sample spread (the printed numbers; the creep
-  curve moves in steps: each is a stone chain giving way, and *when* it gives way is what a
-  nanometre per second changes): a finer step than the default buys a little that one sample can
-  barely see, at linear cost (each halving doubles the wall time). The engine's contact updates are second order in
+- **Time step.** Compare each run's deviation from the dt × ¼ run with the chaos floor. In the
+  stored run the three deviations (1.7, 1.3 and 2.3 %-points at dt × 2, 1 and ½) show no order
+  and sit at or just above the chaos floor (0.1–1.5 %-points), three to five times below the
+  sample-to-sample spread (the printed numbers; the creep curve moves in steps: each is a stone
+  chain giving way, and *when* it gives way is what a nanometre per second changes): on one sample
+  the step's error is hidden in the chaos, and a finer step than the default buys nothing this
+  sample can see, at linear cost (each halving doubles the wall time). The engine's contact updates are second order in
   dt (tests/test_engine_binder.py); an earlier version took the tangential stiffness at the
   end of each step, was first order, and moved the quick gyratory's voids after the ramp by
   1.4 %-points per halving of dt — a study like this one is how such a defect shows.
@@ -1495,9 +1496,9 @@ Read the printed tables together (all from fixed seeds, so they repeat exactly):
   paper's 5000) or more samples — the cost grows with N at a flat cost per particle-step
   (`benchmarks/engine_scaling.py`).
 - **Mass scaling.** A larger S is cheaper (√S fewer steps) but makes the test more dynamic (the
-  inertial number grows as √S). On this sample S / 4 moves the final strain by a few tenths of a
-  %-point and S × 4 by several %-points: the scene's S sits near the edge of what this test
-  tolerates, and one sample cannot say more: section 4 judges S on an ensemble of gyratory
+  inertial number grows as √S). On this sample S / 4 moves the final strain by −2.8 %-points and
+  S × 4 by +1.2 (the stored run; an earlier sample, settled by a looser criterion, had shown the
+  opposite sizes): beyond the chaos floor, but one sample cannot say which way S converges: section 4 judges S on an ensemble of gyratory
   samples; notebook 05 looks at a slow compression.
 - **The ensemble (section 4).** With uniform S the gyratory samples end the pressure ramp about
   1.8 %-points denser than at S/16 and then lose fewer voids over the gyrations (the change the
