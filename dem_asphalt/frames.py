@@ -27,10 +27,10 @@ import numpy as np
 __all__ = ["FrameRecorder", "particle_force_levels", "load_frames", "write_animation", "write_vtk_series"]
 
 
-def particle_force_levels(sim) -> np.ndarray:
+def particle_force_levels(sim, forces=None) -> np.ndarray:
     """f_i = max_c F_c / R0s,c^2 [Pa] over the compressive pair contacts of each particle (0 for
-    a particle without one)."""
-    f = sim.pair_normal_forces()
+    a particle without one); ``forces``: the list pairs' normal forces if already computed."""
+    f = sim.pair_normal_forces() if forces is None else forces
     rs = sim.state.stone_radius
     i, j = sim.pairs[:, 0], sim.pairs[:, 1]
     level = np.where(f > 0.0, f / (rs[i] * rs[j] / (rs[i] + rs[j])) ** 2, 0.0)
@@ -58,7 +58,7 @@ class FrameRecorder:
         sim = self.sim
         f = sim.pair_normal_forces()
         touching = f > 0.0
-        self.frames.append({"x": sim.state.x.astype(np.float32), "color": particle_force_levels(sim),
+        self.frames.append({"x": sim.state.x.astype(np.float32), "color": particle_force_levels(sim, f),
                             "fractured": sim.fracture_state.count.copy(), "time": sim.time,
                             "label": label, "walls": self.walls(),
                             "pairs": sim.pairs[touching].astype(np.int32),
