@@ -119,9 +119,9 @@ def settle(sim, *, threshold: float = 1e-6, damping: float = 0.2, check_every: i
     (seen: 2000 stones in the 100 mm mould, the highest stone 27 mm above the 99th percentile of
     the bed when the energy test alone passed). A few small stones caged in the pores of the
     skeleton (the smallest fall slowest under graded scaling, D21) may touch nothing for a long
-    time, so 1 % are let be (seen on the quick gyratory sample: 246 000 steps instead of the
-    energy test's 183 000, the 99th percentile of the stone tops 0.6 mm lower; waiting for the
-    last stone took 345 000 steps and lowered it 0.4 mm more).
+    time, so 1 % are let be (seen on the quick gyratory sample of 300 stones, 2 mm cut-off:
+    246 000 steps instead of the energy test's 183 000, the 99th percentile of the stone tops
+    0.6 mm lower; waiting for the last stone took 345 000 steps and lowered it 0.4 mm more).
 
     The criterion is applied only after the time a particle needs to fall from the top of the
     gas to the floor, slowed by the damping: sqrt(2 z_max / ((1 - damping) g)) (a gas released
