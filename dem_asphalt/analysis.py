@@ -15,7 +15,7 @@ import numpy as np
 
 from . import _validate as v
 
-__all__ = ["cylinder_air_voids", "top_surface", "normalised_contact_forces", "empirical_cdf"]
+__all__ = ["cylinder_air_voids", "top_surface", "pair_stone_r0", "normalised_contact_forces", "empirical_cdf"]
 
 
 def cylinder_air_voids(material_volume: float, diameter: float, height: float) -> float:
@@ -34,13 +34,18 @@ def top_surface(z, radius, k: int = 10) -> float:
     return float(np.mean(np.sort(top)[-int(k):]))
 
 
+def pair_stone_r0(sim) -> np.ndarray:
+    """R0s = r_i r_j / (r_i + r_j) [m] of every list pair, from the stone radii."""
+    rs = sim.state.stone_radius
+    i, j = sim.pairs[:, 0], sim.pairs[:, 1]
+    return rs[i] * rs[j] / (rs[i] + rs[j])
+
+
 def normalised_contact_forces(sim) -> np.ndarray:
     """F / R0s^2 [Pa] of every compressive particle-particle contact, ascending (the total normal
     force of the law: binder and stone parts for the binder film; R0s from the stone radii)."""
     f = sim.pair_normal_forces()
-    rs = sim.state.stone_radius
-    i, j = sim.pairs[:, 0], sim.pairs[:, 1]
-    r0 = rs[i] * rs[j] / (rs[i] + rs[j])
+    r0 = pair_stone_r0(sim)
     keep = f > 0.0
     return np.sort(f[keep] / r0[keep] ** 2)
 

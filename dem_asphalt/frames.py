@@ -6,8 +6,8 @@ the positions (float32), each stone's largest normalised contact force
     f_i = max over the compressive contacts c of i of F_c / R0s,c^2   [Pa]   (D15's measure)
 
 its fracture count, the time, a label (phase, gyration) and the walls to draw (a plate: point and
-normal; the CFT strip: its x extent and height). ``save_frames`` writes them to ``frames.npz`` in
-the results folder, ``load_frames`` reads them back, ``write_animation`` renders them with
+normal; the CFT strip: its x extent and height). ``FrameRecorder.save`` writes them to
+``frames.npz`` in the results folder, ``load_frames`` reads them back, ``write_animation`` renders them with
 ``viz.animation_frame_figure`` into a GIF (Pillow) and, when ffmpeg is on the PATH, an MP4;
 ``write_vtk_series`` into a ParaView time series (vtk/series.pvd: particles, contact forces as
 lines, walls as polygons).
@@ -30,10 +30,11 @@ __all__ = ["FrameRecorder", "particle_force_levels", "load_frames", "write_anima
 def particle_force_levels(sim, forces=None) -> np.ndarray:
     """f_i = max_c F_c / R0s,c^2 [Pa] over the compressive pair contacts of each particle (0 for
     a particle without one); ``forces``: the list pairs' normal forces if already computed."""
+    from .analysis import pair_stone_r0
+
     f = sim.pair_normal_forces() if forces is None else forces
-    rs = sim.state.stone_radius
     i, j = sim.pairs[:, 0], sim.pairs[:, 1]
-    level = np.where(f > 0.0, f / (rs[i] * rs[j] / (rs[i] + rs[j])) ** 2, 0.0)
+    level = np.where(f > 0.0, f / pair_stone_r0(sim) ** 2, 0.0)
     out = np.zeros(sim.state.n)
     np.maximum.at(out, i, level)
     np.maximum.at(out, j, level)

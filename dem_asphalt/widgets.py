@@ -24,21 +24,15 @@ PANEL_TITLES = {"binder film": "binder film: Lee–Radok + Hertz, JKR",
 
 def explorer_figure(temperature_c=150.0, rate_mm_per_s=1.0, film_thickness_mm=0.5,
                     binder_fraction=0.43, hold_s=0.5):
-    """The figure the explorer shows: a load-hold-unload cycle of one pair contact (r = 4 mm)."""
-    from .contacts import BinderFilmContact, simulate_contact
-    from .materials import Binder, Stone
+    """The figure the Lee–Radok explorer shows: the binder-film contact of ``contact_case`` (two
+    stones of r = 4 mm) through a load-hold-unload cycle to 90 % of the stone-contact threshold."""
     from .viz import contact_history_figure
 
-    binder = Binder.at_temperature(temperature_c, interpolate=True).scaled(binder_fraction)
-    t_film = film_thickness_mm * 1e-3
-    law = BinderFilmContact(Stone(), binder, t_film, surface_energy=50.0)
-    h_peak = 1.8 * t_film                      # binder only: 90 % of the stone-contact threshold
-    t_load = h_peak / (rate_mm_per_s * 1e-3)
-    knots_t = [0.0, t_load, t_load + hold_s, 2 * t_load + hold_s + 0.2 * t_load]
-    knots_h = [0.0, h_peak, h_peak, -0.05 * h_peak]
-    times = np.linspace(0.0, knots_t[-1], 1500)
-    res = simulate_contact(law, times, np.interp(times, knots_t, knots_h), stone_radii=(4e-3, 4e-3))
-    fig = contact_history_figure({f"{temperature_c:.0f} °C, {rate_mm_per_s:g} mm/s": res}, t_film)
+    _, _, res = contact_case("binder film", temperature_c=temperature_c, rate_mm_per_s=rate_mm_per_s,
+                             hold_s=hold_s, film_thickness_mm=film_thickness_mm,
+                             binder_fraction=binder_fraction, peak_over_2t=0.9)
+    fig = contact_history_figure({f"{temperature_c:.0f} °C, {rate_mm_per_s:g} mm/s": res},
+                                 film_thickness_mm * 1e-3)
     broke = "bond broke" if not res.bonded.all() else "bond held"
     fig.suptitle(f"peak {res.normal_force.max():.3g} N, min {res.normal_force.min():.3g} N "
                  f"({broke}), dissipated {res.dissipated_energy * 1e3:.3g} mJ", fontsize=10)

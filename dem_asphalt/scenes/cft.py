@@ -181,14 +181,15 @@ class CompactionFlowTest:
             sim.advance(n)
             left -= n
             bar.update(n)
-            frames.tick(f"strip down {1e3 * (z_strip - float(sim.wall_position(k)[2])):.1f} mm")
+            down = z_strip - float(sim.wall_position(k)[2])
+            frames.tick(f"strip down {1e3 * down:.1f} mm")
             rec["time"].append(sim.time - t0)
-            rec["displacement"].append(z_strip - float(sim.wall_position(k)[2]))
+            rec["displacement"].append(down)
             f = float(sim.wall_force(k)[2])
             rec["pressure"].append(f / self.strip_area)
             rec["uplift"].append(top_surface(st.x[:, 2], st.radius) - top0)
         bar.close()
-        frames.finish(f"strip down {1e3 * (z_strip - float(sim.wall_position(k)[2])):.1f} mm")
+        frames.finish(f"strip down {1e3 * rec['displacement'][-1]:.1f} mm")
         timings["travel_s"] = time.perf_counter() - clock
         out = {key: np.asarray(val) for key, val in rec.items()}
         lo = np.array([0.0, 0.0, 0.0])
