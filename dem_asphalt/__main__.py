@@ -39,8 +39,20 @@ def build_parser() -> argparse.ArgumentParser:
              "creep": "constant-load creep"}
     for scene in cli_scenes.SCENES:
         ps = sub.add_parser(scene, help=helps[scene])
-        ps.add_argument("--out", type=Path, default=None, help="results folder")
+        ps.add_argument("--out", type=Path, default=None,
+                        help="results folder (default: results/<scene>-<time>; an existing one is refused "
+                             "unless --overwrite)")
+        ps.add_argument("--overwrite", action="store_true",
+                        help="empty an existing results folder given by --out before the run")
         cli_scenes.add_arguments(ps, scene)
+        if scene != "cft":
+            ps.add_argument("--checkpoint-every", type=float, default=10.0, metavar="MIN",
+                            help="write checkpoint.npz into the results folder every MIN minutes of wall "
+                                 "time (0: never), deleted when the run ends (default: 10)")
+            ps.add_argument("--resume", type=Path, default=None, metavar="DIR",
+                            help="continue the stopped run of results folder DIR from its checkpoint, with "
+                                 "the options it was started with (only --threads and --checkpoint-every "
+                                 "may be given), to the final state of an uninterrupted run")
     pc = sub.add_parser("contact", help="single binder-film contact histories (notebooks 01-02)")
     pc.add_argument("--out", type=Path, default=None, help="results folder")
     cli_contact.add_arguments(pc)
@@ -93,12 +105,23 @@ def main(argv=None) -> int:
 
 
 def _results_folder(args) -> Path:
-    """--out (new, or an empty folder: results are never written over), or a new
-    results/<command>-<time>[-k] (two runs started in the same second get folders of their own)."""
+    """--out (new, or an empty folder: results are never written over unless --overwrite, which
+    empties a results folder), or a new results/<command>-<time>[-k] (two runs started in the
+    same second get folders of their own)."""
     if args.out is not None:
         if args.out.exists() and (not args.out.is_dir() or any(args.out.iterdir())):
-            raise ValueError(f"--out = {str(args.out)!r} exists and is not empty (valid: a new or an "
-                             "empty folder; results are never written over)")
+            results = args.out.is_dir() and any((args.out / f).is_file()
+                                                for f in ("parameters.json", "checkpoint.npz"))
+            if not getattr(args, "overwrite", False):
+                raise ValueError(f"--out = {str(args.out)!r} exists and is not empty (valid: a new or an "
+                                 "empty folder; give --overwrite to replace a results folder, or --resume "
+                                 "to continue a stopped run)")
+            if not results:
+                raise ValueError(f"--overwrite: --out = {str(args.out)!r} is not a results folder (no "
+                                 "parameters.json or checkpoint.npz): refused, nothing deleted")
+            import shutil
+
+            shutil.rmtree(args.out)
         args.out.mkdir(parents=True, exist_ok=True)
         return args.out
     stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
@@ -112,9 +135,36 @@ def _results_folder(args) -> Path:
     raise ValueError("results/: no free folder name for this second")
 
 
+def _resumed(args, argv):
+    """--resume DIR: the arguments the stopped run was started with (from its checkpoint), with
+    this call's --threads and --checkpoint-every; every other option given is refused."""
+    from .scenes.checkpoints import read_meta
+
+    folder = args.resume
+    parser = build_parser()
+    defaults = vars(parser.parse_args([args.scene]))
+    given = [k for k, val in vars(args).items()
+             if k not in ("scene", "resume", "threads", "checkpoint_every") and val != defaults[k]]
+    if given:
+        raise ValueError(f"--resume continues the run with the options it was started with: give only "
+                         f"--threads and --checkpoint-every beside it (got --{given[0].replace('_', '-')})")
+    meta = read_meta(folder / "checkpoint.npz")
+    old = parser.parse_args(meta["command_line"])
+    if old.scene != args.scene:
+        raise ValueError(f"--resume = {str(folder)!r} is a stopped {old.scene} run, not {args.scene}")
+    if args.threads is not None:
+        old.threads = args.threads
+    old.checkpoint_every = args.checkpoint_every
+    old.out, old.overwrite, old.resume = folder, False, folder
+    return old, meta["command_line"]
+
+
 def _run(args, argv) -> int:
     from . import cli_contact, cli_scenes
 
+    if getattr(args, "resume", None) is not None:
+        args, argv = _resumed(args, argv)
+        return _write(args, argv, args.resume, cli_contact, cli_scenes)
     out = _results_folder(args)
     try:
         return _write(args, argv, out, cli_contact, cli_scenes)
@@ -127,9 +177,10 @@ def _run(args, argv) -> int:
 def _write(args, argv, out, cli_contact, cli_scenes) -> int:
     t0 = time.perf_counter()
     if args.scene in cli_scenes.SCENES:
-        extra = {"version": __version__, "command_line": sys.argv[1:] if argv is None else list(argv),
+        command = sys.argv[1:] if argv is None else list(argv)
+        extra = {"version": __version__, "command_line": command,
                  "arguments": {k: str(v) for k, v in vars(args).items()}}
-        rows, params = cli_scenes.run(args, out, extra)
+        rows, params = cli_scenes.run(args, out, extra, command)
         print(f"\n{args.scene} ({args.size})")
         cli_scenes.print_table(rows)
         files = ", ".join(sorted(f.name for f in out.iterdir()))

@@ -106,10 +106,22 @@ def _law(args):
     return None
 
 
-def run(args, out: Path, extra: dict):
+def run(args, out: Path, extra: dict, command=()):
     """Run the scene of ``args``, write the results folder (the result's ``save``, with ``extra``
-    in parameters.json); return (summary rows, parameters)."""
+    in parameters.json); return (summary rows, parameters). Gyratory and creep write
+    out/checkpoint.npz every --checkpoint-every minutes (``command``, the command line, kept in
+    it for --resume) and continue from it with --resume."""
     from .scenes import CompactionFlowTest, CreepTest, GyratoryCompaction
+    from .scenes.checkpoints import SceneCheckpoint
+
+    every = getattr(args, "checkpoint_every", 0.0)
+    if every < 0 or every != every:
+        raise ValueError(f"--checkpoint-every = {every!r} is outside the valid range [0, inf) minutes")
+    ck = {}
+    if every > 0 or getattr(args, "resume", None) is not None:
+        ck = {"checkpoint": SceneCheckpoint(out / "checkpoint.npz", every=60.0 * every if every > 0 else
+                                            float("inf"), meta={"command_line": list(command)}),
+              "resume": getattr(args, "resume", None) is not None}
 
     mix = _mix(args)
     common = {"size": args.size, "n_stones": args.stones, "mass_scaling": args.mass_scaling,
@@ -120,7 +132,7 @@ def run(args, out: Path, extra: dict):
     if args.scene == "gyratory":
         res = GyratoryCompaction(mix, args.temperature, gyrations=args.gyrations,
                                  diameter=None if args.diameter is None else args.diameter * 1e-3,
-                                 **common).run()
+                                 **common).run(**ck)
         rows = [("air voids after the pressure ramp [%]", 100 * res.air_voids[0]),
                 (f"air voids after {res.gyration[-1]} gyrations [%]", 100 * res.air_voids[-1]),
                 ("change [%-points]", 100 * res.air_void_change[-1]),
@@ -134,7 +146,7 @@ def run(args, out: Path, extra: dict):
     elif args.scene == "creep":
         res = CreepTest(mix, args.temperature, hold_time=args.hold,
                         diameter=None if args.diameter is None else args.diameter * 1e-3,
-                        **common).run()
+                        **common).run(**ck)
         rows = [("strain at the end of the ramp [%]", 100 * float(np.interp(1.0, res.time, res.strain))),
                 ("strain at the end [%]", 100 * res.strain[-1])]
     else:

@@ -96,6 +96,20 @@ class FrameRecorder:
                             meta=np.array(json.dumps(meta)))
 
 
+    def restore(self, file, count: int) -> None:
+        """Take back the frames of a ``save`` (a path or file object; a scene checkpoint) and the
+        tick ``count`` they were taken at, to go on recording after them."""
+        with np.load(file) as z:
+            meta = json.loads(str(z["meta"]))
+            st = z["pair_start"]
+            self.frames = [{"x": z["x"][k], "color": z["color"][k], "fractured": z["fractured"][k],
+                            "time": float(z["time"][k]), "label": meta["labels"][k],
+                            "walls": meta["walls"][k], "pairs": z["pairs"][st[k]:st[k + 1]],
+                            "pair_force": z["pair_force"][st[k]:st[k + 1]]}
+                           for k in range(z["x"].shape[0])]
+        self.count = int(count)
+
+
 def load_frames(folder) -> dict:
     """The frames of a results folder: the arrays of frames.npz and its ``meta`` record."""
     path = Path(folder) / "frames.npz"

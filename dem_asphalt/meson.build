@@ -57,6 +57,7 @@ py.install_sources(
   'scenes/__init__.py',
   'scenes/packing.py',
   'scenes/sample.py',
+  'scenes/checkpoints.py',
   'scenes/gyratory.py',
   'scenes/creep.py',
   'scenes/cft.py',

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _validate as v
+from .checkpoints import SceneCheckpoint
 from .gyratory import GyratoryCompaction, _outside, advance_in_chunks, place_plate, ramp_plate
 from .sample import LAW_LABELS, Sample, save_common
 
@@ -72,37 +73,70 @@ class CreepTest:
         so that one sample can be run with several time steps or mass scalings."""
         return self._g._prepare(progress, tilt=0.0)
 
-    def run(self, progress: bool = True, sample: Sample | None = None) -> CreepResult:
+    def run(self, progress: bool = True, sample: Sample | None = None, checkpoint=None,
+            resume: bool = False) -> CreepResult:
         """Prepare (or take ``sample`` from ``prepare``; it is used up) and run the test, at the
-        sample's time step and mass scaling (change them with ``sample.sim.set_mass_scaling``)."""
+        sample's time step and mass scaling (change them with ``sample.sim.set_mass_scaling``).
+        checkpoint / resume: as ``GyratoryCompaction.run`` (bit for bit)."""
         from ..progress import progress_bar
 
         g = self._g
-        t_start = time.perf_counter()
-        smp = g._prepare(progress, tilt=0.0) if sample is None else sample
+        ck = checkpoint if checkpoint is None or isinstance(checkpoint, SceneCheckpoint) \
+            else SceneCheckpoint(checkpoint)
+        if resume and (ck is None or sample is not None):
+            raise ValueError("resume = True needs checkpoint= (the stopped run's) and no sample")
+        saved = ck.read() if resume else None
+        st = None if saved is None else saved["state"]
+        t_start = time.perf_counter() - (0.0 if st is None else st["elapsed_s"])
+        smp = g._prepare(progress, tilt=0.0, checkpoint=ck, saved=saved, t_start=t_start) \
+            if sample is None else sample
         sim, k = smp.sim, smp.extra_walls[0]
         area = math.pi / 4.0 * g.diameter**2
-        place_plate(smp, g.diameter, 0.0)
-        h0 = float(sim.wall_position(k)[2])
+        if st is not None and st["phase"] == "test":
+            run = st["run"]
+        else:
+            place_plate(smp, g.diameter, 0.0)
+            h0 = float(sim.wall_position(k)[2])
+            run = {"stage": "ramp", "done": 0, "t0": sim.time, "h0": h0, "stage_elapsed": 0.0,
+                   "rec": {"time": [0.0], "height": [h0], "pressure": [0.0]},
+                   "timings": dict(smp.parameters.get("timings", {}))}
+        h0, rec, timings, t0 = run["h0"], run["rec"], run["timings"], run["t0"]
         chunk = max(1, int(round(0.01 / sim.dt)))              # a record every 10 ms
         hold = int(round(self.hold_time / sim.dt))
         ramp = int(round(g.ramp_time / sim.dt))
-        rec = {"time": [0.0], "height": [h0], "pressure": [0.0]}
-        t0 = sim.time
+        resumed = 0 if st is None else st["resumed"] + 1
 
         def record(_applied=None):
             rec["time"].append(sim.time - t0)
             rec["height"].append(float(sim.wall_position(k)[2]))
             rec["pressure"].append(float(sim.wall_force(k)[2]) / area)
 
+        clock = [time.perf_counter() - run["stage_elapsed"]]
+
+        def state():
+            run["stage_elapsed"] = time.perf_counter() - clock[0]
+            return {"phase": "test", "run": run, "parameters": smp.parameters,
+                    "settled_x": smp.settled_x.ravel().tolist(), "settle_result": vars(smp.settle),
+                    "elapsed_s": time.perf_counter() - t_start, "resumed": resumed}
+
+        def after(done):
+            run["done"] = done
+            if ck is not None:
+                ck.maybe(sim, state)
+
         bar = progress_bar(ramp + hold, "creep", enabled=progress)
-        clock = time.perf_counter()
-        ramp_plate(sim, k, g.pressure, area, g.ramp_time, chunk, bar, record)
-        timings = {**smp.parameters.get("timings", {}), "ramp_s": time.perf_counter() - clock}
-        clock = time.perf_counter()
-        advance_in_chunks(sim, hold, chunk, bar, record)
-        timings["hold_s"] = time.perf_counter() - clock
+        bar.update((ramp if run["stage"] == "hold" else 0) + run["done"])
+        if run["stage"] == "ramp":
+            ramp_plate(sim, k, g.pressure, area, g.ramp_time, chunk, bar, record, t0=t0,
+                       done=run["done"], after=after)
+            timings["ramp_s"] = time.perf_counter() - clock[0]
+            run.update({"stage": "hold", "done": 0})
+            clock[0] = time.perf_counter()
+        advance_in_chunks(sim, hold, chunk, bar, record, done=run["done"], after=after)
+        timings["hold_s"] = time.perf_counter() - clock[0]
         bar.close()
+        if ck is not None:
+            ck.remove()
         out = {key: np.asarray(val) for key, val in rec.items()}
         held = out["time"] > g.ramp_time + 0.5
         p_dev = out["pressure"][held] / g.pressure - 1.0
@@ -115,6 +149,7 @@ class CreepTest:
                   "plate_mass_kg": sim.wall_mass(k), "plate_mass_placeholder": True,
                   "initial_height_m": h0, **smp.parameters,
                   # as run (a sample may be re-timed)
-                  "dt": sim.dt, "mass_scaling": sim.state.mass_scaling, "timings": timings}
+                  "dt": sim.dt, "mass_scaling": sim.state.mass_scaling, "timings": timings,
+                  "resumed_from_checkpoint": resumed}
         return CreepResult(out["time"], (h0 - out["height"]) / h0, out["height"], out["pressure"],
                            params, checks, smp, time.perf_counter() - t_start)

@@ -28,17 +28,20 @@ from .. import _validate as v
 from ..analysis import cylinder_air_voids, normalised_contact_forces
 from ..engine import PlaneWall
 from ..mix import MixDesign
+from .checkpoints import SceneCheckpoint, load_simulation
+from .packing import SettleResult
 from .sample import (
     Sample,
+    build_sample,
     check_law,
     check_size,
     check_stones,
     check_temperature,
     inertial_number,
-    prepare_sample,
     quasi_static_mass_scaling,
     resolve_scaling_radius,
     save_common,
+    settle_sample,
 )
 
 __all__ = ["GyratoryCompaction", "GyratoryResult"]
@@ -157,19 +160,39 @@ class GyratoryCompaction:
         """Shear rate of the gyration, 2 w a (§10.2: about 0.11 /s)."""
         return 2.0 * self.omega * self.tilt
 
-    def _prepare(self, progress, tilt=None):
+    def _prepare(self, progress, tilt=None, checkpoint=None, saved=None, t_start=None):
+        """The settled sample with the plate parked above it; with a checkpoint, settling writes
+        to it when due; with ``saved`` (a checkpoint's content) the sample is rebuilt from this
+        scene's options and the saved simulation and record put in (its settling continued if
+        the checkpoint was taken during it)."""
         tilt = self.tilt if tilt is None else tilt
         s = self.mass_scaling or (lambda d: quasi_static_mass_scaling(
             self.strain_rate(), d, self.mix.stone.density, self.pressure, self.inertial_target))
         plate = PlaneWall((0, 0, 10.0), (0, 0, -1), mass=1.0,
                           gyration=(tilt, 0.0, 0.0) if tilt > 0 else None)
-        smp = prepare_sample(self.mix, temperature_c=self.temperature_c, n_stones=self.n_stones,
-                             container=("cylinder", self.diameter), mass_scaling=s, seed=self.seed,
-                             mass_scaling_radius=self.mass_scaling_radius, extra_walls=[plate],
-                             law=self.law, fracture=self.fracture, dt=self.dt,
-                             num_threads=self.num_threads, progress=progress)
+        smp = build_sample(self.mix, temperature_c=self.temperature_c, n_stones=self.n_stones,
+                           container=("cylinder", self.diameter), mass_scaling=s, seed=self.seed,
+                           mass_scaling_radius=self.mass_scaling_radius, extra_walls=[plate],
+                           law=self.law, fracture=self.fracture, dt=self.dt,
+                           num_threads=self.num_threads, progress=progress)
         if 2 * float(smp.sim.state.radius.max()) >= self.diameter:
             raise ValueError("the largest particle does not fit the mould")
+        st = None if saved is None else saved["state"]
+        if st is not None:
+            smp.sim = load_simulation(saved, smp.sim)
+            smp.parameters = st["parameters"]
+        if st is None or st["phase"] == "settle":
+            def on_check(steps, min_steps):
+                checkpoint.maybe(smp.sim, lambda: {"phase": "settle", "settle": [steps, min_steps],
+                                                   "parameters": smp.parameters,
+                                                   "elapsed_s": time.perf_counter() - t_start,
+                                                   "resumed": 0 if st is None else st["resumed"] + 1})
+
+            settle_sample(smp, progress=progress, start=None if st is None else st["settle"],
+                          on_check=None if checkpoint is None else on_check)
+        else:
+            smp.settle = SettleResult(**st["settle_result"])
+            smp.settled_x = np.array(st["settled_x"], dtype=float).reshape(-1, 3)
         par = smp.parameters
         par["inertial_number"] = inertial_number(self.strain_rate(), par["mean_stone_diameter_m"],
                                                  par["mass_scaling"] * self.mix.stone.density,
@@ -198,39 +221,67 @@ class GyratoryCompaction:
         """The settled sample with the plate parked above it (what ``run`` starts from)."""
         return self._prepare(progress)
 
-    def run(self, progress: bool = True, sample: Sample | None = None) -> GyratoryResult:
+    def run(self, progress: bool = True, sample: Sample | None = None, checkpoint=None,
+            resume: bool = False) -> GyratoryResult:
         """Prepare (or take ``sample`` from ``prepare``; it is used up) and run the test. With a
         sample and an explicit mass_scaling (or mass_scaling_radius), the test runs at that S
         (dt x sqrt(S / S_sample) for uniform scaling): the same settled sample at several S
-        isolates what S does to the test itself."""
+        isolates what S does to the test itself.
+
+        checkpoint: a ``SceneCheckpoint`` (or a path: one every 10 min of wall time) written
+        during settling and the test, deleted when the run ends; resume=True continues the run
+        of that checkpoint (this scene built with the same options; the threads may differ) to
+        the final state an uninterrupted run reaches, bit for bit."""
         from ..progress import progress_bar
 
-        t_start = time.perf_counter()
-        smp = self._prepare(progress) if sample is None else sample
-        if sample is not None:
+        ck = checkpoint if checkpoint is None or isinstance(checkpoint, SceneCheckpoint) \
+            else SceneCheckpoint(checkpoint)
+        if resume and (ck is None or sample is not None):
+            raise ValueError("resume = True needs checkpoint= (the stopped run's) and no sample")
+        saved = ck.read() if resume else None
+        st = None if saved is None else saved["state"]
+        t_start = time.perf_counter() - (0.0 if st is None else st["elapsed_s"])
+        if sample is None:
+            smp = self._prepare(progress, checkpoint=ck, saved=saved, t_start=t_start)
+        else:
+            smp = sample
             self._rescale(smp)
         sim = smp.sim
         k = smp.extra_walls[0]
         area = math.pi / 4.0 * self.diameter**2
-        place_plate(smp, self.diameter, self.tilt)
         dt = sim.dt
         per_gyr = int(round(1.0 / (self.speed * dt)))
         chunk = max(1, per_gyr // 100)
         ramp_steps = int(round(self.ramp_time / dt))
         total = ramp_steps + self.gyrations * per_gyr
-        series = {"time": [], "height": [], "pressure": [], "applied_pressure": []}
         vm = smp.material_volume
         from ..frames import FrameRecorder
 
         ticks = -(-ramp_steps // chunk) + self.gyrations * -(-per_gyr // chunk)
-        z_top = float(sim.wall_position(k)[2]) + 0.5 * self.diameter * math.tan(self.tilt) + 2e-3
+        if st is not None and st["phase"] == "test":
+            run = st["run"]            # where the test stood, and its records so far
+        else:
+            place_plate(smp, self.diameter, self.tilt)
+            z_top = float(sim.wall_position(k)[2]) + 0.5 * self.diameter * math.tan(self.tilt) + 2e-3
+            run = {"stage": "ramp", "done": 0, "g": 0, "t0": sim.time, "z_top": z_top,
+                   "series": {"time": [], "height": [], "pressure": [], "applied_pressure": []},
+                   "gyration": [], "air_voids": [], "height": [], "fractured": [], "forces": {},
+                   "ke_ratio": [], "timings": {**smp.parameters.get("timings", {}), "gyrations_s": []},
+                   "stage_elapsed": 0.0}
+        series, timings = run["series"], run["timings"]
         frames = FrameRecorder(
             sim, ticks=ticks, walls=lambda: [{"kind": "plane", "point": sim.wall_position(k).tolist(),
                                               "normal": sim.wall_normal(k).tolist()}],
             geometry={"scene": "gyratory", "x_range": [-0.5 * self.diameter, 0.5 * self.diameter],
-                      "z_range": [0.0, z_top], "y_centre": 0.0, "slab_half_width": 0.25 * self.diameter})
-        phase = {"label": "ramp"}
-        frames.take("start")
+                      "z_range": [0.0, run["z_top"]], "y_centre": 0.0,
+                      "slab_half_width": 0.25 * self.diameter})
+        resumed = 0 if st is None else st["resumed"] + 1     # how often this run was resumed
+        if st is not None and st["phase"] == "test":
+            if saved["frames"] is not None:
+                frames.restore(saved["frames"], st["frame_count"])
+        else:
+            frames.take("start")
+        phase = {"label": "ramp" if run["g"] == 0 and run["stage"] == "ramp" else f"gyration {run['g'] + 1}"}
 
         def record(applied):
             series["time"].append(sim.time)
@@ -242,40 +293,62 @@ class GyratoryCompaction:
         def voids():
             return cylinder_air_voids(vm, self.diameter, float(sim.wall_position(k)[2]))
 
+        clock = [time.perf_counter() - run["stage_elapsed"]]
+
+        def state():
+            run["stage_elapsed"] = time.perf_counter() - clock[0]
+            return {"phase": "test", "run": run, "parameters": smp.parameters,
+                    "settled_x": smp.settled_x.ravel().tolist(), "settle_result": vars(smp.settle),
+                    "frame_count": frames.count, "elapsed_s": time.perf_counter() - t_start,
+                    "resumed": resumed}
+
+        def after(done):
+            run["done"] = done
+            if ck is not None:
+                ck.maybe(sim, state, frames)
+
         bar = progress_bar(total, "gyratory", enabled=progress)
-        t0 = sim.time
-        clock = time.perf_counter()
-        ramp_plate(sim, k, self.pressure, area, self.ramp_time, chunk, bar, record)
-        sim.set_wall_force(k, (0.0, 0.0, -self.pressure * area))
-        timings = {**smp.parameters.get("timings", {}), "ramp_s": time.perf_counter() - clock,
-                   "gyrations_s": []}
-        # 2. gyration: the tilt turns from phase 0 at this instant
-        sim.set_wall_gyration(k, self.tilt, self.omega, -self.omega * sim.time)
-        gyr, va, height = [0], [voids()], [float(sim.wall_position(k)[2])]
-        frac = [int(np.count_nonzero(sim.fracture_state.fractured))]
-        forces = {0: normalised_contact_forces(sim)} if 0 in self.force_gyrations else {}
-        ke_ratio = []
-        for g in range(1, self.gyrations + 1):
+        bar.update((ramp_steps if run["stage"] == "test" else 0) + run["g"] * per_gyr + run["done"])
+        if run["stage"] == "ramp":
+            ramp_plate(sim, k, self.pressure, area, self.ramp_time, chunk, bar, record,
+                       t0=run["t0"], done=run["done"], after=after)
+            sim.set_wall_force(k, (0.0, 0.0, -self.pressure * area))
+            timings["ramp_s"] = time.perf_counter() - clock[0]
+            # 2. gyration: the tilt turns from phase 0 at this instant
+            sim.set_wall_gyration(k, self.tilt, self.omega, -self.omega * sim.time)
+            run.update({"stage": "test", "done": 0, "gyration": [0], "air_voids": [voids()],
+                        "height": [float(sim.wall_position(k)[2])],
+                        "fractured": [int(np.count_nonzero(sim.fracture_state.fractured))]})
+            if 0 in self.force_gyrations:
+                run["forces"]["0"] = normalised_contact_forces(sim).tolist()
+            clock[0] = time.perf_counter()
+        while run["g"] < self.gyrations:
+            g = run["g"] + 1
             phase["label"] = f"gyration {g}"
-            clock = time.perf_counter()
-            advance_in_chunks(sim, per_gyr, chunk, bar, lambda: record(self.pressure))
-            timings["gyrations_s"].append(time.perf_counter() - clock)
+            advance_in_chunks(sim, per_gyr, chunk, bar, lambda: record(self.pressure), done=run["done"],
+                              after=after)
+            timings["gyrations_s"].append(time.perf_counter() - clock[0])
             e = sim.energy()
             stored = e["elastic"]
-            ke_ratio.append((e["kinetic"] + e["rotational"]) / stored if stored > 0 else math.inf)
-            gyr.append(g)
-            va.append(voids())
-            height.append(float(sim.wall_position(k)[2]))
-            frac.append(int(np.count_nonzero(sim.fracture_state.fractured)))
+            run["ke_ratio"].append((e["kinetic"] + e["rotational"]) / stored if stored > 0 else math.inf)
+            run["gyration"].append(g)
+            run["air_voids"].append(voids())
+            run["height"].append(float(sim.wall_position(k)[2]))
+            run["fractured"].append(int(np.count_nonzero(sim.fracture_state.fractured)))
             if g in self.force_gyrations:
-                forces[g] = normalised_contact_forces(sim)
+                run["forces"][str(g)] = normalised_contact_forces(sim).tolist()
+            run["g"], run["done"] = g, 0
+            clock[0] = time.perf_counter()
         bar.close()
         frames.finish(phase["label"])
+        if ck is not None:
+            ck.remove()
         ser = {key: np.asarray(val) for key, val in series.items()}
-        gyrating = ser["time"] > t0 + self.ramp_time + 0.1 / self.speed
+        height = run["height"]
+        gyrating = ser["time"] > run["t0"] + self.ramp_time + 0.1 / self.speed
         p_dev = ser["pressure"][gyrating] / self.pressure - 1.0
         checks = {"inertial_number": smp.parameters["inertial_number"],
-                  "kinetic_to_elastic_max": float(np.max(ke_ratio)),
+                  "kinetic_to_elastic_max": float(np.max(run["ke_ratio"])),
                   "pressure_mean_deviation": float(np.mean(p_dev)) if p_dev.size else 0.0,
                   "pressure_rms_deviation": float(np.sqrt(np.mean(p_dev**2))) if p_dev.size else 0.0,
                   "particles_outside_mould": _outside(sim, self.diameter, height[-1])}
@@ -284,9 +357,12 @@ class GyratoryCompaction:
                   "ramp_time_s": self.ramp_time, "tilt_deg": math.degrees(self.tilt),
                   "speed_rev_s": self.speed, "plate_mass_kg": sim.wall_mass(k),
                   "plate_mass_placeholder": True, "steps_per_gyration": per_gyr,
-                  "inertial_target": self.inertial_target, **smp.parameters, "timings": timings}
-        return GyratoryResult(np.asarray(gyr), np.asarray(va), np.asarray(height), np.asarray(frac),
-                              ser, forces, params, checks, smp, time.perf_counter() - t_start, frames)
+                  "inertial_target": self.inertial_target, **smp.parameters, "timings": timings,
+                  "resumed_from_checkpoint": resumed}
+        forces = {int(g): np.asarray(f, dtype=float) for g, f in run["forces"].items()}
+        return GyratoryResult(np.asarray(run["gyration"]), np.asarray(run["air_voids"]), np.asarray(height),
+                              np.asarray(run["fractured"]), ser, forces, params, checks, smp,
+                              time.perf_counter() - t_start, frames)
 
 
 def place_plate(smp: Sample, diameter: float, tilt: float) -> None:
@@ -299,11 +375,13 @@ def place_plate(smp: Sample, diameter: float, tilt: float) -> None:
 
 
 def ramp_plate(sim, k: int, pressure: float, area: float, ramp_time: float, chunk: int, bar,
-               record) -> None:
+               record, t0: float | None = None, done: int = 0, after=None) -> None:
     """Ramp the plate's applied pressure linearly from 0 to ``pressure`` over ``ramp_time``
     (piecewise constant over chunks of ``chunk`` steps, each at its mid-time value), calling
-    record(applied pressure) after every chunk; ends with the full pressure applied."""
-    dt, t0 = sim.dt, sim.time
+    record(applied pressure) after every chunk; ends with the full pressure applied. A ramp
+    resumed from a checkpoint: its start time ``t0`` and the steps ``done`` (see
+    ``advance_in_chunks``)."""
+    dt, t0 = sim.dt, sim.time if t0 is None else t0
     applied = [0.0]
 
     def set_force(n):
@@ -311,14 +389,19 @@ def ramp_plate(sim, k: int, pressure: float, area: float, ramp_time: float, chun
         sim.set_wall_force(k, (0.0, 0.0, -applied[0] * area))
 
     advance_in_chunks(sim, int(round(ramp_time / dt)), chunk, bar, lambda: record(applied[0]),
-                      before=set_force)
+                      before=set_force, done=done, after=after)
     sim.set_wall_force(k, (0.0, 0.0, -pressure * area))
 
 
-def advance_in_chunks(sim, steps: int, chunk: int, bar, record, before=None) -> None:
+def advance_in_chunks(sim, steps: int, chunk: int, bar, record, before=None, done: int = 0,
+                      after=None) -> None:
     """Advance ``steps`` steps in chunks of at most ``chunk``: before(n) ahead of each chunk,
-    then the progress bar and record() after it."""
-    left = int(steps)
+    then the progress bar, record() and after(steps done so far) after it. ``done``: steps of
+    these already done (a multiple of ``chunk``: a run resumed from a checkpoint written by
+    ``after``) — the chunks left are the ones an uninterrupted run makes."""
+    if done % chunk and done != steps:
+        raise ValueError(f"done = {done} is not a multiple of chunk = {chunk}")
+    left = int(steps) - int(done)
     while left > 0:
         n = min(chunk, left)
         if before is not None:
@@ -327,6 +410,8 @@ def advance_in_chunks(sim, steps: int, chunk: int, bar, record, before=None) -> 
         left -= n
         bar.update(n)
         record()
+        if after is not None:
+            after(int(steps) - left)
 
 
 def _outside(sim, diameter, plate_height) -> int:

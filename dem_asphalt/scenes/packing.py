@@ -106,7 +106,8 @@ class SettleResult:
 
 def settle(sim, *, threshold: float = 1e-6, damping: float = 0.2, check_every: int = 1000,
            max_steps: int = 2_000_000, max_mean_speed: float | None = None,
-           max_floating: float = 0.01, progress: bool = True) -> SettleResult:
+           max_floating: float = 0.01, progress: bool = True, start: tuple | None = None,
+           on_check=None) -> SettleResult:
     """Run ``sim`` with local damping until E_kin < threshold * sum m g z (z above the floor),
     at most max(1, floor(max_floating n)) of the n particles touch no neighbour and no wall
     (h > 0; none with max_floating = 0), and, if ``max_mean_speed`` [m/s] is
@@ -125,7 +126,12 @@ def settle(sim, *, threshold: float = 1e-6, damping: float = 0.2, check_every: i
 
     The criterion is applied only after the time a particle needs to fall from the top of the
     gas to the floor, slowed by the damping: sqrt(2 z_max / ((1 - damping) g)) (a gas released
-    at rest has no kinetic energy at the start)."""
+    at rest has no kinetic energy at the start).
+
+    A settling can be stopped and continued (scene checkpoints): ``on_check(steps, min_steps)``
+    is called after every check that did not end it (the simulation then stands between two
+    checks), and ``start=(steps, min_steps)`` continues a settling from that point — on the
+    simulation as it was then — to the same end, bit for bit."""
     threshold = v.positive("threshold", threshold)
     v.in_range("max_floating", max_floating, 0.0, 1.0)
     if max_mean_speed is not None:
@@ -139,9 +145,13 @@ def settle(sim, *, threshold: float = 1e-6, damping: float = 0.2, check_every: i
 
     bar = progress_bar(None, "settling", enabled=progress)      # no total: it waits for E_kin
     floating_allowed = max(1, int(max_floating * s.n)) if max_floating > 0 else 0
-    steps = 0
-    t_fall = math.sqrt(2.0 * float(s.x[:, 2].max()) / ((1.0 - sim.damping) * g))
-    min_steps = int(math.ceil(t_fall / sim.dt))
+    if start is None:
+        steps = 0
+        t_fall = math.sqrt(2.0 * float(s.x[:, 2].max()) / ((1.0 - sim.damping) * g))
+        min_steps = int(math.ceil(t_fall / sim.dt))
+    else:
+        steps, min_steps = (int(q) for q in start)
+        bar.update(steps)
     try:
         while steps < max_steps:
             sim.advance(check_every)
@@ -155,6 +165,8 @@ def settle(sim, *, threshold: float = 1e-6, damping: float = 0.2, check_every: i
                                 f"{floating} touching nothing")
             if steps >= min_steps and kin < threshold * scale and slow and floating <= floating_allowed:
                 return SettleResult(steps, sim.time, kin, threshold * scale, True, floating)
+            if on_check is not None:
+                on_check(steps, min_steps)
         return SettleResult(steps, sim.time, kin, threshold * scale, False, floating)
     finally:
         sim.damping = 0.0

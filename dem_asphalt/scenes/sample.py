@@ -30,7 +30,8 @@ from ..mix import MixDesign
 from .packing import SettleResult, random_gas, settle
 
 __all__ = ["MixMaterials", "Sample", "binder_film_law", "hertz_control_law", "prepare_sample",
-           "quasi_static_mass_scaling", "inertial_number", "resolve_scaling_radius"]
+           "build_sample", "settle_sample", "quasi_static_mass_scaling", "inertial_number",
+           "resolve_scaling_radius"]
 
 SIZES = ("quick", "paper")
 #: how figures name each law's curve
@@ -65,7 +66,7 @@ class Sample:
     film_thickness: float
     law: object
     parameters: dict
-    settle: SettleResult
+    settle: SettleResult | None         # None: built, not yet settled (build_sample)
     extra_walls: list        # indices of the scene's walls in sim.walls
     settled_x: np.ndarray | None = None     # positions at the end of settling
     materials: MixMaterials | None = None   # what the law was built from
@@ -123,13 +124,20 @@ def _law_record(law) -> dict:
     return out
 
 
-def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, container: tuple,
-                   mass_scaling, seed: int, mass_scaling_radius=None, law=None,
-                   fracture: bool | None = None, extra_walls=(),
-                   dt: float | None = None, dt_safety: float = 0.2, settle_threshold: float = 1e-6,
-                   settle_damping: float = 0.2, settle_speed: float | None = None,
-                   num_threads: int | None = None, progress: bool = True) -> Sample:
-    """Stones of ``mix`` -> gas at 30 % in ``container`` -> settled under gravity.
+def prepare_sample(mix: MixDesign, **options) -> Sample:
+    """Stones of ``mix`` -> gas at 30 % in ``container`` -> settled under gravity:
+    ``settle_sample(build_sample(mix, **options))`` (the options: ``build_sample``'s)."""
+    progress = options.get("progress", True)
+    return settle_sample(build_sample(mix, **options), progress=progress)
+
+
+def build_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, container: tuple,
+                 mass_scaling, seed: int, mass_scaling_radius=None, law=None,
+                 fracture: bool | None = None, extra_walls=(),
+                 dt: float | None = None, dt_safety: float = 0.2, settle_threshold: float = 1e-6,
+                 settle_damping: float = 0.2, settle_speed: float | None = None,
+                 num_threads: int | None = None, progress: bool = True) -> Sample:
+    """Stones of ``mix`` -> gas at 30 % in ``container``, not yet settled (``settle`` None).
 
     law: None (the paper's binder-film law, ``binder_film_law``), a contact law object, or a
     factory ``f(MixMaterials) -> law``. The particles are what the law acts on
@@ -144,8 +152,9 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
     dt: default dt_safety x the normal estimate of the law's critical time step (§10.1
     suggests 0.1-0.2; the tangential limit, about 0.58 of the normal one for Mindlin, is then
     at least 3x away), never above its overall estimate. settle_speed: also require the mean
-    particle speed below this [m/s] before the sample counts as settled. The parameter record
-    is written once, from the objects.
+    particle speed below this [m/s] before the sample counts as settled (the settling options
+    are kept in the record for ``settle_sample``). The parameter record is written once, from
+    the objects.
     """
     if not isinstance(mix, MixDesign):
         raise ValueError(f"mix must be a MixDesign, got {mix!r}")
@@ -208,14 +217,6 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
               f"{vols.binder_volume_fraction:.3f}, law {law.name}, dt = {dt:.3g} s, S = {s:g}"
               + ("" if r_ref is None else f" graded below r = {1e3 * r_ref:.2f} mm") + ", threads "
               + ("auto" if num_threads is None else str(num_threads)), file=sys.stderr, flush=True)
-    t_settle = time.perf_counter()
-    res = settle(sim, threshold=settle_threshold, damping=settle_damping,
-                 max_mean_speed=settle_speed, max_steps=20_000_000, progress=progress)
-    t_settle = time.perf_counter() - t_settle
-    if not res.settled:
-        raise RuntimeError(f"the sample did not settle in {res.steps} steps (E_kin = "
-                           f"{res.kinetic_energy:.3g} J > {res.threshold:.3g} J, or {res.floating} "
-                           "particles touching nothing)")
     params = {"seed": seed, "n_stones": int(n_stones), "temperature_c": temperature_c,
               "mix": {"gradation": mix.gradation.name, "binder_content": mix.binder_content,
                       "cutoff_m": mix.cutoff, "binder_density": mix.binder_density},
@@ -230,11 +231,32 @@ def prepare_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, conta
               "gas_height_m": gas_height, "settle_threshold": settle_threshold,
               "settle_damping": settle_damping, "settle_max_mean_speed": settle_speed,
               "dt": dt, "dt_stiffness_limit": limit["stiffness"], "dt_rayleigh": limit.get("rayleigh"),
-              "settle": {"steps": res.steps, "time_s": res.time, "settled": res.settled,
-                         "floating": res.floating},
-              "timings": {"prepare_s": time.perf_counter() - t_prepare - t_settle, "settle_s": t_settle}}
-    return Sample(sim, radii, film, law, params, res, list(range(len(walls), len(all_walls))),
-                  sim.state.x.copy(), materials)
+              "timings": {"prepare_s": time.perf_counter() - t_prepare}}
+    return Sample(sim, radii, film, law, params, None, list(range(len(walls), len(all_walls))),
+                  None, materials)
+
+
+def settle_sample(smp: Sample, *, progress: bool = True, start: tuple | None = None,
+                  on_check=None) -> Sample:
+    """Settle a built sample (``build_sample``) under gravity with the settling options of its
+    record (threshold, damping, speed); fills ``smp.settle``, ``smp.settled_x`` and the record's
+    ``settle`` and ``timings``. start / on_check: see ``packing.settle`` (a resumed settling).
+    Returns the sample."""
+    par = smp.parameters
+    t_settle = time.perf_counter()
+    res = settle(smp.sim, threshold=par["settle_threshold"], damping=par["settle_damping"],
+                 max_mean_speed=par["settle_max_mean_speed"], max_steps=20_000_000, progress=progress,
+                 start=start, on_check=on_check)
+    t_settle = time.perf_counter() - t_settle
+    if not res.settled:
+        raise RuntimeError(f"the sample did not settle in {res.steps} steps (E_kin = "
+                           f"{res.kinetic_energy:.3g} J > {res.threshold:.3g} J, or {res.floating} "
+                           "particles touching nothing)")
+    par["settle"] = {"steps": res.steps, "time_s": res.time, "settled": res.settled,
+                     "floating": res.floating}
+    par["timings"]["settle_s"] = par["timings"].get("settle_s", 0.0) + t_settle
+    smp.settle, smp.settled_x = res, smp.sim.state.x.copy()
+    return smp
 
 
 def resolve_scaling_radius(choice, stone_radii) -> float | None:

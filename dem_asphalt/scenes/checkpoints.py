@@ -1,0 +1,112 @@
+"""Scene checkpoints: a long run that was stopped continues where it stopped, bit for bit.
+
+A scene given a ``SceneCheckpoint`` writes one file (``checkpoint.npz`` in the CLI's results
+folder) every ``every`` seconds of wall time, always between two of its record chunks (or two
+settling checks), so that nothing is half done:
+
+* ``sim``: the simulation's own checkpoint (engine/checkpoint.py: particles, contact table with
+  every history row, walls, fracture state), as the bytes of its .npz;
+* ``state``: a JSON record of where the scene stands (its phase, the steps done in it) and of
+  everything it has recorded so far (time series, per-gyration values, the sample's parameter
+  record); floats are written by ``repr`` and read back exactly;
+* ``frames``: the frames recorded so far (frames.FrameRecorder), as the bytes of their .npz;
+* ``meta``: what the caller wants kept with it (the CLI: the command line that started the run).
+
+The file is written beside the old one and renamed over it, so a run killed while it writes
+leaves the previous checkpoint whole. A scene run with ``resume=True`` rebuilds its stones, law
+and walls from its own options (the same seed draws the same stones), loads the simulation and
+the record from the file and goes on; the final state equals that of a run that was never
+stopped, bit for bit (tests/test_checkpoints.py). The finished run deletes the file.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["SceneCheckpoint", "read_meta"]
+
+
+def _bytes(write) -> np.ndarray:
+    buf = io.BytesIO()
+    write(buf)
+    return np.frombuffer(buf.getvalue(), dtype=np.uint8)
+
+
+class SceneCheckpoint:
+    """Where a scene writes its checkpoints and how often: ``SceneCheckpoint(path, every=600)``
+    (every ``every`` s of wall time; ``every=0`` writes at every chance — for tests — and
+    ``every=inf`` never: a resumed run that writes no more checkpoints). ``meta``:
+    a JSON-able record kept in the file (``read_meta``)."""
+
+    def __init__(self, path, every: float = 600.0, meta: dict | None = None):
+        self.path = Path(path)
+        if isinstance(every, bool) or not every >= 0:
+            raise ValueError(f"every = {every!r} s is outside the valid range [0, inf]")
+        self.every = float(every)
+        self.meta = dict(meta or {})
+        self.written = 0
+        self._last = time.perf_counter()
+
+    def due(self) -> bool:
+        """True when ``every`` seconds have passed since the last write (or the start)."""
+        return time.perf_counter() - self._last >= self.every
+
+    def write(self, sim, state: dict, frames=None) -> None:
+        """Write the checkpoint now (atomically: a temporary file renamed over the old one)."""
+        z = {"sim": _bytes(sim.save_checkpoint), "state": np.array(json.dumps(state)),
+             "meta": np.array(json.dumps(self.meta))}
+        if frames is not None and frames.frames:
+            z["frames"] = _bytes(frames.save)
+        tmp = self.path.with_name(self.path.name + ".tmp")
+        with open(tmp, "wb") as f:
+            np.savez(f, **z)
+        os.replace(tmp, self.path)
+        self.written += 1
+        self._last = time.perf_counter()
+
+    def maybe(self, sim, state_fn, frames=None) -> None:
+        """Write if due; ``state_fn()`` gives the state (called only then)."""
+        if self.due():
+            self.write(sim, state_fn(), frames)
+
+    def read(self) -> dict:
+        """The checkpoint: {"state": dict, "meta": dict, "sim": a file object of the simulation's
+        checkpoint, "frames": a file object of the frames' npz or None}."""
+        if not self.path.is_file():
+            raise ValueError(f"resume: {str(self.path)!r} does not exist (valid: the checkpoint of a "
+                             "run that was stopped before it finished)")
+        with np.load(self.path) as z:
+            return {"state": json.loads(str(z["state"])), "meta": json.loads(str(z["meta"])),
+                    "sim": io.BytesIO(z["sim"].tobytes()),
+                    "frames": io.BytesIO(z["frames"].tobytes()) if "frames" in z.files else None}
+
+    def remove(self) -> None:
+        """Delete the checkpoint (the run has finished)."""
+        if self.path.is_file():
+            self.path.unlink()
+
+
+def read_meta(path) -> dict:
+    """The ``meta`` record of a checkpoint file (cheap: the simulation is not read)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{str(path)!r} holds no checkpoint (valid: a results folder of a run that "
+                         "was stopped before it finished)")
+    with np.load(path) as z:
+        return json.loads(str(z["meta"]))
+
+
+def load_simulation(saved: dict, like):
+    """The simulation of a checkpoint, built like ``like`` (a fresh simulation of the same scene:
+    its law, walls, threads and fracture)."""
+    from ..engine import Simulation
+
+    threads = like.num_threads if like.threads.fixed else None
+    saved["sim"].seek(0)
+    return Simulation.load_checkpoint(saved["sim"], like.law, like.walls, threads, like.fracture)

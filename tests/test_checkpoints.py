@@ -1,0 +1,171 @@
+"""Scene checkpoints (scenes/checkpoints.py, issue 16): a run stopped anywhere — settling, the
+pressure ramp, a gyration, the creep hold — and resumed from its last checkpoint ends in the state
+of a run that was never stopped, bit for bit. The reference is that uninterrupted run itself
+(the same scene, options and seed), not a value from the code under test; the tolerance is
+zero because the resumed run must make the very same floating-point operations."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from dem_asphalt.__main__ import main
+from dem_asphalt.frames import load_frames
+from dem_asphalt.io import load_results
+from dem_asphalt.mix import Gradation, MixDesign
+from dem_asphalt.scenes import CreepTest, GyratoryCompaction
+from dem_asphalt.scenes.checkpoints import SceneCheckpoint, read_meta
+
+MIX = MixDesign(Gradation.preset("SMA11"), 0.06, cutoff=4e-3)
+# a small, fast gyratory: 40 stones, 2 gyrations at 5 rev/s, a 0.2 s ramp
+SMALL = {"n_stones": 40, "gyrations": 2, "diameter": 0.03, "speed_rev_s": 5.0, "ramp_time": 0.2}
+
+
+class Stopped(Exception):
+    pass
+
+
+class StopAfter(SceneCheckpoint):
+    """Writes at every chance and stops the run (as a kill would) right after the ``nth`` write
+    made in ``where`` ("settle", or the test's stage: "ramp", "test" = gyrating, "hold"): what the
+    process held after it is lost, exactly as when it is killed later."""
+
+    def __init__(self, path, where, nth):
+        super().__init__(path, every=0)
+        self.where, self.nth, self.seen = where, nth, 0
+
+    def write(self, sim, state, frames=None):
+        super().write(sim, state, frames)
+        here = state["run"]["stage"] if state["phase"] == "test" else state["phase"]
+        if here == self.where:
+            self.seen += 1
+            if self.seen == self.nth:
+                raise Stopped(here)
+
+
+def same_end(a, b):
+    sa, sb = a.sample.sim, b.sample.sim
+    assert np.array_equal(sa.state.x, sb.state.x)
+    assert np.array_equal(sa.state.v, sb.state.v)
+    assert np.array_equal(sa.state.omega, sb.state.omega)
+    assert np.array_equal(sa.pairs, sb.pairs)
+    for name, arr in sa.contacts.arrays.items():
+        assert np.array_equal(arr, sb.contacts.arrays[name]), name
+    assert np.array_equal(sa.fracture_state.count, sb.fracture_state.count)
+    assert sa.step_count == sb.step_count and sa.time == sb.time
+
+
+@pytest.fixture(scope="module")
+def gyratory_reference():
+    return GyratoryCompaction(MIX, **SMALL, num_threads=1).run(progress=False)
+
+
+@pytest.mark.parametrize("where, nth, threads", [("settle", 100, 1), ("ramp", 50, 1), ("test", 120, 2)])
+def test_a_gyratory_stopped_and_resumed_ends_bit_for_bit_where_the_uninterrupted_run_ends(
+        gyratory_reference, tmp_path, where, nth, threads):
+    path = tmp_path / "checkpoint.npz"
+    with pytest.raises(Stopped, match=where):
+        GyratoryCompaction(MIX, **SMALL, num_threads=1).run(progress=False,
+                                                            checkpoint=StopAfter(path, where, nth))
+    # resumed on another thread count (results do not depend on it), writing no more checkpoints
+    res = GyratoryCompaction(MIX, **SMALL, num_threads=threads).run(
+        progress=False, checkpoint=SceneCheckpoint(path, every=float("inf")), resume=True)
+    ref = gyratory_reference
+    same_end(res, ref)
+    assert np.array_equal(res.air_voids, ref.air_voids) and np.array_equal(res.fractured, ref.fractured)
+    for key in ref.series:
+        assert np.array_equal(res.series[key], ref.series[key]), key
+    assert res.force_distributions.keys() == ref.force_distributions.keys()
+    for g in ref.force_distributions:
+        assert np.array_equal(res.force_distributions[g], ref.force_distributions[g])
+    assert np.array_equal(res.sample.settled_x, ref.sample.settled_x)
+    assert len(res.frames.frames) == len(ref.frames.frames)
+    for fa, fb in zip(res.frames.frames, ref.frames.frames, strict=True):
+        assert np.array_equal(fa["x"], fb["x"]) and fa["time"] == fb["time"] and fa["label"] == fb["label"]
+    assert res.parameters["resumed_from_checkpoint"] == 1
+    assert not path.exists()            # the finished run deletes its checkpoint
+
+
+def test_a_creep_test_stopped_in_its_hold_resumes_bit_for_bit(tmp_path):
+    kw = {"n_stones": 40, "diameter": 0.03, "hold_time": 0.3, "ramp_time": 0.2, "num_threads": 1}
+    ref = CreepTest(MIX, **kw).run(progress=False)
+    path = tmp_path / "checkpoint.npz"
+    with pytest.raises(Stopped, match="hold"):
+        CreepTest(MIX, **kw).run(progress=False, checkpoint=StopAfter(path, "hold", 10))
+    res = CreepTest(MIX, **kw).run(progress=False, checkpoint=SceneCheckpoint(path, every=float("inf")),
+                                   resume=True)
+    same_end(res, ref)
+    assert np.array_equal(res.time, ref.time) and np.array_equal(res.strain, ref.strain)
+
+
+def test_resume_without_a_checkpoint_file_is_refused(tmp_path):
+    with pytest.raises(ValueError, match="does not exist"):
+        GyratoryCompaction(MIX, **SMALL).run(progress=False, checkpoint=tmp_path / "none.npz", resume=True)
+    with pytest.raises(ValueError, match="every"):
+        SceneCheckpoint(tmp_path / "c.npz", every=-1)
+
+
+CLI = ["gyratory", "--stones", "40", "--gyrations", "1", "--diameter", "30", "--threads", "1"]
+
+
+def test_the_command_line_run_killed_halfway_resumes_to_the_uninterrupted_results(tmp_path):
+    """A real kill (SIGKILL) of ``python -m dem_asphalt gyratory`` once it has written a
+    checkpoint, then ``--resume DIR``: the same gyratory.csv and frames as a run never stopped."""
+    ref = tmp_path / "ref"
+    assert main(CLI + ["--out", str(ref), "--checkpoint-every", "0"]) == 0
+    run = tmp_path / "run"
+    env = {**os.environ, "TQDM_DISABLE": "1"}
+    proc = subprocess.Popen([sys.executable, "-m", "dem_asphalt", *CLI, "--out", str(run),
+                             "--checkpoint-every", "0.002"], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    ck = run / "checkpoint.npz"
+    t0 = time.time()
+    while time.time() - t0 < 120 and proc.poll() is None:
+        if ck.is_file() and read_meta(ck) and _phase(ck) == "test":
+            break
+        time.sleep(0.05)
+    assert proc.poll() is None, "the run ended before it could be killed halfway"
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not (run / "gyratory.csv").exists()
+    assert main(["gyratory", "--resume", str(run), "--threads", "2"]) == 0
+    a, b = load_results(run), load_results(ref)
+    for col in b["gyratory"]:
+        assert np.array_equal(a["gyratory"][col], b["gyratory"][col]), col
+    assert np.array_equal(load_frames(run)["x"], load_frames(ref)["x"])
+    assert a.parameters["command_line"][:len(CLI)] == CLI
+    assert a.parameters["resumed_from_checkpoint"] == 1
+    assert not ck.exists()
+
+
+def _phase(path):
+    import json
+
+    try:
+        with np.load(path) as z:
+            return json.loads(str(z["state"]))["phase"]
+    except (OSError, ValueError, KeyError):      # being replaced this instant
+        return None
+
+
+def test_resume_refuses_other_options_and_a_folder_without_checkpoint(tmp_path, capsys):
+    assert main(["gyratory", "--resume", str(tmp_path)]) == 2
+    assert "holds no checkpoint" in capsys.readouterr().err
+    (tmp_path / "x").mkdir()
+    assert main(["gyratory", "--resume", str(tmp_path / "x"), "--seed", "3"]) == 2
+    assert "--seed" in capsys.readouterr().err
+
+
+def test_an_existing_out_is_replaced_only_with_overwrite_and_only_if_it_is_a_results_folder(tmp_path, capsys):
+    out = tmp_path / "old"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    assert main(["gyratory", "--out", str(out), "--stones", "1"]) == 2
+    assert "--overwrite" in capsys.readouterr().err
+    assert main(["gyratory", "--out", str(out), "--overwrite", "--stones", "1"]) == 2
+    assert "not a results folder" in capsys.readouterr().err
+    assert (out / "notes.txt").read_text() == "mine"
