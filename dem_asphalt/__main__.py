@@ -28,11 +28,25 @@ def _progress(iterable, desc):
     return tqdm(iterable, desc=desc, disable=None)
 
 
+class _Help(argparse.HelpFormatter):
+    """Every option's help ends with its default, unless the text already gives it."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if ("default" not in text and action.default not in (None, False, argparse.SUPPRESS)
+                and action.option_strings):
+            text += " (default: %(default)s)"
+        return text
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The command line's parser, every sub-command with its options."""
-    p = argparse.ArgumentParser(prog="python -m dem_asphalt", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m dem_asphalt", description=__doc__.splitlines()[0],
+                                formatter_class=_Help)
     p.add_argument("--version", action="version", version=f"dem_asphalt {__version__}")
     sub = p.add_subparsers(dest="scene", required=True)
+    add_parser = sub.add_parser
+    sub.add_parser = lambda *a, **k: add_parser(*a, formatter_class=_Help, **k)
     from . import cli_contact, cli_scenes
 
     helps = {"gyratory": "gyratory compaction (the main job)", "cft": "compaction flow test",
@@ -165,6 +179,7 @@ def _run(args, argv) -> int:
     if getattr(args, "resume", None) is not None:
         args, argv = _resumed(args, argv)
         return _write(args, argv, args.resume, cli_contact, cli_scenes)
+    (cli_scenes if args.scene in cli_scenes.SCENES else cli_contact).check(args)
     out = _results_folder(args)
     try:
         return _write(args, argv, out, cli_contact, cli_scenes)

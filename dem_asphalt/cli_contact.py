@@ -44,6 +44,21 @@ def add_arguments(p) -> None:
     p.add_argument("--steps", type=int, default=4000, help="time steps per history")
 
 
+def check(args) -> None:
+    """The options a run of ``contact`` needs, checked before any folder is made."""
+    if args.steps < 100:
+        raise ValueError(f"--steps = {args.steps} is outside the valid range: integers >= 100 (each "
+                         "history is a load, a hold, an unload and a pull; fewer steps cannot resolve it)")
+    if not args.radius > 0:
+        raise ValueError(f"--radius = {args.radius:g} mm is outside the valid range (0, inf)")
+    if args.film is not None and not args.film > 0:
+        raise ValueError(f"--film = {args.film:g} mm is outside the valid range (0, inf)")
+    if args.seed < 0:
+        raise ValueError(f"--seed = {args.seed} is outside the valid range: integers >= 0")
+    if args.stones < 2:
+        raise ValueError(f"--stones = {args.stones} is outside the valid range: integers >= 2")
+
+
 def history(rate_mm_per_s: float, film: float, gap: float, steps: int):
     """Load to 0.06 t past the stone-contact gap, hold 0.5 s, unload and pull to h = -0.1 t."""
     rate = rate_mm_per_s * 1e-3
@@ -89,7 +104,9 @@ def run(args, out_dir, progress) -> list[dict]:
                          "bonded": int(res.bonded[k]), "stones_touching": int(res.stones_touching[k])})
     _write_csv(out_dir / "contact_history.csv", rows)
     _write_csv(out_dir / "summary.csv", summary)
-    _plots(results, film, out_dir)
+    title = (f"binder-film contact: stones r = {1e3 * r:g} mm, film t = {1e3 * film:.3g} mm,\n"
+             f"{args.temperature:g} °C, {args.mix} {100 * args.binder_content:g} % binder")
+    _plots(results, film, out_dir, title)
     crush, strength = _crush(law, r, args.seed, args.steps)
     _write_csv(out_dir / "crush.csv", [
         {"h_m": crush.penetration[k], "normal_force_N": crush.normal_force[k],
@@ -136,17 +153,22 @@ def _write_csv(path, rows):
         w.writerows(rows)
 
 
-def _plots(results, film, out_dir):
+def _plots(results, film, out_dir, title=""):
     from .viz import contact_history_figure, regimes_figure, tangential_figure
+
+    def save(fig, name, what):
+        fig.suptitle(f"{what}\n{title}", fontsize=9)
+        fig.savefig(out_dir / name, dpi=120)
 
     pair = {k: v for k, v in results.items() if k.startswith("pair")}
     wall = {k: v for k, v in results.items() if k.startswith("wall")}
-    contact_history_figure(pair, film, component="binder").savefig(out_dir / "binder_force_pair.png",
-                                                                   dpi=120)
-    contact_history_figure(wall, film, component="binder").savefig(out_dir / "binder_force_wall.png",
-                                                                   dpi=120)
-    regimes_figure(next(iter(pair.values())), film).savefig(out_dir / "regimes_pair.png", dpi=120)
-    tangential_figure(pair).savefig(out_dir / "tangential_pair.png", dpi=120)
+    save(contact_history_figure(pair, film, component="binder"), "binder_force_pair.png",
+         "two stones: load, hold, unload, pull at three rates")
+    save(contact_history_figure(wall, film, component="binder", wall=True), "binder_force_wall.png",
+         "a stone and a wall: load, hold, unload, pull at three rates")
+    save(regimes_figure(next(iter(pair.values())), film), "regimes_pair.png",
+         f"two stones at {next(iter(pair))[5:]}: film, then stones")
+    save(tangential_figure(pair), "tangential_pair.png", "two stones: the shear that follows the overlap")
 
 
 def _jsonable(x):

@@ -42,7 +42,8 @@ def add_arguments(p, scene: str) -> None:
                    help="time step [s] (default: 0.2 of the normal critical-step estimate, §10.1; "
                         "refused above the critical step)")
     p.add_argument("--seed", type=int, default=2019, help="seed of the stones, gas and strengths")
-    p.add_argument("--threads", type=int, default=None, help="OpenMP threads")
+    p.add_argument("--threads", type=int, default=None,
+                   help="OpenMP threads (default: chosen while running, 1 or all cores by measured speed)")
     p.add_argument("--law", default=None, choices=("binder_film", "burgers", "hertz_control"),
                    help="contact law: binder_film (the paper's, default), burgers (the comparison "
                         "model on the bare stones, D16; values from --burgers, default the PLACEHOLDER "
@@ -62,6 +63,18 @@ def add_arguments(p, scene: str) -> None:
     else:
         p.add_argument("--travel", type=float, default=None,
                        help="strip travel [mm] (quick 5, paper 40: PLACEHOLDER)")
+
+
+def check(args) -> None:
+    """What the scene's constructor cannot see, checked before any folder is made (the rest is
+    checked by the scene's constructor, also before any folder)."""
+    if args.seed < 0:
+        raise ValueError(f"--seed = {args.seed} is outside the valid range: integers >= 0")
+    if args.threads is not None and args.threads < 1:
+        raise ValueError(f"--threads = {args.threads} is outside the valid range: integers >= 1")
+    every = getattr(args, "checkpoint_every", 0.0)
+    if not every >= 0:
+        raise ValueError(f"--checkpoint-every = {every!r} is outside the valid range [0, inf) minutes")
 
 
 def _scaling_radius(text, scene):

@@ -82,10 +82,11 @@ def ramp_figure(times, simulated: dict, closed_form: dict) -> Figure:
 
 
 def contact_history_figure(results: dict, film_thickness: float | None = None, *,
-                           component: str = "normal") -> Figure:
+                           component: str = "normal", wall: bool = False) -> Figure:
     """Force against time and against penetration for labelled ContactResults.
 
-    component: "normal" (total), "binder" or "stone" part of the normal force.
+    component: "normal" (total), "binder" or "stone" part of the normal force; the overlap at
+    which the stones meet is marked: 2t between two stones, t for a stone and a wall (wall=True).
     """
     fig, (a1, a2) = _fig(2)
     for k, (label, r) in enumerate(results.items()):
@@ -95,8 +96,11 @@ def contact_history_figure(results: dict, film_thickness: float | None = None, *
     for ax in (a1, a2):
         ax.axhline(0.0, color="k", lw=0.5)
     if film_thickness:
-        a2.axvline(2e3 * film_thickness, color="grey", ls="--", lw=0.8)
-        a2.text(2e3 * film_thickness, a2.get_ylim()[1], " 2t", va="top", color="grey")
+        gap = (1 if wall else 2) * film_thickness
+        a2.axvline(1e3 * gap, color="grey", ls="--", lw=0.8)
+        # in axes height: the label stays inside the panel whatever the force range
+        a2.text(1e3 * gap, 0.97, " t" if wall else " 2t", va="top", color="grey",
+                transform=a2.get_xaxis_transform())
     name = {"normal": "normal force", "binder": "binder force", "stone": "stone force"}[component]
     a1.set_xlabel("time [s]")
     a1.set_ylabel(f"{name} [N]")
@@ -149,18 +153,21 @@ def regimes_figure(result, film_thickness: float, *, wall=False) -> Figure:
     a1.set_ylim(-0.2 * bmax, 4.0 * bmax)
     a1.set_ylabel("force [N] (zoomed on the binder scale)")
     a1.legend(fontsize=8)
-    a2.semilogy(h[1:], np.maximum(result.normal_force[1:], 1e-12), "k")
+    f = result.normal_force[1:]
+    a2.semilogy(h[1:], np.where(f > 0.0, f, np.nan), "k")      # no force (h <= 0) is not drawn
     a2.set_ylabel("total force [N] (log)")
     a2.set_title(f"the jump in stiffness at h = {'t' if wall else '2t'}")
     return fig
 
 
 def tangential_figure(results: dict) -> Figure:
-    """|T| against tangential displacement for labelled ContactResults."""
+    """|T| against tangential displacement for labelled ContactResults (each curve its own dash
+    and width, so that curves lying on each other stay visible)."""
     fig, (ax,) = _fig()
     for k, (label, r) in enumerate(results.items()):
         s = np.linalg.norm(r.tangential_displacement, axis=1) * 1e6
-        ax.plot(s, r.tangential_magnitude, color=f"C{k}", label=label)
+        ax.plot(s, r.tangential_magnitude, color=f"C{k}", label=label, ls=("-", "--", ":", "-.")[k % 4],
+                lw=2.5 - 0.6 * (k % 3))
     ax.set_xlabel("tangential displacement |s| [µm]")
     ax.set_ylabel("tangential force |T| [N]")
     ax.legend(fontsize=8)
@@ -303,7 +310,7 @@ def compression_figure(result, radius: float, neighbour_radius: float, film_thic
     return fig
 
 
-def air_voids_figure(curves: dict, *, change: bool = True) -> Figure:
+def air_voids_figure(curves: dict, *, change: bool = True, title: str = "gyratory compaction") -> Figure:
     """Air voids per gyration: label -> (gyrations, air voids); change=True plots Va - Va(0)
     in percentage points, as the paper does."""
     fig, (ax,) = _fig()
@@ -314,15 +321,17 @@ def air_voids_figure(curves: dict, *, change: bool = True) -> Figure:
     ax.set_xlabel("gyration")
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_ylabel("change of air voids [%-points]" if change else "air voids [%]")
-    ax.set_title("gyratory compaction")
+    ax.set_title(title, fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     return fig
 
 
-def force_distribution_figure(distributions: dict) -> Figure:
+def force_distribution_figure(distributions: dict, *, title: str = "") -> Figure:
     """Cumulative distributions of F/R0s^2 (label -> ascending values [Pa]), log x."""
     fig, (ax,) = _fig()
+    if title:
+        ax.set_title(title, fontsize=9)
     for label, f in distributions.items():
         f = np.asarray(f, dtype=float)
         if f.size == 0:
@@ -335,10 +344,12 @@ def force_distribution_figure(distributions: dict) -> Figure:
     return fig
 
 
-def cft_figure(curves: dict) -> Figure:
+def cft_figure(curves: dict, *, title: str = "") -> Figure:
     """Compaction flow test: label -> (displacement, pressure, uplift) [m, Pa, m]; pressure and
     uplift against the strip displacement, side by side."""
     fig, (a, b) = _fig(2)
+    if title:
+        fig.suptitle(title, fontsize=9)
     for label, (d, p, u) in curves.items():
         a.plot(np.asarray(d) * 1e3, np.asarray(p) / 1e3, label=label)
         b.plot(np.asarray(d) * 1e3, np.asarray(u) * 1e3, label=label)
@@ -352,9 +363,11 @@ def cft_figure(curves: dict) -> Figure:
     return fig
 
 
-def creep_figure(curves: dict) -> Figure:
+def creep_figure(curves: dict, *, title: str = "") -> Figure:
     """Constant-load creep: label -> (time [s], vertical strain)."""
     fig, (ax,) = _fig()
+    if title:
+        ax.set_title(title, fontsize=9)
     for label, (t, e) in curves.items():
         ax.plot(t, 100 * np.asarray(e), label=label)
     ax.set_xlabel("time from the start of loading [s]")

@@ -723,30 +723,31 @@ $I = \\dot\\gamma\\, d\\sqrt{S\\rho/P}$ stays below about $10^{-3}$ (§10.2). Th
 relaxation times are *not* scaled: loading rates stay physical.
 
 Here: 60 stones of an SMA11 mix (6 % binder, 150 °C PLACEHOLDER binder) settled in a
-30 × 30 mm box, then a lid moved down at 2 mm/s (quasi-static for this bed) for 1.5 mm, with
-S from 1 to 10⁴ and $\\Delta t$ = 0.2 × the stable step for each S. The lid force is compared with
-the S = 1 run at the same lid travel.
+30 × 30 mm box at S = 100, then, on copies of that one settled bed (`copy_sample`: positions,
+velocities and every contact's film history carried bit for bit), a lid moved down at 2 mm/s
+(quasi-static for this bed) for 1.5 mm, with S from 1 to 10⁴ set on the copy
+(`set_mass_scaling`: $\\Delta t$ scaled with the critical step). The lid force is compared with the
+S = 1 run at the same lid travel.
 """),
     code("""
-from dem_asphalt.engine import RectangleWall
 from dem_asphalt.mix import Gradation, MixDesign
-from dem_asphalt.scenes import prepare_sample
+from dem_asphalt.scenes import copy_sample, prepare_sample
 mix = MixDesign(Gradation.preset("SMA11"), 0.06, cutoff=4e-3)
 lid = PlaneWall((0, 0, 1.0), (0, 0, -1))
 bed = prepare_sample(mix, temperature_c=150, n_stones=60, container=("box", 0.03, 0.03), mass_scaling=100,
                      seed=4, extra_walls=[lid], fracture=False, progress=False)
-x0, law, film = bed.sim.state.x.copy(), bed.law, bed.film_thickness
-top = bed.top()
+k_lid, top = bed.extra_walls[0], bed.top()
 curves = {}
 for S in (1, 10, 100, 1000, 10000):
-    st = ParticleState.from_stones(x0, bed.stone_radii, film, density=2650, mass_scaling=S,
-                                   film_density=bed.parameters["film_density"])
-    dt = 0.2 * critical_time_step(st, law)["stiffness"]
-    sim = Simulation(st, law, dt=dt, walls=open_box(0.03) + [PlaneWall((0, 0, top), (0, 0, -1), velocity=(0, 0, -2e-3))])
+    sim = copy_sample(bed).sim        # the settled bed with its contact history, bit for bit
+    sim.set_mass_scaling(S)           # dt scaled with the critical step: x sqrt(S / 100)
+    sim.place_wall(k_lid, (0, 0, top))
+    sim.set_wall_velocity(k_lid, (0, 0, -2e-3))
+    t_lid, dt = sim.time, sim.dt
     t0 = time.perf_counter()
     rec = sim.run(duration=0.75, record_every=max(1, int(0.005 / dt)), progress=False,
-                  recorders={"f": lambda s: s.wall_force(5)[2]})
-    curves[S] = (rec["time"] * 2e-3, rec["f"], time.perf_counter() - t0, dt)
+                  recorders={"f": lambda s: s.wall_force(k_lid)[2]})
+    curves[S] = ((rec["time"] - t_lid) * 2e-3, rec["f"], time.perf_counter() - t0, dt)
 """),
     code("""
 # not checked by nbval: a run of many particles is chaotic, its numbers move with any change
@@ -778,19 +779,25 @@ for S in S_list:
     a2.annotate(f"S={S}", (rows5[S][2], rows5[S][0]), fontsize=8)
 a1.set_xlabel("lid travel [mm]"); a1.set_ylabel("lid force [N]"); a1.legend(fontsize=8)
 a2.set_xlabel("wall time / wall time at S = 1"); a2.set_ylabel("deviation from S = 1"); a2.legend(fontsize=8)
+from matplotlib.ticker import NullFormatter
+a2.xaxis.set_minor_formatter(NullFormatter()); a2.yaxis.set_minor_formatter(NullFormatter())
 a2.set_title("mass scaling: speed against error")
 fig
 """),
     md("""
-What the table and the figure show, read honestly:
+What the table and the figure show, read honestly (every run starts from the same settled bed,
+its films carrying their history, so no run starts with a jolt):
 
-* Even S = 10 moves the lid work by tens of per cent, and the deviation does **not** fall steadily
-  as S comes down. Two things dominate this small bed. Each run starts from the settled positions
-  with fresh, force-free films, so the bed first sinks under its weight while the lid comes
-  down; gravity acts on the true mass and the inertia is S times larger, so how far it sinks
-  before the lid meets it depends on S. Then single stones reach the lid through their film (the
-  spikes): a stone contact is three to four orders of magnitude stiffer than a film, and the
-  heavier the scaled stone, the harder it hits.
+* S = 10, 100 and 1000 give nearly the same lid force (S = 100 is the bed's own S, run
+  unchanged); their works against S = 1 are +28, +24 and +22 %, within a few per cent of each
+  other.
+* S = 10⁴ shows inertia: a bump of the lid force in the first 0.4 mm, while the bed is
+  accelerated, and +35 % of work.
+* S = 1, the true masses, lies 18–27 % (rms) below all the others over the whole travel. Not the
+  time step: the same copy at S = 100 and a tenth of its step moved the lid work by 5e-5. Runs
+  at S = 2 and 4 (made once beside this notebook, on the same copies) gave −9 % and −0.6 % of
+  work against S = 100: the change sits between S = 1 and 4. Why the unscaled bed is softer is not
+  resolved here (one sample of 60 stones, one seed: no chaos floor is measured in this notebook).
 * So "S is harmless" is not a property of S alone: it has to be checked on the quantity a test
   reports, on a sample large enough to average over stones. The scenes do this with the inertial
   number; `benchmarks/gyratory_levers.py` runs the gyratory test at S, S/4 and S/16 (and with
@@ -1230,7 +1237,7 @@ mix = MixDesign(Gradation.preset("SMA11"), 0.06, cutoff=4e-3)
 scene_burgers = BurgersContact(maxwell_modulus=5e7, maxwell_viscosity=5e8, kelvin_modulus=2e7,
                                kelvin_viscosity=2e7)
 creep, walls = {}, {}
-for name, kw in (("new model", {}), ("Burgers", {"law": scene_burgers})):
+for name, kw in (("binder-film model", {}), ("Burgers model", {"law": scene_burgers})):
     t0 = time.perf_counter()
     creep[name] = CreepTest(mix, 150.0, n_stones=200, hold_time=3.0, **kw).run(progress=False)
     walls[name] = time.perf_counter() - t0
@@ -1248,7 +1255,7 @@ for name, r in creep.items():
 print({name: f"{w:.1f} s" for name, w in walls.items()})   # wall time: the Burgers run needs no stiff stone contact
 """),
     md("""
-The new model stops where the stones meet; the Burgers sample keeps flowing after the ramp. The
+The binder-film model stops where the stones meet; the Burgers sample keeps flowing after the ramp. The
 Burgers run is also several times cheaper: without the stiff stone (Hertz) contact its stable
 step is set by $K_m$, about ten times longer here. What this costs is the physics of the stone
 skeleton: a Burgers sample has no stones to carry a load, only dashpots that eventually yield.
@@ -1262,7 +1269,7 @@ the same 200 stones:
 """),
     code("""
 gyr = {}
-for name, kw in (("new model", {}), ("Burgers", {"law": scene_burgers})):
+for name, kw in (("binder-film model", {}), ("Burgers model", {"law": scene_burgers})):
     gyr[name] = GyratoryCompaction(mix, 150.0, n_stones=200, gyrations=3, **kw).run(progress=False)
 viz.air_voids_figure({name: (r.gyration, r.air_voids) for name, r in gyr.items()})
 """),
@@ -1274,9 +1281,10 @@ for name, r in gyr.items():
 """),
     md("""
 The air voids of the Burgers run count the bare stones alone (D16: the binder content does not
-enter its curve). After the ramp both samples hold about the same voids, and over these three
-gyrations they lose them at similar rates (the numbers above). That is the paper's "similar for
-the first 50 gyrations" in direction only: one sample, three gyrations. Three gyrations are not the paper's 100, and the stiffness of the
+enter its curve). After the ramp both samples hold about the same voids (42.3 and 42.6 %); over these three
+gyrations the Burgers sample loses more (6.2 against 4.8 %-points), most of the difference in the
+first gyration (4.2 against 1.7), and the two curves run nearly parallel after it. So the paper's
+"similar for the first 50 gyrations" is seen here in direction only: one sample, three gyrations. Three gyrations are not the paper's 100, and the stiffness of the
 PLACEHOLDER Burgers set decides how close the curves start: the run sizes are for teaching. For the full-size comparison build the scene with
 `GyratoryCompaction(mix, 150, size="paper", law=BurgersContact(...))` (or `CreepTest(...,
 size="paper", law=...)`): 5000 stones, 100 gyrations or 200 s of creep. The Burgers values

@@ -319,6 +319,16 @@ class BinderFilmContact:
         rows["tangential_force"] = np.zeros((k, 3))
         return rows
 
+    def relax_rows(self, rows: dict) -> None:
+        """The film of a contact held at its present overlap for a long time (t -> inf in Eq 2):
+        every Prony branch has relaxed, q_i = 0, so F_LR = C sqrt(R0b) G_inf h^(3/2) (and no
+        binder tangential force: no shear has been applied). ``h_prev`` (the overlap) stays: the
+        next step loads from it, with no jump. Used for contacts that overlap when a simulation
+        is built from positions (protocol.py)."""
+        rows["q"][...] = 0.0
+        for name in ("t_inf", "t_branch"):
+            rows[name][...] = 0.0
+
     def critical_time_step(self, state, max_overlap_ratio: float = 0.01) -> dict:
         """Every spring of the law between two equal stones of ``protocol.critical_particles``
         (§10.1), the binder at its

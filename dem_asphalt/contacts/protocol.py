@@ -19,6 +19,10 @@ critical_time_step(state, max_overlap_ratio=0.01) -> {"stiffness": s, "normal": 
 engine_elastic_energy(sim) -> float
     Energy [J] its springs hold now; the engine reports it as ``energy()["elastic"]`` for every
     law and books the rest of the balance as ``dissipated``.
+relax_rows(rows) (optional)
+    Put the history of contacts that already overlap when a simulation is built from positions
+    into the state of an overlap held for a long time (the engine's ``initial_contacts="relaxed"``,
+    its default: no step load at t = 0); a law without it starts such contacts fresh.
 supports_fracture, fracture_terms(sim)
     A law whose kernel applies the stones' fracture factors says so, and gives per contact the
     stone force that Eq (8) compares with sigma_F R0s^2 and its stones' compliances (§6.3).

@@ -66,13 +66,20 @@ class Simulation:
     fractures at the step its contact first exceeds sigma_F R0s^2 (the kernel stops there), the
     planes open and close every fracture_every steps; tangential=False runs a law's normal part
     alone (binder film).
+    initial_contacts: how contacts that already overlap at the given positions start (a
+    simulation built from positions alone knows no contact history): "relaxed" (default) as if
+    each overlap had been held for a long time — the binder film's branches relaxed (its
+    ``relax_rows``), so the first step loads from there with no impulse; "fresh" as a step
+    load at t = 0 (the glassy response G0 to the whole overlap: a packed bed built this way
+    flies apart). A run carried on with its history uses ``copy`` or ``save_checkpoint`` /
+    ``load_checkpoint`` (scenes: ``copy_sample``), which never pass here.
     Model only what a scene needs: without fracture no checks run.
     """
 
     def __init__(self, state: ParticleState, law, *, dt: float, walls=(), gravity=(0.0, 0.0, -9.81),
                  skin: float | None = None, num_threads: int | None = None,
                  fracture: StoneFracture | None = None, strength=None, fracture_every: int = 50,
-                 tangential: bool = True):
+                 tangential: bool = True, initial_contacts: str = "relaxed"):
         missing = [m for m in _LAW_METHODS if not callable(getattr(law, m, None))]
         if missing:
             raise ValueError(f"law must be a contact law (contacts/protocol.py), got {law!r}: it has "
@@ -121,10 +128,17 @@ class Simulation:
             if self.fracture_every < 1:
                 raise ValueError(f"fracture_every = {fracture_every} is outside the valid range "
                                  "[1, inf)")
+        relaxed = v.choice("initial_contacts", initial_contacts, ("relaxed", "fresh")) == "relaxed"
         self._alloc_scratch()
         self._rebuild()
         self._check_start()
         self._compute_initial_forces()
+        if relaxed and callable(getattr(law, "relax_rows", None)):
+            # the zero-length step has recorded each overlap; relax the histories at it and
+            # compute the forces again from there
+            law.relax_rows(self.contacts.arrays)
+            law.relax_rows(self.wall_rows)
+            self._compute_initial_forces()
         self._energy0 = None
         self._energy0 = self.energy()
 

@@ -30,6 +30,7 @@ from .sample import (
     LAW_LABELS,
     Sample,
     check_law,
+    check_seed,
     check_size,
     check_stones,
     check_temperature,
@@ -37,6 +38,7 @@ from .sample import (
     prepare_sample,
     quasi_static_mass_scaling,
     resolve_scaling_radius,
+    run_title,
     save_common,
 )
 
@@ -77,8 +79,8 @@ class CFTResult:
         io.write_csv(out / "cft.csv", {"time_s": self.time, "displacement_m": self.displacement,
                                        "pressure_pa": self.pressure, "uplift_m": self.uplift})
         label = LAW_LABELS.get(self.parameters.get("law"), self.parameters.get("law"))
-        viz.cft_figure({label: (self.displacement, self.pressure, self.uplift)}).savefig(
-            out / "pressure_uplift.png", dpi=120)
+        viz.cft_figure({label: (self.displacement, self.pressure, self.uplift)},
+                       title=run_title(self.parameters)).savefig(out / "pressure_uplift.png", dpi=120)
         return out
 
 
@@ -115,7 +117,7 @@ class CompactionFlowTest:
         resolve_scaling_radius(mass_scaling_radius, np.ones(1))     # validates the choice
         self.mass_scaling_radius = mass_scaling_radius
         self.dt = None if dt is None else v.positive("dt", dt)
-        self.seed, self.law, self.fracture = seed, check_law(law), fracture
+        self.seed, self.law, self.fracture = check_seed(seed), check_law(law), fracture
         check_temperature(self.temperature_c, self.law)
         self.inertial_target = v.positive("inertial_target", inertial_target)
         self.num_threads = num_threads

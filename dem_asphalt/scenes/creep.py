@@ -18,7 +18,7 @@ import numpy as np
 from .. import _validate as v
 from .checkpoints import SceneCheckpoint
 from .gyratory import GyratoryCompaction, _outside, advance_in_chunks, place_plate, ramp_plate
-from .sample import LAW_LABELS, Sample, save_common
+from .sample import LAW_LABELS, Sample, run_title, save_common
 
 __all__ = ["CreepTest", "CreepResult"]
 
@@ -47,7 +47,8 @@ class CreepResult:
         io.write_csv(out / "creep.csv", {"time_s": self.time, "strain": self.strain,
                                          "height_m": self.height, "pressure_pa": self.pressure})
         label = LAW_LABELS.get(self.parameters.get("law"), self.parameters.get("law"))
-        viz.creep_figure({label: (self.time, self.strain)}).savefig(out / "strain.png", dpi=120)
+        viz.creep_figure({label: (self.time, self.strain)}, title=run_title(self.parameters)).savefig(
+            out / "strain.png", dpi=120)
         return out
 
 

@@ -31,15 +31,18 @@ from ..mix import MixDesign
 from .checkpoints import SceneCheckpoint, load_simulation
 from .packing import SettleResult
 from .sample import (
+    LAW_LABELS,
     Sample,
     build_sample,
     check_law,
+    check_seed,
     check_size,
     check_stones,
     check_temperature,
     inertial_number,
     quasi_static_mass_scaling,
     resolve_scaling_radius,
+    run_title,
     save_common,
     settle_sample,
 )
@@ -93,10 +96,12 @@ class GyratoryResult:
         io.write_csv(out / "timeseries.csv", self.series)
         for g, f in self.force_distributions.items():
             io.write_csv(out / f"contact_forces_gyration{g:03d}.csv", {"F_over_R0s2_pa": f})
-        viz.air_voids_figure({"change of air voids": (self.gyration, self.air_voids)}).savefig(
+        title = run_title(self.parameters)
+        label = LAW_LABELS.get(self.parameters.get("law"), self.parameters.get("law"))
+        viz.air_voids_figure({label: (self.gyration, self.air_voids)}, title=title).savefig(
             out / "air_voids.png", dpi=120)
-        viz.force_distribution_figure({f"gyration {g}": f for g, f in self.force_distributions.items()}
-                                      ).savefig(out / "contact_forces.png", dpi=120)
+        viz.force_distribution_figure({f"gyration {g}": f for g, f in self.force_distributions.items()},
+                                      title=title).savefig(out / "contact_forces.png", dpi=120)
         return out
 
 
@@ -141,7 +146,7 @@ class GyratoryCompaction:
         resolve_scaling_radius(mass_scaling_radius, np.ones(1))     # validates the choice
         self.mass_scaling_radius = mass_scaling_radius
         self.dt = None if dt is None else v.positive("dt", dt)
-        self.seed, self.law, self.fracture = seed, check_law(law), fracture
+        self.seed, self.law, self.fracture = check_seed(seed), check_law(law), fracture
         check_temperature(self.temperature_c, self.law)
         self.inertial_target = v.positive("inertial_target", inertial_target)
         self.num_threads = num_threads

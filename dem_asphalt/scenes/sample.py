@@ -35,7 +35,20 @@ __all__ = ["MixMaterials", "Sample", "binder_film_law", "hertz_control_law", "pr
 
 SIZES = ("quick", "paper")
 #: how figures name each law's curve
-LAW_LABELS = {"binder_film": "new model", "burgers": "Burgers", "hertz_mindlin": "Hertz-Mindlin (no binder)"}
+LAW_LABELS = {"binder_film": "binder-film model", "burgers": "Burgers model",
+              "hertz_mindlin": "Hertz-Mindlin (no binder)"}
+
+
+def run_title(parameters: dict) -> str:
+    """A figure title with a run's key parameters: scene, stones, mix, binder content,
+    temperature, mass scaling and law, e.g. 'gyratory: 300 stones, SMA11 6 % binder, 150 °C,
+    S = 300, binder-film model'."""
+    p = parameters
+    mix = p.get("mix", {})
+    law = LAW_LABELS.get(p.get("law"), p.get("law"))
+    return (f"{p.get('scene', '')}: {p.get('n_stones')} stones, {mix.get('gradation')} "
+            f"{100 * mix.get('binder_content', float('nan')):g} % binder, {p.get('temperature_c'):g} °C, "
+            f"S = {p.get('mass_scaling'):g}, {law}")
 
 
 def inertial_number(strain_rate: float, diameter: float, density: float, pressure: float) -> float:
@@ -298,7 +311,8 @@ def save_common(result, out_dir, scene: str, extra: dict | None = None):
     io.write_vtk(out / "final.vtk", st.x, st.radius, stone_radius=st.stone_radius, velocity=st.v,
                  fields={"fractured": sim.fracture_state.count})
     viz.sample_figure(st.x, st.radius, color=st.x[:, 2] * 1e3, clabel="z [mm]",
-                      title=f"{scene}: final state").savefig(out / "sample.png", dpi=120)
+                      title=f"final state of {run_title(result.parameters)}").savefig(out / "sample.png",
+                                                                                     dpi=120)
     return out
 
 
@@ -319,6 +333,13 @@ def check_stones(n_stones) -> int:
     if isinstance(n_stones, bool) or int(n_stones) != n_stones or n_stones < 2:
         raise ValueError(f"n_stones = {n_stones!r} is outside the valid range: integers >= 2")
     return int(n_stones)
+
+
+def check_seed(seed) -> int:
+    """A scene's seed: an integer >= 0 (numpy's generators take no other)."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed = {seed!r} is outside the valid range: integers >= 0")
+    return int(seed)
 
 
 def check_temperature(temperature_c: float, law) -> None:
