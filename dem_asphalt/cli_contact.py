@@ -27,8 +27,8 @@ RATES_MM_PER_S = (1.0, 10.0, 100.0)
 
 def add_arguments(p) -> None:
     p.add_argument("--temperature", type=float, default=150.0,
-                   help="binder temperature [°C] (PLACEHOLDER sets at 130 and 150 °C; between them "
-                        "interpolated)")
+                   help="binder temperature [°C], 110-170 (PLACEHOLDER sets at 130 and 150 °C; between "
+                        "them interpolated, beyond them shifted by an Arrhenius fit)")
     p.add_argument("--mix", default="SMA11", choices=("SMA11", "AC11", "SMA11S_DE"),
                    help="gradation (SMA11 and AC11 are PLACEHOLDER envelopes)")
     p.add_argument("--binder-content", type=float, default=0.06,

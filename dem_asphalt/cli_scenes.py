@@ -22,7 +22,8 @@ def add_arguments(p, scene: str) -> None:
     p.add_argument("--size", default="quick", choices=("quick", "paper"),
                    help="quick: a few hundred stones, short; paper: about 5000 stones, full length")
     p.add_argument("--temperature", type=float, default=150.0,
-                   help="binder temperature [°C] (PLACEHOLDER binder sets at 130 and 150 °C)")
+                   help="binder temperature [°C], 110-170 (PLACEHOLDER binder sets at 130 and 150 °C, "
+                        "interpolated between them and shifted beyond them by an Arrhenius fit)")
     p.add_argument("--mix", default="SMA11", choices=("SMA11", "AC11", "SMA11S_DE"),
                    help="gradation (SMA11 and AC11 are PLACEHOLDER envelopes)")
     p.add_argument("--gradation", default=None, metavar="FILE.csv",

@@ -270,10 +270,12 @@ class Binder:
     def at_temperature(cls, temperature_c: float, *, interpolate: bool = False) -> Binder:
         """The PLACEHOLDER preset at ``temperature_c`` [°C].
 
-        Tabulated temperatures are returned as stored. Between two tabulated temperatures the
-        call raises unless ``interpolate=True``, which interpolates log G0, the alphas linearly
-        and log tau_i linearly in temperature. Outside the table it always raises: the table is
-        never extrapolated.
+        Tabulated temperatures are returned as stored. Any other temperature raises unless
+        ``interpolate=True``: between two tabulated temperatures log G0, the alphas and log tau_i
+        are then interpolated linearly in temperature; up to ``SHIFT_MARGIN_C`` beyond either end
+        of the table the end set is shifted by time-temperature superposition
+        (``shifted_to``, Arrhenius factors fitted through the table's two end sets:
+        ``arrhenius_shift``). Beyond that it always raises.
         """
         temp = v.real("temperature_c", temperature_c)
         table = binder_presets()
@@ -281,16 +283,20 @@ class Binder:
         if temp in table:
             return table[temp]
         lo, hi = temps[0], temps[-1]
-        if not lo <= temp <= hi:
+        if not lo - SHIFT_MARGIN_C <= temp <= hi + SHIFT_MARGIN_C:
             raise ValueError(
-                f"temperature_c = {temp:g} is outside the valid range [{lo:g}, {hi:g}] "
-                f"of the binder table (tabulated: {temps})"
+                f"temperature_c = {temp:g} is outside the valid range [{lo - SHIFT_MARGIN_C:g}, "
+                f"{hi + SHIFT_MARGIN_C:g}] °C (the binder table {temps} and {SHIFT_MARGIN_C:g} °C beyond "
+                "it by the Arrhenius shift, PLACEHOLDER)"
             )
         if not interpolate:
             raise ValueError(
                 f"temperature_c = {temp:g} is not tabulated (tabulated: {temps}); "
-                "pass interpolate=True to interpolate between the neighbouring sets"
+                "pass interpolate=True to interpolate between the neighbouring sets (or shift the "
+                "nearest end set beyond the table)"
             )
+        if temp < lo or temp > hi:
+            return table[lo if temp < lo else hi].shifted_to(temp)
         k = int(np.searchsorted(temps, temp))
         a, b = table[temps[k - 1]], table[temps[k]]
         if a.n_branches != b.n_branches:
@@ -303,6 +309,50 @@ class Binder:
         return cls(g0, alphas, taus, temperature_c=temp,
                    source=f"interpolated between {temps[k-1]:g} and {temps[k]:g} C; {a.source}",
                    placeholder=a.placeholder or b.placeholder)
+
+    def shifted_to(self, temperature_c: float) -> Binder:
+        """This set (at its ``temperature_c``) moved to another temperature by time-temperature
+        superposition with a vertical shift (a thermorheologically simple binder):
+
+            tau_i(T) = a_T tau_i(T_s),  G0(T) = b_T G0(T_s),  alphas unchanged,
+            ln a_T = A_a (1/T - 1/T_s),  ln b_T = A_b (1/T - 1/T_s)   (T in K, Arrhenius),
+
+        with A_a and A_b of ``arrhenius_shift`` (PLACEHOLDER: fitted through the two PLACEHOLDER
+        sets). Any temperature is computed; ``at_temperature`` limits the range."""
+        if self.temperature_c is None:
+            raise ValueError("shifted_to needs a set with its temperature_c (a preset)")
+        temp = v.real("temperature_c", temperature_c)
+        a_a, a_b = arrhenius_shift()
+        dx = 1.0 / (temp + 273.15) - 1.0 / (self.temperature_c + 273.15)
+        a_t, b_t = math.exp(a_a * dx), math.exp(a_b * dx)
+        return Binder(self.shear_modulus_0 * b_t, self.alphas, tuple(t * a_t for t in self.taus),
+                      temperature_c=temp,
+                      source=f"shifted from {self.temperature_c:g} C (Arrhenius a_T = {a_t:.4g}, b_T = "
+                             f"{b_t:.4g}, PLACEHOLDER fit through the two sets); {self.source}",
+                      placeholder=True)
+
+
+#: how far beyond the binder table ``Binder.at_temperature(..., interpolate=True)`` shifts its end
+#: sets (PLACEHOLDER: an Arrhenius fit through two PLACEHOLDER sets, not validated beyond them)
+SHIFT_MARGIN_C = 20.0
+
+
+@cache
+def arrhenius_shift() -> tuple[float, float]:
+    """(A_a, A_b) [K] of ``Binder.shifted_to``, fitted through the table's lowest and highest
+    sets: A_a = ln(a) / (1/T_lo - 1/T_hi) with ln a the mean over the branches of
+    ln(tau_i,lo / tau_i,hi) (one time shift for all branches: the sets are not exact shifts of
+    each other, their branches' ratios differ by 4 %), A_b the same with G0,lo / G0,hi.
+    With the PLACEHOLDER sets: a = 3.07 and b = 2.99 from 150 to 130 °C, A_a R = 79.5 kJ/mol
+    (an apparent activation energy of the order reported for bitumen flow at mixing
+    temperatures)."""
+    table = binder_presets()
+    temps = sorted(table)
+    lo, hi = table[temps[0]], table[temps[-1]]
+    dx = 1.0 / (temps[0] + 273.15) - 1.0 / (temps[-1] + 273.15)
+    ln_a = float(np.mean([math.log(x / y) for x, y in zip(lo.taus, hi.taus, strict=True)]))
+    ln_b = math.log(lo.shear_modulus_0 / hi.shear_modulus_0)
+    return ln_a / dx, ln_b / dx
 
 
 def _data_file(*parts: str) -> Path:

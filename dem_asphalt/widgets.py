@@ -128,7 +128,8 @@ def contact_numbers(res) -> dict:
 
 def contact_explorer():
     """Choose a law (or all three side by side) and the history: temperature (PLACEHOLDER binder
-    sets, interpolated between 130 and 150 °C), approach rate, hold, film thickness t, binder
+    sets at 130 and 150 °C, interpolated between them and shifted beyond them, 110-170 °C, §7.5),
+    approach rate, hold, film thickness t, binder
     fraction φ_b of the film, JKR surface energy, and the peak approach over 2t (above 1 the
     stones touch)."""
     import ipywidgets as w
@@ -136,7 +137,7 @@ def contact_explorer():
     style = {"description_width": "initial"}
     law = w.Dropdown(options=("all three",) + CONTACT_LAWS, value="all three", description="law")
     law.add_class("contact-law")
-    temperature = w.FloatSlider(value=150.0, min=130.0, max=150.0, step=5.0, description="T [°C]")
+    temperature = w.FloatSlider(value=150.0, min=110.0, max=170.0, step=5.0, description="T [°C]")
     temperature.add_class("contact-temperature")
     rate = w.FloatLogSlider(value=1.0, base=10, min=-2, max=2, step=0.25, description="rate [mm/s]",
                             style=style)
@@ -295,7 +296,7 @@ def lee_radok_explorer():
     binder sets, interpolated between 130 and 150 °C)."""
     import ipywidgets as w
 
-    temperature = w.FloatSlider(value=150.0, min=130.0, max=150.0, step=5.0, description="T [°C]")
+    temperature = w.FloatSlider(value=150.0, min=110.0, max=170.0, step=5.0, description="T [°C]")
     rate = w.FloatLogSlider(value=1.0, base=10, min=-2, max=2, step=0.25, description="rate [mm/s]")
     film = w.FloatSlider(value=0.5, min=0.2, max=0.8, step=0.05, description="t [mm]")
     phi = w.FloatSlider(value=0.43, min=0.1, max=0.9, step=0.01, description="φ_b")

@@ -120,9 +120,56 @@ def test_temperature_outside_the_table_raises():
     with pytest.raises(ValueError, match="temperature_c = 170"):
         Binder.at_temperature(170)
     with pytest.raises(ValueError, match="temperature_c = 100"):
-        Binder.at_temperature(100, interpolate=True)   # never extrapolated
+        Binder.at_temperature(100, interpolate=True)   # beyond the shift range [110, 170]
     with pytest.raises(ValueError, match="interpolate=True"):
         Binder.at_temperature(140)
     b = Binder.at_temperature(140, interpolate=True)
     # log-linear midpoint of 2.0 and 0.67 MPa
     assert b.shear_modulus_0 == pytest.approx(math.sqrt(2.0e6 * 0.67e6), rel=1e-12)
+
+
+# --- any temperature in the stated range: time-temperature superposition (issue 19) -----------
+# The independent reference is the table itself (data/binders/placeholder_binders.json, numbers
+# written here): 130 °C G0 = 2.0 MPa, taus (0.05, 1.5) s; 150 °C G0 = 0.67 MPa, taus (0.0166, 0.48) s.
+X130, X150 = 1 / 403.15, 1 / 423.15
+LN_A = 0.5 * (math.log(0.05 / 0.0166) + math.log(1.5 / 0.48)) / (X130 - X150)    # A_a by hand
+LN_B = math.log(2.0e6 / 0.67e6) / (X130 - X150)                                  # A_b by hand
+
+
+def test_the_shifted_150_c_set_reproduces_the_130_c_set():
+    """Shift 150 -> 130 °C against the tabulated 130 °C set. G0 is exact (b_T is fitted to it,
+    1e-12); the sets are not exact time shifts of each other (their branches' tau ratios are 3.01
+    and 3.13), so one a_T misses each tau by 1.8-1.9 % and G(t) by at most 1 % of G0 over
+    1 ms to 10 s (the bound: the tau errors times the largest |dG/d ln t| = 0.37 alpha G0)."""
+    shifted = Binder.at_temperature(150).shifted_to(130)
+    table = Binder.at_temperature(130)
+    assert shifted.shear_modulus_0 == pytest.approx(2.0e6, rel=1e-12)
+    for got, want in zip(shifted.taus, table.taus, strict=True):
+        assert got == pytest.approx(want, rel=0.02)
+    t = np.logspace(-3, 1, 200)
+    dev = np.abs(shifted.relaxation_modulus(t) - table.relaxation_modulus(t)) / table.shear_modulus_0
+    assert dev.max() < 0.01
+    assert shifted.placeholder and "PLACEHOLDER" in shifted.source
+
+
+def test_beyond_the_table_the_end_sets_shift_by_the_arrhenius_factors_fitted_by_hand():
+    for temp, end, g0, taus in ((170.0, 150.0, 0.67e6, (0.0166, 0.48)), (112.0, 130.0, 2.0e6, (0.05, 1.5))):
+        dx = 1 / (temp + 273.15) - 1 / (end + 273.15)
+        b = Binder.at_temperature(temp, interpolate=True)
+        assert b.shear_modulus_0 == pytest.approx(g0 * math.exp(LN_B * dx), rel=1e-12)
+        for got, tau in zip(b.taus, taus, strict=True):
+            assert got == pytest.approx(tau * math.exp(LN_A * dx), rel=1e-12)
+    # colder is stiffer and slower, hotter softer and faster
+    assert Binder.at_temperature(112, interpolate=True).shear_modulus_0 > 2.0e6
+    assert Binder.at_temperature(170, interpolate=True).taus[0] < 0.0166
+
+
+def test_the_temperature_model_is_continuous_at_the_ends_of_the_table_and_refused_beyond_its_range():
+    for end, eps in ((130.0, -1e-9), (150.0, 1e-9)):
+        near, at = Binder.at_temperature(end + eps, interpolate=True), Binder.at_temperature(end)
+        assert near.shear_modulus_0 == pytest.approx(at.shear_modulus_0, rel=1e-9)
+        assert near.taus == pytest.approx(at.taus, rel=1e-9)
+    for bad in (109.9, 170.1):
+        msg = rf"temperature_c = {bad:g} is outside the valid range \[110, 170\]"
+        with pytest.raises(ValueError, match=msg):
+            Binder.at_temperature(bad, interpolate=True)

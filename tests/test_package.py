@@ -56,7 +56,7 @@ def _refused(capsys, argv, match):
 
 
 def test_contact_command_rejects_bad_input(tmp_path, capsys):
-    _refused(capsys, ["contact", "--out", str(tmp_path / "a"), "--film", "-0.1"], "film_thickness")
+    _refused(capsys, ["contact", "--out", str(tmp_path / "a"), "--film", "-0.1"], "--film = -0.1 mm")
     _refused(capsys, ["contact", "--out", str(tmp_path / "b"), "--temperature", "200"], "temperature_c")
     assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()   # no empty folders left
 
