@@ -773,14 +773,16 @@ a1, a2 = fig.subplots(1, 2)
 for S, (d, f, wall, dt) in curves.items():
     a1.plot(d * 1e3, f, label=f"S = {S}")
 S_list = [S for S in rows5 if S > 1]
-a2.loglog([rows5[S][2] for S in S_list], [abs(rows5[S][1]) for S in S_list], "o-", label="|lid work deviation|")
-a2.loglog([rows5[S][2] for S in S_list], [rows5[S][0] for S in S_list], "s--", label="rms force deviation")
+a2.semilogx([rows5[S][2] for S in S_list], [100 * abs(rows5[S][1]) for S in S_list], "o-",
+             label="|lid work deviation|")
+a2.semilogx([rows5[S][2] for S in S_list], [100 * rows5[S][0] for S in S_list], "s--", label="rms force deviation")
 for S in S_list:
-    a2.annotate(f"S={S}", (rows5[S][2], rows5[S][0]), fontsize=8)
+    a2.annotate(f"S={S}", (rows5[S][2], 100 * rows5[S][0]), fontsize=8)
 a1.set_xlabel("lid travel [mm]"); a1.set_ylabel("lid force [N]"); a1.legend(fontsize=8)
-a2.set_xlabel("wall time / wall time at S = 1"); a2.set_ylabel("deviation from S = 1"); a2.legend(fontsize=8)
-from matplotlib.ticker import NullFormatter
-a2.xaxis.set_minor_formatter(NullFormatter()); a2.yaxis.set_minor_formatter(NullFormatter())
+a2.set_xlabel("wall time / wall time at S = 1"); a2.set_ylabel("deviation from S = 1 [%]"); a2.legend(fontsize=8)
+from matplotlib.ticker import FormatStrFormatter, LogLocator, NullFormatter
+a2.xaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0))); a2.xaxis.set_major_formatter(FormatStrFormatter("%g"))
+a2.xaxis.set_minor_formatter(NullFormatter())
 a2.set_title("mass scaling: speed against error")
 fig
 """),
@@ -793,6 +795,8 @@ its films carrying their history, so no run starts with a jolt):
   other.
 * S = 10⁴ shows inertia: a bump of the lid force in the first 0.4 mm, while the bed is
   accelerated, and +35 % of work.
+* The price: S = 10, 100, 1000 and 10⁴ took about 0.33, 0.08, 0.03 and 0.01 of the S = 1 run's wall
+  time here (one quiet run; the step grows as √S).
 * S = 1, the true masses, lies 18–27 % (rms) below all the others over the whole travel. Not the
   time step: the same copy at S = 100 and a tenth of its step moved the lid work by 5e-5. Runs
   at S = 2 and 4 (made once beside this notebook, on the same copies) gave −9 % and −0.6 % of
