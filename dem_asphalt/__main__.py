@@ -59,14 +59,13 @@ def build_parser() -> argparse.ArgumentParser:
         ps.add_argument("--overwrite", action="store_true",
                         help="empty an existing results folder given by --out before the run")
         cli_scenes.add_arguments(ps, scene)
-        if scene != "cft":
-            ps.add_argument("--checkpoint-every", type=float, default=10.0, metavar="MIN",
-                            help="write checkpoint.npz into the results folder every MIN minutes of wall "
-                                 "time (0: never), deleted when the run ends (default: 10)")
-            ps.add_argument("--resume", type=Path, default=None, metavar="DIR",
-                            help="continue the stopped run of results folder DIR from its checkpoint, with "
-                                 "the options it was started with (only --threads and --checkpoint-every "
-                                 "may be given), to the final state of an uninterrupted run")
+        ps.add_argument("--checkpoint-every", type=float, default=10.0, metavar="MIN",
+                        help="write checkpoint.npz into the results folder every MIN minutes of wall "
+                             "time (0: never), deleted when the run ends (default: 10)")
+        ps.add_argument("--resume", type=Path, default=None, metavar="DIR",
+                        help="continue the stopped run of results folder DIR from its checkpoint, with "
+                             "the options it was started with (only --threads and --checkpoint-every "
+                             "may be given), to the final state of an uninterrupted run")
     pc = sub.add_parser("contact", help="single binder-film contact histories (notebooks 01-02)")
     pc.add_argument("--out", type=Path, default=None, help="results folder")
     cli_contact.add_arguments(pc)

@@ -122,7 +122,7 @@ def _law(args):
 
 def run(args, out: Path, extra: dict, command=()):
     """Run the scene of ``args``, write the results folder (the result's ``save``, with ``extra``
-    in parameters.json); return (summary rows, parameters). Gyratory and creep write
+    in parameters.json); return (summary rows, parameters). Every scene writes
     out/checkpoint.npz every --checkpoint-every minutes (``command``, the command line, kept in
     it for --resume) and continue from it with --resume."""
     from .scenes import CompactionFlowTest, CreepTest, GyratoryCompaction
@@ -166,7 +166,7 @@ def run(args, out: Path, extra: dict, command=()):
     else:
         res = CompactionFlowTest(mix, args.temperature,
                                  travel=None if args.travel is None else args.travel * 1e-3,
-                                 **common).run()
+                                 **common).run(**ck)
         rows = [("strip travel [mm]", 1e3 * res.displacement[-1]),
                 ("final strip pressure [kPa]", res.pressure[-1] / 1e3),
                 ("max uplift [mm]", 1e3 * res.uplift.max()), ("min uplift [mm]", 1e3 * res.uplift.min())]

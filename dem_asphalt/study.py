@@ -281,16 +281,16 @@ def claims(figures: dict, results: dict) -> list[dict]:
         if g6 and gb:
             fn, fb = np.asarray(g6["forces_last"]), np.asarray(gb["forces_last"])
             if fn.size and fb.size:
-                add("F_max/R0s^2 at the last gyration, new model vs Burgers", "35 vs 6 MPa",
+                add("F_max/R0s^2 at the last gyration, binder-film model vs Burgers", "35 vs 6 MPa",
                     f"{fn.max() / 1e6:.3g} vs {fb.max() / 1e6:.3g} MPa",
                     "reproduced" if fn.max() > fb.max() else "not reproduced")
                 ratio = float(np.median(fb) / np.median(fn))
-                add("median F/R0s^2, Burgers over new model", "about 0.5", f"{ratio:.2g}",
+                add("median F/R0s^2, Burgers over binder-film model", "about 0.5", f"{ratio:.2g}",
                     "reproduced" if 0.25 <= ratio <= 1.0 else "not reproduced")
             dn = g6["air_voids"][-1] - g6["air_voids"][0]
             db = gb["air_voids"][-1] - gb["air_voids"][0]
             n_g = len(g6["air_voids"]) - 1
-            add(f"air-void change alike for new model and Burgers (first 50 gyrations; here {n_g})",
+            add(f"air-void change alike for binder-film model and Burgers (first 50 gyrations; here {n_g})",
                 "alike", f"{100 * dn:.2f} vs {100 * db:.2f} %-points",
                 "reproduced" if abs(db - dn) <= 0.5 * max(abs(dn), abs(db)) else "not reproduced")
     if "fig7" in figures:
@@ -302,7 +302,7 @@ def claims(figures: dict, results: dict) -> list[dict]:
                 return (e[-1] - e2) / e2, t[-1]
             gn, tn = late(cn)
             gb_, _ = late(cb)
-            add(f"creep: new model levels off after ~2 s, Burgers keeps growing (growth after 2 s "
+            add(f"creep: binder-film model levels off after ~2 s, Burgers keeps growing (growth after 2 s "
                 f"relative to the strain at 2 s, to {tn:.3g} s)", "plateau vs linear growth",
                 f"{100 * gn:.1f} % vs {100 * gb_:.1f} %",
                 "reproduced" if gn < 0.05 and gb_ > 2 * gn else "not reproduced")

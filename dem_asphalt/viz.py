@@ -393,8 +393,10 @@ def overlap_creep_figure(curves: dict, closed_form: dict | None = None) -> Figur
     return fig
 
 
-def sample_figure(x, radius, *, color=None, title: str = "", clabel: str = "") -> Figure:
-    """A side view (x-z) and a top view (x-y) of the particles drawn as circles to scale [mm]."""
+def sample_figure(x, radius, *, color=None, title: str = "", clabel: str = "", strips=()) -> Figure:
+    """A side view (x-z) and a top view (x-y) of the particles drawn as circles to scale [mm];
+    ``strips``: rectangular loading strips to draw, each {"x0", "x1", "y0", "y1", "z"} [m] (the
+    CFT's strip: its loaded face at height z), grey, in both views."""
     from matplotlib.collections import PatchCollection
     from matplotlib.patches import Circle
 
@@ -411,8 +413,21 @@ def sample_figure(x, radius, *, color=None, title: str = "", clabel: str = "") -
         else:
             coll.set_facecolor("0.7")
         ax.add_collection(coll)
+        lo_y, hi_y = x[:, c1].min() - r.max(), x[:, c1].max() + r.max()
+        for sp in strips:
+            from matplotlib.patches import Rectangle
+
+            x0, x1 = 1e3 * sp["x0"], 1e3 * sp["x1"]
+            if c1 == 2:         # side view: the strip as a block standing on its face z
+                z = 1e3 * sp["z"]
+                ax.add_patch(Rectangle((x0, z), x1 - x0, 2.0 * r.max(), facecolor="0.5", alpha=0.8,
+                                       edgecolor="k", label="strip"))
+                hi_y = max(hi_y, z + 2.0 * r.max())
+            else:
+                ax.add_patch(Rectangle((x0, 1e3 * sp["y0"]), x1 - x0, 1e3 * (sp["y1"] - sp["y0"]),
+                                       facecolor="0.5", alpha=0.35, edgecolor="k"))
         ax.set_xlim(x[:, c0].min() - r.max(), x[:, c0].max() + r.max())
-        ax.set_ylim(x[:, c1].min() - r.max(), x[:, c1].max() + r.max())
+        ax.set_ylim(lo_y, hi_y)
         ax.set_aspect("equal")
         ax.set_xlabel("x [mm]")
         ax.set_ylabel("z [mm]" if c1 == 2 else "y [mm]")

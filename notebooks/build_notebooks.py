@@ -1540,7 +1540,7 @@ python -m dem_asphalt reproduce --size quick --out data/reproduction/quick
 ```
 
 (13 runs on a local cluster of 2 worker processes; on a 2-core machine the whole quick study took
-5 min 52 s when nothing else ran), and shows its figures and its verdicts. The verdicts are computed from the numbers by `study.claims`; nothing in
+8 min 13 s when nothing else ran), and shows its figures and its verdicts. The verdicts are computed from the numbers by `study.claims`; nothing in
 the table below is written by hand. The binder sets and the Burgers values are PLACEHOLDERs (the
 paper's Table 1 and its Burgers source are not available), and the quick size is 300 stones in a
 50 mm mould, five gyrations, 5 mm of strip travel and 4 s of creep: a teaching size, not the
@@ -1577,8 +1577,11 @@ viz.cft_figure({r.label: (res(r)["displacement"], res(r)["pressure"], res(r)["up
     md("""
 At this size the strip has travelled 5 mm over a handful of stones: no uplift yet, and which
 stones happen to lie under a 20 mm strip decides the pressure, so whether the two binder contents
-come out in the paper's order is one sample's answer (the table says which it is; adding the
-twist of D18 to the law flipped it from wrong to right). The slow test
+come out in the paper's order is one sample's answer (the table says which it is; it has flipped
+between builds of the law). The pressures themselves are small, a few kPa: this build's samples
+(settled until almost no stone floats, with the film's shear bounded by the stones' spring, D17,
+and bonds ending in a neck, D19) are far softer under the strip than those of the build before
+them (392 kPa at 5 mm for 4 % binder then, 6 kPa now). The slow test
 `test_more_binder_gives_a_more_compliant_cft_and_less_uplift` runs a 1200-stone box where the
 paper's order appears.
 
@@ -1594,7 +1597,7 @@ for r in figures["fig5"]:
     print(f"{r.label:32s}: change of air voids after 5 gyrations {100 * (res(r)['air_voids'][-1] - res(r)['air_voids'][0]):+.2f} %-points, fractured {res(r)['fractured'][-1]}")
 """),
     md("""
-## Figure 6: the new model against Burgers
+## Figure 6: the binder-film model against Burgers
 
 Air voids against gyrations for SMA11 at 4 % and 6 % and for the Burgers law (on the bare stones,
 one line for both binder contents: D16), and the cumulative distribution of the normalised contact
@@ -1608,12 +1611,12 @@ viz.air_voids_figure({r.label: (res(r)["gyration"], res(r)["air_voids"]) for r i
 viz.force_distribution_figure({r.label: res(r)["forces_last"] for r in figures["fig6"]})
 """),
     md("""
-Most of the new model's contacts are binder-only and carry little, so its median lies far below
-the Burgers one: with every touching contact counted (D15) the median ratio comes out far above
-the paper's 0.5. Counting only the stone-bearing contacts, as the paper's Fig 6b may, is the open
+Most of the binder-film model's contacts are binder-only and carry little, so its median lies far
+below the Burgers one: with every touching contact counted (D15) the median ratio comes out far
+above the paper's 0.5. Counting only the stone-bearing contacts, as the paper's Fig 6b may, is the open
 half of D15. The maxima rest on a handful of contacts of one 300-stone sample after five
-gyrations: at this size they are not a result (the table's verdict on them changed with the twist
-of D18); the paper's 35 against 6 MPa is for 5000 stones after 100 gyrations.
+gyrations: at this size they are not a result (the table's verdict on them has changed between
+builds of the law); the paper's 35 against 6 MPa is for 5000 stones after 100 gyrations.
 
 ## Figure 7: constant-load creep
 """),
@@ -1621,8 +1624,13 @@ of D18); the paper's 35 against 6 MPa is for 5000 stones after 100 gyrations.
 viz.creep_figure({r.label: (res(r)["time"], res(r)["strain"]) for r in figures["fig7"]})
 """),
     md("""
-As in the paper: the new model deforms fast in the first second and then stops where the stones
-meet; the Burgers sample keeps creeping. What is left for the paper's own sizes is in the table:
+The Burgers sample creeps steadily after the ramp (23.3 % at 2 s, 25.8 % at 5 s). The binder-film
+sample deforms fast in the first second and is then flat — except for one jump of 1.5 %-points
+between 3 and 4 s (11.8 → 13.4 %), a rearrangement burst of this 300-stone sample, after which it
+is flat again (13.39 → 13.40 % over the last second). The table's measure, the growth after 2 s,
+counts the burst as creep and so says "not reproduced"; the measure is left as it was defined
+before this run. Whether the paper's plateau holds on average is a question for several seeds or
+a larger sample (`--size medium`). What is left for the paper's own sizes is in the table:
 run `python -m dem_asphalt reproduce --size paper` (hours per run on two cores) on as many machines
 as a Dask scheduler reaches.
 """),

@@ -17,7 +17,7 @@ from dem_asphalt.__main__ import main
 from dem_asphalt.frames import load_frames
 from dem_asphalt.io import load_results
 from dem_asphalt.mix import Gradation, MixDesign
-from dem_asphalt.scenes import CreepTest, GyratoryCompaction
+from dem_asphalt.scenes import CompactionFlowTest, CreepTest, GyratoryCompaction
 from dem_asphalt.scenes.checkpoints import SceneCheckpoint, read_meta
 
 MIX = MixDesign(Gradation.preset("SMA11"), 0.06, cutoff=4e-3)
@@ -100,6 +100,21 @@ def test_a_creep_test_stopped_in_its_hold_resumes_bit_for_bit(tmp_path):
                                    resume=True)
     same_end(res, ref)
     assert np.array_equal(res.time, ref.time) and np.array_equal(res.strain, ref.strain)
+
+
+@pytest.mark.parametrize("where, nth", [("approach", 3), ("travel", 20)])
+def test_a_compaction_flow_test_stopped_in_its_approach_or_travel_resumes_bit_for_bit(tmp_path, where, nth):
+    kw = {"n_stones": 60, "travel": 2e-3, "num_threads": 1}
+    ref = CompactionFlowTest(MIX, **kw).run(progress=False)
+    path = tmp_path / "checkpoint.npz"
+    with pytest.raises(Stopped, match=where):
+        CompactionFlowTest(MIX, **kw).run(progress=False, checkpoint=StopAfter(path, where, nth))
+    res = CompactionFlowTest(MIX, **kw).run(progress=False, resume=True,
+                                            checkpoint=SceneCheckpoint(path, every=float("inf")))
+    same_end(res, ref)
+    for key in ("time", "displacement", "pressure", "uplift"):
+        assert np.array_equal(getattr(res, key), getattr(ref, key)), key
+    assert res.parameters["approach_time_s"] == ref.parameters["approach_time_s"]
 
 
 def test_resume_without_a_checkpoint_file_is_refused(tmp_path):

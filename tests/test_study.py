@@ -44,7 +44,7 @@ def test_a_small_study_on_a_local_cluster_writes_its_report(local_study):
     out, res = local_study
     assert not res.failed and len(res.results) == 2 and res.skipped == 0
     report = (out / "report.md").read_text()
-    assert "creep: new model levels off" in report and "| fig7 |" in report
+    assert "creep: binder-film model levels off" in report and "| fig7 |" in report
     assert (out / "fig7_creep.png").stat().st_size > 0
     runs = [json.loads(p.read_text()) for p in (out / "runs").glob("*.json")]
     laws = sorted(r["run"]["law"] for r in runs)

@@ -26,16 +26,17 @@ from .. import _validate as v
 from ..analysis import top_surface
 from ..engine import RectangleWall
 from ..mix import MixDesign
+from .checkpoints import SceneCheckpoint, run_state, settled_sample
 from .sample import (
     LAW_LABELS,
     Sample,
+    build_sample,
     check_law,
     check_seed,
     check_size,
     check_stones,
     check_temperature,
     inertial_number,
-    prepare_sample,
     quasi_static_mass_scaling,
     resolve_scaling_radius,
     run_title,
@@ -70,7 +71,10 @@ class CFTResult:
         frames.npz (for ``animate``) and its ParaView series vtk/series.pvd; returns the folder."""
         from .. import io, viz
 
-        out = save_common(self, out_dir, "cft", extra)
+        par = self.parameters
+        strip = {"x0": 0.0, "x1": par["strip_length_m"], "y0": 0.0, "y1": par["width_m"],
+                 "z": par["strip_start_height_m"] - float(self.displacement[-1])}
+        out = save_common(self, out_dir, "cft", extra, strips=[strip])
         if self.frames is not None:
             from ..frames import write_vtk_series
 
@@ -126,48 +130,73 @@ class CompactionFlowTest:
     def strip_area(self) -> float:
         return self.strip_length * self.width
 
-    def run(self, progress: bool = True) -> CFTResult:
+    def run(self, progress: bool = True, checkpoint=None, resume: bool = False) -> CFTResult:
+        """Prepare and run the test. checkpoint / resume: as ``GyratoryCompaction.run`` (a
+        checkpoint during settling, the strip's approach or its travel; bit for bit)."""
         from ..progress import progress_bar
 
-        t_start = time.perf_counter()
+        ck = checkpoint if checkpoint is None or isinstance(checkpoint, SceneCheckpoint) \
+            else SceneCheckpoint(checkpoint)
+        if resume and ck is None:
+            raise ValueError("resume = True needs checkpoint= (the stopped run's)")
+        saved = ck.read() if resume else None
+        st_saved = None if saved is None else saved["state"]
+        t_start = time.perf_counter() - (0.0 if st_saved is None else st_saved["elapsed_s"])
+        resumed = 0 if st_saved is None else st_saved["resumed"] + 1
         # the strain rate v/H with H about the box length's worth of sample (§10.2)
         rate = self.speed / (0.5 * self.length)
         s = self.mass_scaling or (lambda d: quasi_static_mass_scaling(
             rate, d, self.mix.stone.density, 1e4, self.inertial_target))
         strip = RectangleWall((0.5 * self.strip_length, 0.5 * self.width, 10.0), (0, 0, -1),
                               (1, 0, 0), size=(self.strip_length, self.width))
-        smp = prepare_sample(self.mix, temperature_c=self.temperature_c, n_stones=self.n_stones,
-                             container=("box", self.length, self.width), mass_scaling=s,
-                             mass_scaling_radius=self.mass_scaling_radius,
-                             seed=self.seed, extra_walls=[strip], law=self.law,
-                             fracture=self.fracture, dt=self.dt, num_threads=self.num_threads,
-                             settle_speed=0.1 * self.speed, progress=progress)
+        smp = build_sample(self.mix, temperature_c=self.temperature_c, n_stones=self.n_stones,
+                           container=("box", self.length, self.width), mass_scaling=s,
+                           mass_scaling_radius=self.mass_scaling_radius,
+                           seed=self.seed, extra_walls=[strip], law=self.law,
+                           fracture=self.fracture, dt=self.dt, num_threads=self.num_threads,
+                           settle_speed=0.1 * self.speed, progress=progress)
+        settled_sample(smp, progress=progress, checkpoint=ck, saved=saved, t_start=t_start)
         sim, k = smp.sim, smp.extra_walls[0]
         st = sim.state
-        under = st.x[:, 0] - st.radius < self.strip_length
-        z_strip = float(np.max(st.x[under, 2] + st.radius[under])) + 1e-4
-        sim.place_wall(k, (0.5 * self.strip_length, 0.5 * self.width, z_strip))
-        # approach at 10x the test speed until the strip first touches the sample
-        sim.set_wall_velocity(k, (0.0, 0.0, -10.0 * self.speed))
         probe = max(1, int(round(1e-5 / (10.0 * self.speed * sim.dt))))     # every 0.01 mm
-        t_placed = sim.time
-        clock = time.perf_counter()
-        while float(sim.wall_force(k)[2]) == 0.0:
-            if z_strip - float(sim.wall_position(k)[2]) > z_strip:
-                raise RuntimeError("the strip reached the floor without touching the sample")
-            sim.advance(probe)
-        z_strip = float(sim.wall_position(k)[2])
-        approach = sim.time - t_placed
-        timings = {**smp.parameters.get("timings", {}), "approach_s": time.perf_counter() - clock}
-        clock = time.perf_counter()
-        sim.set_wall_velocity(k, (0.0, 0.0, -self.speed))
-        top0 = top_surface(st.x[:, 2], st.radius)
         steps = int(round(self.travel / (self.speed * sim.dt)))
         chunk = max(1, int(round(1e-4 / (self.speed * sim.dt))))     # a record every 0.1 mm
-        rec = {"time": [0.0], "displacement": [0.0], "pressure": [0.0], "uplift": [0.0]}
-        t0 = sim.time
+        if st_saved is not None and st_saved["phase"] == "test":
+            run = st_saved["run"]
+        else:
+            under = st.x[:, 0] - st.radius < self.strip_length
+            z_place = float(np.max(st.x[under, 2] + st.radius[under])) + 1e-4
+            sim.place_wall(k, (0.5 * self.strip_length, 0.5 * self.width, z_place))
+            # approach at 10x the test speed until the strip first touches the sample
+            sim.set_wall_velocity(k, (0.0, 0.0, -10.0 * self.speed))
+            run = {"stage": "approach", "done": 0, "z_place": z_place, "t_placed": sim.time,
+                   "stage_elapsed": 0.0, "timings": dict(smp.parameters.get("timings", {})),
+                   "rec": {"time": [0.0], "displacement": [0.0], "pressure": [0.0], "uplift": [0.0]}}
+        rec, timings = run["rec"], run["timings"]
+        clock = [time.perf_counter() - run["stage_elapsed"]]
         from ..frames import FrameRecorder
 
+        frames = None
+
+        def state():
+            run["stage_elapsed"] = time.perf_counter() - clock[0]
+            return run_state(smp, run, t_start, resumed, frames)
+
+        while run["stage"] == "approach":
+            if float(sim.wall_force(k)[2]) != 0.0:
+                run.update({"stage": "travel", "z_strip": float(sim.wall_position(k)[2]),
+                            "approach": sim.time - run["t_placed"], "t0": sim.time,
+                            "top0": top_surface(st.x[:, 2], st.radius)})
+                timings["approach_s"] = time.perf_counter() - clock[0]
+                sim.set_wall_velocity(k, (0.0, 0.0, -self.speed))
+                clock[0] = time.perf_counter()
+                break
+            if run["z_place"] - float(sim.wall_position(k)[2]) > run["z_place"]:
+                raise RuntimeError("the strip reached the floor without touching the sample")
+            sim.advance(probe)
+            if ck is not None:
+                ck.maybe(sim, state)
+        z_strip, top0, t0 = run["z_strip"], run["top0"], run["t0"]
         z_top = z_strip + 0.2 * self.length
         frames = FrameRecorder(
             sim, ticks=-(-steps // chunk),
@@ -175,9 +204,13 @@ class CompactionFlowTest:
                             "z": float(sim.wall_position(k)[2])}],
             geometry={"scene": "cft", "x_range": [0.0, self.length], "z_range": [0.0, z_top],
                       "y_centre": 0.5 * self.width, "slab_half_width": 0.25 * self.width})
-        frames.take("start")
+        if st_saved is not None and "frame_count" in st_saved and saved["frames"] is not None:
+            frames.restore(saved["frames"], st_saved["frame_count"])
+        else:
+            frames.take("start")
         bar = progress_bar(steps, "cft", enabled=progress)
-        left = steps
+        bar.update(run["done"])
+        left = steps - run["done"]
         while left > 0:
             n = min(chunk, left)
             sim.advance(n)
@@ -190,9 +223,15 @@ class CompactionFlowTest:
             f = float(sim.wall_force(k)[2])
             rec["pressure"].append(f / self.strip_area)
             rec["uplift"].append(top_surface(st.x[:, 2], st.radius) - top0)
+            run["done"] = steps - left
+            if ck is not None:
+                ck.maybe(sim, state, frames)
         bar.close()
         frames.finish(f"strip down {1e3 * rec['displacement'][-1]:.1f} mm")
-        timings["travel_s"] = time.perf_counter() - clock
+        timings["travel_s"] = time.perf_counter() - clock[0]
+        if ck is not None:
+            ck.remove()
+        approach = run["approach"]
         out = {key: np.asarray(val) for key, val in rec.items()}
         lo = np.array([0.0, 0.0, 0.0])
         hi = np.array([self.length, self.width, z_strip + 1.0])
@@ -206,6 +245,7 @@ class CompactionFlowTest:
                   "speed_m_s": self.speed, "travel_m": self.travel,
                   "approach_speed_m_s": 10.0 * self.speed, "approach_time_s": approach,
                   "travel_placeholder": self.size == "paper", "strip_start_height_m": z_strip,
-                  "inertial_target": self.inertial_target, **smp.parameters, "timings": timings}
+                  "inertial_target": self.inertial_target, **smp.parameters, "timings": timings,
+                  "resumed_from_checkpoint": resumed}
         return CFTResult(out["time"], out["displacement"], out["pressure"], out["uplift"], params,
                          checks, smp, time.perf_counter() - t_start, frames)

@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["SceneCheckpoint", "read_meta"]
+__all__ = ["SceneCheckpoint", "read_meta", "settled_sample"]
 
 
 def _bytes(write) -> np.ndarray:
@@ -110,3 +110,42 @@ def load_simulation(saved: dict, like):
     threads = like.num_threads if like.threads.fixed else None
     saved["sim"].seek(0)
     return Simulation.load_checkpoint(saved["sim"], like.law, like.walls, threads, like.fracture)
+
+
+def settled_sample(smp, *, progress: bool, checkpoint=None, saved=None, t_start: float | None = None):
+    """A built sample (``sample.build_sample``) settled, or brought to where a checkpoint left it:
+    without ``saved`` it is settled, writing to ``checkpoint`` when due (phase "settle"); with
+    ``saved`` (``SceneCheckpoint.read``) its simulation and record are the checkpoint's, and the
+    settling goes on if the checkpoint was taken during it (else the settled positions and the
+    settling's result come back from the record). Returns the sample."""
+    from .packing import SettleResult
+    from .sample import settle_sample
+
+    st = None if saved is None else saved["state"]
+    t_start = time.perf_counter() if t_start is None else t_start
+    if st is not None:
+        smp.sim = load_simulation(saved, smp.sim)
+        smp.parameters = st["parameters"]
+    if st is None or st["phase"] == "settle":
+        def on_check(steps, min_steps):
+            checkpoint.maybe(smp.sim, lambda: {"phase": "settle", "settle": [steps, min_steps],
+                                               "parameters": smp.parameters,
+                                               "elapsed_s": time.perf_counter() - t_start,
+                                               "resumed": 0 if st is None else st["resumed"] + 1})
+
+        settle_sample(smp, progress=progress, start=None if st is None else st["settle"],
+                      on_check=None if checkpoint is None else on_check)
+    else:
+        smp.settle = SettleResult(**st["settle_result"])
+        smp.settled_x = np.array(st["settled_x"], dtype=float).reshape(-1, 3)
+    return smp
+
+
+def run_state(smp, run: dict, t_start: float, resumed: int, frames=None) -> dict:
+    """The record of a checkpoint written during a scene's test (after settling)."""
+    out = {"phase": "test", "run": run, "parameters": smp.parameters,
+           "settled_x": smp.settled_x.ravel().tolist(), "settle_result": vars(smp.settle),
+           "elapsed_s": time.perf_counter() - t_start, "resumed": resumed}
+    if frames is not None:
+        out["frame_count"] = frames.count
+    return out

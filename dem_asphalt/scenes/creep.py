@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _validate as v
-from .checkpoints import SceneCheckpoint
+from .checkpoints import SceneCheckpoint, run_state
 from .gyratory import GyratoryCompaction, _outside, advance_in_chunks, place_plate, ramp_plate
 from .sample import LAW_LABELS, Sample, run_title, save_common
 
@@ -116,9 +116,7 @@ class CreepTest:
 
         def state():
             run["stage_elapsed"] = time.perf_counter() - clock[0]
-            return {"phase": "test", "run": run, "parameters": smp.parameters,
-                    "settled_x": smp.settled_x.ravel().tolist(), "settle_result": vars(smp.settle),
-                    "elapsed_s": time.perf_counter() - t_start, "resumed": resumed}
+            return run_state(smp, run, t_start, resumed)
 
         def after(done):
             run["done"] = done

@@ -28,8 +28,7 @@ from .. import _validate as v
 from ..analysis import cylinder_air_voids, normalised_contact_forces
 from ..engine import PlaneWall
 from ..mix import MixDesign
-from .checkpoints import SceneCheckpoint, load_simulation
-from .packing import SettleResult
+from .checkpoints import SceneCheckpoint, run_state, settled_sample
 from .sample import (
     LAW_LABELS,
     Sample,
@@ -44,7 +43,6 @@ from .sample import (
     resolve_scaling_radius,
     run_title,
     save_common,
-    settle_sample,
 )
 
 __all__ = ["GyratoryCompaction", "GyratoryResult"]
@@ -182,22 +180,7 @@ class GyratoryCompaction:
                            num_threads=self.num_threads, progress=progress)
         if 2 * float(smp.sim.state.radius.max()) >= self.diameter:
             raise ValueError("the largest particle does not fit the mould")
-        st = None if saved is None else saved["state"]
-        if st is not None:
-            smp.sim = load_simulation(saved, smp.sim)
-            smp.parameters = st["parameters"]
-        if st is None or st["phase"] == "settle":
-            def on_check(steps, min_steps):
-                checkpoint.maybe(smp.sim, lambda: {"phase": "settle", "settle": [steps, min_steps],
-                                                   "parameters": smp.parameters,
-                                                   "elapsed_s": time.perf_counter() - t_start,
-                                                   "resumed": 0 if st is None else st["resumed"] + 1})
-
-            settle_sample(smp, progress=progress, start=None if st is None else st["settle"],
-                          on_check=None if checkpoint is None else on_check)
-        else:
-            smp.settle = SettleResult(**st["settle_result"])
-            smp.settled_x = np.array(st["settled_x"], dtype=float).reshape(-1, 3)
+        settled_sample(smp, progress=progress, checkpoint=checkpoint, saved=saved, t_start=t_start)
         par = smp.parameters
         par["inertial_number"] = inertial_number(self.strain_rate(), par["mean_stone_diameter_m"],
                                                  par["mass_scaling"] * self.mix.stone.density,
@@ -302,10 +285,7 @@ class GyratoryCompaction:
 
         def state():
             run["stage_elapsed"] = time.perf_counter() - clock[0]
-            return {"phase": "test", "run": run, "parameters": smp.parameters,
-                    "settled_x": smp.settled_x.ravel().tolist(), "settle_result": vars(smp.settle),
-                    "frame_count": frames.count, "elapsed_s": time.perf_counter() - t_start,
-                    "resumed": resumed}
+            return run_state(smp, run, t_start, resumed, frames)
 
         def after(done):
             run["done"] = done

@@ -292,7 +292,7 @@ def copy_sample(sample: Sample) -> Sample:
     return dataclasses.replace(sample, sim=sample.sim.copy(), parameters=copy.deepcopy(sample.parameters))
 
 
-def save_common(result, out_dir, scene: str, extra: dict | None = None):
+def save_common(result, out_dir, scene: str, extra: dict | None = None, strips=()):
     """What every scene writes: parameters.json (every parameter, the checks, the wall time and
     ``extra``), settled.vtk and final.vtk (particles for ParaView) and sample.png; returns the
     folder."""
@@ -310,7 +310,7 @@ def save_common(result, out_dir, scene: str, extra: dict | None = None):
         io.write_vtk(out / "settled.vtk", result.sample.settled_x, st.radius, stone_radius=st.stone_radius)
     io.write_vtk(out / "final.vtk", st.x, st.radius, stone_radius=st.stone_radius, velocity=st.v,
                  fields={"fractured": sim.fracture_state.count})
-    viz.sample_figure(st.x, st.radius, color=st.x[:, 2] * 1e3, clabel="z [mm]",
+    viz.sample_figure(st.x, st.radius, color=st.x[:, 2] * 1e3, clabel="z [mm]", strips=strips,
                       title=f"final state of {run_title(result.parameters)}").savefig(out / "sample.png",
                                                                                      dpi=120)
     return out
