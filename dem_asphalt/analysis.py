@@ -41,12 +41,24 @@ def pair_stone_r0(sim) -> np.ndarray:
     return rs[i] * rs[j] / (rs[i] + rs[j])
 
 
-def normalised_contact_forces(sim) -> np.ndarray:
-    """F / R0s^2 [Pa] of every compressive particle-particle contact, ascending (the total normal
-    force of the law: binder and stone parts for the binder film; R0s from the stone radii)."""
+def normalised_contact_forces(sim, contacts: str = "all") -> np.ndarray:
+    """F / R0s^2 [Pa] of the compressive particle-particle contacts, ascending (the total normal
+    force of the law: binder and stone parts for the binder film; R0s from the stone radii; D15).
+
+    contacts: "all" — every compressive contact of the list, binder-only ones included (this
+    build's default reading); "stone" — only the stone-bearing ones, whose stones touch:
+    centre distance d < r_i + r_j of the stone radii (for the binder film: film overlap h > 2t;
+    bare-stone laws: every overlapping pair). Stone-wall contacts are counted by neither: the
+    engine keeps no per-contact wall force for every law."""
+    v.choice("contacts", contacts, ("all", "stone"))
     f = sim.pair_normal_forces()
     r0 = pair_stone_r0(sim)
     keep = f > 0.0
+    if contacts == "stone" and keep.any():
+        s = sim.state
+        i, j = sim.pairs[:, 0], sim.pairs[:, 1]
+        d = np.linalg.norm(s.x[i] - s.x[j], axis=1)
+        keep &= d < s.stone_radius[i] + s.stone_radius[j]
     return np.sort(f[keep] / r0[keep] ** 2)
 
 

@@ -133,7 +133,8 @@ def execute(run: Run, num_threads: int | None = 1) -> dict:
         last = max(res.force_distributions) if res.force_distributions else None
         out.update(gyration=res.gyration.tolist(), air_voids=res.air_voids.tolist(),
                    fractured=res.fractured.tolist(),
-                   forces_last=[] if last is None else res.force_distributions[last].tolist())
+                   forces_last=[] if last is None else res.force_distributions[last].tolist(),
+                   stone_forces_last=[] if last is None else res.stone_force_distributions[last].tolist())
     else:
         out.update(time=res.time.tolist(), strain=res.strain.tolist())
     return out
@@ -287,6 +288,11 @@ def claims(figures: dict, results: dict) -> list[dict]:
                 ratio = float(np.median(fb) / np.median(fn))
                 add("median F/R0s^2, Burgers over binder-film model", "about 0.5", f"{ratio:.2g}",
                     "reproduced" if 0.25 <= ratio <= 1.0 else "not reproduced")
+            sn, sb = (np.asarray(g.get("stone_forces_last", [])) for g in (g6, gb))
+            if sn.size and sb.size:
+                ratio = float(np.median(sb) / np.median(sn))
+                add("median F/R0s^2, Burgers over binder-film model, stone-bearing contacts only (D15)",
+                    "about 0.5", f"{ratio:.2g}", "reproduced" if 0.25 <= ratio <= 1.0 else "not reproduced")
             dn = g6["air_voids"][-1] - g6["air_voids"][0]
             db = gb["air_voids"][-1] - gb["air_voids"][0]
             n_g = len(g6["air_voids"]) - 1

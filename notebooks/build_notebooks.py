@@ -1540,7 +1540,7 @@ python -m dem_asphalt reproduce --size quick --out data/reproduction/quick
 ```
 
 (13 runs on a local cluster of 2 worker processes; on a 2-core machine the whole quick study took
-8 min 13 s when nothing else ran), and shows its figures and its verdicts. The verdicts are computed from the numbers by `study.claims`; nothing in
+7 min 46 s when nothing else ran), and shows its figures and its verdicts. The verdicts are computed from the numbers by `study.claims`; nothing in
 the table below is written by hand. The binder sets and the Burgers values are PLACEHOLDERs (the
 paper's Table 1 and its Burgers source are not available), and the quick size is 300 stones in a
 50 mm mould, five gyrations, 5 mm of strip travel and 4 s of creep: a teaching size, not the
@@ -1608,13 +1608,22 @@ viz.air_voids_figure({r.label: (res(r)["gyration"], res(r)["air_voids"]) for r i
                      change=False)
 """),
     code("""
-viz.force_distribution_figure({r.label: res(r)["forces_last"] for r in figures["fig6"]})
+fig = viz.force_distribution_figure({r.label: res(r)["forces_last"] for r in figures["fig6"]})
+ax = fig.axes[0]
+for k, r in enumerate(figures["fig6"]):
+    f = np.sort(res(r)["stone_forces_last"])
+    if f.size:
+        ax.semilogx(f / 1e6, np.arange(1, f.size + 1) / f.size, ls="--", color=f"C{k}",
+                    label=f"{r.label}, stone-bearing")
+ax.legend(fontsize=7)
+fig
 """),
     md("""
 Most of the binder-film model's contacts are binder-only and carry little, so its median lies far
-below the Burgers one: with every touching contact counted (D15) the median ratio comes out far
-above the paper's 0.5. Counting only the stone-bearing contacts, as the paper's Fig 6b may, is the open
-half of D15. The maxima rest on a handful of contacts of one 300-stone sample after five
+below the Burgers one: with every touching contact counted the median ratio comes out far above
+the paper's 0.5 (14 here). Counted as the specification reads D15 — only the stone-bearing
+contacts, whose stones touch — the ratio is 0.93, inside the table's band around the paper's 0.5
+(the dashed curves below; stone–wall contacts are in neither). The maxima rest on a handful of contacts of one 300-stone sample after five
 gyrations: at this size they are not a result (the table's verdict on them has changed between
 builds of the law); the paper's 35 against 6 MPa is for 5000 stones after 100 gyrations.
 

@@ -93,3 +93,32 @@ def test_a_bad_csv_row_names_the_file_and_line(tmp_path):
         io.read_csv(tmp_path / "a.csv")
     with pytest.raises(ValueError, match="not a results folder"):
         io.load_results(tmp_path)
+
+
+def test_the_normalised_contact_forces_count_every_compressive_contact_or_the_stone_bearing_ones():
+    """D15: F / R0s^2 with R0s = r_i r_j / (r_i + r_j) of the stone radii (by hand here). Three
+    stones with films on a line: 0-1 with their stones pressed into each other (film overlap
+    h = 2t + 5 um: stone-bearing), 1-2 with the films alone overlapping (h = t), 2-3 apart. The
+    forces are the engine's pair forces (tested against Hertz and Lee-Radok elsewhere); what is
+    tested is which contacts count and their normalisation."""
+    from dem_asphalt.analysis import normalised_contact_forces
+    from dem_asphalt.contacts import BinderFilmContact
+    from dem_asphalt.engine import ParticleState, Simulation
+    from dem_asphalt.materials import Binder, Stone
+
+    t = 0.1e-3
+    r = np.array([2e-3, 3e-3, 2.5e-3, 2e-3])
+    R = r + t
+    x = np.zeros((4, 3))
+    x[1, 0] = R[0] + R[1] - (2 * t + 5e-6)
+    x[2, 0] = x[1, 0] + R[1] + R[2] - t
+    x[3, 0] = x[2, 0] + R[2] + R[3] + 1e-4
+    law = BinderFilmContact(Stone(), Binder.at_temperature(150).scaled(0.3), t)
+    sim = Simulation(ParticleState.from_stones(x, r, t, density=2650), law, dt=1e-9, gravity=(0, 0, 0))
+    f = dict(zip(map(tuple, sim.pairs.tolist()), sim.pair_normal_forces(), strict=True))
+    r01, r12 = r[0] * r[1] / (r[0] + r[1]), r[1] * r[2] / (r[1] + r[2])
+    want_all = np.sort([f[(0, 1)] / r01**2, f[(1, 2)] / r12**2])
+    np.testing.assert_allclose(normalised_contact_forces(sim), want_all, rtol=1e-12)
+    np.testing.assert_allclose(normalised_contact_forces(sim, "stone"), [f[(0, 1)] / r01**2], rtol=1e-12)
+    with pytest.raises(ValueError, match="contacts = 'walls'"):
+        normalised_contact_forces(sim, "walls")

@@ -55,7 +55,8 @@ SIZES = {"quick": {"diameter": 0.05, "n_stones": 300, "gyrations": 5},
 class GyratoryResult:
     """Per gyration (index 0 = after the ramp, before gyrating): ``gyration``, ``air_voids``,
     ``height`` [m], ``fractured``; the time series ``series`` (time, height, pressure);
-    ``force_distributions`` {gyration: ascending F/R0s^2 [Pa]}; ``parameters`` (every value used)
+    ``force_distributions`` {gyration: ascending F/R0s^2 [Pa] of every compressive contact} and
+    ``stone_force_distributions`` (the stone-bearing contacts only, D15); ``parameters`` (every value used)
     and ``checks`` (inertial number, kinetic/elastic energy ratio, pressure hold)."""
 
     gyration: np.ndarray
@@ -69,6 +70,7 @@ class GyratoryResult:
     sample: Sample = field(repr=False)
     wall_time: float = 0.0
     frames: object = field(default=None, repr=False)     # frames.FrameRecorder of the run
+    stone_force_distributions: dict = field(default_factory=dict)
 
     @property
     def air_void_change(self) -> np.ndarray:
@@ -94,6 +96,8 @@ class GyratoryResult:
         io.write_csv(out / "timeseries.csv", self.series)
         for g, f in self.force_distributions.items():
             io.write_csv(out / f"contact_forces_gyration{g:03d}.csv", {"F_over_R0s2_pa": f})
+        for g, f in self.stone_force_distributions.items():
+            io.write_csv(out / f"stone_contact_forces_gyration{g:03d}.csv", {"F_over_R0s2_pa": f})
         title = run_title(self.parameters)
         label = LAW_LABELS.get(self.parameters.get("law"), self.parameters.get("law"))
         viz.air_voids_figure({label: (self.gyration, self.air_voids)}, title=title).savefig(
@@ -254,6 +258,7 @@ class GyratoryCompaction:
             run = {"stage": "ramp", "done": 0, "g": 0, "t0": sim.time, "z_top": z_top,
                    "series": {"time": [], "height": [], "pressure": [], "applied_pressure": []},
                    "gyration": [], "air_voids": [], "height": [], "fractured": [], "forces": {},
+                   "stone_forces": {},
                    "ke_ratio": [], "timings": {**smp.parameters.get("timings", {}), "gyrations_s": []},
                    "stage_elapsed": 0.0}
         series, timings = run["series"], run["timings"]
@@ -306,6 +311,7 @@ class GyratoryCompaction:
                         "fractured": [int(np.count_nonzero(sim.fracture_state.fractured))]})
             if 0 in self.force_gyrations:
                 run["forces"]["0"] = normalised_contact_forces(sim).tolist()
+                run["stone_forces"]["0"] = normalised_contact_forces(sim, "stone").tolist()
             clock[0] = time.perf_counter()
         while run["g"] < self.gyrations:
             g = run["g"] + 1
@@ -322,6 +328,7 @@ class GyratoryCompaction:
             run["fractured"].append(int(np.count_nonzero(sim.fracture_state.fractured)))
             if g in self.force_gyrations:
                 run["forces"][str(g)] = normalised_contact_forces(sim).tolist()
+                run["stone_forces"][str(g)] = normalised_contact_forces(sim, "stone").tolist()
             run["g"], run["done"] = g, 0
             clock[0] = time.perf_counter()
         bar.close()
@@ -345,9 +352,10 @@ class GyratoryCompaction:
                   "inertial_target": self.inertial_target, **smp.parameters, "timings": timings,
                   "resumed_from_checkpoint": resumed}
         forces = {int(g): np.asarray(f, dtype=float) for g, f in run["forces"].items()}
+        stone_forces = {int(g): np.asarray(f, dtype=float) for g, f in run["stone_forces"].items()}
         return GyratoryResult(np.asarray(run["gyration"]), np.asarray(run["air_voids"]), np.asarray(height),
                               np.asarray(run["fractured"]), ser, forces, params, checks, smp,
-                              time.perf_counter() - t_start, frames)
+                              time.perf_counter() - t_start, frames, stone_forces)
 
 
 def place_plate(smp: Sample, diameter: float, tilt: float) -> None:
