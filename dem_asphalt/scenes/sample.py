@@ -41,13 +41,13 @@ LAW_LABELS = {"binder_film": "binder-film model", "burgers": "Burgers model",
 
 def run_title(parameters: dict) -> str:
     """A figure title with a run's key parameters: scene, stones, mix, binder content,
-    temperature, mass scaling and law, e.g. 'gyratory: 300 stones, SMA11 6 % binder, 150 °C,
-    S = 300, binder-film model'."""
+    temperature, mass scaling and law on two lines (a one-panel figure is narrow), e.g.
+    'gyratory: 300 stones, SMA11 6 % binder,' / '150 °C, S = 300, binder-film model'."""
     p = parameters
     mix = p.get("mix", {})
     law = LAW_LABELS.get(p.get("law"), p.get("law"))
     return (f"{p.get('scene', '')}: {p.get('n_stones')} stones, {mix.get('gradation')} "
-            f"{100 * mix.get('binder_content', float('nan')):g} % binder, {p.get('temperature_c'):g} °C, "
+            f"{100 * mix.get('binder_content', float('nan')):g} % binder,\n{p.get('temperature_c'):g} °C, "
             f"S = {p.get('mass_scaling'):g}, {law}")
 
 
@@ -310,9 +310,9 @@ def save_common(result, out_dir, scene: str, extra: dict | None = None, strips=(
         io.write_vtk(out / "settled.vtk", result.sample.settled_x, st.radius, stone_radius=st.stone_radius)
     io.write_vtk(out / "final.vtk", st.x, st.radius, stone_radius=st.stone_radius, velocity=st.v,
                  fields={"fractured": sim.fracture_state.count})
+    title = "final state of " + run_title(result.parameters).replace("\n", " ")
     viz.sample_figure(st.x, st.radius, color=st.x[:, 2] * 1e3, clabel="z [mm]", strips=strips,
-                      title=f"final state of {run_title(result.parameters)}").savefig(out / "sample.png",
-                                                                                     dpi=120)
+                      title=title).savefig(out / "sample.png", dpi=120)
     return out
 
 
