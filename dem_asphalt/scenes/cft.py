@@ -26,7 +26,7 @@ from .. import _validate as v
 from ..analysis import top_surface
 from ..engine import RectangleWall
 from ..mix import MixDesign
-from .checkpoints import SceneCheckpoint, run_state, settled_sample
+from .checkpoints import run_state, settled_sample, start_run
 from .sample import (
     LAW_LABELS,
     Sample,
@@ -135,14 +135,7 @@ class CompactionFlowTest:
         checkpoint during settling, the strip's approach or its travel; bit for bit)."""
         from ..progress import progress_bar
 
-        ck = checkpoint if checkpoint is None or isinstance(checkpoint, SceneCheckpoint) \
-            else SceneCheckpoint(checkpoint)
-        if resume and ck is None:
-            raise ValueError("resume = True needs checkpoint= (the stopped run's)")
-        saved = ck.read() if resume else None
-        st_saved = None if saved is None else saved["state"]
-        t_start = time.perf_counter() - (0.0 if st_saved is None else st_saved["elapsed_s"])
-        resumed = 0 if st_saved is None else st_saved["resumed"] + 1
+        ck, saved, st_saved, t_start, resumed = start_run(checkpoint, resume)
         # the strain rate v/H with H about the box length's worth of sample (§10.2)
         rate = self.speed / (0.5 * self.length)
         s = self.mass_scaling or (lambda d: quasi_static_mass_scaling(

@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["SceneCheckpoint", "read_meta", "settled_sample"]
+__all__ = ["SceneCheckpoint", "read_meta", "settled_sample", "start_run"]
 
 
 def _bytes(write) -> np.ndarray:
@@ -110,6 +110,21 @@ def load_simulation(saved: dict, like):
     threads = like.num_threads if like.threads.fixed else None
     saved["sim"].seek(0)
     return Simulation.load_checkpoint(saved["sim"], like.law, like.walls, threads, like.fracture)
+
+
+def start_run(checkpoint, resume: bool, sample=None):
+    """What a scene's ``run(checkpoint=, resume=)`` starts from: (the SceneCheckpoint or None —
+    a path becomes one that writes every 10 minutes —, the checkpoint's content when resuming
+    else None, its state record or None, the run's start on the ``perf_counter`` clock — earlier
+    by the wall time already spent before the stop —, how often it has now been resumed)."""
+    ck = checkpoint if checkpoint is None or isinstance(checkpoint, SceneCheckpoint) \
+        else SceneCheckpoint(checkpoint)
+    if resume and (ck is None or sample is not None):
+        raise ValueError("resume = True needs checkpoint= (the stopped run's) and no sample")
+    saved = ck.read() if resume else None
+    st = None if saved is None else saved["state"]
+    t_start = time.perf_counter() - (0.0 if st is None else st["elapsed_s"])
+    return ck, saved, st, t_start, 0 if st is None else st["resumed"] + 1
 
 
 def settled_sample(smp, *, progress: bool, checkpoint=None, saved=None, t_start: float | None = None):

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _validate as v
-from .checkpoints import SceneCheckpoint, run_state
+from .checkpoints import run_state, start_run
 from .gyratory import GyratoryCompaction, _outside, advance_in_chunks, place_plate, ramp_plate
 from .sample import LAW_LABELS, Sample, run_title, save_common
 
@@ -82,13 +82,7 @@ class CreepTest:
         from ..progress import progress_bar
 
         g = self._g
-        ck = checkpoint if checkpoint is None or isinstance(checkpoint, SceneCheckpoint) \
-            else SceneCheckpoint(checkpoint)
-        if resume and (ck is None or sample is not None):
-            raise ValueError("resume = True needs checkpoint= (the stopped run's) and no sample")
-        saved = ck.read() if resume else None
-        st = None if saved is None else saved["state"]
-        t_start = time.perf_counter() - (0.0 if st is None else st["elapsed_s"])
+        ck, saved, st, t_start, resumed = start_run(checkpoint, resume, sample)
         smp = g._prepare(progress, tilt=0.0, checkpoint=ck, saved=saved, t_start=t_start) \
             if sample is None else sample
         sim, k = smp.sim, smp.extra_walls[0]
@@ -105,7 +99,6 @@ class CreepTest:
         chunk = max(1, int(round(0.01 / sim.dt)))              # a record every 10 ms
         hold = int(round(self.hold_time / sim.dt))
         ramp = int(round(g.ramp_time / sim.dt))
-        resumed = 0 if st is None else st["resumed"] + 1
 
         def record(_applied=None):
             rec["time"].append(sim.time - t0)

@@ -28,7 +28,7 @@ from .. import _validate as v
 from ..analysis import cylinder_air_voids, normalised_contact_forces
 from ..engine import PlaneWall
 from ..mix import MixDesign
-from .checkpoints import SceneCheckpoint, run_state, settled_sample
+from .checkpoints import run_state, settled_sample, start_run
 from .sample import (
     LAW_LABELS,
     Sample,
@@ -226,13 +226,7 @@ class GyratoryCompaction:
         the final state an uninterrupted run reaches, bit for bit."""
         from ..progress import progress_bar
 
-        ck = checkpoint if checkpoint is None or isinstance(checkpoint, SceneCheckpoint) \
-            else SceneCheckpoint(checkpoint)
-        if resume and (ck is None or sample is not None):
-            raise ValueError("resume = True needs checkpoint= (the stopped run's) and no sample")
-        saved = ck.read() if resume else None
-        st = None if saved is None else saved["state"]
-        t_start = time.perf_counter() - (0.0 if st is None else st["elapsed_s"])
+        ck, saved, st, t_start, resumed = start_run(checkpoint, resume, sample)
         if sample is None:
             smp = self._prepare(progress, checkpoint=ck, saved=saved, t_start=t_start)
         else:
@@ -268,7 +262,6 @@ class GyratoryCompaction:
             geometry={"scene": "gyratory", "x_range": [-0.5 * self.diameter, 0.5 * self.diameter],
                       "z_range": [0.0, run["z_top"]], "y_centre": 0.0,
                       "slab_half_width": 0.25 * self.diameter})
-        resumed = 0 if st is None else st["resumed"] + 1     # how often this run was resumed
         if st is not None and st["phase"] == "test":
             if saved["frames"] is not None:
                 frames.restore(saved["frames"], st["frame_count"])
