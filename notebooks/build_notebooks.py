@@ -986,7 +986,7 @@ strip. The mass scaling is chosen by the scene from the inertial number (§10.2)
 results = {}
 for b in (0.04, 0.06):
     mix = MixDesign(Gradation.preset("SMA11"), b, cutoff=4e-3)
-    results[b] = CompactionFlowTest(mix, 150.0, size="quick").run(progress=False)
+    results[b] = CompactionFlowTest(mix, 150.0, size="quick").run()     # progress bars: settling, then the test
 """),
     code("""
 # not checked by nbval: a run of many particles is chaotic, its numbers move with any change
@@ -1065,7 +1065,7 @@ runs = {}
 for grading in ("SMA11", "AC11"):
     for temp in (150.0, 130.0):
         mix = MixDesign(Gradation.preset(grading), 0.06, cutoff=4e-3)
-        runs[grading, temp] = GyratoryCompaction(mix, temp, n_stones=200, gyrations=3).run(progress=False)
+        runs[grading, temp] = GyratoryCompaction(mix, temp, n_stones=200, gyrations=3).run()   # with progress bars
 """),
     code("""
 # not checked by nbval: a run of many particles is chaotic, its numbers move with any change

@@ -102,10 +102,18 @@ def test_a_creep_test_stopped_in_its_hold_resumes_bit_for_bit(tmp_path):
     assert np.array_equal(res.time, ref.time) and np.array_equal(res.strain, ref.strain)
 
 
+CFT = {"n_stones": 60, "travel": 2e-3, "num_threads": 1}
+
+
+@pytest.fixture(scope="module")
+def cft_reference():
+    return CompactionFlowTest(MIX, **CFT).run(progress=False)
+
+
 @pytest.mark.parametrize("where, nth", [("approach", 3), ("travel", 20)])
-def test_a_compaction_flow_test_stopped_in_its_approach_or_travel_resumes_bit_for_bit(tmp_path, where, nth):
-    kw = {"n_stones": 60, "travel": 2e-3, "num_threads": 1}
-    ref = CompactionFlowTest(MIX, **kw).run(progress=False)
+def test_a_compaction_flow_test_stopped_in_its_approach_or_travel_resumes_bit_for_bit(
+        cft_reference, tmp_path, where, nth):
+    kw, ref = CFT, cft_reference
     path = tmp_path / "checkpoint.npz"
     with pytest.raises(Stopped, match=where):
         CompactionFlowTest(MIX, **kw).run(progress=False, checkpoint=StopAfter(path, where, nth))
