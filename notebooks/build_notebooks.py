@@ -983,10 +983,19 @@ strip. The mass scaling is chosen by the scene from the inertial number (§10.2)
 """),
     code(SCENE_SETUP),
     code("""
+# one run a cell, each about two minutes (run(progress=True) draws progress bars; they are off
+# here because the notebook checker times out on the stream of bar updates of this cell)
 results = {}
-for b in (0.04, 0.06):
-    mix = MixDesign(Gradation.preset("SMA11"), b, cutoff=4e-3)
-    results[b] = CompactionFlowTest(mix, 150.0, size="quick").run()     # progress bars: settling, then the test
+mix = MixDesign(Gradation.preset("SMA11"), 0.04, cutoff=4e-3)
+print("compaction flow test, 4 % binder: settling, then 5 mm of strip travel ...")
+results[0.04] = CompactionFlowTest(mix, 150.0, size="quick").run(progress=False)
+print(f"done in {results[0.04].wall_time:.0f} s")
+"""),
+    code("""
+mix = MixDesign(Gradation.preset("SMA11"), 0.06, cutoff=4e-3)
+print("compaction flow test, 6 % binder: settling, then 5 mm of strip travel ...")
+results[0.06] = CompactionFlowTest(mix, 150.0, size="quick").run(progress=False)
+print(f"done in {results[0.06].wall_time:.0f} s")
 """),
     code("""
 # not checked by nbval: a run of many particles is chaotic, its numbers move with any change
