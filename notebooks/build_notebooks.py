@@ -1074,7 +1074,7 @@ runs = {}
 for grading in ("SMA11", "AC11"):
     for temp in (150.0, 130.0):
         mix = MixDesign(Gradation.preset(grading), 0.06, cutoff=4e-3)
-        runs[grading, temp] = GyratoryCompaction(mix, temp, n_stones=200, gyrations=3).run()   # with progress bars
+        runs[grading, temp] = GyratoryCompaction(mix, temp, n_stones=200, gyrations=3).run(progress=False)
 """),
     code("""
 # not checked by nbval: a run of many particles is chaotic, its numbers move with any change
