@@ -74,7 +74,7 @@ cdef inline int binder_contact(const Law* L, const double* g_i, const double* e_
     cdef double nk[3]
     cdef Py_ssize_t nb = L.nb
     cdef int bad
-    cdef double fn, tx, ty, tz, delta, rs, e_star, kn
+    cdef double fn, tx, ty, tz, kn = 0.0
     cdef Py_ssize_t d
     if not h > 0.0 and H.h[c] == 0.0 and H.n_prev[3 * c] == 0.0 and H.n_prev[3 * c + 1] == 0.0 \
             and H.n_prev[3 * c + 2] == 0.0 and H.bonded[c] == 1:
@@ -106,7 +106,7 @@ cdef inline int binder_contact(const Law* L, const double* g_i, const double* e_
     nk[2] = nz
     bad = contact_step(L, g_i, e_i, h, rad, ps, ds, nk, &H.q[nb * c], &H.h[c], &H.bonded[c],
                        &H.touching[c], &H.t_inf[3 * c], &H.t_branch[3 * nb * c], &H.t_stone[3 * c],
-                       &H.n_prev[3 * c], &H.out3[3 * c], &H.ft[3 * c], ct, st)
+                       &H.n_prev[3 * c], &H.out3[3 * c], &H.ft[3 * c], ct, st, &kn)
     fn = H.out3[3 * c]
     tx = -H.ft[3 * c]
     ty = -H.ft[3 * c + 1]
@@ -117,17 +117,7 @@ cdef inline int binder_contact(const Law* L, const double* g_i, const double* e_
     f6[3] = ny * tz - nz * ty
     f6[4] = nz * tx - nx * tz
     f6[5] = nx * ty - ny * tx
-    # the stable step of the springs in parallel (dt^2 k / m* < 4): the film's dF/dh =
-    # (3/2) C sqrt(R0b h) (G_inf + sum G_i phi_i) over the step (a glassy binder can be the
-    # stiffer) and the stones' Hertz k = 2 E* sqrt(R0s delta)
-    kn = 0.0
-    if h > 0.0 and L.has_film:
-        kn = 1.5 * L.cpref * sqrt(binder_radius(L, rad) * h) * L.g_sum
-    delta = h - L.gap
-    if delta > 0.0:
-        rs = r_i if L.wall else r_i * r_j / (r_i + r_j)
-        e_star = 1.0 / (L.c_s + L.c_o)
-        kn = kn + 2.0 * e_star * sqrt(rs * delta)
+    # the stable step of the springs in parallel (dt^2 k / m* < 4), k from contact_step
     ratio[0] = dt * dt * kn * inv_m
     if bad:
         ratio[0] = 1e300     # a contact normal that flipped in one step: far too large a step

@@ -54,6 +54,7 @@ def step(const double[::1] params, const double[::1] g_i, double g_inf,
         weights[k] = g_i[k] * phi_i[k]
     cdef const double* gp = &weights[0]
     cdef const double* ep = &e_i[0] if L.nb > 0 else zero3
+    cdef double[::1] kn = array.clone(array.array("d"), m + 1, False)   # (not returned)
     with nogil:
         if tangential:
             for k in prange(m, schedule="static", num_threads=num_threads):
@@ -62,12 +63,12 @@ def step(const double[::1] params, const double[::1] g_i, double g_inf,
                                          &bonded[k], &touching[k], &t_inf[k, 0],
                                          &t_branch[k, 0], &t_stone[k, 0],
                                          &normal_prev[k, 0], &forces[k, 0], &f_tang[k, 0], 1.0,
-                                         0.0)
+                                         0.0, &kn[k])
                 n_bad += status[k]
         else:
             for k in prange(m, schedule="static", num_threads=num_threads):
                 status[k] = contact_step(&L, gp, ep, h[k], &radii[k, 0], &psi[k, 0], zero3,
                                          zero3, &q[k, 0], &h_prev[k], &bonded[k],
                                          &touching[k], zero3, zero3, zero3, zero3, &forces[k, 0],
-                                         &f_tang[k, 0], 1.0, 0.0)
+                                         &f_tang[k, 0], 1.0, 0.0, &kn[k])
     return n_bad

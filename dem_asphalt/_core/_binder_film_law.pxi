@@ -7,6 +7,7 @@ from libc.math cimport M_PI, cbrt, sqrt
 cdef struct Law:
     double t, cpref, gap, c_s, c_o, g_s, g_o, mu, fc_per_r, g_inf
     double area_factor, mindlin_factor, mindlin8, stretch
+    double e_intact   # E* = 1/(c_s + c_o) of intact bodies (psi = 1), once per call
     double g_sum      # G_inf + sum G_i phi_i: the film's modulus over one step (the engine sets it)
     int stone_radius_mode, mindlin, adhesive, wall, has_film, tangential, twist, series
     Py_ssize_t nb
@@ -61,8 +62,11 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
                               const double* dsk, const double* nk, double* qk, double* hprev,
                               unsigned char* bonded, unsigned char* touching, double* tinf,
                               double* tbr, double* ts, double* nprev, double* out,
-                              double* ft, double twist_c, double twist_s) noexcept nogil:
-    """One contact, one step. out = (F_normal, F_binder, F_stone); ft = T (3). (twist_c,
+                              double* ft, double twist_c, double twist_s, double* kn) noexcept nogil:
+    """One contact, one step. out = (F_normal, F_binder, F_stone); ft = T (3); kn = the normal
+    stiffness of the springs in parallel for the stable-step check (the film's dF/dh = (3/2) C
+    sqrt(R0b h) (G_inf + sum G_i phi_i) over the step -- a glassy binder can be the stiffer -- plus
+    the stones' Hertz 2 E* sqrt(R0s delta) with E* of intact stones: the larger). (twist_c,
     twist_s): cos and sin of the frame's twist about the normal over the step (D18; the engine
     gives the mean spin of the two bodies about n times dt; a single contact: none).
     g_i: the branch weights G_i phi_i (BinderFilmContact.branch_factors); hprev: the overlap of
@@ -74,7 +78,7 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
     cdef double tb, ri, rj, rb, rs, u, du, s, f_lr, f_b, delta, a_s, f_s, e_star
     cdef double c = 1.0, inv, dn, d0, d1, d2, kb, kg, kw, g_star, kts, mag, cap, scale
     cdef double m0, m1, m2, f0, f1, f2, d0f, d1f, d2f
-    cdef double shrink, wsum, km, inv_k
+    cdef double shrink, wsum, km, inv_k, sq_h, sq_rb, srh
     cdef double v[3]
     cdef double hm = hk, dm, hq
     cdef int touch, was_touching, has_prev = 0
@@ -89,6 +93,7 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
         if L.has_film and L.adhesive and L.stretch > 0.0 and bonded[0] == 1 and hprev[0] != 0.0 \
                 and hk > -L.stretch:
             if neck_step(L, g_i, e_i, hk, rad, qk, hprev, out):
+                kn[0] = 0.0
                 touching[0] = 0
                 ft[0] = 0.0
                 ft[1] = 0.0
@@ -102,6 +107,7 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
                         tbr[i] = 0.0
                 return 0
         # out of contact: every state variable resets (D4)
+        kn[0] = 0.0
         for i in range(nb):
             qk[i] = 0.0
         hprev[0] = 0.0
@@ -133,8 +139,11 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
         rs = ri * rj / (ri + rj)
     # binder: exact Prony recursion on u = h^{3/2} (binder_film.prony_step, lee_radok_force; §2.4)
     f_b = 0.0
+    kn[0] = 0.0
     if L.has_film:
-        u = hk * sqrt(hk)
+        sq_h = sqrt(hk)
+        sq_rb = sqrt(rb)
+        u = hk * sq_h
         hq = hprev[0] if hprev[0] > 0.0 else 0.0     # < 0: out of the neck (D19), u_prev = 0
         du = u - hq * sqrt(hq)
         # the step's mid-point overlap: the tangential stiffnesses below are taken there, so that
@@ -144,7 +153,8 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
         for i in range(nb):
             qk[i] = e_i[i] * qk[i] + g_i[i] * du
             s = s + qk[i]
-        f_lr = L.cpref * sqrt(rb) * (L.g_inf * u + s)
+        f_lr = L.cpref * sq_rb * (L.g_inf * u + s)
+        kn[0] = 1.5 * L.cpref * sqrt(rb * hk) * L.g_sum
         hprev[0] = hk
         if L.adhesive:          # binder_film.jkr_limit (§3, D4)
             if bonded[0] == 1 and f_lr < -L.fc_per_r * rb:
@@ -162,9 +172,13 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
     f_s = 0.0
     a_s = 0.0
     if touch:
-        e_star = ps[0] * ps[1] / (L.c_s * ps[1] + L.c_o * ps[0])
         a_s = sqrt(rs * delta)
+        if ps[0] == 1.0 and ps[1] == 1.0:
+            e_star = L.e_intact         # (the same value: 1 * 1 / (c_s * 1 + c_o * 1))
+        else:
+            e_star = ps[0] * ps[1] / (L.c_s * ps[1] + L.c_o * ps[0])
         f_s = 4.0 / 3.0 * e_star * a_s * delta
+        kn[0] = kn[0] + 2.0 * L.e_intact * a_s
     if L.tangential:
         # how the stored vectors turn (binder_film.rotate_frame, §5.3; the twist of D18)
         R.turn = 0
@@ -192,8 +206,9 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
         d1 = d1 - dn * nk[1]
         d2 = d2 - dn * nk[2]
         if L.has_film and L.series:     # D6 in series with the stones' Mindlin spring (D17)
+            srh = sqrt(rb * hm)
             if L.mindlin:
-                kb = L.mindlin_factor * sqrt(rb * hm)
+                kb = L.mindlin_factor * srh
             else:
                 kb = L.area_factor * rb * hm
             # the stored film shear falls with the film's stiffness as the contact shrinks
@@ -217,9 +232,9 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
             # (G_inf + sum G_i phi_i), k_M = 8 G* sqrt(R0b h) the stones' Mindlin spring at the
             # film's contact radius (binder_film.series_film_increment)
             if ps[0] == 1.0 and ps[1] == 1.0:
-                km = L.mindlin8 * sqrt(rb * hm)      # 8 G* of intact bodies, once per call
+                km = L.mindlin8 * srh      # 8 G* of intact bodies, once per call
             else:
-                km = 8.0 * (ps[0] * ps[1] / (L.g_s * ps[1] + L.g_o * ps[0])) * sqrt(rb * hm)
+                km = 8.0 * (ps[0] * ps[1] / (L.g_s * ps[1] + L.g_o * ps[0])) * srh
             inv_k = 1.0 / (kb * wsum + km)
             d0f = (km * d0 + shrink * v[0]) * inv_k
             d1f = (km * d1 + shrink * v[1]) * inv_k
@@ -278,7 +293,10 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
                 f1 = f1 + tbr[3 * i + 1]
                 f2 = f2 + tbr[3 * i + 2]
         if touch:
-            g_star = ps[0] * ps[1] / (L.g_s * ps[1] + L.g_o * ps[0])
+            if ps[0] == 1.0 and ps[1] == 1.0:
+                g_star = 0.125 * L.mindlin8
+            else:
+                g_star = ps[0] * ps[1] / (L.g_s * ps[1] + L.g_o * ps[0])
             dm = hm - L.gap          # the mid-point stone overlap (as the binder's, above)
             kts = 8.0 * g_star * sqrt(rs * dm) if dm > 0.0 else 0.0
             if was_touching:
@@ -344,6 +362,7 @@ cdef inline void fill_law(Law* L, const double[::1] params, double g_inf, Py_ssi
     L.stretch = params[18]
     L.g_sum = g_inf
     L.mindlin8 = 8.0 * (1.0 / (L.g_s + L.g_o))
+    L.e_intact = 1.0 / (L.c_s + L.c_o)
     L.has_film = params[0] > 0.0
     L.g_inf = g_inf
     L.nb = nb
