@@ -49,6 +49,10 @@ def add_arguments(p, scene: str) -> None:
                    help="contact law: binder_film (the paper's, default), burgers (the comparison "
                         "model on the bare stones, D16; values from --burgers, default the PLACEHOLDER "
                         "set 5e7 5e8 2e7 2e7 of notebook 08) or hertz_control (bare stones, no binder)")
+    p.add_argument("--film-law", default="lee_radok", choices=("lee_radok", "confined"),
+                   help="the binder-film law's film (D20): lee_radok, a viscoelastic half-space (the "
+                        "paper's), or confined, with the thin-layer pressure of a confined incompressible "
+                        "film added (beyond the paper)")
     p.add_argument("--burgers", type=float, nargs=4, default=None,
                    metavar=("E_M", "ETA_M", "E_K", "ETA_K"),
                    help="run the Burgers comparison model instead of the binder-film law, with these "
@@ -107,6 +111,10 @@ def _law(args):
     law = args.law or ("burgers" if args.burgers is not None else "binder_film")
     if args.burgers is not None and law != "burgers":
         raise ValueError(f"--burgers gives the Burgers law's values; it does not go with --law {law}")
+    film_law = getattr(args, "film_law", "lee_radok")
+    if film_law != "lee_radok" and law != "binder_film":
+        raise ValueError(f"--film-law {film_law} is an option of the binder-film law; it does not go "
+                         f"with --law {law} (valid: --film-law lee_radok)")
     if law == "burgers":
         from .contacts import BurgersContact
 
@@ -117,6 +125,12 @@ def _law(args):
         from .scenes import hertz_control_law
 
         return hertz_control_law
+    if film_law == "confined":
+        from functools import partial
+
+        from .scenes import binder_film_law
+
+        return partial(binder_film_law, film_law="confined")
     return None
 
 

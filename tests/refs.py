@@ -24,3 +24,15 @@ def hertz(e, nu, r_eff, delta, wall=False):
 
 def series(a, b):
     return 1.0 / (1.0 / a + 1.0 / b)
+
+
+def thin_layer_constant_rate(t, rate, g0, alphas, taus):
+    """D20 at h = v t: int_0^t G(t - s) d(h^3)/ds ds = v^3 [G_inf t^3 + sum G_i 3 I_i(t)],
+    I_i = int_0^t s^2 exp(-(t - s)/tau_i) ds = tau t^2 - 2 tau^2 t + 2 tau^3 (1 - exp(-t/tau))
+    (two integrations by parts)."""
+    t = np.asarray(t, dtype=float)
+    ginf = g0 * (1.0 - sum(alphas))
+    out = ginf * t**3
+    for a, tau in zip(alphas, taus, strict=True):
+        out = out + a * g0 * 3.0 * (tau * t**2 - 2 * tau**2 * t - 2 * tau**3 * np.expm1(-t / tau))
+    return rate**3 * out

@@ -104,7 +104,7 @@ cdef inline int binder_contact(const Law* L, const double* g_i, const double* e_
     nk[0] = nx
     nk[1] = ny
     nk[2] = nz
-    bad = contact_step(L, g_i, e_i, h, rad, ps, ds, nk, &H.q[nb * c], &H.h[c], &H.bonded[c],
+    bad = contact_step(L, g_i, e_i, h, rad, ps, ds, nk, &H.q[L.nq * c], &H.h[c], &H.bonded[c],
                        &H.touching[c], &H.t_inf[3 * c], &H.t_branch[3 * nb * c], &H.t_stone[3 * c],
                        &H.n_prev[3 * c], &H.out3[3 * c], &H.ft[3 * c], ct, st, &kn)
     fn = H.out3[3 * c]

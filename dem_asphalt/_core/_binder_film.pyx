@@ -12,6 +12,8 @@ params layout (BinderFilmContact.kernel_parameters):
  16 twist (D18: the engine turns the stored vectors with the spins; a single contact has none)
  17 film shear in series with the stones' Mindlin spring, scaled as the contact shrinks (D17)
  18 h_s = film_stretch t, the length over which a parted bonded film's tension fades (D19)
+ 19 C_t = 8 pi / t_L^3, the confined film's thin-layer prefactor (D20; 0: the half-space film)
+q holds nb Prony states per contact, or 2 nb with the confined film (the last nb on u3 = h^3)
 """
 
 from cpython cimport array

@@ -8,9 +8,11 @@ cdef struct Law:
     double t, cpref, gap, c_s, c_o, g_s, g_o, mu, fc_per_r, g_inf
     double area_factor, mindlin_factor, mindlin8, stretch
     double e_intact   # E* = 1/(c_s + c_o) of intact bodies (psi = 1), once per call
+    double c_thin     # C_t = 8 pi / t_L^3 of the confined film (D20); 0: the half-space film alone
     double g_sum      # G_inf + sum G_i phi_i: the film's modulus over one step (the engine sets it)
     int stone_radius_mode, mindlin, adhesive, wall, has_film, tangential, twist, series
     Py_ssize_t nb
+    Py_ssize_t nq     # Prony states per contact: nb, or 2 nb with the confined film (u3 = h^3 too)
 
 
 cdef extern from "_frame.h":
@@ -41,12 +43,18 @@ cdef inline int neck_step(const Law* L, const double* g_i, const double* e_i, do
     (no tension left, or F < -F_c: the JKR break) -- the caller resets it."""
     cdef Py_ssize_t i
     cdef double hq = hprev[0] if hprev[0] > 0.0 else 0.0
-    cdef double du = -hq * sqrt(hq), s = 0.0, f_lr, f_b, rb
+    cdef double du = -hq * sqrt(hq), s = 0.0, f_lr, f_b, rb, s3 = 0.0, du3
     for i in range(L.nb):      # (a contact that ends here is reset by the caller)
         qk[i] = e_i[i] * qk[i] + g_i[i] * du
         s = s + qk[i]
     rb = binder_radius(L, rad)
     f_lr = L.cpref * sqrt(rb) * s
+    if L.c_thin > 0.0:         # the confined film's share relaxes the same way (u3 = 0, D20)
+        du3 = -hq * hq * hq
+        for i in range(L.nb):
+            qk[L.nb + i] = e_i[i] * qk[L.nb + i] + g_i[i] * du3
+            s3 = s3 + qk[L.nb + i]
+        f_lr = f_lr + L.c_thin * rb * rb * s3
     f_b = (1.0 + hk / L.stretch) * f_lr
     if not f_lr < 0.0 or f_b < -L.fc_per_r * rb:
         return 0
@@ -78,7 +86,7 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
     cdef double tb, ri, rj, rb, rs, u, du, s, f_lr, f_b, delta, a_s, f_s, e_star
     cdef double c = 1.0, inv, dn, d0, d1, d2, kb, kg, kw, g_star, kts, mag, cap, scale
     cdef double m0, m1, m2, f0, f1, f2, d0f, d1f, d2f
-    cdef double shrink, wsum, km, inv_k, sq_h, sq_rb, srh
+    cdef double shrink, wsum, km, inv_k, sq_h, sq_rb, srh, u3, du3, s3
     cdef double v[3]
     cdef double hm = hk, dm, hq
     cdef int touch, was_touching, has_prev = 0
@@ -108,7 +116,7 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
                 return 0
         # out of contact: every state variable resets (D4)
         kn[0] = 0.0
-        for i in range(nb):
+        for i in range(L.nq):
             qk[i] = 0.0
         hprev[0] = 0.0
         bonded[0] = 1
@@ -155,6 +163,15 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
             s = s + qk[i]
         f_lr = L.cpref * sq_rb * (L.g_inf * u + s)
         kn[0] = 1.5 * L.cpref * sqrt(rb * hk) * L.g_sum
+        if L.c_thin > 0.0:      # D20: + C_t R0b^2 (G_inf u3 + sum q3_i), the recursion on u3 = h^3
+            u3 = hk * hk * hk
+            du3 = u3 - hq * hq * hq
+            s3 = 0.0
+            for i in range(nb):
+                qk[nb + i] = e_i[i] * qk[nb + i] + g_i[i] * du3
+                s3 = s3 + qk[nb + i]
+            f_lr = f_lr + L.c_thin * rb * rb * (L.g_inf * u3 + s3)
+            kn[0] = kn[0] + 3.0 * L.c_thin * rb * rb * hk * hk * L.g_sum
         hprev[0] = hk
         if L.adhesive:          # binder_film.jkr_limit (§3, D4)
             if bonded[0] == 1 and f_lr < -L.fc_per_r * rb:
@@ -366,6 +383,8 @@ cdef inline void fill_law(Law* L, const double[::1] params, double g_inf, Py_ssi
     L.has_film = params[0] > 0.0
     L.g_inf = g_inf
     L.nb = nb
+    L.c_thin = params[19] if L.has_film else 0.0
+    L.nq = 2 * nb if L.c_thin > 0.0 else nb
     L.tangential = tangential
 
 

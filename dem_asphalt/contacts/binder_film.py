@@ -11,6 +11,11 @@ Normal force (paper Eq 6):  F = F_binder(h, t) + F_stone(h) H(h - gap)
   Exact recursion for piecewise-linear u over a step (§2.4):
       x_i = dt/tau_i,  E_i = exp(-x_i),  phi_i = -expm1(-x_i)/x_i,
       q_i <- E_i q_i + G_i phi_i (u_{n+1} - u_n)
+* Confined film (D20, optional ``film_law="confined"``; beyond the paper):
+      F_binder = F_LR + F_thin,  F_thin = C_t R0b^2 [G_inf u3 + sum_i q3_i],  u3 = h^3,
+  C_t = 8 pi / t_L^3, t_L = 2t (pair: the two films merged into one layer) or t (wall): the
+  leading-order force of a thin, bonded, incompressible layer squeezed by a sphere (docs/physics.md
+  §2.7), by the same exact recursion on u3: q3_i <- E_i q3_i + G_i phi_i (u3_{n+1} - u3_n).
 * Cohesion (D4): a bonded contact carries tension down to -F_c, F_c = 1.5 pi w R0b (JKR); below
   that the bond breaks and the binder force is max(F_LR, 0) (memory kept) until h <= 0, where all
   state resets and a later contact starts bonded with zero memory.
@@ -59,13 +64,15 @@ _BINDER_RADIUS = ("film", "stone")
 _WALL_GAP = ("film", "two_films")
 _TANGENTIAL = ("area", "mindlin")
 _BACKENDS = ("cython", "numpy")
+_FILM_LAWS = ("lee_radok", "confined")
 
 
 @dataclass
 class ContactHistory:
     """Per-contact state of the binder-film law, one row per contact (structure of arrays).
 
-    q (m, N)          Prony branch states q_i [m^{3/2} Pa]
+    q (m, N) or (m, 2N) Prony branch states q_i [m^{3/2} Pa]; with the confined film (D20) the
+                      last N columns are the thin-layer states q3_i [m^3 Pa]
     h_prev (m,)       the overlap h at the previous step [m] (0: a new contact)
     bonded (m,)       1 while the cohesive bond holds
     touching (m,)     1 while the stones touch (h > gap)
@@ -88,11 +95,12 @@ class ContactHistory:
     normal_prev: np.ndarray
 
     @classmethod
-    def empty(cls, n_contacts: int, n_branches: int, *, tangential: bool = True) -> ContactHistory:
+    def empty(cls, n_contacts: int, n_branches: int, *, tangential: bool = True,
+              confined: bool = False) -> ContactHistory:
         m = int(n_contacts)
         mt = m if tangential else 0
         return cls(
-            q=np.zeros((m, n_branches)),
+            q=np.zeros((m, n_branches * (2 if confined else 1))),
             h_prev=np.zeros(m),
             bonded=np.ones(m, dtype=np.uint8),
             touching=np.zeros(m, dtype=np.uint8),
@@ -177,6 +185,12 @@ class BinderFilmContact:
         tension relaxes, F = (1 + h/h_s) F_LR(u = 0), so the contact ends without a force jump
         (default 1, PLACEHOLDER: a bridge of binder parts when pulled by about its own
         thickness). 0: the tension drops to zero at h = 0 (the reset of D4).
+    film_law : {"lee_radok", "confined"}
+        D20: "lee_radok" (default, the paper's): the film is a viscoelastic half-space. "confined"
+        (beyond the paper): the thin-layer force of a bonded, incompressible film squeezed between
+        the bodies is added, F_thin = 8 pi R0b^2 / t_L^3 int G(t - s) d(h^3)/ds ds (t_L = 2t pair,
+        t wall), negligible while the contact radius is small against the film and dominant once
+        it is large: the hydrostatic pressure of a confined binder that the paper leaves out.
     """
 
     stone: Stone = field(default_factory=Stone)
@@ -194,6 +208,7 @@ class BinderFilmContact:
     twist: bool = True
     shear_in_series: bool = True
     film_stretch: float = 1.0
+    film_law: str = "lee_radok"
 
     def __post_init__(self):
         if not isinstance(self.stone, Stone):
@@ -207,6 +222,7 @@ class BinderFilmContact:
         v.choice("binder_radius", self.binder_radius, _BINDER_RADIUS)
         v.choice("wall_stone_gap", self.wall_stone_gap, _WALL_GAP)
         v.choice("binder_tangential", self.binder_tangential, _TANGENTIAL)
+        v.choice("film_law", self.film_law, _FILM_LAWS)
         set_("tangential_coefficient", v.positive("tangential_coefficient", self.tangential_coefficient))
         ew = float(self.wall_youngs_modulus)
         if not ew > 0.0 or math.isnan(ew):
@@ -227,6 +243,22 @@ class BinderFilmContact:
     def prefactor(self, wall: bool) -> float:
         """C in F_binder = C sqrt(R0b) integral G d(h^{3/2}): 8/3 pair, 16/3 wall (D1)."""
         return 16.0 / 3.0 if wall else 8.0 / 3.0
+
+    @property
+    def confined(self) -> bool:
+        """True with the confined film of D20 (and a film to confine)."""
+        return self.film_law == "confined" and self.has_film
+
+    def layer_thickness(self, wall: bool) -> float:
+        """t_L, the binder layer between the bodies at first contact: 2t (pair), t (wall)."""
+        return self.film_thickness if wall else 2.0 * self.film_thickness
+
+    def thin_prefactor(self, wall: bool) -> float:
+        """C_t in F_thin = C_t R0b^2 int G d(h^3): 8 pi / t_L^3 with the confined film (D20),
+        else 0 (docs/physics.md §2.7)."""
+        if not self.confined:
+            return 0.0
+        return 8.0 * math.pi / self.layer_thickness(wall) ** 3
 
     def stone_gap(self, wall: bool) -> float:
         """Film overlap h at which the stones touch: 2t (pair), t or 2t (wall, D5)."""
@@ -282,6 +314,7 @@ class BinderFilmContact:
             1.0 if self.twist else 0.0,                     # 16 twist of the stored vectors (D18)
             1.0 if self.shear_in_series else 0.0,           # 17 film shear in series (D17)
             self.film_stretch * t,                          # 18 h_s, the neck's length (D19)
+            self.thin_prefactor(wall),                      # 19 C_t of the confined film (D20)
         ])
 
     def branch_factors(self, dt: float):
@@ -290,7 +323,8 @@ class BinderFilmContact:
         return np.exp(-x), -np.expm1(-x) / x
 
     def new_history(self, n_contacts: int, *, tangential: bool = True) -> ContactHistory:
-        return ContactHistory.empty(n_contacts, self.binder.n_branches, tangential=tangential)
+        return ContactHistory.empty(n_contacts, self.binder.n_branches, tangential=tangential,
+                                    confined=self.confined)
 
     # --- the engine's protocol (contacts/protocol.py) ---------------------------------------------
     name = "binder_film"
@@ -335,7 +369,8 @@ class BinderFilmContact:
         instantaneous modulus G0 = G(0) (a glassy binder can be stiffer than the stones' Hertz
         contact), all at the film overlap h = gap + delta, delta = max_overlap_ratio r:
         normal: the stones' Hertz 2 E* sqrt(R*s delta) in parallel with the film's
-        dF/dh = (3/2) C sqrt(R0b) G0 sqrt(h); tangential: Mindlin 8 G* sqrt(R*s delta) in parallel
+        dF/dh = (3/2) C sqrt(R0b) G0 sqrt(h) (+ 3 C_t R0b^2 G0 h^2 with the confined film, D20);
+        tangential: Mindlin 8 G* sqrt(R*s delta) in parallel
         with the film's G0 k_t(h) (D6); the estimates of protocol.hertz_time_step."""
         from .protocol import hertz_time_step
 
@@ -346,6 +381,7 @@ class BinderFilmContact:
             h = self.stone_gap(False) + max_overlap_ratio * r
             r_b = float(self.binder_contact_radius(np.array([r, r])))
             k_film = 1.5 * self.prefactor(False) * math.sqrt(r_b) * g0 * math.sqrt(h)
+            k_film += 3.0 * self.thin_prefactor(False) * r_b**2 * g0 * h**2    # D20 (0 if off)
             k_shear = g0 * float(binder_shear_stiffness(self, r_b, h, False)) if self.has_film else 0.0
             return k_film, k_shear
 
@@ -401,7 +437,8 @@ class BinderFilmContact:
     def recoverable_energy(self, hist, h, radii, psi, f_stone, wall) -> float:
         """What the elastic parts of one contact would give back [J]: the stones' Hertz spring
         (2/5) F_stone delta, their tangential spring |T_s|^2/(2 k_ts) and the binder's equilibrium
-        branch (2/5) C sqrt(R0b) G_inf h^{5/2} (simulate_contact's dissipated energy)."""
+        branch (2/5) C sqrt(R0b) G_inf h^{5/2}, and with the confined film (D20) its thin-layer
+        share C_t R0b^2 G_inf h^4 / 4 (simulate_contact's dissipated energy)."""
         if h <= 0:
             return 0.0
         e = 0.0
@@ -417,6 +454,8 @@ class BinderFilmContact:
         if self.has_film:
             r_b = float(self.binder_contact_radius(radii, wall))
             e += 0.4 * self.prefactor(wall) * np.sqrt(r_b) * self.binder.long_time_modulus * h**2.5
+            # D20: integral of C_t R0b^2 G_inf h^3 dh (0 without the confined film)
+            e += 0.25 * self.thin_prefactor(wall) * r_b**2 * self.binder.long_time_modulus * h**4
         return float(e)
 
     # --- one step over many contacts ----------------------------------------------------------
@@ -517,6 +556,12 @@ def lee_radok_force(prefactor, r_b, g_inf, u, q):
     return prefactor * np.sqrt(r_b) * (g_inf * u + q.sum(axis=1))
 
 
+def thin_layer_force(thin_prefactor, r_b, g_inf, u3, q3):
+    """D20, the confined film's share (docs/physics.md §2.7): F_thin = C_t R0b^2 (G_inf u3 +
+    sum_i q3_i), u3 = h^3, C_t = 8 pi / t_L^3, q3 by prony_step on u3."""
+    return thin_prefactor * r_b**2 * (g_inf * u3 + q3.sum(axis=1))
+
+
 def jkr_limit(f_lr, bonded, f_c):
     """§3 and D4: a bonded contact carries tension down to -F_c (F_c = 1.5 pi w R0b); below it the
     bond breaks, and an unbonded film pushes only: F_binder = max(F_LR, 0). Returns (F_binder, the
@@ -597,6 +642,24 @@ def _step_numpy(law: BinderFilmContact, wall, e_i, phi_i, h, r, psi, ds, normal,
     binder = law.binder
     active = h > 0.0
     r_b = law.binder_contact_radius(r, wall)
+    nb = binder.n_branches
+    c_t = law.thin_prefactor(wall)
+
+    def film_force(q, u, u3, r_b_rows):
+        """Lee-Radok on the first N columns of q, the confined film's share (D20) on the rest."""
+        f = lee_radok_force(law.prefactor(wall), r_b_rows, binder.long_time_modulus, u, q[:, :nb])
+        if c_t > 0.0:
+            f = f + thin_layer_force(c_t, r_b_rows, binder.long_time_modulus, u3, q[:, nb:])
+        return f
+
+    def film_recursion(q, h_from, h_to):
+        """prony_step on u = h^{3/2} (and on u3 = h^3 for the confined film)."""
+        out = q.copy()
+        out[:, :nb] = prony_step(q[:, :nb], h_from * np.sqrt(h_from), h_to * np.sqrt(h_to), e_i,
+                                 phi_i, binder.branch_moduli)
+        if c_t > 0.0:
+            out[:, nb:] = prony_step(q[:, nb:], h_from**3, h_to**3, e_i, phi_i, binder.branch_moduli)
+        return out
     # D19: bonded films whose surfaces have parted, with tension left, stay as a neck
     h_s = law.film_stretch * law.film_thickness
     neck = np.zeros(h.shape, dtype=bool)
@@ -604,10 +667,8 @@ def _step_numpy(law: BinderFilmContact, wall, e_i, phi_i, h, r, psi, ds, normal,
         cand = np.flatnonzero(~active & (hist.bonded == 1) & (hist.h_prev != 0.0) & (h > -h_s))
         if cand.size:
             hq = np.maximum(hist.h_prev[cand], 0.0)
-            q_neck = prony_step(hist.q[cand], hq * np.sqrt(hq), np.zeros(cand.size), e_i, phi_i,
-                                binder.branch_moduli)
-            f_lr = lee_radok_force(law.prefactor(wall), r_b[cand], binder.long_time_modulus,
-                                   0.0, q_neck)
+            q_neck = film_recursion(hist.q[cand], hq, np.zeros(cand.size))
+            f_lr = film_force(q_neck, 0.0, 0.0, r_b[cand])
             f_neck = neck_force(f_lr, h[cand], h_s)
             keep = (f_lr < 0.0) & ~(f_neck < -law.pull_off_force(r[cand], wall))
             cand, q_neck, f_neck = cand[keep], q_neck[keep], f_neck[keep]
@@ -627,13 +688,11 @@ def _step_numpy(law: BinderFilmContact, wall, e_i, phi_i, h, r, psi, ds, normal,
     # binder (Eq 2, §2.4, §3)
     if law.has_film:
         u = hp * np.sqrt(hp)
-        u_prev = h_before * np.sqrt(h_before)
         # the step's mid-point overlap (a new contact: h_prev = 0): the tangential stiffnesses
         # are taken there (second order in dt for T += k(h) ds)
         h_mid = 0.5 * (h_before + hp)
-        hist.q[:] = np.where(active[:, None], prony_step(hist.q, u_prev, u, e_i, phi_i,
-                                                         binder.branch_moduli), 0.0)
-        f_lr = lee_radok_force(law.prefactor(wall), r_b, binder.long_time_modulus, u, hist.q)
+        hist.q[:] = np.where(active[:, None], film_recursion(hist.q, h_before, hp), 0.0)
+        f_lr = film_force(hist.q, u, hp**3, r_b)
         hist.h_prev[:] = hp
         if not (wall and not law.adhesive_walls):
             f_b, bonded = jkr_limit(f_lr, hist.bonded, law.pull_off_force(r, wall))

@@ -28,7 +28,6 @@ from ..engine import RectangleWall
 from ..mix import MixDesign
 from .checkpoints import run_state, settled_sample, start_run
 from .sample import (
-    LAW_LABELS,
     Sample,
     build_sample,
     check_law,
@@ -37,6 +36,7 @@ from .sample import (
     check_stones,
     check_temperature,
     inertial_number,
+    law_label,
     quasi_static_mass_scaling,
     resolve_scaling_radius,
     run_title,
@@ -82,7 +82,7 @@ class CFTResult:
             write_vtk_series(out)
         io.write_csv(out / "cft.csv", {"time_s": self.time, "displacement_m": self.displacement,
                                        "pressure_pa": self.pressure, "uplift_m": self.uplift})
-        label = LAW_LABELS.get(self.parameters.get("law"), self.parameters.get("law"))
+        label = law_label(self.parameters)
         viz.cft_figure({label: (self.displacement, self.pressure, self.uplift)},
                        title=run_title(self.parameters)).savefig(out / "pressure_uplift.png", dpi=120)
         return out

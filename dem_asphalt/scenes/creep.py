@@ -18,7 +18,7 @@ import numpy as np
 from .. import _validate as v
 from .checkpoints import run_state, start_run
 from .gyratory import GyratoryCompaction, _outside, advance_in_chunks, place_plate, ramp_plate
-from .sample import LAW_LABELS, Sample, run_title, save_common
+from .sample import Sample, law_label, run_title, save_common
 
 __all__ = ["CreepTest", "CreepResult"]
 
@@ -46,7 +46,7 @@ class CreepResult:
         out = save_common(self, out_dir, "creep", extra)
         io.write_csv(out / "creep.csv", {"time_s": self.time, "strain": self.strain,
                                          "height_m": self.height, "pressure_pa": self.pressure})
-        label = LAW_LABELS.get(self.parameters.get("law"), self.parameters.get("law"))
+        label = law_label(self.parameters)
         viz.creep_figure({label: (self.time, self.strain)}, title=run_title(self.parameters)).savefig(
             out / "strain.png", dpi=120)
         return out

@@ -30,7 +30,6 @@ from ..engine import PlaneWall
 from ..mix import MixDesign
 from .checkpoints import run_state, settled_sample, start_run
 from .sample import (
-    LAW_LABELS,
     Sample,
     build_sample,
     check_law,
@@ -39,6 +38,7 @@ from .sample import (
     check_stones,
     check_temperature,
     inertial_number,
+    law_label,
     quasi_static_mass_scaling,
     resolve_scaling_radius,
     run_title,
@@ -99,7 +99,7 @@ class GyratoryResult:
         for g, f in self.stone_force_distributions.items():
             io.write_csv(out / f"stone_contact_forces_gyration{g:03d}.csv", {"F_over_R0s2_pa": f})
         title = run_title(self.parameters)
-        label = LAW_LABELS.get(self.parameters.get("law"), self.parameters.get("law"))
+        label = law_label(self.parameters)
         viz.air_voids_figure({label: (self.gyration, self.air_voids)}, title=title).savefig(
             out / "air_voids.png", dpi=120)
         viz.force_distribution_figure({f"gyration {g}": f for g, f in self.force_distributions.items()},

@@ -29,7 +29,7 @@ from ..materials import Binder
 from ..mix import MixDesign
 from .packing import SettleResult, random_gas, settle
 
-__all__ = ["MixMaterials", "Sample", "binder_film_law", "hertz_control_law", "prepare_sample",
+__all__ = ["MixMaterials", "Sample", "binder_film_law", "hertz_control_law", "law_label", "prepare_sample",
            "build_sample", "settle_sample", "quasi_static_mass_scaling", "inertial_number",
            "resolve_scaling_radius"]
 
@@ -39,13 +39,22 @@ LAW_LABELS = {"binder_film": "binder-film model", "burgers": "Burgers model",
               "hertz_mindlin": "Hertz-Mindlin (no binder)"}
 
 
+def law_label(parameters: dict) -> str:
+    """A run's law for legends and titles (LAW_LABELS), with the confined film of D20 named."""
+    p = parameters
+    label = LAW_LABELS.get(p.get("law"), p.get("law"))
+    if p.get("law_parameters", {}).get("film_law") == "confined":
+        label += ", confined film"
+    return label
+
+
 def run_title(parameters: dict) -> str:
     """A figure title with a run's key parameters: scene, stones, mix, binder content,
     temperature, mass scaling and law on two lines (a one-panel figure is narrow), e.g.
     'gyratory: 300 stones, SMA11 6 % binder,' / '150 °C, S = 300, binder-film model'."""
     p = parameters
     mix = p.get("mix", {})
-    law = LAW_LABELS.get(p.get("law"), p.get("law"))
+    law = law_label(p)
     return (f"{p.get('scene', '')}: {p.get('n_stones')} stones, {mix.get('gradation')} "
             f"{100 * mix.get('binder_content', float('nan')):g} % binder,\n{p.get('temperature_c'):g} °C, "
             f"S = {p.get('mass_scaling'):g}, {law}")
