@@ -45,14 +45,17 @@ def build_parser() -> argparse.ArgumentParser:
                                 formatter_class=_Help)
     p.add_argument("--version", action="version", version=f"dem_asphalt {__version__}")
     sub = p.add_subparsers(dest="scene", required=True)
-    add_parser = sub.add_parser
-    sub.add_parser = lambda *a, **k: add_parser(*a, formatter_class=_Help, **k)
+
+    def command(name: str, help: str) -> argparse.ArgumentParser:
+        """A sub-command whose --help shows every default (_Help)."""
+        return sub.add_parser(name, help=help, formatter_class=_Help)
+
     from . import cli_contact, cli_scenes
 
     helps = {"gyratory": "gyratory compaction (the main job)", "cft": "compaction flow test",
              "creep": "constant-load creep"}
     for scene in cli_scenes.SCENES:
-        ps = sub.add_parser(scene, help=helps[scene])
+        ps = command(scene, helps[scene])
         ps.add_argument("--out", type=Path, default=None,
                         help="results folder (default: results/<scene>-<time>; an existing one is refused "
                              "unless --overwrite)")
@@ -66,10 +69,10 @@ def build_parser() -> argparse.ArgumentParser:
                         help="continue the stopped run of results folder DIR from its checkpoint, with "
                              "the options it was started with (only --threads and --checkpoint-every "
                              "may be given), to the final state of an uninterrupted run")
-    pc = sub.add_parser("contact", help="single binder-film contact histories (notebooks 01-02)")
+    pc = command("contact", "single binder-film contact histories (notebooks 01-02)")
     pc.add_argument("--out", type=Path, default=None, help="results folder")
     cli_contact.add_arguments(pc)
-    pr = sub.add_parser("reproduce", help="the paper's study (figures 4-7) on Dask, with a report")
+    pr = command("reproduce", "the paper's study (figures 4-7) on Dask, with a report")
     pr.add_argument("--size", default="quick", choices=("quick", "medium", "paper"),
                     help="quick: minutes; medium: larger samples; paper: the paper's sizes (hours a run)")
     pr.add_argument("--only", default=None,
@@ -82,10 +85,10 @@ def build_parser() -> argparse.ArgumentParser:
                     help="worker processes of the local cluster (default: the number of cores)")
     pr.add_argument("--stones", type=int, default=None, help="stones of every run (default: by size)")
     pr.add_argument("--seed", type=int, default=2019, help="seed of every run")
-    pe = sub.add_parser("explore", help="the explorers (contact laws, Weibull, mix design) as a Voilà app")
+    pe = command("explore", "the explorers (contact laws, Weibull, mix design) as a Voilà app")
     pe.add_argument("--port", type=int, default=None, help="port on 127.0.0.1 (default: a free one)")
     pe.add_argument("--no-browser", action="store_true", help="do not open a browser")
-    pa = sub.add_parser("animate", help="a GIF (and an MP4 with ffmpeg) of a gyratory or cft results folder")
+    pa = command("animate", "a GIF (and an MP4 with ffmpeg) of a gyratory or cft results folder")
     pa.add_argument("folder", type=Path, help="a results folder with frames.npz")
     pa.add_argument("--fps", type=float, default=10.0, help="frames per second (default: 10)")
     pa.add_argument("--no-mp4", action="store_true", help="only the GIF, even when ffmpeg is present")

@@ -26,7 +26,7 @@ from .. import _validate as v
 from ..analysis import top_surface
 from ..engine import RectangleWall
 from ..mix import MixDesign
-from .checkpoints import run_state, settled_sample, start_run
+from .checkpoints import StageClock, settled_sample, start_run
 from .sample import (
     Sample,
     build_sample,
@@ -166,32 +166,25 @@ class CompactionFlowTest:
                    "stage_elapsed": 0.0, "timings": dict(smp.parameters.get("timings", {})),
                    "rec": {"time": [0.0], "displacement": [0.0], "pressure": [0.0], "uplift": [0.0]}}
         rec, timings = run["rec"], run["timings"]
-        clock = [time.perf_counter() - run["stage_elapsed"]]
+        clock = StageClock(ck, smp, run, t_start, resumed)
         from ..frames import FrameRecorder
-
-        frames = None
-
-        def state():
-            run["stage_elapsed"] = time.perf_counter() - clock[0]
-            return run_state(smp, run, t_start, resumed, frames)
 
         while run["stage"] == "approach":
             if float(sim.wall_force(k)[2]) != 0.0:
                 run.update({"stage": "travel", "z_strip": float(sim.wall_position(k)[2]),
                             "approach": sim.time - run["t_placed"], "t0": sim.time,
                             "top0": top_surface(st.x[:, 2], st.radius)})
-                timings["approach_s"] = time.perf_counter() - clock[0]
+                timings["approach_s"] = clock.elapsed()
                 sim.set_wall_velocity(k, (0.0, 0.0, -self.speed))
-                clock[0] = time.perf_counter()
+                clock.next_stage()
                 break
             if run["z_place"] - float(sim.wall_position(k)[2]) > run["z_place"]:
                 raise RuntimeError("the strip reached the floor without touching the sample")
             sim.advance(probe)
-            if ck is not None:
-                ck.maybe(sim, state)
+            clock.maybe()
         z_strip, top0, t0 = run["z_strip"], run["top0"], run["t0"]
         z_top = z_strip + 0.2 * self.length
-        frames = FrameRecorder(
+        frames = clock.frames = FrameRecorder(
             sim, ticks=-(-steps // chunk),
             walls=lambda: [{"kind": "strip", "x0": 0.0, "x1": self.strip_length,
                             "z": float(sim.wall_position(k)[2])}],
@@ -216,12 +209,10 @@ class CompactionFlowTest:
             f = float(sim.wall_force(k)[2])
             rec["pressure"].append(f / self.strip_area)
             rec["uplift"].append(top_surface(st.x[:, 2], st.radius) - top0)
-            run["done"] = steps - left
-            if ck is not None:
-                ck.maybe(sim, state, frames)
+            clock.after(steps - left)
         bar.close()
         frames.finish(f"strip down {1e3 * rec['displacement'][-1]:.1f} mm")
-        timings["travel_s"] = time.perf_counter() - clock[0]
+        timings["travel_s"] = clock.elapsed()
         if ck is not None:
             ck.remove()
         approach = run["approach"]

@@ -164,3 +164,35 @@ def run_state(smp, run: dict, t_start: float, resumed: int, frames=None) -> dict
     if frames is not None:
         out["frame_count"] = frames.count
     return out
+
+
+class StageClock:
+    """A scene test's wall clock and checkpoint hook: the time spent in the current stage (kept
+    across a checkpoint and --resume in ``run["stage_elapsed"]``), ``state()`` for the checkpoint
+    and ``after(done)``, the hook of ``advance_in_chunks`` / ``ramp_plate`` (the steps done in the
+    stage, then a checkpoint if one is due). ``frames``: the scene's FrameRecorder, once it has one."""
+
+    def __init__(self, ck, smp, run: dict, t_start: float, resumed: int, frames=None):
+        self.ck, self.smp, self.run, self.t_start, self.resumed = ck, smp, run, t_start, resumed
+        self.frames = frames
+        self.start = time.perf_counter() - run["stage_elapsed"]
+
+    def elapsed(self) -> float:
+        """Wall time of the current stage [s]."""
+        return time.perf_counter() - self.start
+
+    def next_stage(self) -> None:
+        self.start = time.perf_counter()
+
+    def state(self) -> dict:
+        self.run["stage_elapsed"] = self.elapsed()
+        return run_state(self.smp, self.run, self.t_start, self.resumed, self.frames)
+
+    def maybe(self) -> None:
+        """Write the checkpoint if one is due."""
+        if self.ck is not None:
+            self.ck.maybe(self.smp.sim, self.state, self.frames)
+
+    def after(self, done: int) -> None:
+        self.run["done"] = done
+        self.maybe()

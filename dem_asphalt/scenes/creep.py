@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _validate as v
-from .checkpoints import run_state, start_run
+from .checkpoints import StageClock, start_run
 from .gyratory import GyratoryCompaction, _outside, advance_in_chunks, place_plate, ramp_plate
 from .sample import Sample, law_label, run_title, save_common
 
@@ -105,27 +105,17 @@ class CreepTest:
             rec["height"].append(float(sim.wall_position(k)[2]))
             rec["pressure"].append(float(sim.wall_force(k)[2]) / area)
 
-        clock = [time.perf_counter() - run["stage_elapsed"]]
-
-        def state():
-            run["stage_elapsed"] = time.perf_counter() - clock[0]
-            return run_state(smp, run, t_start, resumed)
-
-        def after(done):
-            run["done"] = done
-            if ck is not None:
-                ck.maybe(sim, state)
-
+        clock = StageClock(ck, smp, run, t_start, resumed)
         bar = progress_bar(ramp + hold, "creep", enabled=progress)
         bar.update((ramp if run["stage"] == "hold" else 0) + run["done"])
         if run["stage"] == "ramp":
             ramp_plate(sim, k, g.pressure, area, g.ramp_time, chunk, bar, record, t0=t0,
-                       done=run["done"], after=after)
-            timings["ramp_s"] = time.perf_counter() - clock[0]
+                       done=run["done"], after=clock.after)
+            timings["ramp_s"] = clock.elapsed()
             run.update({"stage": "hold", "done": 0})
-            clock[0] = time.perf_counter()
-        advance_in_chunks(sim, hold, chunk, bar, record, done=run["done"], after=after)
-        timings["hold_s"] = time.perf_counter() - clock[0]
+            clock.next_stage()
+        advance_in_chunks(sim, hold, chunk, bar, record, done=run["done"], after=clock.after)
+        timings["hold_s"] = clock.elapsed()
         bar.close()
         if ck is not None:
             ck.remove()

@@ -28,7 +28,7 @@ from .. import _validate as v
 from ..analysis import cylinder_air_voids, normalised_contact_forces
 from ..engine import PlaneWall
 from ..mix import MixDesign
-from .checkpoints import run_state, settled_sample, start_run
+from .checkpoints import StageClock, settled_sample, start_run
 from .sample import (
     Sample,
     build_sample,
@@ -279,24 +279,14 @@ class GyratoryCompaction:
         def voids():
             return cylinder_air_voids(vm, self.diameter, float(sim.wall_position(k)[2]))
 
-        clock = [time.perf_counter() - run["stage_elapsed"]]
-
-        def state():
-            run["stage_elapsed"] = time.perf_counter() - clock[0]
-            return run_state(smp, run, t_start, resumed, frames)
-
-        def after(done):
-            run["done"] = done
-            if ck is not None:
-                ck.maybe(sim, state, frames)
-
+        clock = StageClock(ck, smp, run, t_start, resumed, frames)
         bar = progress_bar(total, "gyratory", enabled=progress)
         bar.update((ramp_steps if run["stage"] == "test" else 0) + run["g"] * per_gyr + run["done"])
         if run["stage"] == "ramp":
             ramp_plate(sim, k, self.pressure, area, self.ramp_time, chunk, bar, record,
-                       t0=run["t0"], done=run["done"], after=after)
+                       t0=run["t0"], done=run["done"], after=clock.after)
             sim.set_wall_force(k, (0.0, 0.0, -self.pressure * area))
-            timings["ramp_s"] = time.perf_counter() - clock[0]
+            timings["ramp_s"] = clock.elapsed()
             # 2. gyration: the tilt turns from phase 0 at this instant
             sim.set_wall_gyration(k, self.tilt, self.omega, -self.omega * sim.time)
             run.update({"stage": "test", "done": 0, "gyration": [0], "air_voids": [voids()],
@@ -305,13 +295,13 @@ class GyratoryCompaction:
             if 0 in self.force_gyrations:
                 run["forces"]["0"] = normalised_contact_forces(sim).tolist()
                 run["stone_forces"]["0"] = normalised_contact_forces(sim, "stone").tolist()
-            clock[0] = time.perf_counter()
+            clock.next_stage()
         while run["g"] < self.gyrations:
             g = run["g"] + 1
             phase["label"] = f"gyration {g}"
             advance_in_chunks(sim, per_gyr, chunk, bar, lambda: record(self.pressure), done=run["done"],
-                              after=after)
-            timings["gyrations_s"].append(time.perf_counter() - clock[0])
+                              after=clock.after)
+            timings["gyrations_s"].append(clock.elapsed())
             e = sim.energy()
             stored = e["elastic"]
             run["ke_ratio"].append((e["kinetic"] + e["rotational"]) / stored if stored > 0 else math.inf)
@@ -323,7 +313,7 @@ class GyratoryCompaction:
                 run["forces"][str(g)] = normalised_contact_forces(sim).tolist()
                 run["stone_forces"][str(g)] = normalised_contact_forces(sim, "stone").tolist()
             run["g"], run["done"] = g, 0
-            clock[0] = time.perf_counter()
+            clock.next_stage()
         bar.close()
         frames.finish(phase["label"])
         if ck is not None:
