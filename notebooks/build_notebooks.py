@@ -1654,6 +1654,158 @@ as a Dask scheduler reaches.
 """),
 ]
 
+NB11 = [
+    md("""
+# 11 — Beyond the paper: a film that feels its confinement, the fines cut-off, any temperature
+
+The paper names its own limits. Three are within reach of this toolkit, and this notebook walks
+through them: the binder film's hydrostatic pressure (the paper's Lee–Radok film is a half-space),
+the size below which stones are folded into the binder phase (the paper uses 2 mm and leaves the
+choice open), and compaction temperatures between and beyond the two binder sets. The single-contact
+curves are computed here; the compaction studies are read from committed benchmark tables, made by
+the commands named beside them. The binder sets are PLACEHOLDERs (docs/physics.md §7.4).
+"""),
+    code(SETUP + """
+import csv
+from pathlib import Path
+
+OUT = Path("..") / "benchmarks" / "out"
+
+def table(name):
+    with open(OUT / f"{name}.csv") as f:
+        return list(csv.DictReader(f))
+"""),
+    md("""
+## 1. A film that feels its confinement (D20)
+
+Lee–Radok gives the force of a viscoelastic half-space. A film of binder between two stones is
+not a half-space once the contact radius a = √(4 R0b h) exceeds the layer's thickness t_L (2t for
+two merged films): an incompressible layer bonded to both stones can only be squeezed out
+sideways, and its pressure rises as (a/t_L)⁴. The leading-order thin-layer solution adds
+
+F_thin = 8π R0b² / t_L³ ∫ G(t − s) d(h³)/ds ds
+
+(docs/physics.md §2.7 derives it), evaluated by the same exact Prony recursion as Eq (2), on
+u3 = h³. `BinderFilmContact(film_law="confined")` is the law with it; the default stays the
+paper's. Below: one pair of 4 mm stones with 0.5 mm films, pressed at 2 mm/s up to where the
+stones touch.
+"""),
+    code("""
+binder = Binder.at_temperature(150).scaled(0.43)
+t_film, r = 0.5e-3, 4e-3
+times = np.linspace(0, 0.5, 501)
+h = 2e-3 * times
+forces = {}
+for film_law in ("lee_radok", "confined"):
+    law = BinderFilmContact(Stone(), binder, t_film, film_law=film_law)
+    forces[film_law] = simulate_contact(law, times, h, stone_radii=(r, r)).normal_force
+r_b = 1 / (2 / (r + t_film))
+a_over_t = np.sqrt(4 * r_b * h) / (2 * t_film)
+
+import matplotlib.pyplot as plt
+fig, ax = plt.subplots(figsize=(6.5, 4))
+ax.semilogy(1e3 * h[1:], forces["lee_radok"][1:], label="half-space film (Lee–Radok, the paper)")
+ax.semilogy(1e3 * h[1:], forces["confined"][1:], "--", label="confined film (D20)")
+ax.set(xlabel="film overlap h [mm] (the stones touch at 2t = 1 mm)", ylabel="normal force [N]",
+       title="one pair, 2 mm/s, 150 °C (PLACEHOLDER binder)")
+ax.grid(alpha=0.3); ax.legend()
+top = ax.secondary_xaxis("top", functions=(lambda x: np.sqrt(4 * r_b * x * 1e-3) / (2 * t_film),
+                                           lambda y: (y * 2 * t_film) ** 2 / (4 * r_b) * 1e3))
+top.set_xlabel("a / t_L");
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+for hh in (0.05e-3, 0.2e-3, 0.5e-3, 0.9e-3):
+    k = int(np.argmin(abs(h - hh)))
+    print(f"h = {1e3 * h[k]:.2f} mm, a/t_L = {a_over_t[k]:.2f}: confined / half-space force = "
+          f"{forces['confined'][k] / forces['lee_radok'][k]:.2f}")
+"""),
+    md("""
+Where a is small against the film the two laws agree; by the time the stones touch, the confined
+film carries an order of magnitude more. What that does to compaction: the same seeded samples,
+compacted with each film law (`python benchmarks/film_law_study.py --size medium --gyrations 100`:
+1000 stones in a 70 mm mould for the gyratory test, the quick CFT; one seed, so a difference below
+the sample's rearrangement noise of about 0.5–1 %-point is not a result).
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+rows = table("film_law_study")
+for r in rows:
+    if r["scene"] == "gyratory":
+        print(f"{r['film_law']:9s}: air voids {float(r['voids_after_ramp_pct']):.2f} % after the ramp -> "
+              f"{float(r['voids_end_pct']):.2f} % at the end ({float(r['change_pct_points']):+.2f} %-points), "
+              f"{r['stone_contacts']} stone-bearing contacts, fractured {r['fractured']}")
+for r in rows:
+    if r["scene"] == "cft":
+        print(f"{r['film_law']:9s}: CFT pressure {float(r['pressure_end_kPa']):.1f} kPa at the end of the travel")
+"""),
+    code("""
+curves = table("film_law_study_curves")
+fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+for film_law, style in (("lee_radok", "-"), ("confined", "--")):
+    for scene, a in (("gyratory", ax[0]), ("cft", ax[1])):
+        sel = [c for c in curves if c["scene"] == scene and c["film_law"] == film_law]
+        a.plot([float(c["x"]) for c in sel], [float(c["y"]) for c in sel], style, label=film_law)
+ax[0].set(xlabel="gyration", ylabel="air voids [%]", title="gyratory, 1000 stones")
+ax[1].set(xlabel="strip travel [mm]", ylabel="pressure [kPa]", title="compaction flow test, quick")
+for a in ax:
+    a.grid(alpha=0.3); a.legend()
+"""),
+    md("""
+FILM_LAW_TEXT
+
+## 2. The fines cut-off
+
+Stones below the cut-off are folded into the binder phase (Eq 1): a smaller cut-off means more,
+smaller stones, a thinner film and more binder in the phase (φ_b). The same mix in the same 50 mm
+mould, holding the same volume of mix as 300 stones at 4 mm, at cut-offs of 4, 2 and 1 mm
+(`python benchmarks/cutoff_study.py`: two seeds, ten gyrations):
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+for r in table("cutoff_study"):
+    print(f"cut-off {float(r['cutoff_mm']):g} mm, seed {r['seed']}: {r['stones']} stones, t = {float(r['film_mm']):.3f} mm, "
+          f"phi_b = {float(r['phi_b']):.3f}, air voids after ramp {float(r['voids_after_ramp_pct']):.2f} %, "
+          f"change {float(r['change_pct_points']):+.2f} %-points, wall time {float(r['wall_s']) / 60:.1f} min")
+"""),
+    md("""
+CUTOFF_TEXT
+
+## 3. Any compaction temperature
+
+The binder sets exist at 130 and 150 °C. `Binder.at_temperature(T, interpolate=True)` gives any T
+from 110 to 170 °C: between the sets by interpolation, beyond them by time–temperature
+superposition with an Arrhenius shift fitted through the two sets (labelled a PLACEHOLDER fit,
+docs/physics.md §7.5); outside the range it refuses. The relaxation modulus at five temperatures:
+"""),
+    code("""
+t = np.logspace(-4, 1, 200)
+fig, ax = plt.subplots(figsize=(6.5, 4))
+for T in (110, 130, 140, 150, 170):
+    b = Binder.at_temperature(T, interpolate=True)
+    ax.loglog(t, b.relaxation_modulus(t), label=f"{T} °C")
+ax.set(xlabel="time [s]", ylabel="G(t) [Pa]", title="binder phase before scaling by φ_b (PLACEHOLDER sets)")
+ax.grid(alpha=0.3); ax.legend();
+"""),
+    md("""
+The paper finds more fractured stones when the mix is compacted colder. The quick gyratory test at
+four temperatures, three seeds each (`python benchmarks/temperature_study.py`):
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+rows = table("temperature_study")
+for T in sorted({float(r["temperature_c"]) for r in rows}):
+    sel = [r for r in rows if float(r["temperature_c"]) == T]
+    print(f"{T:g} °C: fractured {[int(r['fractured']) for r in sel]}, largest F/R0s^2 "
+          f"{np.mean([float(r['max_F_R0s2_MPa']) for r in sel]):.1f} MPa (mean of the seeds), "
+          f"air-void change {np.mean([float(r['change_pct_points']) for r in sel]):+.2f} %-points")
+"""),
+    md("""
+TEMPERATURE_TEXT
+"""),
+]
+
+
 def main(only=()):
     """Write every notebook, or only those whose names start with one of ``only``."""
     for name, cells in (("01_lee_radok_single_contact", NB01), ("02_binder_film_and_stone", NB02),
@@ -1661,7 +1813,7 @@ def main(only=()):
                         ("04_mix_design_and_packing", NB04), ("05_dem_engine", NB05),
                         ("06_compaction_flow_test", NB06), ("07_gyratory_compaction", NB07),
                         ("08_creep_and_burgers", NB08), ("09_speed_against_error", NB09),
-                        ("10_reproducing_the_paper", NB10)):
+                        ("10_reproducing_the_paper", NB10), ("11_beyond_the_paper", NB11)):
         if only and not name.startswith(tuple(only)):
             continue
         nb = nbf.v4.new_notebook()

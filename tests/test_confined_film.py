@@ -172,3 +172,24 @@ def test_film_law_is_checked():
     # no film, nothing to confine: the law is plain Hertz (no thin-layer states)
     bare = BinderFilmContact(Stone(), BINDER, 0.0, film_law="confined")
     assert bare.new_history(3).q.shape == (3, BINDER.n_branches)
+
+
+@pytest.mark.parametrize("wall", [False, True])
+def test_compiled_twin_follows_the_numpy_reference_through_a_cycle_and_a_neck(wall):
+    # load into stone contact, shear, unload fast into the neck (D19) and out: every branch of
+    # the confined law (its u3 recursion in the neck too), both twins to round-off
+    t_film = 0.4e-3
+    t = np.linspace(0, 0.3, 3001)
+    h_max = 0.3e-3 if wall else 0.85e-3    # pair: past the stones' gap 2t; wall: the film only (at t its
+    # pulled-off tension would break the bond before the neck)
+    h = np.interp(t, [0, 0.1, 0.15, 0.16, 0.3], [0, h_max, h_max, -0.5e-3, -0.5e-3])
+    s = np.stack([2e-5 * np.sin(30 * t), 1e-5 * t, 0 * t], axis=1)
+    lw = law(t_film)                  # the default w: the bond holds the neck's tension
+    radii = (R_I, None) if wall else (R_I, R_J)
+    a = simulate_contact(lw, t, h, stone_radii=radii, tangential=s, wall=wall, backend="cython")
+    b = simulate_contact(lw, t, h, stone_radii=radii, tangential=s, wall=wall, backend="numpy")
+    assert np.any(a.normal_force < 0) and np.any((h < 0) & (a.normal_force < 0))   # a neck in tension
+    scale = np.abs(b.normal_force).max()
+    np.testing.assert_allclose(a.normal_force, b.normal_force, rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(a.tangential_force, b.tangential_force, rtol=0,
+                               atol=1e-12 * np.abs(b.tangential_force).max())
