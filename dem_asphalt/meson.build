@@ -11,6 +11,7 @@ py.install_sources(
   'mix.py',
   'fracture.py',
   'analysis.py',
+  'calibration.py',
   'io.py',
   'progress.py',
   'cli_scenes.py',

@@ -1669,7 +1669,7 @@ the commands named beside them. The binder sets are PLACEHOLDERs (docs/physics.m
 import csv
 from pathlib import Path
 
-OUT = Path("..") / "benchmarks" / "out"
+OUT = Path("..") / "data" / "beyond_the_paper"
 
 def table(name):
     with open(OUT / f"{name}.csv") as f:
@@ -1752,7 +1752,16 @@ for a in ax:
     a.grid(alpha=0.3); a.legend()
 """),
     md("""
-FILM_LAW_TEXT
+The half-space film lets this 1000-stone sample compact steadily, from 42.5 % air voids after the
+ramp to 16.9 % after 100 gyrations and still falling, with 1210 stone-bearing contacts at the end;
+the confined film stops it at 31.9 % (−8.2 %-points) with 26: its pressure keeps the stones apart,
+which is what the paper says its half-space film misses ("too compliant at high packing
+densities"). Neither curve is a compacted mix's few per cent: the binder phase counts as material
+and the 4 mm cut-off folds many stones into it (section 2). In the flow test the confined film
+carries more under the strip over the first 4 mm of travel; the half-space run's last jump is a
+chain of touching stones forming under a 20 mm strip in a 300-stone box. One seed each: a first
+look, not an ensemble. The binder is a PLACEHOLDER set, and the bulk-modulus cap of the
+specification is not built (the leading-order force grows without bound as the layer thins).
 
 ## 2. The fines cut-off
 
