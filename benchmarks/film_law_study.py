@@ -12,10 +12,12 @@ compaction flow test's pressure against strip travel with both laws.
 medium: 1000 stones in a 70 mm mould (the study's medium gyratory, study.SIZES); quick: the
 scene's quick size (300 stones, 50 mm). Each run on one thread, ``--workers`` runs at a time.
 Writes benchmarks/out/film_law_study.csv (one row a run), film_law_study_curves.csv (air voids per
-gyration and CFT pressure per travel), film_law_study.md and film_law_study.png.
+gyration and CFT pressure per travel), film_law_study_forces.csv (the F/R0s² distributions at the
+last gyration), film_law_study.md and film_law_study.png.
 """
 
 import argparse
+import csv
 import time
 from concurrent.futures import ProcessPoolExecutor
 
@@ -52,7 +54,9 @@ def gyratory(seed: int, film_law: str, size: str, gyrations: int) -> dict:
             "max_F_R0s2_MPa": float(np.max(f)) / 1e6 if f.size else float("nan"),
             "median_F_R0s2_all_MPa": float(np.median(f_all)) / 1e6,
             "fractured": int(r.fractured[-1]), "wall_s": time.perf_counter() - t0,
-            "curve_x": [int(g) for g in r.gyration], "curve_y": [100 * float(a) for a in r.air_voids]}
+            "curve_x": [int(g) for g in r.gyration], "curve_y": [100 * float(a) for a in r.air_voids],
+            "stone_forces": sorted(float(x) / 1e6 for x in f),
+            "all_forces": sorted(float(x) / 1e6 for x in f_all)}
 
 
 def cft(seed: int, film_law: str) -> dict:
@@ -111,7 +115,6 @@ def main(argv=None):
     total = time.perf_counter() - t0
     figure(rows, a.size, a.gyrations)
     # the curves in their own long table
-    import csv
 
     with open(OUT / "film_law_study_curves.csv", "w", newline="") as fh:
         w = csv.writer(fh)
@@ -119,7 +122,16 @@ def main(argv=None):
         for r in rows:
             for x, y in zip(r["curve_x"], r["curve_y"], strict=True):
                 w.writerow([r["scene"], r["seed"], r["film_law"], x, y])
-    flat = [{k: val for k, val in r.items() if not k.startswith("curve")} for r in rows]
+    # the F/R0s² distributions at the last gyration (D15), ascending [MPa], with their rank
+    with open(OUT / "film_law_study_forces.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["seed", "film_law", "contacts", "rank", "F_over_R0s2_MPa"])
+        for r in rows:
+            for kind in ("stone_forces", "all_forces"):
+                for i, x in enumerate(r.get(kind, [])):
+                    w.writerow([r["seed"], r["film_law"], kind.split("_")[0], i, x])
+    flat = [{k: val for k, val in r.items() if not k.startswith("curve") and not k.endswith("forces")}
+            for r in rows]
     g = {(r["seed"], r["film_law"]): r for r in flat if r["scene"] == "gyratory"}
     c = {(r["seed"], r["film_law"]): r for r in flat if r["scene"] == "cft"}
     lines = ["# The confined film (D20) against the half-space film", "",
