@@ -1709,9 +1709,9 @@ ax.semilogy(1e3 * h[1:], forces["confined"][1:], "--", label="confined film (D20
 ax.set(xlabel="film overlap h [mm] (the stones touch at 2t = 1 mm)", ylabel="normal force [N]",
        title="one pair, 2 mm/s, 150 °C (PLACEHOLDER binder)")
 ax.grid(alpha=0.3); ax.legend()
-top = ax.secondary_xaxis("top", functions=(lambda x: np.sqrt(4 * r_b * x * 1e-3) / (2 * t_film),
-                                           lambda y: (y * 2 * t_film) ** 2 / (4 * r_b) * 1e3))
-top.set_xlabel("a / t_L");
+top = ax.secondary_xaxis("top", functions=(lambda x: np.sqrt(4 * r_b * np.clip(x, 0, None) * 1e-3) / (2 * t_film),
+                                           lambda y: (np.clip(y, 0, None) * 2 * t_film) ** 2 / (4 * r_b) * 1e3))
+top.set_xlabel("a / t_L (contact radius over the layer)");
 """),
     code("""
 # NBVAL_CHECK_OUTPUT
@@ -1777,8 +1777,31 @@ for r in table("cutoff_study"):
           f"phi_b = {float(r['phi_b']):.3f}, air voids after ramp {float(r['voids_after_ramp_pct']):.2f} %, "
           f"change {float(r['change_pct_points']):+.2f} %-points, wall time {float(r['wall_s']) / 60:.1f} min")
 """),
+    code("""
+curves = table("cutoff_study_curves")
+fig, ax = plt.subplots(figsize=(6.5, 4))
+for k, c in enumerate(sorted({float(x["cutoff_mm"]) for x in curves}, reverse=True)):
+    for seed in sorted({x["seed"] for x in curves}):
+        sel = [x for x in curves if float(x["cutoff_mm"]) == c and x["seed"] == seed]
+        ax.plot([int(x["gyration"]) for x in sel], [float(x["air_voids_pct"]) for x in sel], color=f"C{k}",
+                label=f"{c:g} mm, seed {seed}")
+ax.set(xlabel="gyration", ylabel="air voids [%]", title="the same mix at three fines cut-offs")
+ax.grid(alpha=0.3); ax.legend(fontsize=8);
+"""),
     md("""
-CUTOFF_TEXT
+What converges and what does not, at ten gyrations (mean ± standard error of two seeds): the
+compaction itself — the air-void change, −9.28 ± 0.81, −10.01 ± 0.21 and −8.15 ± 0.69 %-points at
+4, 2 and 1 mm — shows no trend beyond the seeds' spread, and neither does the median F/R0s² (4.6,
+4.6, 5.4 MPa). The absolute voids after the ramp do not converge (45.0, 43.4, 40.1 %): each halving
+turns binder phase into stones that pack. The largest F/R0s² and the fractures are set by the
+smallest stones (48–73, 156–228, 257–336 MPa; fractured 0, 1 of 2 runs, 1 of 2 runs): the same force is 16 times the
+F/R0s² on stones a quarter the size. Each halving costs 2.5× and then 3×
+the wall time (more stones, and below 2 mm a smaller step). So, for this mix: 4 mm is enough for
+the air-void change (2.5× cheaper than 2 mm); fractures and force maxima depend on the cut-off at
+every size tried, so they must be reported with it — the paper's 2 mm is a choice, not a
+converged answer; absolute voids need the smaller cut-off or the confined film of section 1.
+"""),
+    md("""
 
 ## 3. Any compaction temperature
 
@@ -1793,24 +1816,36 @@ fig, ax = plt.subplots(figsize=(6.5, 4))
 for T in (110, 130, 140, 150, 170):
     b = Binder.at_temperature(T, interpolate=True)
     ax.loglog(t, b.relaxation_modulus(t), label=f"{T} °C")
-ax.set(xlabel="time [s]", ylabel="G(t) [Pa]", title="binder phase before scaling by φ_b (PLACEHOLDER sets)")
+ax.set(xlabel="time [s]", ylabel="G(t) [Pa]", title="binder phase before scaling by φ_b (PLACEHOLDER sets)",
+       ylim=(1e2, 1e8))    # (unscaled, sum alpha = 1: G relaxes to 0; the film's G_inf is G0 (1 - phi_b))
 ax.grid(alpha=0.3); ax.legend();
 """),
     md("""
 The paper finds more fractured stones when the mix is compacted colder. The quick gyratory test at
-four temperatures, three seeds each (`python benchmarks/temperature_study.py`):
+four temperatures, two seeds each, three gyrations (`python benchmarks/temperature_study.py --seeds 2019 7 --gyrations 3`):
 """),
     code("""
 # NBVAL_CHECK_OUTPUT
 rows = table("temperature_study")
 for T in sorted({float(r["temperature_c"]) for r in rows}):
     sel = [r for r in rows if float(r["temperature_c"]) == T]
-    print(f"{T:g} °C: fractured {[int(r['fractured']) for r in sel]}, largest F/R0s^2 "
-          f"{np.mean([float(r['max_F_R0s2_MPa']) for r in sel]):.1f} MPa (mean of the seeds), "
-          f"air-void change {np.mean([float(r['change_pct_points']) for r in sel]):+.2f} %-points")
+    touching = [int(r["stone_contacts"]) for r in sel]
+    largest = [float(r["max_F_R0s2_MPa"]) for r in sel if int(r["stone_contacts"]) > 0]
+    print(f"{T:g} °C: fractured {[int(r['fractured']) for r in sel]}, stone-bearing contacts {touching}, "
+          + (f"largest F/R0s^2 {np.mean(largest):.1f} MPa (mean of the seeds with any), " if largest else "")
+          + f"air-void change {np.mean([float(r['change_pct_points']) for r in sel]):+.2f} %-points")
 """),
     md("""
-TEMPERATURE_TEXT
+No stone fractured at any temperature in these 300-stone samples (the paper: 0–4 of 5000 after 100
+gyrations), so the paper's "colder → more fractures" is not resolved at this size. What the runs do
+show goes the other way in this model: colder binder is stiffer, its films keep the stones apart
+(no stone-bearing contact at all at 110 °C after three gyrations, 319 at 170 °C), the sample
+compacts less (−0.34 against −5.09 %-points), and the largest F/R0s² grows with temperature
+(24 → 44 → 70 MPa from 130 to 170 °C), because only touching stones carry a stone force. In the
+paper the stones fracture under the binder-film model's stone contacts as well; a colder mix that
+fractures more needs its stones to touch, which here happens only after more gyrations (or with
+a larger sample, more stones per chain). The temperature sets are PLACEHOLDERs: the shift between
+them, and so this trend's size, is not measured data.
 """),
 ]
 
