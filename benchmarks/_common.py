@@ -30,3 +30,14 @@ def write(name: str, rows: list[dict], markdown: str) -> None:
     (OUT / f"{name}.md").write_text(markdown + "\n")
     print(markdown)
     print(f"\nwritten: benchmarks/out/{name}.csv and .md")
+
+
+def save_figure(fig, name: str) -> None:
+    """Grid and legend on every axis, tight layout, benchmarks/out/<name>.png."""
+    for a in fig.axes:
+        a.grid(alpha=0.3)
+        if a.get_legend_handles_labels()[0]:
+            a.legend(fontsize=8)
+    fig.tight_layout()
+    OUT.mkdir(exist_ok=True)
+    fig.savefig(OUT / f"{name}.png", dpi=110)

@@ -22,7 +22,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
-from _common import OUT, environment, write
+from _common import OUT, environment, save_figure, write
 
 from dem_asphalt.mix import Gradation, MixDesign
 from dem_asphalt.scenes import GyratoryCompaction
@@ -89,12 +89,7 @@ def figure(rows, cutoffs):
                        color=colours[c], label=f"{1e3 * c:g} mm ({sel[0]['stones']} stones)")
     ax[1].set(xlabel="wall time of a run [min]", ylabel="air-void change [%-points]",
               title="what each halving of the cut-off costs and changes")
-    for a in ax:
-        a.grid(alpha=0.3)
-        a.legend(fontsize=8)
-    fig.tight_layout()
-    OUT.mkdir(exist_ok=True)
-    fig.savefig(OUT / "cutoff_study.png", dpi=110)
+    save_figure(fig, "cutoff_study")
 
 
 def main(argv=None):

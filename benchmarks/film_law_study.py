@@ -22,7 +22,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
-from _common import OUT, environment, write
+from _common import OUT, environment, save_figure, write
 
 from dem_asphalt.mix import Gradation, MixDesign
 from dem_asphalt.scenes import CompactionFlowTest, GyratoryCompaction
@@ -92,12 +92,7 @@ def figure(rows, size, gyrations):
               title=f"gyratory, {size} size, {gyrations} gyrations, 150 °C")
     ax[1].set(xlabel="strip travel [mm]", ylabel="pressure under the strip [kPa]",
               title="compaction flow test, quick size, 150 °C")
-    for a in ax:
-        a.grid(alpha=0.3)
-        a.legend(fontsize=8)
-    fig.tight_layout()
-    OUT.mkdir(exist_ok=True)
-    fig.savefig(OUT / "film_law_study.png", dpi=110)
+    save_figure(fig, "film_law_study")
 
 
 def main(argv=None):

@@ -20,7 +20,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
-from _common import OUT, environment, write
+from _common import environment, save_figure, write
 
 from dem_asphalt.mix import Gradation, MixDesign
 from dem_asphalt.scenes import GyratoryCompaction
@@ -91,11 +91,7 @@ def main(argv=None):
     ax[1].errorbar(ts, [x[0] for x in md], yerr=[x[1] for x in md], fmt="s--", label="median")
     ax[1].set(xlabel="compaction temperature [°C]", ylabel="F/R0s² of stone-bearing contacts [MPa]",
               yscale="log", title="how hard the stones are pressed (last gyration)")
-    for x in ax:
-        x.grid(alpha=0.3)
-    ax[1].legend()
-    fig.tight_layout()
-    fig.savefig(OUT / "temperature_study.png", dpi=110)
+    save_figure(fig, "temperature_study")
 
 
 if __name__ == "__main__":
