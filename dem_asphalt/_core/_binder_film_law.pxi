@@ -73,8 +73,9 @@ cdef inline int contact_step(const Law* L, const double* g_i, const double* e_i,
                               double* ft, double twist_c, double twist_s, double* kn) noexcept nogil:
     """One contact, one step. out = (F_normal, F_binder, F_stone); ft = T (3); kn = the normal
     stiffness of the springs in parallel for the stable-step check (the film's dF/dh = (3/2) C
-    sqrt(R0b h) (G_inf + sum G_i phi_i) over the step -- a glassy binder can be the stiffer -- plus
-    the stones' Hertz 2 E* sqrt(R0s delta) with E* of intact stones: the larger). (twist_c,
+    sqrt(R0b h) (G_inf + sum G_i phi_i) over the step -- a glassy binder can be the stiffer --, with
+    the confined film + 3 C_t R0b^2 h^2 (G_inf + sum G_i phi_i), plus the stones' Hertz
+    2 E* sqrt(R0s delta) with E* of intact stones: the larger). (twist_c,
     twist_s): cos and sin of the frame's twist about the normal over the step (D18; the engine
     gives the mean spin of the two bodies about n times dt; a single contact: none).
     g_i: the branch weights G_i phi_i (BinderFilmContact.branch_factors); hprev: the overlap of
