@@ -43,7 +43,10 @@ def test_the_fit_recovers_the_constants_of_a_known_response():
 def test_the_fit_stops_at_its_evaluation_budget():
     cal = calibrate_burgers(model(TRUE), model, START, fit=("maxwell_modulus",), max_evaluations=5)
     assert cal.evaluations <= 5
-    assert cal.rms == min(r for _, r in cal.history)
+    # even five evaluations improve on the start (its misfit computed here, not by the fit)
+    start_rms = float(np.sqrt(np.mean((model(START) - model(TRUE)) ** 2)))
+    assert cal.rms < start_rms
+    np.testing.assert_allclose(cal.fitted, model(cal.parameters))
 
 
 @pytest.mark.parametrize("kwargs, name", [
