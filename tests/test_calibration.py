@@ -41,10 +41,11 @@ def test_the_fit_recovers_the_constants_of_a_known_response():
 
 
 def test_the_fit_stops_at_its_evaluation_budget():
-    cal = calibrate_burgers(model(TRUE), model, START, fit=("maxwell_modulus",), max_evaluations=5)
+    start = {**TRUE, "maxwell_modulus": 1e7}          # only E_m wrong, a factor 3 low
+    cal = calibrate_burgers(model(TRUE), model, start, fit=("maxwell_modulus",), max_evaluations=5)
     assert cal.evaluations <= 5
     # even five evaluations improve on the start (its misfit computed here, not by the fit)
-    start_rms = float(np.sqrt(np.mean((model(START) - model(TRUE)) ** 2)))
+    start_rms = float(np.sqrt(np.mean((model(start) - model(TRUE)) ** 2)))
     assert cal.rms < start_rms
     np.testing.assert_allclose(cal.fitted, model(cal.parameters))
 
