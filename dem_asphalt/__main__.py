@@ -85,6 +85,13 @@ def build_parser() -> argparse.ArgumentParser:
                     help="worker processes of the local cluster (default: the number of cores)")
     pr.add_argument("--stones", type=int, default=None, help="stones of every run (default: by size)")
     pr.add_argument("--seed", type=int, default=2019, help="seed of every run")
+    pr.add_argument("--burgers", nargs="+", default=["calibrate"], metavar="VALUE",
+                    help="the Burgers constants: 'calibrate' (fitted to the binder-film model's quick "
+                         "gyratory air-void curve, a task of the study), 'placeholder' (the set of "
+                         "notebook 08) or four numbers E_M ETA_M E_K ETA_K [Pa, Pa s, Pa, Pa s] as "
+                         "the scene commands take them")
+    pr.add_argument("--calibration-evaluations", type=int, default=None,
+                    help="DEM runs of the Burgers calibration at most (default: 40)")
     pe = command("explore", "the explorers (contact laws, Weibull, mix design) as a Voilà app")
     pe.add_argument("--port", type=int, default=None, help="port on 127.0.0.1 (default: a free one)")
     pe.add_argument("--no-browser", action="store_true", help="do not open a browser")
@@ -215,12 +222,25 @@ def _write(args, argv, out, cli_contact, cli_scenes) -> int:
 
 
 def _reproduce(args) -> int:
-    from .study import run_study
+    from .study import BURGERS, run_study
 
     only = None if args.only is None else [f.strip() for f in args.only.split(",") if f.strip()]
+    if len(args.burgers) == 1 and args.burgers[0] in ("calibrate", "placeholder"):
+        burgers = args.burgers[0]
+    else:
+        try:
+            values = [float(x) for x in args.burgers]
+        except ValueError:
+            values = []
+        if len(values) != 4:
+            raise ValueError(f"--burgers = {' '.join(args.burgers)!r} is not valid: 'calibrate', "
+                             "'placeholder' or four numbers E_M ETA_M E_K ETA_K")
+        burgers = dict(zip(BURGERS, values, strict=True))
+    calibration = (None if args.calibration_evaluations is None
+                   else {"max_evaluations": args.calibration_evaluations})
     t0 = time.perf_counter()
     res = run_study(args.size, only, args.out, scheduler=args.scheduler, workers=args.workers,
-                    stones=args.stones, seed=args.seed)
+                    stones=args.stones, seed=args.seed, burgers=burgers, calibration=calibration)
     print((res.out / "report.md").read_text())
     print(f"{len(res.results) - res.skipped} runs done, {res.skipped} found done, {len(res.failed)} failed; "
           f"wrote {res.out}/ in {time.perf_counter() - t0:.1f} s")

@@ -19,7 +19,15 @@ that fails is reported with its parameters in ``DIR/failed.json``; the rest of t
 ``DIR/report.md`` puts each of the paper's claims beside our number and says, from the numbers,
 whether it is reproduced at this size.
 
-The Burgers values are the PLACEHOLDER set of notebook 08 (the paper's source is not available).
+The Burgers constants (the paper's source is not available, PHYSICS D16) are calibrated by default,
+as users of empirical laws calibrate them to a macro response: one task of the study fits the four
+constants (``calibration.calibrate_burgers``, Nelder-Mead in log10 from the PLACEHOLDER set of
+notebook 08) so that the Burgers law's air-void change per gyration matches the mean of the
+binder-film model's SMA11 4 % and 6 % curves at 150 °C over the quick gyratory test (the two
+target runs are the quick study's own fig6 runs; each evaluation is a quick Burgers run of the same
+seeded sample). The fit is kept in ``DIR/calibration/<key>.json`` (resumable like the runs) and the
+Burgers runs of fig6 and fig7 use its constants; ``burgers=`` gives the user's own constants, or
+"placeholder" the set of notebook 08.
 """
 
 from __future__ import annotations
@@ -27,16 +35,17 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import time
 import traceback
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
 from . import _validate as v
 
-__all__ = ["FIGURES", "SIZES", "Run", "claims", "execute", "load_results", "plan", "run_study",
-           "write_report"]
+__all__ = ["BURGERS", "CALIBRATION", "FIGURES", "SIZES", "Run", "calibrate", "calibration_runs", "claims",
+           "execute", "load_results", "plan", "run_study", "write_report"]
 
 FIGURES = ("fig4", "fig5", "fig6", "fig7")
 
@@ -55,6 +64,9 @@ SIZES = {
 BURGERS = {"maxwell_modulus": 5e7, "maxwell_viscosity": 5e8, "kelvin_modulus": 2e7,
            "kelvin_viscosity": 2e7}
 
+#: the Burgers calibration's budget: DEM runs at most, and the simplex size (log10) at which it stops
+CALIBRATION = {"max_evaluations": 40, "tolerance": 0.02}
+
 
 @dataclass(frozen=True)
 class Run:
@@ -68,10 +80,14 @@ class Run:
     options: tuple = ()          # sorted (name, value) pairs of the scene's options
     seed: int = 2019
     cutoff_mm: float = 4.0
+    constants: tuple = ()        # sorted (name, value) pairs of the law's constants (Burgers)
 
     @property
     def key(self) -> str:
-        text = json.dumps(asdict(self), sort_keys=True)
+        d = asdict(self)
+        if not d["constants"]:
+            del d["constants"]           # a run without law constants keeps the key it had before
+        text = json.dumps(d, sort_keys=True)
         return hashlib.sha1(text.encode()).hexdigest()[:16]
 
     @property
@@ -80,9 +96,18 @@ class Run:
         return f"{self.scene} {law} {self.temperature_c:g} °C"
 
 
-def plan(size: str = "quick", only=None, *, stones: int | None = None, seed: int = 2019) -> dict:
-    """{figure: [Run, ...]} of the chosen figures. stones overrides every scene's stone count."""
+def _burgers_constants(burgers) -> dict:
+    if not isinstance(burgers, dict) or set(burgers) != set(BURGERS):
+        raise ValueError(f"burgers = {burgers!r} is not valid: a dict of the four constants {tuple(BURGERS)}")
+    return {k: v.positive(f"burgers[{k!r}]", burgers[k]) for k in BURGERS}
+
+
+def plan(size: str = "quick", only=None, *, stones: int | None = None, seed: int = 2019,
+         burgers: dict | None = None) -> dict:
+    """{figure: [Run, ...]} of the chosen figures. stones overrides every scene's stone count;
+    burgers: the Burgers runs' four constants (default the PLACEHOLDER set BURGERS)."""
     size = v.choice("size", size, tuple(SIZES))
+    constants = tuple(sorted(_burgers_constants(BURGERS if burgers is None else burgers).items()))
     only = list(FIGURES) if not only else list(only)
     for f in only:
         v.choice("only", f, FIGURES)
@@ -92,7 +117,8 @@ def plan(size: str = "quick", only=None, *, stones: int | None = None, seed: int
         opts = dict(SIZES[size][scene])
         if stones is not None:
             opts["n_stones"] = int(stones)
-        return Run(scene, grad, binder, temp, law, tuple(sorted(opts.items())), seed, cutoff)
+        return Run(scene, grad, binder, temp, law, tuple(sorted(opts.items())), seed, cutoff,
+                   constants if law == "burgers" else ())
 
     out = {}
     if "fig4" in only:
@@ -110,8 +136,6 @@ def plan(size: str = "quick", only=None, *, stones: int | None = None, seed: int
 
 def execute(run: Run, num_threads: int | None = 1) -> dict:
     """Run one scene and return its summary (plain JSON: lists, numbers, the parameters)."""
-    import time
-
     from .contacts import BurgersContact
     from .mix import Gradation, MixDesign
     from .scenes import CompactionFlowTest, CreepTest, GyratoryCompaction
@@ -121,7 +145,9 @@ def execute(run: Run, num_threads: int | None = 1) -> dict:
     kw = dict(run.options)
     kw.update(seed=run.seed, num_threads=num_threads)
     if run.law == "burgers":
-        kw["law"] = BurgersContact(**BURGERS)
+        if not run.constants:
+            raise ValueError("Run.constants = () is not valid for law 'burgers': give its four constants")
+        kw["law"] = BurgersContact(**dict(run.constants))
     scene = {"cft": CompactionFlowTest, "gyratory": GyratoryCompaction, "creep": CreepTest}[run.scene]
     res = scene(mix, run.temperature_c, **kw).run(progress=False)
     out = {"run": asdict(run), "key": run.key, "wall_time_s": time.perf_counter() - t0,
@@ -155,70 +181,202 @@ def _safe_execute(run: Run, num_threads: int | None) -> dict:
         return {"run": asdict(run), "key": run.key, "error": traceback.format_exc()}
 
 
+def calibration_runs(seed: int = 2019, stones: int | None = None) -> tuple[list, Run]:
+    """The Burgers calibration's runs: the two binder-film target runs (quick gyratory, SMA11 4 %
+    and 6 %, 150 °C: the quick study's fig6 runs) and the Burgers run whose constants the fit moves
+    (the same seeded sample, bare stones)."""
+    runs = plan("quick", ["fig6"], stones=stones, seed=seed)["fig6"]
+    return [r for r in runs if r.law == "binder_film"], next(r for r in runs if r.law == "burgers")
+
+
+def _calibration_key(targets, template: Run, start: dict, budget: dict) -> str:
+    text = json.dumps({"targets": [r.key for r in targets], "template": replace(template, constants=()).key,
+                       "start": start, "budget": budget}, sort_keys=True)
+    return hashlib.sha1(text.encode()).hexdigest()[:16]
+
+
+def calibrate(targets: list, template: Run, start: dict, budget: dict, num_threads: int | None = 1,
+              key: str = "") -> dict:
+    """The calibration task: fit the four Burgers constants (calibrate_burgers, from ``start``) so
+    that the Burgers run ``template``'s air-void change per gyration matches the mean of the
+    target runs' (summaries of ``execute``). Plain JSON: the constants, the rms misfit [-] and the
+    curves of the target, the start and the fit, every evaluation."""
+    from .calibration import calibrate_burgers
+
+    t0 = time.perf_counter()
+    curves = [np.asarray(t["air_voids"]) - t["air_voids"][0] for t in targets]
+    target = np.mean(curves, axis=0)
+    seen = []
+
+    def response(constants):
+        res = execute(replace(template, constants=tuple(sorted(constants.items()))), num_threads)
+        av = np.asarray(res["air_voids"])
+        seen.append(av - av[0])
+        return seen[-1]
+
+    cal = calibrate_burgers(target, response, start, **budget)
+    return {"kind": "calibration", "key": key, "targets": [t["key"] for t in targets],
+            "template": asdict(template), "start": start,
+            "budget": budget, "constants": cal.parameters, "rms": cal.rms, "start_rms": cal.history[0][1],
+            "evaluations": cal.evaluations, "gyration": list(targets[0]["gyration"]),
+            "target": target.tolist(), "start_curve": seen[0].tolist(), "fitted": cal.fitted.tolist(),
+            "history": [{"constants": p, "rms": r} for p, r in cal.history],
+            "wall_time_s": time.perf_counter() - t0}
+
+
+def _safe_calibrate(targets, template, start, budget, num_threads, key) -> dict:
+    try:
+        return calibrate(targets, template, start, budget, num_threads, key)
+    except Exception:                      # reported; the Burgers runs are then not run
+        return {"kind": "calibration", "key": key, "error": traceback.format_exc()}
+
+
 @dataclass
 class StudyResult:
     out: Path
     results: dict                                  # key -> summary
     failed: list = field(default_factory=list)     # summaries with "error"
     skipped: int = 0                               # runs found done in DIR/runs
+    calibration: dict | None = None                # the Burgers fit (None: constants given)
+
+
+def _connect(scheduler, workers):
+    """(client, cluster or None, OpenMP threads per run) for a scheduler address or a LocalCluster."""
+    import os
+
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler:
+        try:
+            client = Client(scheduler, timeout="5s")
+        except OSError as err:
+            raise ValueError(f"scheduler = {scheduler!r} does not answer ({err}); valid: the "
+                             "address of a running Dask scheduler") from None
+        return client, None, None              # each worker's own setting
+    n = int(workers or os.cpu_count() or 1)
+    # no dashboard, and the scheduler's HTTP server (always started) on a free port, so that two
+    # studies can run side by side on one machine
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                           dashboard_address=":0", scheduler_kwargs={"dashboard": False})
+    return Client(cluster), cluster, max(1, (os.cpu_count() or 1) // n)
 
 
 def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: str | None = None,
               workers: int | None = None, stones: int | None = None, seed: int = 2019,
-              progress: bool = True) -> StudyResult:
+              burgers="calibrate", calibration: dict | None = None, progress: bool = True) -> StudyResult:
     """Plan the study, run what is not done yet on Dask, write DIR/report.md and its figures.
 
     scheduler: a Dask scheduler address (default: a LocalCluster on this machine with ``workers``
-    processes, default the number of cores, one thread each)."""
-    import os
-
+    processes, default the number of cores, one thread each).
+    burgers: "calibrate" (fit the constants first, a task of the study; see the module's text),
+    "placeholder" (the set BURGERS of notebook 08) or a dict of the four constants.
+    calibration: the fit's budget, default CALIBRATION (max_evaluations, tolerance)."""
     from tqdm.auto import tqdm
 
-    figures = plan(size, only, stones=stones, seed=seed)
+    if workers is not None and (isinstance(workers, bool) or int(workers) != workers or workers < 1):
+        raise ValueError(f"workers = {workers!r} is outside the valid range: integers >= 1")
+    budget = dict(CALIBRATION)
+    budget.update(calibration or {})
+    if set(budget) != set(CALIBRATION):
+        raise ValueError(f"calibration = {calibration!r} is not valid: keys of {tuple(CALIBRATION)}")
+    m = budget["max_evaluations"]
+    if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or m < 1:
+        raise ValueError(f"calibration['max_evaluations'] = {m!r} is outside the valid range: integers >= 1")
+    budget = {"max_evaluations": int(m),
+              "tolerance": v.positive("calibration['tolerance']", budget["tolerance"])}
+    fit = None
+    if isinstance(burgers, str):
+        mode = v.choice("burgers", burgers, ("calibrate", "placeholder"))
+        constants = dict(BURGERS)
+    else:
+        mode, constants = "given", _burgers_constants(burgers)
+    figures = plan(size, only, stones=stones, seed=seed, burgers=constants)
     out = Path(out)
     runs_dir = out / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
+    calib_dir = out / "calibration"
+    targets, template = calibration_runs(seed, stones)
+    use_fit = mode == "calibrate" and any(r.law == "burgers" for rs in figures.values() for r in rs)
+    ckey = _calibration_key(targets, template, dict(BURGERS), budget)
+    waiting = use_fit                                      # Burgers runs wait for the fit
+    if use_fit and (calib_dir / f"{ckey}.json").exists():
+        fit = json.loads((calib_dir / f"{ckey}.json").read_text())
+        figures = plan(size, only, stones=stones, seed=seed, burgers=fit["constants"])
+        waiting = False
+
+    def wanted(figs):
+        rs = [r for rs in figs.values() for r in rs if not (waiting and r.law == "burgers")]
+        return rs + (targets if use_fit else [])
+
     todo, results = {}, {}
-    for rs in figures.values():
-        for r in rs:
+
+    def classify(runs):
+        for r in runs:
             f = runs_dir / f"{r.key}.json"
+            if r.key in results or r.key in todo:
+                continue
             if f.exists():
                 results[r.key] = json.loads(f.read_text())
             else:
                 todo[r.key] = r
+
+    classify(wanted(figures))
     skipped = len(results)
     failed = []
-    if todo:
-        from dask.distributed import Client, LocalCluster, as_completed
+    if todo or waiting:
+        from dask.distributed import as_completed
 
-        cluster = None
-        if scheduler:
-            try:
-                client = Client(scheduler, timeout="5s")
-            except OSError as err:
-                raise ValueError(f"scheduler = {scheduler!r} does not answer ({err}); valid: the "
-                                 "address of a running Dask scheduler") from None
-            threads = None                  # each worker's own setting
-        else:
-            n = int(workers or os.cpu_count() or 1)
-            if n < 1:
-                raise ValueError(f"workers = {workers} is outside the valid range [1, inf)")
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, host="127.0.0.1")
-            client = Client(cluster)
-            threads = max(1, (os.cpu_count() or 1) // n)
+        client, cluster, threads = _connect(scheduler, workers)
         try:
-            futures = [client.submit(_safe_execute, r, threads, key=f"run-{k}", pure=False)
-                       for k, r in todo.items()]
-            bar = tqdm(total=len(futures), desc="study", unit="run", disable=None if progress else True)
-            for fut in as_completed(futures):
+            def submit(runs):
+                return [client.submit(_safe_execute, r, threads, key=f"run-{r.key}", pure=False)
+                        for r in runs]
+
+            def submit_fit():
+                return client.submit(_safe_calibrate, [results[t.key] for t in targets], template,
+                                     dict(BURGERS), budget, threads, ckey, key=f"calibration-{ckey}",
+                                     pure=False)
+
+            futures = submit(todo.values())
+            fit_sent = False
+            if waiting and all(t.key in results for t in targets):
+                futures.append(submit_fit())
+                fit_sent = True
+            ac = as_completed(futures)
+            bar = tqdm(total=len(futures) + (0 if fit_sent or not waiting else 1), desc="study", unit="task",
+                       disable=None if progress else True)
+            for fut in ac:
                 res = fut.result()
+                bar.update(1)
+                if res.get("kind") == "calibration":
+                    if "error" in res:
+                        failed.append(res)
+                        continue
+                    calib_dir.mkdir(exist_ok=True)
+                    (calib_dir / f"{ckey}.json").write_text(json.dumps(res))
+                    fit, waiting = res, False
+                    figures = plan(size, only, stones=stones, seed=seed, burgers=fit["constants"])
+                    before = set(todo)
+                    classify(wanted(figures))
+                    new = [todo[k] for k in todo if k not in before]
+                    for f in submit(new):
+                        ac.add(f)
+                    bar.total += len(new)
+                    bar.refresh()
+                    continue
                 if "error" in res:
                     failed.append(res)
                 else:
                     (runs_dir / f"{res['key']}.json").write_text(json.dumps(res))
                     results[res["key"]] = res
-                bar.update(1)
+                if waiting and not fit_sent and all(t.key in results for t in targets):
+                    ac.add(submit_fit())
+                    fit_sent = True
+                elif waiting and not fit_sent and any(f["key"] == t.key for f in failed for t in targets):
+                    waiting = False                # a target failed: no fit, no Burgers runs
+                    failed.append({"kind": "calibration", "key": ckey,
+                                   "error": "a target run of the Burgers calibration failed"})
+                    bar.total -= 1
             bar.close()
         finally:
             client.close()
@@ -226,8 +384,8 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
                 cluster.close()
     if failed:
         (out / "failed.json").write_text(json.dumps(failed, indent=2))
-    write_report(out, figures, results, size)
-    return StudyResult(out, results, failed, skipped)
+    write_report(out, figures, results, size, burgers=fit if fit is not None else mode)
+    return StudyResult(out, results, failed, skipped, fit)
 
 
 def load_results(out) -> dict:
@@ -315,8 +473,51 @@ def claims(figures: dict, results: dict) -> list[dict]:
     return rows
 
 
-def write_report(out, figures: dict, results: dict, size: str) -> Path:
-    """DIR/report.md (the claims table, every run with its key and wall time) and the figures."""
+def _run_of(summary: dict) -> Run:
+    """The Run of a run's summary (its "run" entry, JSON lists back to tuples)."""
+    d = dict(summary["run"])
+    d["options"] = tuple(tuple(o) for o in d["options"])
+    d["constants"] = tuple(tuple(c) for c in d.get("constants", ()))
+    return Run(**d)
+
+
+def _burgers_text(burgers, figures) -> list[str]:
+    names = {"maxwell_modulus": "E_m", "maxwell_viscosity": "eta_m", "kelvin_modulus": "E_k",
+             "kelvin_viscosity": "eta_k"}
+    units = {"maxwell_modulus": "Pa", "maxwell_viscosity": "Pa s", "kelvin_modulus": "Pa",
+             "kelvin_viscosity": "Pa s"}
+
+    def fmt(c):
+        return ", ".join(f"{names[k]} = {float(c[k]):.3g} {units[k]}" for k in BURGERS)
+
+    if isinstance(burgers, dict):
+        n = len(burgers["gyration"]) - 1
+        return [f"Burgers constants: calibrated in this study (`calibrate_burgers`, {burgers['evaluations']} "
+                f"quick Burgers runs, Nelder-Mead in log10 from the PLACEHOLDER set of notebook 08) to the "
+                f"binder-film model's mean air-void change of SMA11 4 % and 6 % at 150 °C over the quick "
+                f"gyratory test ({n} gyrations, seed {burgers['template']['seed']}): "
+                f"{fmt(burgers['constants'])}; "
+                f"rms misfit {100 * burgers['rms']:.3g} %-points (the PLACEHOLDER start: "
+                f"{100 * burgers['start_rms']:.3g}); calibration wall time {burgers['wall_time_s']:.0f} s "
+                f"(figure fig6c_burgers_calibration.png). The binder-film model it is fitted to uses the "
+                f"PLACEHOLDER binder sets, so these constants are a consequence of them."]
+    runs = [r for rs in figures.values() for r in rs if r.law == "burgers"]
+    given = fmt(dict(runs[0].constants)) if runs else ""
+    if burgers == "placeholder":
+        return [f"Burgers constants: PLACEHOLDER (the set of notebook 08; the paper's source is not "
+                f"available): {given}."]
+    if burgers == "given":
+        return [f"Burgers constants: given by the user: {given}."]
+    if not runs:
+        return []
+    return ["Burgers constants: the calibration did not finish (see failed.json); the Burgers runs "
+            "were not run."]
+
+
+def write_report(out, figures: dict, results: dict, size: str, burgers="placeholder") -> Path:
+    """DIR/report.md (the claims table, every run with its key and wall time) and the figures.
+    burgers: the calibration's summary (a dict), or "placeholder", "given", "calibrate" (the fit
+    did not finish): how the Burgers constants were chosen, for the report's text."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -325,21 +526,26 @@ def write_report(out, figures: dict, results: dict, size: str) -> Path:
     out = Path(out)
     lines = [f"# The paper's study, size `{size}`", "",
              "Made by `python -m dem_asphalt reproduce` (dem_asphalt.study). Each verdict is computed "
-             "from the numbers. Burgers values: PLACEHOLDER (the paper's source is not available); "
-             "binder sets: PLACEHOLDER (the paper's Table 1 is not available).", "",
+             "from the numbers. Binder sets: PLACEHOLDER (the paper's Table 1 is not available).", "",
+             *_burgers_text(burgers, figures), "",
              "| claim | paper | ours | verdict |", "|---|---|---|---|"]
     for row in claims(figures, results):
         lines.append(f"| {row['claim']} | {row['paper']} | {row['ours']} | {row['verdict']} |")
-    keys = {r.key for rs in figures.values() for r in rs}
+    rows = [(fig, r) for fig, runs in figures.items() for r in runs]
+    if isinstance(burgers, dict):          # the calibration's target runs (at quick size: fig6's own)
+        rows += [("calibration", _run_of(results[k])) for k in burgers["targets"] if k in results]
+    keys = {r.key for _, r in rows}
     wall = sum(results[k]["wall_time_s"] for k in keys if k in results)
     lines += ["", f"Runs: {len(keys)} (a run two figures share counted once); their wall times sum "
               f"to {wall:.0f} s.", "",
               "| figure | run | key | seed | wall time [s] |", "|---|---|---|---|---|"]
-    for fig, runs in figures.items():
-        for r in runs:
-            res = results.get(r.key)
-            wall = f"{res['wall_time_s']:.0f}" if res else "not run"
-            lines.append(f"| {fig} | {r.label} | {r.key} | {r.seed} | {wall} |")
+    for fig, r in rows:
+        res = results.get(r.key)
+        wall = f"{res['wall_time_s']:.0f}" if res else "not run"
+        lines.append(f"| {fig} | {r.label} | {r.key} | {r.seed} | {wall} |")
+    if isinstance(burgers, dict):
+        lines.append(f"| calibration | {burgers['evaluations']} quick Burgers runs | {burgers['key']} | "
+                     f"{burgers['template']['seed']} | {burgers['wall_time_s']:.0f} |")
     (out / "report.md").write_text("\n".join(lines) + "\n")
 
     def have(runs):
@@ -358,6 +564,13 @@ def write_report(out, figures: dict, results: dict, size: str) -> Path:
         viz.force_distribution_figure({r.label: results[r.key]["forces_last"]
                                        for r in have(figures["fig6"])}
                                       ).savefig(out / "fig6b_force_distribution.png", dpi=120)
+    if isinstance(burgers, dict):
+        g = burgers["gyration"]
+        viz.air_voids_figure({"binder-film model (target: mean of SMA11 4 %, 6 %)": (g, burgers["target"]),
+                              "Burgers, PLACEHOLDER start": (g, burgers["start_curve"]),
+                              "Burgers, calibrated": (g, burgers["fitted"])},
+                             title="the Burgers calibration (quick gyratory)"
+                             ).savefig(out / "fig6c_burgers_calibration.png", dpi=120)
     if "fig7" in figures and have(figures["fig7"]):
         viz.creep_figure({r.label: (results[r.key]["time"], results[r.key]["strain"])
                           for r in have(figures["fig7"])}).savefig(out / "fig7_creep.png", dpi=120)

@@ -112,6 +112,12 @@ def test_scene_commands_reject_bad_input(tmp_path, capsys):
     _refused(capsys, ["gyratory", "--out", str(tmp_path / "g"), "--gyrations", "0"], "gyrations")
     _refused(capsys, ["cft", "--out", str(tmp_path / "c"), "--travel", "-1"], "travel")
     _refused(capsys, ["reproduce", "--out", str(tmp_path / "r"), "--only", "fig9"], "fig9")
+    _refused(capsys, ["reproduce", "--out", str(tmp_path / "r"), "--burgers", "5e7", "5e8"], "--burgers")
+    _refused(capsys, ["reproduce", "--out", str(tmp_path / "r"), "--burgers", "guess"], "--burgers")
+    _refused(capsys, ["reproduce", "--out", str(tmp_path / "r"), "--burgers", "5e7", "5e8", "0", "2e7"],
+             "kelvin_modulus")
+    _refused(capsys, ["reproduce", "--out", str(tmp_path / "r"), "--calibration-evaluations", "0"],
+             "max_evaluations")
     _refused(capsys, ["gyratory", "--out", str(tmp_path / "m"), "--gradation", str(tmp_path / "none.csv")],
              "--gradation")
     _refused(capsys, ["gyratory", "--out", str(tmp_path / "s"), "--mass-scaling-radius", "median"],

@@ -1,5 +1,6 @@
 """The paper's study on Dask (dem_asphalt.study): the plan, a small study on a local cluster and
-on a separately started scheduler with two workers (the same numbers), resuming, faults."""
+on a separately started scheduler with two workers (the same numbers), resuming, faults, and the
+Burgers calibration as a task of the study."""
 
 import json
 import shutil
@@ -9,7 +10,11 @@ import time
 import numpy as np
 import pytest
 
-from dem_asphalt.study import Run, _safe_execute, plan, run_study
+from dem_asphalt.study import BURGERS, Run, _safe_execute, execute, plan, run_study
+
+#: the small study's calibration budget: three evaluations (a first simplex is five), so the
+#: fit is short; what is tested is the wiring, not the quality of the fit (test_calibration)
+BUDGET = {"max_evaluations": 3}
 
 
 def test_plan_runs_a_run_two_figures_need_once():
@@ -20,6 +25,18 @@ def test_plan_runs_a_run_two_figures_need_once():
     assert len(keys5 & keys6) == 2           # SMA11 4 % and 6 % at 150 °C serve both figures
     burgers = [r for r in figs["fig6"] if r.law == "burgers"]
     assert len(burgers) == 1                 # one Burgers line for both binder contents
+    assert dict(burgers[0].constants) == BURGERS
+
+
+def test_a_run_without_law_constants_keeps_the_key_it_had_before_they_existed():
+    # the key of the quick study's SMA11 6 % gyratory run, as the committed quick report
+    # (data/reproduction/quick/report.md) lists it: written before Run had the constants field
+    run = next(r for r in plan("quick")["fig6"] if r.binder_content == 0.06 and r.law == "binder_film")
+    assert run.key == "22f0cbfa2e99c03b"
+    given = dict(BURGERS, maxwell_modulus=1e8)
+    b1 = next(r for r in plan("quick", ["fig6"])["fig6"] if r.law == "burgers")
+    b2 = next(r for r in plan("quick", ["fig6"], burgers=given)["fig6"] if r.law == "burgers")
+    assert b1.key != b2.key                  # the constants are part of a Burgers run's key
 
 
 def test_bad_options_are_refused():
@@ -27,6 +44,20 @@ def test_bad_options_are_refused():
         plan("quick", ["fig9"])
     with pytest.raises(ValueError, match="size"):
         plan("huge")
+    with pytest.raises(ValueError, match="burgers"):
+        plan("quick", burgers={"maxwell_modulus": 1e7})
+    with pytest.raises(ValueError, match=r"burgers\['kelvin_modulus'\]"):
+        plan("quick", burgers=dict(BURGERS, kelvin_modulus=-1.0))
+    with pytest.raises(ValueError, match="burgers"):
+        run_study("quick", ["fig7"], "unused", burgers="guess")
+    with pytest.raises(ValueError, match="max_evaluations"):
+        run_study("quick", ["fig7"], "unused", calibration={"max_evaluations": 0})
+    with pytest.raises(ValueError, match="tolerance"):
+        run_study("quick", ["fig7"], "unused", calibration={"tolerance": -0.1})
+    with pytest.raises(ValueError, match="workers"):
+        run_study("quick", ["fig7"], "unused", workers=0)
+    with pytest.raises(ValueError, match="constants"):
+        execute(Run("creep", "SMA11", 0.06, 150.0, "burgers", (("n_stones", 20),)))
 
 
 def test_a_failing_run_is_reported_with_its_parameters():
@@ -37,19 +68,54 @@ def test_a_failing_run_is_reported_with_its_parameters():
 @pytest.fixture(scope="module")
 def local_study(tmp_path_factory):
     out = tmp_path_factory.mktemp("study")
-    return out, run_study("quick", ["fig7"], out, workers=2, stones=60, progress=False)
+    return out, run_study("quick", ["fig7"], out, workers=2, stones=60, calibration=BUDGET, progress=False)
 
 
 def test_a_small_study_on_a_local_cluster_writes_its_report(local_study):
     out, res = local_study
-    assert not res.failed and len(res.results) == 2 and res.skipped == 0
+    # the two creep runs of fig7 and the calibration's two binder-film target runs
+    assert not res.failed and len(res.results) == 4 and res.skipped == 0
     report = (out / "report.md").read_text()
     assert "creep: binder-film model levels off" in report and "| fig7 |" in report
     assert (out / "fig7_creep.png").stat().st_size > 0
     runs = [json.loads(p.read_text()) for p in (out / "runs").glob("*.json")]
-    laws = sorted(r["run"]["law"] for r in runs)
-    assert laws == ["binder_film", "burgers"]
+    laws = sorted((r["run"]["scene"], r["run"]["law"]) for r in runs)
+    assert laws == [("creep", "binder_film"), ("creep", "burgers"), ("gyratory", "binder_film"),
+                    ("gyratory", "binder_film")]
     assert all(r["parameters"]["n_stones"] == 60 and r["parameters"]["seed"] == 2019 for r in runs)
+
+
+def test_the_burgers_runs_use_the_constants_the_calibration_found(local_study):
+    out, res = local_study
+    fit = res.calibration
+    assert fit is not None and fit["evaluations"] == BUDGET["max_evaluations"]
+    assert len(list((out / "calibration").glob("*.json"))) == 1
+    burgers = [r for r in res.results.values() if r["run"]["law"] == "burgers"]
+    assert len(burgers) == 1 and dict(burgers[0]["run"]["constants"]) == fit["constants"]
+    # the fit's target is the mean air-void change of its two binder-film runs, recomputed here
+    targets = [res.results[k]["air_voids"] for k in fit["targets"]]
+    want = np.mean([np.subtract(a, a[0]) for a in targets], axis=0)
+    np.testing.assert_allclose(fit["target"], want, rtol=0, atol=1e-15)
+    # the stored best curve is what a Burgers run with the stored constants gives (run again here)
+    again = execute(Run(**{**fit["template"], "options": tuple(map(tuple, fit["template"]["options"])),
+                           "constants": tuple(sorted(fit["constants"].items()))}))
+    av = np.asarray(again["air_voids"])
+    np.testing.assert_array_equal(av - av[0], fit["fitted"])
+    rms = float(np.sqrt(np.mean((np.asarray(fit["fitted"]) - want) ** 2)))
+    assert rms == pytest.approx(fit["rms"], rel=1e-12)
+    assert "calibrated in this study" in (out / "report.md").read_text()
+    assert (out / "fig6c_burgers_calibration.png").stat().st_size > 0
+
+
+def test_given_burgers_constants_need_no_calibration(tmp_path):
+    given = dict(BURGERS, maxwell_viscosity=1e9)
+    res = run_study("quick", ["fig7"], tmp_path, workers=1, stones=30, burgers=given, progress=False)
+    # no calibration and none of its target runs: just the two creep runs
+    assert not res.failed and res.calibration is None and len(res.results) == 2
+    assert not (tmp_path / "calibration").exists()
+    b = next(r for r in res.results.values() if r["run"]["law"] == "burgers")
+    assert dict(b["run"]["constants"]) == given
+    assert "given by the user" in (tmp_path / "report.md").read_text()
 
 
 def test_a_study_started_again_runs_nothing_it_has(local_study, monkeypatch):
@@ -60,8 +126,9 @@ def test_a_study_started_again_runs_nothing_it_has(local_study, monkeypatch):
 
     monkeypatch.setattr(dask.distributed, "LocalCluster", no_cluster)
     out, _ = local_study
-    again = run_study("quick", ["fig7"], out, workers=2, stones=60, progress=False)
-    assert again.skipped == 2 and len(again.results) == 2
+    again = run_study("quick", ["fig7"], out, workers=2, stones=60, calibration=BUDGET, progress=False)
+    assert again.skipped == 4 and len(again.results) == 4
+    assert again.calibration["constants"] == local_study[1].calibration["constants"]
 
 
 @pytest.mark.skipif(shutil.which("dask") is None, reason="the dask command comes with the package")
@@ -82,14 +149,16 @@ def test_the_same_study_on_a_started_scheduler_and_two_workers_gives_the_same_nu
                                        "--no-dashboard"],
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
         res = run_study("quick", ["fig7"], tmp_path / "remote", scheduler=address, stones=60,
-                        progress=False)
+                        calibration=BUDGET, progress=False)
     finally:
         for p in procs[::-1]:
             p.terminate()
             p.wait(timeout=30)
-    assert not res.failed
+    assert not res.failed and set(res.results) == set(ref.results)
+    assert res.calibration["constants"] == ref.calibration["constants"]
     for key, got in res.results.items():
-        np.testing.assert_array_equal(got["strain"], ref.results[key]["strain"])
+        name = "strain" if got["run"]["scene"] == "creep" else "air_voids"
+        np.testing.assert_array_equal(got[name], ref.results[key][name])
 
 
 def test_a_scheduler_that_does_not_answer_is_refused_within_seconds(tmp_path):
