@@ -258,7 +258,9 @@ def _connect(scheduler, workers):
     # studies can run side by side on one machine
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                            dashboard_address=":0", scheduler_kwargs={"dashboard": False})
-    return Client(cluster), cluster, max(1, (os.cpu_count() or 1) // n)
+    # one thread a run when the workers fill the cores; otherwise the engine's adaptive choice
+    # (a fixed thread count collapses when another run holds a core: benchmarks/threads_under_load)
+    return Client(cluster), cluster, 1 if n >= (os.cpu_count() or 1) else None
 
 
 def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: str | None = None,
