@@ -45,7 +45,7 @@ import numpy as np
 from . import _validate as v
 
 __all__ = ["BURGERS", "CALIBRATION", "FIGURES", "SIZES", "Run", "calibrate", "calibration_runs", "claims",
-           "execute", "load_results", "plan", "run_study", "write_report"]
+           "execute", "load_results", "load_study", "plan", "run_study", "write_report"]
 
 FIGURES = ("fig4", "fig5", "fig6", "fig7")
 
@@ -355,8 +355,9 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
                         failed.append(res)
                         continue
                     calib_dir.mkdir(exist_ok=True)
-                    (calib_dir / f"{ckey}.json").write_text(json.dumps(res))
-                    fit, waiting = res, False
+                    text = json.dumps(res)
+                    (calib_dir / f"{ckey}.json").write_text(text)
+                    fit, waiting = json.loads(text), False          # as a later start reads it
                     figures = plan(size, only, stones=stones, seed=seed, burgers=fit["constants"])
                     before = set(todo)
                     classify(wanted(figures))
@@ -386,8 +387,26 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
                 cluster.close()
     if failed:
         (out / "failed.json").write_text(json.dumps(failed, indent=2))
+    burgers_runs = [r for rs in figures.values() for r in rs if r.law == "burgers"]
+    (out / "study.json").write_text(json.dumps(
+        {"size": size, "only": sorted(figures), "stones": stones, "seed": seed, "burgers": mode,
+         "constants": dict(burgers_runs[0].constants) if burgers_runs and not waiting else None,
+         "calibration": ckey if fit is not None else None}, indent=1))
     write_report(out, figures, results, size, burgers=fit if fit is not None else mode)
     return StudyResult(out, results, failed, skipped, fit)
+
+
+def load_study(out) -> tuple[dict, dict, dict | None]:
+    """(figures, results, calibration) of a study folder written by run_study (DIR/study.json:
+    its size, figures, seed and the Burgers constants it used), e.g. a committed one."""
+    out = Path(out)
+    spec = json.loads((out / "study.json").read_text())
+    figures = plan(spec["size"], spec["only"], stones=spec["stones"], seed=spec["seed"],
+                   burgers=spec["constants"])
+    fit = None
+    if spec["calibration"]:
+        fit = json.loads((out / "calibration" / f"{spec['calibration']}.json").read_text())
+    return figures, load_results(out), fit
 
 
 def load_results(out) -> dict:

@@ -10,7 +10,7 @@ import time
 import numpy as np
 import pytest
 
-from dem_asphalt.study import BURGERS, Run, _safe_execute, execute, plan, run_study
+from dem_asphalt.study import BURGERS, Run, _safe_execute, execute, load_study, plan, run_study
 
 #: the small study's calibration budget: three evaluations (a first simplex is five), so the
 #: fit is short; what is tested is the wiring, not the quality of the fit (test_calibration)
@@ -105,6 +105,15 @@ def test_the_burgers_runs_use_the_constants_the_calibration_found(local_study):
     assert rms == pytest.approx(fit["rms"], rel=1e-12)
     assert "calibrated in this study" in (out / "report.md").read_text()
     assert (out / "fig6c_burgers_calibration.png").stat().st_size > 0
+
+
+def test_a_study_folder_is_read_back_with_the_constants_it_used(local_study):
+    out, res = local_study
+    figures, results, fit = load_study(out)
+    assert list(figures) == ["fig7"] and fit == res.calibration
+    burgers = next(r for r in figures["fig7"] if r.law == "burgers")
+    assert dict(burgers.constants) == res.calibration["constants"] and burgers.key in results
+    assert all(r.key in results for r in figures["fig7"])
 
 
 def test_given_burgers_constants_need_no_calibration(tmp_path):
