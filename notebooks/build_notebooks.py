@@ -1548,21 +1548,23 @@ notebook reads a committed study, made by
 python -m dem_asphalt reproduce --size quick --out data/reproduction/quick
 ```
 
-(13 runs on a local cluster of 2 worker processes; on a 2-core machine the whole quick study took
-7 min 46 s when nothing else ran), and shows its figures and its verdicts. The verdicts are computed from the numbers by `study.claims`; nothing in
-the table below is written by hand. The binder sets and the Burgers values are PLACEHOLDERs (the
-paper's Table 1 and its Burgers source are not available), and the quick size is 300 stones in a
-50 mm mould, five gyrations, 5 mm of strip travel and 4 s of creep: a teaching size, not the
-paper's 5000 stones and 100 gyrations (`--size medium` and `--size paper` run larger ones).
+(13 runs and one calibration task on a local cluster of 2 worker processes, 2-core machine), and
+shows its figures and its verdicts. The verdicts are computed from the numbers by `study.claims`;
+nothing in the table below is written by hand. The binder sets are PLACEHOLDERs (the paper's
+Table 1 is not available); the Burgers constants are not the paper's either (its source is not
+available) but calibrated by the study itself to the binder-film model (below). The quick size is
+300 stones in a 50 mm mould, five gyrations, 5 mm of strip travel and 4 s of creep: a teaching
+size, not the paper's 5000 stones and 100 gyrations (`--size medium` and `--size paper` run larger
+ones).
 """),
     code(SETUP + """
 from pathlib import Path
 from dem_asphalt import study
 
 folder = Path("..") / "data" / "reproduction" / "quick"
-figures = study.plan("quick")
-results = study.load_results(folder)
-print(f"{len(results)} runs, {sum(r['wall_time_s'] for r in results.values()) / 60:.1f} min of run time")
+figures, results, fit = study.load_study(folder)
+print(f"{len(results)} runs, {sum(r['wall_time_s'] for r in results.values()) / 60:.1f} min of run time, "
+      f"calibration {fit['wall_time_s'] / 60:.1f} min")
 """),
     code("""
 # NBVAL_CHECK_OUTPUT
@@ -1570,6 +1572,52 @@ for row in study.claims(figures, results):
     print(f"{row['verdict']:42s} | {row['claim']}: paper {row['paper']}; ours {row['ours']}")
 """),
     md("""
+## The Burgers constants, calibrated
+
+The paper's Burgers runs used constants from a study we do not have. Users of empirical contact
+laws calibrate them to a macro response, and so does the study: one task fits the four constants
+(`calibration.calibrate_burgers`: Nelder–Mead in log10 of E_m, η_m, E_k, η_k, from the PLACEHOLDER
+set of notebook 08, at most 40 DEM runs) so that the Burgers law's air-void change per gyration
+matches the mean of the binder-film model's SMA11 4 % and 6 % curves of the quick gyratory test.
+Every evaluation is a quick Burgers run on the same seeded stones (bare, D16). Those constants are
+then used by the Burgers runs of Figures 6 and 7, at any study size.
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+names = {"maxwell_modulus": "E_m [Pa]", "maxwell_viscosity": "eta_m [Pa s]",
+         "kelvin_modulus": "E_k [Pa]", "kelvin_viscosity": "eta_k [Pa s]"}
+for k, name in names.items():
+    print(f"{name:13s} start {fit['start'][k]:9.3g}   fitted {fit['constants'][k]:9.3g}")
+print(f"rms misfit {100 * fit['start_rms']:.2f} -> {100 * fit['rms']:.2f} %-points in {fit['evaluations']} runs")
+"""),
+    code("""
+g = fit["gyration"]
+viz.air_voids_figure({"binder-film model (target: mean of SMA11 4 %, 6 %)": (g, fit["target"]),
+                      "Burgers, PLACEHOLDER start": (g, fit["start_curve"]),
+                      "Burgers, calibrated": (g, fit["fitted"])},
+                     title="the Burgers calibration (quick gyratory)")
+"""),
+    code("""
+import matplotlib.pyplot as plt
+
+rms = np.array([h["rms"] for h in fit["history"]])
+fig, ax = plt.subplots(figsize=(5.5, 3.2))
+ax.semilogy(np.arange(1, rms.size + 1), 100 * rms, "o", ms=3, label="each evaluation")
+ax.semilogy(np.arange(1, rms.size + 1), 100 * np.minimum.accumulate(rms), "-", label="best so far")
+ax.set_xlabel("evaluation (one quick Burgers run)")
+ax.set_ylabel("rms misfit [%-points]")
+ax.grid(alpha=0.3, which="both")
+ax.legend(fontsize=8)
+fig
+"""),
+    md("""
+The misfit fell from 2.36 to 0.26 %-points of air voids, most of it in the first ten runs (the
+Kelvin spring E_k and the Maxwell viscosity η_m move the curve most). The scatter of the later
+evaluations — neighbouring constants differing by a factor 2 in misfit — is the sample's own noise
+(the rearrangement bursts of a 300-stone sample, notebook 09), so the fit's last digits are not
+meaningful: a calibration on several seeds or a larger sample would be. Since the binder-film
+model it is fitted to uses PLACEHOLDER binder sets, the fitted constants inherit them.
+
 ## Figure 4: the compaction flow test
 
 Strip pressure and uplift against the strip displacement at 4 % and 6 % binder (150 °C). The paper:
@@ -1608,9 +1656,10 @@ for r in figures["fig5"]:
     md("""
 ## Figure 6: the binder-film model against Burgers
 
-Air voids against gyrations for SMA11 at 4 % and 6 % and for the Burgers law (on the bare stones,
-one line for both binder contents: D16), and the cumulative distribution of the normalised contact
-force F/R0s² at the last gyration (D15: every compressive particle–particle contact).
+Air voids against gyrations for SMA11 at 4 % and 6 % and for the calibrated Burgers law (on the
+bare stones, one line for both binder contents: D16), and the cumulative distribution of the
+normalised contact force F/R0s² at the last gyration (D15: every compressive particle–particle
+contact).
 """),
     code("""
 viz.air_voids_figure({r.label: (res(r)["gyration"], res(r)["air_voids"]) for r in figures["fig6"]},
@@ -1628,13 +1677,17 @@ ax.legend(fontsize=7)
 fig
 """),
     md("""
-Most of the binder-film model's contacts are binder-only and carry little, so its median lies far
-below the Burgers one: with every touching contact counted the median ratio comes out far above
-the paper's 0.5 (14 here). Counted as the specification reads D15 — only the stone-bearing
-contacts, whose stones touch — the ratio is 0.93, inside the table's band around the paper's 0.5
-(the dashed curves below; stone–wall contacts are in neither). The maxima rest on a handful of contacts of one 300-stone sample after five
-gyrations: at this size they are not a result (the table's verdict on them has changed between
-builds of the law); the paper's 35 against 6 MPa is for 5000 stones after 100 gyrations.
+The calibrated Burgers law compacts like the binder-film model by construction (−5.26 against
+−5.41 %-points over five gyrations for SMA11 6 %), although it starts from a denser bed after the
+ramp (42.9 % against 45.2 % air voids: the calibration matches the change, not the level). Most of
+the binder-film model's contacts are binder-only and carry little, so its median lies far below
+the Burgers one: with every touching contact counted the median ratio comes out far above the
+paper's 0.5 (15 here). Counted as the specification reads D15 — only the stone-bearing contacts,
+whose stones touch — the ratio is 0.98, inside the table's band around the paper's 0.5 (the dashed
+curves; stone–wall contacts are in neither). The maxima (39 and 60 MPa for 6 % and 4 % against
+15 MPa for Burgers) rest on a handful of contacts of one 300-stone sample after five gyrations: at
+this size they are not a result; the paper's 35 against 6 MPa is for 5000 stones after 100
+gyrations.
 
 ## Figure 7: constant-load creep
 """),
@@ -1642,15 +1695,15 @@ builds of the law); the paper's 35 against 6 MPa is for 5000 stones after 100 gy
 viz.creep_figure({r.label: (res(r)["time"], res(r)["strain"]) for r in figures["fig7"]})
 """),
     md("""
-The Burgers sample creeps steadily after the ramp (23.3 % at 2 s, 25.8 % at 5 s). The binder-film
-sample deforms fast in the first second and is then flat — except for one jump of 1.5 %-points
-between 3 and 4 s (11.8 → 13.4 %), a rearrangement burst of this 300-stone sample, after which it
-is flat again (13.39 → 13.40 % over the last second). The table's measure, the growth after 2 s,
-counts the burst as creep and so says "not reproduced"; the measure is left as it was defined
-before this run. Whether the paper's plateau holds on average is a question for several seeds or
-a larger sample (`--size medium`). What is left for the paper's own sizes is in the table:
-run `python -m dem_asphalt reproduce --size paper` (hours per run on two cores) on as many machines
-as a Dask scheduler reaches.
+The calibrated Burgers sample creeps steadily after the ramp (20.5 % at 2 s, 23.3 % at 5 s). The
+binder-film sample deforms fast in the first second and is then flat — except for one jump of
+1.5 %-points between 3 and 4 s (11.8 → 13.4 %), a rearrangement burst of this 300-stone sample,
+after which it is flat again (13.39 → 13.40 % over the last second). The table's measure, the
+growth after 2 s relative to the strain at 2 s, counts the burst as creep: 13.8 % for both laws,
+so "not reproduced"; the measure is left as it was defined before this run. Whether the paper's
+plateau holds on average is a question for several seeds or a larger sample (`--size medium`).
+What is left for the paper's own sizes is in the table: run `python -m dem_asphalt reproduce
+--size paper` (hours per run on two cores) on as many machines as a Dask scheduler reaches.
 """),
 ]
 
