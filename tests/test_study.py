@@ -140,20 +140,25 @@ def test_a_study_started_again_runs_nothing_it_has(local_study, monkeypatch):
     assert again.calibration["constants"] == local_study[1].calibration["constants"]
 
 
+def _start_scheduler(tmp_path):
+    sched_file = tmp_path / "scheduler.json"
+    proc = subprocess.Popen(["dask", "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                             "--scheduler-file", str(sched_file)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    for _ in range(200):
+        if sched_file.exists() and sched_file.stat().st_size:
+            break
+        time.sleep(0.1)
+    return proc, json.loads(sched_file.read_text())["address"]
+
+
 @pytest.mark.skipif(shutil.which("dask") is None, reason="the dask command comes with the package")
 def test_the_same_study_on_a_started_scheduler_and_two_workers_gives_the_same_numbers(local_study,
                                                                                       tmp_path):
     _, ref = local_study
-    sched_file = tmp_path / "scheduler.json"
-    procs = [subprocess.Popen(["dask", "scheduler", "--host", "127.0.0.1", "--port", "0",
-                               "--no-dashboard", "--scheduler-file", str(sched_file)],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    sched, address = _start_scheduler(tmp_path)
+    procs = [sched]
     try:
-        for _ in range(100):
-            if sched_file.exists() and sched_file.stat().st_size:
-                break
-            time.sleep(0.1)
-        address = json.loads(sched_file.read_text())["address"]
         procs.append(subprocess.Popen(["dask", "worker", address, "--nworkers", "2", "--nthreads", "1",
                                        "--no-dashboard"],
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
@@ -168,6 +173,57 @@ def test_the_same_study_on_a_started_scheduler_and_two_workers_gives_the_same_nu
     for key, got in res.results.items():
         name = "strain" if got["run"]["scene"] == "creep" else "air_voids"
         np.testing.assert_array_equal(got[name], ref.results[key][name])
+
+
+@pytest.mark.skipif(shutil.which("dask") is None, reason="the dask command comes with the package")
+def test_a_worker_killed_mid_run_costs_nothing_but_time(local_study, tmp_path):
+    import os
+    import signal
+    import threading
+
+    from dask.distributed import Client
+
+    _, ref = local_study
+    sched, address = _start_scheduler(tmp_path)
+    # two workers without nannies, so that a killed one stays dead
+    workers = [subprocess.Popen(["dask", "worker", address, "--nthreads", "1", "--no-nanny",
+                                 "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+               for _ in range(2)]
+    box = {}
+    try:
+        watcher = Client(address, timeout="10s")
+        watcher.wait_for_workers(2, timeout=60)
+        study = threading.Thread(target=lambda: box.update(res=run_study(
+            "quick", ["fig7"], tmp_path / "killed", scheduler=address, stones=60, burgers="placeholder",
+            progress=False)))
+        study.start()
+        victim = None
+        for _ in range(600):                          # a worker that has held a run for 2 s
+            busy = [w for w, keys in watcher.processing().items() if keys]
+            if busy:
+                time.sleep(2.0)
+                busy = [w for w, keys in watcher.processing().items() if keys]
+                if busy:
+                    victim = busy[0]
+                    break
+            time.sleep(0.05)
+        assert victim is not None, "no run was seen on a worker"
+        pid = watcher.run(os.getpid, workers=[victim])[victim]
+        os.kill(pid, signal.SIGKILL)
+        study.join(timeout=600)
+        assert not study.is_alive()
+        watcher.close()
+    finally:
+        for p in [*workers, sched]:
+            if p.poll() is None:
+                p.terminate()
+                p.wait(timeout=30)
+    assert sum(p.returncode == -signal.SIGKILL for p in workers) == 1     # one worker was killed
+    res = box["res"]
+    assert not res.failed and len(res.results) == 2
+    # the binder-film creep run is the same run as the local study's (same key): the same numbers
+    key = next(k for k, r in res.results.items() if r["run"]["law"] == "binder_film")
+    np.testing.assert_array_equal(res.results[key]["strain"], ref.results[key]["strain"])
 
 
 def test_a_scheduler_that_does_not_answer_is_refused_within_seconds(tmp_path):
