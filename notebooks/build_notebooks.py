@@ -1705,6 +1705,120 @@ plateau holds on average is a question for several seeds or a larger sample (`--
 What is left for the paper's own sizes is in the table: run `python -m dem_asphalt reproduce
 --size paper` (hours per run on two cores) on as many machines as a Dask scheduler reaches.
 """),
+    md("""
+## The medium size: what a larger sample resolves
+
+The same study at `--size medium`, committed in `data/reproduction/medium` and made by
+
+```bash
+python -m dem_asphalt reproduce --size medium --out data/reproduction/medium
+```
+
+the CFT in a 100 × 60 mm box of 1200 stones under a 30 mm strip, 12 mm of travel; the gyratory
+test on 1000 stones in a 70 mm mould, 20 gyrations; creep on 1000 stones, 20 s at 600 kPa; the
+same seed and the same calibrated Burgers constants (the calibration is made at the quick size:
+its folder and its two target runs are the quick study's, found done by their keys). Its 15 runs
+(13 for the figures and the calibration's two) summed to 2.66 h of run time; on the 2-core machine with two worker processes the study took about
+85 minutes of wall time (in two parts: it was stopped once and started again, and resumed from the
+runs it had; part of it shared the machine with other work). Each claim's verdict at both sizes:
+"""),
+    code("""
+medium = Path("..") / "data" / "reproduction" / "medium"
+mfigures, mresults, mfit = study.load_study(medium)
+assert mfit["constants"] == fit["constants"]       # the same calibrated Burgers law
+print(f"{len(mresults)} runs, {sum(r['wall_time_s'] for r in mresults.values()) / 3600:.2f} h of run time")
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+for q, m in zip(study.claims(figures, results), study.claims(mfigures, mresults), strict=True):
+    print(m["claim"])
+    print(f"    quick:  {q['verdict']:42s} ours {q['ours']}")
+    print(f"    medium: {m['verdict']:42s} ours {m['ours']}")
+"""),
+    code("""
+def mres(run):
+    return mresults[run.key]
+
+viz.cft_figure({r.label: (mres(r)["displacement"], mres(r)["pressure"], mres(r)["uplift"])
+                for r in mfigures["fig4"]}, title="medium: 1200 stones, 100 x 60 mm box, 30 mm strip")
+"""),
+    md("""
+**Figure 4 at the medium size is not the paper's.** The 6 % box is the stiffer one over the
+whole travel (mean strip pressure 438 against 79 kPa; over the first 8 mm 199 against 26 kPa), and
+neither surface rises: the 4 % surface sinks by about 1 mm and lifts by 0.38 mm for a moment
+near 11 mm of travel (a rearrangement under the strip), the 6 % surface only sinks (2.8 mm at the
+end). The paper's mechanism — more binder, thicker films, a more
+compliant mix that flows out from under the strip — needs the films to lubricate; in this build's
+half-space Lee–Radok film a thicker film makes the particles (stone + film) larger and the box
+denser, so more particles carry the strip. Twelve millimetres is also far from the paper's uplift
+of 6–9 mm, which it reaches after tens of millimetres. The slow test
+`test_more_binder_gives_a_more_compliant_cft_and_less_uplift` (the same box to 8 mm) is therefore
+marked as an expected failure on this build, with these numbers as its reason. The confined film
+of notebook 11 is the model change that would make a thick film softer under a strip; it was not
+run in this study.
+"""),
+    code("""
+viz.air_voids_figure({r.label: (mres(r)["gyration"], mres(r)["air_voids"]) for r in mfigures["fig5"]},
+                     title="medium: 1000 stones, 70 mm mould, 20 gyrations")
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+for r in mfigures["fig5"]:
+    av = mres(r)["air_voids"]
+    print(f"{r.label:32s}: air voids {100 * av[0]:.2f} % after the ramp, change {100 * (av[-1] - av[0]):+.2f} %-points in 20 gyrations, fractured {mres(r)['fractured'][-1]}")
+"""),
+    md("""
+Twenty gyrations of 1000 stones resolve what five of 300 could not. The colder binder compacts
+less in every mix (SMA11 −9.3 and −10.3 %-points at 130 °C against −14.2 and −12.5 at 150 °C; AC11
+−2.2 and −3.0 against −13.7 and −17.1), as in the paper's Figure 5. The binder content's effect
+is not one-signed: the AC11 6 % mix compacts more than the 4 % one at 150 °C, the SMA11 6 % mix
+less; one seed each, so differences of 1–2 %-points are within the sample noise seen in notebook 09.
+No stone fractured in any of the eight runs (the paper: 0–4 of 5000 over 100 gyrations), so "more
+fractures when colder" is still not resolved: the largest F/R0s² after 20 gyrations are 48–145
+MPa, against median strengths σ_F of about 380–850 MPa for stones of 11 down to 4 mm (Eq 7,
+notebook 03).
+
+The calibrated Burgers law, fitted over five gyrations of the quick sample, compacts the medium
+sample by −16.3 %-points in 20 gyrations against −12.5 for the binder-film SMA11 6 % mix: alike
+within the table's band (half the larger change), but 30 % more; a calibration transfers between
+sizes only roughly. The force distributions keep the quick study's picture (below): with every
+touching contact counted the Burgers median is 4.1× the binder-film one (the paper: 0.5), counted
+over the stone-bearing contacts of D15 it is 0.72×, and the binder-film maximum is 8× the Burgers
+one (119 against 14 MPa; the paper: 35 against 6).
+"""),
+    code("""
+fig = viz.force_distribution_figure({r.label: mres(r)["forces_last"] for r in mfigures["fig6"]},
+                                    title="medium: F/R0s² after 20 gyrations")
+ax = fig.axes[0]
+for k, r in enumerate(mfigures["fig6"]):
+    f = np.sort(mres(r)["stone_forces_last"])
+    if f.size:
+        ax.semilogx(f / 1e6, np.arange(1, f.size + 1) / f.size, ls="--", color=f"C{k}",
+                    label=f"{r.label}, stone-bearing")
+ax.legend(fontsize=7)
+fig
+"""),
+    code("""
+viz.creep_figure({r.label: (mres(r)["time"], mres(r)["strain"]) for r in mfigures["fig7"]},
+                 title="medium: 1000 stones, 20 s of creep at 600 kPa")
+"""),
+    md("""
+**Figure 7 is reproduced at the medium size.** The binder-film sample deforms in the first
+second and then stands still: 10.64 % at 2 s, 10.72 % at 21 s (0.8 % growth). The calibrated
+Burgers sample keeps flowing: 16.8 % at 2 s, 25.2 % at 21 s (52 % growth), nearly linearly, as
+the paper describes. The quick study's single 300-stone burst, which made the binder-film curve
+jump, does not appear in 1000 stones.
+
+What the two sizes say together: reproduced at the medium size — the creep plateau against the
+Burgers flow, the binder-film maximum force well above the Burgers one, the stone-bearing median
+ratio, alike air-void changes (with a calibrated Burgers law), colder binder compacting less, and
+fractures within the paper's 0–4; not reproduced — the CFT's binder-content order and its uplift,
+and the all-contacts median ratio (D15's alternative reading); not resolved — more fractures when
+colder (no fracture at all in 20 gyrations). The paper's size (`--size paper`, 5000 stones, 100
+gyrations, 40 mm of CFT travel, 200 s of creep) is a matter of hours per run on two cores: one
+measured paper-size gyration took 134 s (`data/paper_gyratory`), so its gyratory runs alone
+would take about 3.7 h each.
+"""),
 ]
 
 NB11 = [
