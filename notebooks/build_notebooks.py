@@ -1666,15 +1666,19 @@ viz.air_voids_figure({r.label: (res(r)["gyration"], res(r)["air_voids"]) for r i
                      change=False)
 """),
     code("""
-fig = viz.force_distribution_figure({r.label: res(r)["forces_last"] for r in figures["fig6"]})
-ax = fig.axes[0]
-for k, r in enumerate(figures["fig6"]):
-    f = np.sort(res(r)["stone_forces_last"])
-    if f.size:
-        ax.semilogx(f / 1e6, np.arange(1, f.size + 1) / f.size, ls="--", color=f"C{k}",
-                    label=f"{r.label}, stone-bearing")
-ax.legend(fontsize=7)
-fig
+def forces_figure(runs, get, title=""):
+    \"\"\"F/R0s² of every touching contact (solid) and of the stone-bearing ones (dashed, D15).\"\"\"
+    fig = viz.force_distribution_figure({r.label: get(r)["forces_last"] for r in runs}, title=title)
+    ax = fig.axes[0]
+    for k, r in enumerate(runs):
+        f = np.sort(get(r)["stone_forces_last"])
+        if f.size:
+            ax.semilogx(f / 1e6, np.arange(1, f.size + 1) / f.size, ls="--", color=f"C{k}",
+                        label=f"{r.label}, stone-bearing")
+    ax.legend(fontsize=7)
+    return fig
+
+forces_figure(figures["fig6"], res)
 """),
     md("""
 The calibrated Burgers law compacts like the binder-film model by construction (−5.26 against
@@ -1787,16 +1791,7 @@ over the stone-bearing contacts of D15 it is 0.72×, and the binder-film maximum
 one (119 against 14 MPa; the paper: 35 against 6).
 """),
     code("""
-fig = viz.force_distribution_figure({r.label: mres(r)["forces_last"] for r in mfigures["fig6"]},
-                                    title="medium: F/R0s² after 20 gyrations")
-ax = fig.axes[0]
-for k, r in enumerate(mfigures["fig6"]):
-    f = np.sort(mres(r)["stone_forces_last"])
-    if f.size:
-        ax.semilogx(f / 1e6, np.arange(1, f.size + 1) / f.size, ls="--", color=f"C{k}",
-                    label=f"{r.label}, stone-bearing")
-ax.legend(fontsize=7)
-fig
+forces_figure(mfigures["fig6"], mres, title="medium: F/R0s² after 20 gyrations")
 """),
     code("""
 viz.creep_figure({r.label: (mres(r)["time"], mres(r)["strain"]) for r in mfigures["fig7"]},
