@@ -1811,8 +1811,8 @@ fractures within the paper's 0–4; not reproduced — the CFT's binder-content 
 and the all-contacts median ratio (D15's alternative reading); not resolved — more fractures when
 colder (no fracture at all in 20 gyrations). The paper's size (`--size paper`, 5000 stones, 100
 gyrations, 40 mm of CFT travel, 200 s of creep) is a matter of hours per run on two cores: one
-measured paper-size gyration took 134 s (`data/paper_gyratory`), so its gyratory runs alone
-would take about 3.7 h each.
+paper-size gyration took 134 s when it was measured on an earlier build (`data/paper_gyratory`),
+so its gyratory runs alone would take about 3.7 h each.
 """),
 ]
 
