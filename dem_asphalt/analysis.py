@@ -15,7 +15,8 @@ import numpy as np
 
 from . import _validate as v
 
-__all__ = ["cylinder_air_voids", "top_surface", "pair_stone_r0", "normalised_contact_forces", "empirical_cdf"]
+__all__ = ["cylinder_air_voids", "top_surface", "pair_stone_r0", "normalised_contact_forces",
+           "normalised_wall_forces", "empirical_cdf"]
 
 
 def cylinder_air_voids(material_volume: float, diameter: float, height: float) -> float:
@@ -48,8 +49,7 @@ def normalised_contact_forces(sim, contacts: str = "all") -> np.ndarray:
     contacts: "all" — every compressive contact of the list, binder-only ones included (this
     build's default reading); "stone" — only the stone-bearing ones, whose stones touch:
     centre distance d < r_i + r_j of the stone radii (for the binder film: film overlap h > 2t;
-    bare-stone laws: every overlapping pair). Stone-wall contacts are counted by neither: the
-    engine keeps no per-contact wall force for every law."""
+    bare-stone laws: every overlapping pair). Stone-wall contacts: ``normalised_wall_forces``."""
     v.choice("contacts", contacts, ("all", "stone"))
     f = sim.pair_normal_forces()
     r0 = pair_stone_r0(sim)
@@ -60,6 +60,29 @@ def normalised_contact_forces(sim, contacts: str = "all") -> np.ndarray:
         d = np.linalg.norm(s.x[i] - s.x[j], axis=1)
         keep &= d < s.stone_radius[i] + s.stone_radius[j]
     return np.sort(f[keep] / r0[keep] ** 2)
+
+
+def normalised_wall_forces(sim, contacts: str = "all") -> np.ndarray:
+    """F / r^2 [Pa] of the compressive particle-wall contacts, ascending (D15's stone-wall part):
+    F the normal force of wall k on particle i, the particle's row of the wall forces
+    (``sim.walls.pp``, every law writes it) projected on the unit normal from the wall to the
+    particle; r the stone radius (R0s of Eq 5 with the wall's radius infinite).
+
+    contacts: "all" — every particle that touches a wall (overlap of its contact radius > 0,
+    binder-only ones included); "stone" — only those whose stone touches it (overlap of the
+    stone radius > 0, the geometric reading that "stone" of normalised_contact_forces uses)."""
+    v.choice("contacts", contacts, ("all", "stone"))
+    s = sim.state
+    n, nw = s.x.shape[0], len(sim.walls)
+    if nw == 0 or n == 0:
+        return np.empty(0)
+    h, normal = sim.walls.geometry(s.x, s.radius)
+    f = np.einsum("ikj,ikj->ik", sim.walls.pp.reshape(n, nw, 3), normal)
+    keep = (h > 0.0) & (f > 0.0)
+    if contacts == "stone":
+        keep &= sim.walls.geometry(s.x, s.stone_radius)[0] > 0.0
+    r = np.broadcast_to(s.stone_radius[:, None], h.shape)
+    return np.sort(f[keep] / r[keep] ** 2)
 
 
 def empirical_cdf(values):

@@ -122,3 +122,47 @@ def test_the_normalised_contact_forces_count_every_compressive_contact_or_the_st
     np.testing.assert_allclose(normalised_contact_forces(sim, "stone"), [f[(0, 1)] / r01**2], rtol=1e-12)
     with pytest.raises(ValueError, match="contacts = 'walls'"):
         normalised_contact_forces(sim, "walls")
+
+
+def test_the_normalised_wall_forces_count_every_touching_particle_or_the_stone_bearing_ones():
+    """D15's stone-wall part: F / r^2 with r the stone radius. Three stones with films over a
+    floor: A pressed through its film into the floor (overlap t + 5 um: its stone touches), B in
+    its film only (overlap t/2), C clear of it. The forces are the engine's (the wall laws are
+    tested elsewhere); what is tested is which contacts count and the normalisation."""
+    from dem_asphalt.analysis import normalised_wall_forces
+    from dem_asphalt.contacts import BinderFilmContact
+    from dem_asphalt.engine import ParticleState, PlaneWall, Simulation
+    from dem_asphalt.materials import Binder, Stone
+
+    t = 0.1e-3
+    r = np.array([2e-3, 3e-3, 2.5e-3])
+    x = np.array([[0.0, 0.0, r[0] + t - (t + 5e-6)], [0.01, 0.0, r[1] + t - t / 2],
+                  [0.02, 0.0, r[2] + t + 1e-4]])
+    law = BinderFilmContact(Stone(), Binder.at_temperature(150).scaled(0.3), t)
+    sim = Simulation(ParticleState.from_stones(x, r, t, density=2650), law, dt=1e-9, walls=[PlaneWall()],
+                     gravity=(0, 0, 0))
+    fz = sim.walls.pp[:, 2]                                   # the floor's force on each stone
+    assert fz[0] > fz[1] > 0.0 and fz[2] == 0.0
+    np.testing.assert_allclose(normalised_wall_forces(sim), np.sort(fz[:2] / r[:2] ** 2), rtol=1e-12)
+    np.testing.assert_allclose(normalised_wall_forces(sim, "stone"), [fz[0] / r[0] ** 2], rtol=1e-12)
+    assert np.sum(fz) == pytest.approx(-sim.wall_force(0)[2], rel=1e-12)   # no other floor contact
+    with pytest.raises(ValueError, match="contacts = 'pairs'"):
+        normalised_wall_forces(sim, "pairs")
+
+
+def test_a_resting_sphere_s_wall_force_is_its_weight_over_its_radius_squared():
+    """Independent reference: a bare Hertz sphere at rest on a floor carries its weight, so
+    F / r^2 = m g / r^2 (to the residual oscillation of a damped settling, 1e-6)."""
+    from dem_asphalt.analysis import normalised_wall_forces
+    from dem_asphalt.contacts.hertz_mindlin import HertzMindlin
+    from dem_asphalt.engine import ParticleState, PlaneWall, Simulation
+
+    r = 2e-3
+    st = ParticleState(np.array([[0.0, 0.0, r + 1e-6]]), np.array([r]), density=2700)
+    sim = Simulation(st, HertzMindlin(restitution=0.3, friction=0.0), dt=1e-6, walls=[PlaneWall()],
+                     gravity=(0, 0, -9.81))
+    sim.damping = 0.3
+    sim.advance(60_000)
+    want = st.mass[0] * 9.81 / r**2
+    for contacts in ("all", "stone"):                          # a bare stone: the two are one
+        np.testing.assert_allclose(normalised_wall_forces(sim, contacts), [want], rtol=1e-6)
