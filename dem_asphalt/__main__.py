@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 import time
 from datetime import datetime
@@ -102,11 +103,24 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+_NEGATIVE_EXPONENT_FORM = re.compile(r"^-(\d+\.?\d*|\.\d+)[eE][+-]?\d+$")
+
+
+def _plain_negative_numbers(argv) -> list[str]:
+    """argparse knows negative numbers only as -2 or -2.5 and takes -2e7 for an option (its
+    multi-line usage error, not ours): such a token is written as the same float without the
+    exponent (-20000000.0, which reads back bit for bit), so that it reaches the value checks."""
+    import numpy as np
+
+    return [np.format_float_positional(float(a), trim="0") if _NEGATIVE_EXPONENT_FORM.match(a) else a
+            for a in argv]
+
+
 def main(argv=None) -> int:
     """Run a command; a user error (ValueError: a bad option or value) is printed as one line,
     ``python -m dem_asphalt <command>: error: ...``, with exit status 2 and no traceback."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_plain_negative_numbers(sys.argv[1:] if argv is None else argv))
     try:
         if args.scene == "reproduce":
             return _reproduce(args)

@@ -118,6 +118,12 @@ def test_scene_commands_reject_bad_input(tmp_path, capsys):
              "kelvin_modulus")
     _refused(capsys, ["reproduce", "--out", str(tmp_path / "r"), "--calibration-evaluations", "0"],
              "max_evaluations")
+    # a negative number in exponent form is a value, not an option (argparse alone would print
+    # its usage and 'expected 4 arguments'): it reaches the value check
+    _refused(capsys, ["creep", "--out", str(tmp_path / "n"), "--burgers", "-2e7", "5e8", "2e7", "2e7"],
+             "maxwell_modulus = -2e+07")
+    _refused(capsys, ["reproduce", "--out", str(tmp_path / "r"), "--burgers", "5e7", "-1.5E-3", "2e7",
+                      "2e7"], "maxwell_viscosity'] = -0.0015")
     _refused(capsys, ["gyratory", "--out", str(tmp_path / "m"), "--gradation", str(tmp_path / "none.csv")],
              "--gradation")
     _refused(capsys, ["gyratory", "--out", str(tmp_path / "s"), "--mass-scaling-radius", "median"],
