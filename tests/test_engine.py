@@ -465,6 +465,37 @@ def test_thread_chooser_takes_the_faster_count_and_follows_a_change(slow):
     assert ch.current == slow
 
 
+def test_thread_chooser_is_not_misled_by_short_calls_that_paid_a_rebuild():
+    # a paper-size gyration: two threads take 1.24 ms a step, one 2.0 ms (measured); a call ends
+    # at every neighbour rebuild (here 1 to 79 steps apart, 4.7 ms on two threads) and at the
+    # periodic fracture check, so some calls do one step and pay a whole rebuild. Judged call
+    # by call, such a call looks five times slower than two threads are: the chooser ran 27 %
+    # of a measured gyration's steps on one thread (24 % of this model's); by seconds over
+    # steps the two counts' true costs decide, and one thread runs little more than its trials
+    # (0.01 s every 1 s: about 1 % of the steps)
+    from dem_asphalt.engine.threads import ThreadChooser
+
+    clock = _Clock()
+    ch = ThreadChooser(2, fixed=False, probe_every=1.0, trial_seconds=0.01, clock=clock)
+    cost, rebuild = {1: 2.0e-3, 2: 1.24e-3}, {1: 6e-3, 2: 4.7e-3}
+    done = {1: 0, 2: 0}
+    gaps = iter(np.random.default_rng(3).integers(1, 80, size=100_000))   # steps between rebuilds
+    step, next_rebuild = 0, next(gaps)
+    while step < 200_000:
+        k, n = ch.plan(50 - step % 50)          # calls end at the periodic fracture checks ...
+        n = min(n, next_rebuild - step)         # ... and at the rebuilds
+        step += n
+        seconds = n * cost[k]
+        if step == next_rebuild:
+            seconds += rebuild[k]
+            next_rebuild += next(gaps)
+        clock.t += seconds
+        ch.record(k, n, seconds)
+        done[k] += n
+    assert ch.current == 2
+    assert done[1] / (done[1] + done[2]) < 0.02
+
+
 def test_adaptive_threads_give_the_same_bits_as_one_fixed_thread():
     a, _ = _pour(threads=1)
     b, _ = _pour(threads=None)

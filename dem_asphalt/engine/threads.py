@@ -10,7 +10,12 @@ one of the step's barriers waits for it, so two threads can run ten times slower
 * it runs each candidate count (1 and the maximum) for a short trial, then uses the faster;
 * it re-tries the other count every ``probe_every`` seconds of run time, in a short trial of about
   ``trial_seconds`` (so a machine that becomes busy, or quiet again, is followed);
-* a count's speed is the exponential average of seconds per step of its recent calls.
+* a count's speed is its seconds over its steps in its recent calls, each call's seconds and
+  steps weighted by exp(-age / ``memory``) (age: clock time since the call): a ratio of sums, so
+  that a call of a few steps that also paid a neighbour rebuild weighs by its steps, not as a
+  call. (An average of each call's seconds per step did not: one call of one step and a rebuild
+  looked five times slower than the count was, and the ramp and first gyration of a paper-size
+  run on a quiet machine ran 27 % of their steps on the slower single thread.)
 
 The cost is the trials: when the other count is ten times slower, a trial of 0.02 s every 2 s
 costs about 10 % (the budget of 1.25x the one-thread time that the default must meet).
@@ -18,6 +23,7 @@ costs about 10 % (the budget of 1.25x the one-thread time that the default must 
 
 from __future__ import annotations
 
+import math
 import time
 
 __all__ = ["ThreadChooser"]
@@ -25,15 +31,17 @@ __all__ = ["ThreadChooser"]
 
 class ThreadChooser:
     """Thread count per kernel call. fixed: always that count (an explicit num_threads); else
-    adaptive between 1 and max_threads."""
+    adaptive between 1 and max_threads. probe_every, trial_seconds, memory [s]: as above."""
 
     def __init__(self, max_threads: int, fixed: bool, *, probe_every: float = 2.0,
-                 trial_seconds: float = 0.02, clock=time.perf_counter):
+                 trial_seconds: float = 0.02, memory: float = 1.0, clock=time.perf_counter):
         self.max_threads = int(max_threads)
         self.fixed = bool(fixed) or self.max_threads == 1
         self.probe_every, self.trial_seconds, self._clock = probe_every, trial_seconds, clock
+        self.memory = memory
         self.current = self.max_threads
         self._rate: dict[int, float] = {}        # threads -> seconds per step (averaged)
+        self._sums: dict[int, tuple[float, float, float]] = {}   # threads -> seconds, steps, when
         self._last_probe = None
         self.history: list[tuple[int, int, float]] = []     # (threads, steps, seconds) of trials
 
@@ -66,9 +74,12 @@ class ThreadChooser:
         """A call of ``steps`` steps with ``threads`` took ``seconds``."""
         if self.fixed or steps <= 0:
             return
-        per = seconds / steps
-        old = self._rate.get(threads)
-        self._rate[threads] = per if old is None else 0.5 * (old + per)
+        now = self._clock()
+        sec, n, then = self._sums.get(threads, (0.0, 0.0, now))
+        w = math.exp(-(now - then) / self.memory)
+        sec, n = w * sec + seconds, w * n + steps
+        self._sums[threads] = (sec, n, now)
+        self._rate[threads] = sec / n
         if threads != self.current:
             self.history.append((threads, steps, seconds))
         if len(self._rate) == 2:
