@@ -4,9 +4,11 @@ tests/data/ and compared by test_regression.py.
 A regression run is not a physics test (the physics tests hold the references); it guards a
 refactor: the same inputs through the same arithmetic must give the same bits. Bits are only
 comparable on the platform that wrote them (another CPU can take other SIMD paths in numpy and
-libm: last-bit differences, which a pour amplifies to O(1) over its 40 000 steps), so each file
-holds two states:
-- ``end``: the run's end state, compared bit for bit where the platform fingerprint matches;
+libm: last-bit differences, which a pour amplifies to O(1) over its 40 000 steps; two machines
+that both call themselves "AMD EPYC" but differ in numpy's SIMD level, AVX2 against AVX512, end
+the pour and the binder compression in other bits), so each file holds two kinds of state:
+- ``end``: the run's end state on each platform that has stored one (``platforms``; the k-th's
+  fields ``end{k}_*``), compared bit for bit where the fingerprint matches one of them;
 - ``early``: the same run stopped after EARLY steps (contacts carry force by then), short enough
   that a last-bit perturbation of every position grows to at most 1.2e-9 of a field's largest
   value (measured on x, v, force: hertz_pour 1.2e-11 after 2000 steps, binder_compression 2.6e-12
@@ -16,6 +18,10 @@ When a change alters the arithmetic on purpose, regenerate the files and say in 
 run changed and why:
 
     python tests/regression_runs.py [NAME ...]   # rewrites tests/data/regression_*.npz
+
+and, to add (or replace) this platform's end state in files whose arithmetic has not changed:
+
+    python tests/regression_runs.py --add-platform [NAME ...]   # first checks the early state
 """
 
 from __future__ import annotations
@@ -86,8 +92,27 @@ RUNS = {"hertz_pour": hertz_pour, "binder_compression": binder_compression,
 EARLY = {"hertz_pour": 2000, "binder_compression": 5000, "burgers_creep": 9000}
 
 
+#: numpy's SIMD dispatch targets on x86, lowest first (the highest one present picks its loops)
+_SIMD_LEVELS = ("SSE2", "SSE3", "SSSE3", "SSE41", "SSE42", "AVX", "F16C", "FMA3", "AVX2",
+                "AVX512F", "AVX512CD", "AVX512_SKX", "AVX512_CLX", "AVX512_CNL", "AVX512_ICL",
+                "AVX512_SPR")
+
+
+def simd_level() -> str:
+    """The highest of numpy's SIMD dispatch targets this CPU has ("" where numpy does not say)."""
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__ as feats
+    except ImportError:                  # numpy < 2
+        try:
+            from numpy.core._multiarray_umath import __cpu_features__ as feats
+        except ImportError:
+            return ""
+    have = [k for k in _SIMD_LEVELS if feats.get(k)]
+    return have[-1] if have else ""
+
+
 def fingerprint() -> str:
-    """The platform whose bits a file holds: CPU model, machine, numpy version."""
+    """The platform whose bits a file holds: CPU model, machine, numpy's SIMD level and version."""
     model = platform.processor()
     try:
         with open("/proc/cpuinfo") as f:
@@ -95,7 +120,25 @@ def fingerprint() -> str:
                          model)
     except OSError:
         pass
-    return f"{model} | {platform.machine()} | numpy {np.__version__}"
+    return f"{model} | {platform.machine()} | {simd_level()} | numpy {np.__version__}"
+
+
+def stored(name: str):
+    """(early state, {platform: end state}) of a stored run."""
+    f = np.load(DATA / f"regression_{name}.npz")
+    early = {k[len("early_"):]: f[k] for k in f.files if k.startswith("early_")}
+    ends = {}
+    for k, where in enumerate(f["platforms"]):
+        pre = f"end{k}_"
+        ends[str(where)] = {key[len(pre):]: f[key] for key in f.files if key.startswith(pre)}
+    return early, ends
+
+
+def _save(name, early, ends):
+    state = {"early_" + k: a for k, a in early.items()}
+    for k, end in enumerate(ends.values()):
+        state.update({f"end{k}_" + key: a for key, a in end.items()})
+    np.savez_compressed(DATA / f"regression_{name}.npz", platforms=np.array(list(ends)), **state)
 
 
 def end_state(sim: Simulation) -> dict:
@@ -113,19 +156,28 @@ def end_state(sim: Simulation) -> dict:
     return {k: np.asarray(a) for k, a in out.items()}
 
 
-def main(names=()):
+def main(names=(), add_platform=False):
     DATA.mkdir(exist_ok=True)
     for name, run in RUNS.items():
         if names and name not in names:
             continue
-        state = {"end_" + k: a for k, a in end_state(run()).items()}
-        state.update({"early_" + k: a for k, a in end_state(run(EARLY[name])).items()})
-        np.savez_compressed(DATA / f"regression_{name}.npz", platform=np.array(fingerprint()),
-                            **state)
-        print("wrote", DATA / f"regression_{name}.npz")
+        if add_platform:
+            early, ends = stored(name)
+            got = end_state(run(EARLY[name]))
+            for key, want in early.items():      # the test's cross-platform check, first
+                atol = 1e-6 * float(np.abs(want).max(initial=0.0)) if want.dtype.kind == "f" else 0
+                if not np.allclose(got[key], want, rtol=0, atol=atol):
+                    raise SystemExit(f"{name}: early {key} differs beyond the tolerance: the "
+                                     "arithmetic changed, regenerate the file instead")
+        else:
+            early, ends = end_state(run(EARLY[name])), {}
+        ends[fingerprint()] = end_state(run())
+        _save(name, early, ends)
+        print("wrote", DATA / f"regression_{name}.npz", "for", " / ".join(ends))
 
 
 if __name__ == "__main__":
     import sys
 
-    main(sys.argv[1:])
+    args = sys.argv[1:]
+    main([a for a in args if a != "--add-platform"], add_platform="--add-platform" in args)

@@ -1,23 +1,19 @@
 """The stored regression tier (tests/regression_runs.py): each law's small seeded run ends in
-the committed state. On the platform that wrote a file, bit for bit; on any platform, the run's
-early state to 1e-6 of each field's largest value (over 800x the growth of a last-bit
-perturbation over that many steps). A failure here means the arithmetic changed: if on purpose, regenerate
-the files (``python tests/regression_runs.py``) and say so in the commit."""
+the committed state. On a platform that has stored its end state, bit for bit; on any platform,
+the run's early state to 1e-6 of each field's largest value (over 800x the growth of a last-bit
+perturbation over that many steps). A failure here means the arithmetic changed: if on purpose,
+regenerate the files (``python tests/regression_runs.py``) and say so in the commit; a new
+platform whose early states pass adds its end states with ``--add-platform``."""
 
 import numpy as np
 import pytest
-from regression_runs import DATA, EARLY, RUNS, end_state, fingerprint
-
-
-def _stored(name, part):
-    f = np.load(DATA / f"regression_{name}.npz")
-    pre = part + "_"
-    return str(f["platform"]), {k[len(pre):]: f[k] for k in f.files if k.startswith(pre)}
+from regression_runs import EARLY, RUNS, end_state, fingerprint
+from regression_runs import stored as _stored_run
 
 
 @pytest.mark.parametrize("name", sorted(RUNS))
 def test_early_state_matches_the_stored_one_on_any_platform(name):
-    _, stored = _stored(name, "early")
+    stored = _stored_run(name)[0]
     got = end_state(RUNS[name](EARLY[name]))
     assert sorted(got) == sorted(stored)
     for key, want in stored.items():
@@ -32,10 +28,12 @@ def test_early_state_matches_the_stored_one_on_any_platform(name):
 
 @pytest.mark.parametrize("name", sorted(RUNS))
 def test_end_state_is_bitwise_the_stored_one(name):
-    where, stored = _stored(name, "end")
-    if where != fingerprint():
-        pytest.skip(f"stored on {where!r}, this is {fingerprint()!r}: bits differ by platform "
-                    "(the early-state test runs here)")
+    ends = _stored_run(name)[1]
+    if fingerprint() not in ends:
+        pytest.skip(f"stored on {sorted(ends)}, this is {fingerprint()!r}: bits differ by platform "
+                    "(the early-state test runs here; tests/regression_runs.py --add-platform "
+                    "stores this one)")
+    stored = ends[fingerprint()]
     got = end_state(RUNS[name]())
     assert sorted(got) == sorted(stored)
     for key in stored:
