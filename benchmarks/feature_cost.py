@@ -11,8 +11,8 @@ the plainest (frictionless Hertz) run.
 Features: friction and rotation (Hertz-Mindlin, mu = 0.5 vs 0), the Burgers comparison law (with
 its Coulomb slider, on the Hertz lattice), the binder film (Prony state,
 2 branches; normal only vs with tangential stick, without and with the twist of D18), and Weibull
-fracture checks (every 50 steps;
-strengths so high that no stone breaks: the cost of checking alone).
+fracture checks (the kernel's test of every stone contact at every step and the engine's check
+at its default interval; strengths so high that no stone breaks: the cost of checking alone).
 
     python benchmarks/feature_cost.py [--particles 8000] [--steps 2000] [--repeat 3] [--threads 1 2]
 """

@@ -255,20 +255,22 @@ def test_creep_rejects_gyration_options():
 def test_weak_stones_fracture_during_gyration_the_same_whatever_the_check_interval():
     # stones at 8 % of their Weibull strengths fracture in the ramp and during the gyration. The
     # kernel stops at the step a stone contact exceeds sigma_F R0s^2 with a fracture direction
-    # and opens and closes the planes at every step, so the engine's periodic check (every 50
-    # steps by default) finds nothing new: checks every step give the same run bit for bit.
+    # and opens and closes the planes at every step, so the engine's periodic check (every 1000
+    # steps by default, 50 before) finds nothing new: checks every step give the same run bit
+    # for bit.
     # Before, the plane states changed only at the periodic check and the count moved with it
     # (46 fractures at every 50 steps, 30 at every step; docs/physics.md §6.2).
     scene = GyratoryCompaction(sma(), 150.0, n_stones=100, gyrations=1, seed=5)
     smp = scene.prepare(progress=False)
     smp.sim.state.strength = smp.sim.state.strength * 0.08
     runs = {}
-    for every in (50, 1):
+    assert smp.sim.fracture_every == 1000                      # the default
+    for every in (1000, 1):
         s = dataclasses.replace(smp, sim=smp.sim.copy())
         s.sim.fracture_every = every
         runs[every] = (scene.run(progress=False, sample=s), s.sim)
-    (r50, sim50), (r1, sim1) = runs[50], runs[1]
-    assert 0 < r50.fractured[0] < r50.fractured[-1]          # in the ramp, and more gyrating
-    assert sim50.fracture_events == sim1.fracture_events
-    np.testing.assert_array_equal(r50.fractured, r1.fractured)
-    np.testing.assert_array_equal(sim50.state.x, sim1.state.x)
+    (rd, simd), (r1, sim1) = runs[1000], runs[1]
+    assert 0 < rd.fractured[0] < rd.fractured[-1]          # in the ramp, and more gyrating
+    assert simd.fracture_events == sim1.fracture_events
+    np.testing.assert_array_equal(rd.fractured, r1.fractured)
+    np.testing.assert_array_equal(simd.state.x, sim1.state.x)

@@ -63,9 +63,10 @@ class Simulation:
     speed (engine/threads.py: robust when another process holds a core), an integer fixes it.
     Results do not depend on the thread count.
     fracture (a StoneFracture, with a law that supports it) with strength (n,) [Pa]: a stone
-    fractures at the step its contact first exceeds sigma_F R0s^2 (the kernel stops there), the
-    planes open and close every fracture_every steps; tangential=False runs a law's normal part
-    alone (binder film).
+    fractures at the step its contact first exceeds sigma_F R0s^2 (the kernel stops there) and
+    its plane opens and closes at every step; the engine's own check every fracture_every steps
+    (default 1000) is a safety net that the tests show finds nothing new (a run ends bit for bit
+    the same at 1, 50 or 1000); tangential=False runs a law's normal part alone (binder film).
     initial_contacts: how contacts that already overlap at the given positions start (a
     simulation built from positions alone knows no contact history): "relaxed" (default) as if
     each overlap had been held for a long time — the binder film's branches relaxed (its
@@ -78,7 +79,7 @@ class Simulation:
 
     def __init__(self, state: ParticleState, law, *, dt: float, walls=(), gravity=(0.0, 0.0, -9.81),
                  skin: float | None = None, num_threads: int | None = None,
-                 fracture: StoneFracture | None = None, strength=None, fracture_every: int = 50,
+                 fracture: StoneFracture | None = None, strength=None, fracture_every: int = 1000,
                  tangential: bool = True, initial_contacts: str = "relaxed"):
         missing = [m for m in _LAW_METHODS if not callable(getattr(law, m, None))]
         if missing:
