@@ -160,10 +160,22 @@ def execute(run: Run, num_threads: int | None = 1) -> dict:
         out.update(gyration=res.gyration.tolist(), air_voids=res.air_voids.tolist(),
                    fractured=res.fractured.tolist(),
                    forces_last=[] if last is None else res.force_distributions[last].tolist(),
-                   stone_forces_last=[] if last is None else res.stone_force_distributions[last].tolist())
+                   stone_forces_last=[] if last is None else res.stone_force_distributions[last].tolist(),
+                   wall_forces_last=[] if last is None else res.wall_force_distributions[last].tolist(),
+                   stone_wall_forces_last=[] if last is None
+                   else res.stone_wall_force_distributions[last].tolist())
     else:
         out.update(time=res.time.tolist(), strain=res.strain.tolist())
     return out
+
+
+def _last_forces(rec, prefix, walls):
+    """A gyratory record's F/R0s^2 at its last gyration: the stone-stone contacts ("" every
+    compressive one, "stone_" the stone-bearing ones), with the stone-wall ones if walls."""
+    f = np.asarray(rec.get(prefix + "forces_last", []), dtype=float)
+    if walls:
+        f = np.concatenate([f, np.asarray(rec[prefix + "wall_forces_last"], dtype=float)])
+    return f
 
 
 def _plain(x):
@@ -459,19 +471,24 @@ def claims(figures: dict, results: dict) -> list[dict]:
     if "fig6" in figures:
         g4, g6, gb = (_get(results, r) for r in figures["fig6"])
         if g6 and gb:
-            fn, fb = np.asarray(g6["forces_last"]), np.asarray(gb["forces_last"])
+            # D15 counts the stone-wall contacts too; runs made before they were recorded have
+            # none, and their rows say which contacts they count by their names
+            walls = all("wall_forces_last" in g for g in (g6, gb))
+            where = ", stone-stone and stone-wall" if walls else ""
+            fn, fb = (_last_forces(g, "", walls) for g in (g6, gb))
             if fn.size and fb.size:
-                add("F_max/R0s^2 at the last gyration, binder-film model vs Burgers", "35 vs 6 MPa",
+                add("F_max/R0s^2 at the last gyration, binder-film model vs Burgers" + where, "35 vs 6 MPa",
                     f"{fn.max() / 1e6:.3g} vs {fb.max() / 1e6:.3g} MPa",
                     "reproduced" if fn.max() > fb.max() else "not reproduced")
                 ratio = float(np.median(fb) / np.median(fn))
-                add("median F/R0s^2, Burgers over binder-film model", "about 0.5", f"{ratio:.2g}",
+                add("median F/R0s^2, Burgers over binder-film model" + where, "about 0.5", f"{ratio:.2g}",
                     "reproduced" if 0.25 <= ratio <= 1.0 else "not reproduced")
-            sn, sb = (np.asarray(g.get("stone_forces_last", [])) for g in (g6, gb))
+            sn, sb = (_last_forces(g, "stone_", walls) for g in (g6, gb))
             if sn.size and sb.size:
                 ratio = float(np.median(sb) / np.median(sn))
-                add("median F/R0s^2, Burgers over binder-film model, stone-bearing contacts only (D15)",
-                    "about 0.5", f"{ratio:.2g}", "reproduced" if 0.25 <= ratio <= 1.0 else "not reproduced")
+                add("median F/R0s^2, Burgers over binder-film model, stone-bearing contacts only (D15)"
+                    + where, "about 0.5", f"{ratio:.2g}",
+                    "reproduced" if 0.25 <= ratio <= 1.0 else "not reproduced")
             dn = g6["air_voids"][-1] - g6["air_voids"][0]
             db = gb["air_voids"][-1] - gb["air_voids"][0]
             n_g = len(g6["air_voids"]) - 1
@@ -582,7 +599,8 @@ def write_report(out, figures: dict, results: dict, size: str, burgers="placehol
             viz.air_voids_figure({r.label: (results[r.key]["gyration"], results[r.key]["air_voids"])
                                   for r in rs}, change=fig == "fig5").savefig(out / name, dpi=120)
     if "fig6" in figures and have(figures["fig6"]):
-        viz.force_distribution_figure({r.label: results[r.key]["forces_last"]
+        viz.force_distribution_figure({r.label: _last_forces(results[r.key], "",
+                                                             "wall_forces_last" in results[r.key])
                                        for r in have(figures["fig6"])}
                                       ).savefig(out / "fig6b_force_distribution.png", dpi=120)
     if isinstance(burgers, dict):

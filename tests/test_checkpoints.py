@@ -82,6 +82,10 @@ def test_a_gyratory_stopped_and_resumed_ends_bit_for_bit_where_the_uninterrupted
     assert res.force_distributions.keys() == ref.force_distributions.keys()
     for g in ref.force_distributions:
         assert np.array_equal(res.force_distributions[g], ref.force_distributions[g])
+    for key in ("stone_force_distributions", "wall_force_distributions",
+                "stone_wall_force_distributions"):
+        a, b = getattr(res, key), getattr(ref, key)
+        assert a.keys() == b.keys() and all(np.array_equal(a[g], b[g]) for g in b), key
     assert np.array_equal(res.sample.settled_x, ref.sample.settled_x)
     assert len(res.frames.frames) == len(ref.frames.frames)
     for fa, fb in zip(res.frames.frames, ref.frames.frames, strict=True):

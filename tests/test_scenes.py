@@ -59,13 +59,39 @@ def test_gyratory_records_every_gyration_and_the_inertial_number(gyr150):
     assert f.size > 100 and np.all(np.diff(f) >= 0) and f[0] > 0
 
 
+def test_gyratory_records_the_stone_wall_contacts_of_d15(gyr150):
+    from dem_asphalt.analysis import normalised_wall_forces
+
+    r = gyr150
+    assert sorted(r.wall_force_distributions) == sorted(r.stone_wall_force_distributions) == [1, 3]
+    # the last record is the run's end state (no step after it); the measure itself is tested
+    # against a resting sphere's weight and filmed stones over a floor (test_analysis_io)
+    np.testing.assert_array_equal(r.wall_force_distributions[3], normalised_wall_forces(r.sample.sim))
+    np.testing.assert_array_equal(r.stone_wall_force_distributions[3],
+                                  normalised_wall_forces(r.sample.sim, "stone"))
+    for g in (1, 3):
+        walls, stone = r.wall_force_distributions[g], r.stone_wall_force_distributions[g]
+        # 200 stones in a 50 mm mould: dozens touch the floor, the cylinder and the plate
+        assert walls.size > 30 and np.all(walls > 0) and np.all(np.diff(walls) >= 0)
+        assert 0 < stone.size <= walls.size and np.all(np.isin(stone, walls))
+        d15 = r.d15_forces(g)
+        assert d15.size == r.stone_force_distributions[g].size + stone.size
+        np.testing.assert_array_equal(d15, np.sort(np.r_[r.stone_force_distributions[g], stone]))
+        assert r.d15_forces(g, "all").size == r.force_distributions[g].size + walls.size
+    with pytest.raises(ValueError, match="gyration = 2 was not recorded"):
+        r.d15_forces(2)
+    with pytest.raises(ValueError, match="contacts"):
+        r.d15_forces(3, "walls")
+
+
 def test_a_result_saves_its_folder(gyr150, tmp_path):
     import csv
     import json
 
     out = gyr150.save(tmp_path / "run", extra={"note": "api"})
     for name in ("parameters.json", "gyratory.csv", "timeseries.csv", "air_voids.png", "final.vtk",
-                 "sample.png", "contact_forces.png", "contact_forces_gyration003.csv"):
+                 "sample.png", "contact_forces.png", "contact_forces_gyration003.csv",
+                 "wall_contact_forces_gyration003.csv", "stone_wall_contact_forces_gyration003.csv"):
         assert (out / name).stat().st_size > 0, name
     params = json.loads((out / "parameters.json").read_text())
     assert params["note"] == "api" and params["seed"] == 2019

@@ -239,3 +239,41 @@ def test_the_quick_study_runs_every_figure(tmp_path):
     assert not res.failed
     report = (tmp_path / "report.md").read_text()
     assert report.count("| fig") >= 15 and "not run" not in report
+
+
+def _fig6_records(walls: bool) -> tuple[dict, dict]:
+    """fig6 of the quick plan with hand-made gyratory records: the binder-film SMA11 6 % run's
+    stone-stone forces 1..9 MPa, Burgers' 2..18 (median ratio 2); the wall forces 100 MPa (film)
+    and 1 MPa (Burgers), so that counting them moves every median and the film's maximum."""
+    figs = plan("quick", ["fig6"])
+    mpa = np.arange(1.0, 10.0) * 1e6
+    results = {}
+    for r, scale, wall in zip(figs["fig6"], (1.0, 1.0, 2.0), (100e6, 100e6, 1e6), strict=True):
+        rec = {"gyration": [0, 5], "air_voids": [0.30, 0.25], "fractured": [0, 0],
+               "forces_last": list(scale * mpa), "stone_forces_last": list(scale * mpa[3:])}
+        if walls:
+            rec.update(wall_forces_last=[wall] * 9, stone_wall_forces_last=[wall] * 9)
+        results[r.key] = rec
+    return figs, results
+
+
+def test_the_force_claims_count_the_stone_wall_contacts_where_the_runs_recorded_them():
+    from dem_asphalt.study import claims
+
+    def rows(walls):
+        return {c["claim"]: c["ours"] for c in claims(*_fig6_records(walls))}
+
+    old = rows(False)              # runs made before the wall records: stone-stone contacts only
+    assert old["median F/R0s^2, Burgers over binder-film model"] == "2"
+    assert old["median F/R0s^2, Burgers over binder-film model, stone-bearing contacts only (D15)"] == "2"
+    assert old["F_max/R0s^2 at the last gyration, binder-film model vs Burgers"] == "9 vs 18 MPa"
+    new = rows(True)               # D15: nine more contacts each, at 100 MPa (film) and 1 MPa
+    where = ", stone-stone and stone-wall"
+    # film: median of 1..9 and nine 100s = (9 + 100)/2 = 54.5 MPa; Burgers: of 2, 4, .., 18
+    # and nine 1s = (1 + 2)/2 = 1.5 MPa; 1.5/54.5 = 0.0275
+    assert new["median F/R0s^2, Burgers over binder-film model" + where] == "0.028"
+    # stone-bearing: film 4..9 and nine 100s (15 values, the 8th: 100); Burgers 8, .., 18 and
+    # nine 1s (the 8th: 1): 0.01
+    assert new["median F/R0s^2, Burgers over binder-film model, stone-bearing contacts only (D15)"
+               + where] == "0.01"
+    assert new["F_max/R0s^2 at the last gyration, binder-film model vs Burgers" + where] == "100 vs 18 MPa"

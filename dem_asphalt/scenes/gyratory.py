@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _validate as v
-from ..analysis import cylinder_air_voids, normalised_contact_forces
+from ..analysis import cylinder_air_voids, normalised_contact_forces, normalised_wall_forces
 from ..engine import PlaneWall
 from ..mix import MixDesign
 from .checkpoints import StageClock, settled_sample, start_run
@@ -55,9 +55,12 @@ SIZES = {"quick": {"diameter": 0.05, "n_stones": 300, "gyrations": 5},
 class GyratoryResult:
     """Per gyration (index 0 = after the ramp, before gyrating): ``gyration``, ``air_voids``,
     ``height`` [m], ``fractured``; the time series ``series`` (time, height, pressure);
-    ``force_distributions`` {gyration: ascending F/R0s^2 [Pa] of every compressive contact} and
-    ``stone_force_distributions`` (the stone-bearing contacts only, D15); ``parameters`` (every value used)
-    and ``checks`` (inertial number, kinetic/elastic energy ratio, pressure hold)."""
+    ``force_distributions`` {gyration: ascending F/R0s^2 [Pa] of every compressive stone-stone
+    contact} and ``stone_force_distributions`` (the stone-bearing ones only); the same of the
+    stone-wall contacts (F/r^2: mould, base and plate) in ``wall_force_distributions`` and
+    ``stone_wall_force_distributions``; ``d15_forces(g)`` joins the two, D15's distribution;
+    ``parameters`` (every value used) and ``checks`` (inertial number, kinetic/elastic energy
+    ratio, pressure hold)."""
 
     gyration: np.ndarray
     air_voids: np.ndarray
@@ -71,6 +74,21 @@ class GyratoryResult:
     wall_time: float = 0.0
     frames: object = field(default=None, repr=False)     # frames.FrameRecorder of the run
     stone_force_distributions: dict = field(default_factory=dict)
+    wall_force_distributions: dict = field(default_factory=dict)
+    stone_wall_force_distributions: dict = field(default_factory=dict)
+
+    def d15_forces(self, gyration: int, contacts: str = "stone") -> np.ndarray:
+        """D15's normalised contact forces at a recorded gyration, ascending [Pa]: the
+        stone-stone contacts' F/R0s^2 and the stone-wall contacts' F/r^2 together. contacts:
+        "stone" (D15: the stone-bearing ones) or "all" (every touching one, binder-only
+        included)."""
+        v.choice("contacts", contacts, ("all", "stone"))
+        if gyration not in self.force_distributions:
+            raise ValueError(f"gyration = {gyration!r} was not recorded: valid values "
+                             f"{sorted(self.force_distributions)} (the scene's force_gyrations)")
+        pairs, walls = ((self.force_distributions, self.wall_force_distributions) if contacts == "all"
+                        else (self.stone_force_distributions, self.stone_wall_force_distributions))
+        return np.sort(np.concatenate([pairs[gyration], walls.get(gyration, np.empty(0))]))
 
     @property
     def air_void_change(self) -> np.ndarray:
@@ -79,7 +97,8 @@ class GyratoryResult:
 
     def save(self, out_dir, extra: dict | None = None):
         """Write the results folder: parameters.json, gyratory.csv (gyration, air_voids, ...),
-        timeseries.csv, contact_forces_gyrationNNN.csv, air_voids.png, contact_forces.png,
+        timeseries.csv, contact_forces_gyrationNNN.csv (and stone_, wall_, stone_wall_ of the
+        same: the stone-bearing contacts, the stone-wall ones, both), air_voids.png, contact_forces.png,
         settled.vtk, final.vtk, sample.png, frames.npz (for ``animate``) and its ParaView series
         vtk/series.pvd. Returns the folder (a Path)."""
         from .. import io, viz
@@ -98,6 +117,10 @@ class GyratoryResult:
             io.write_csv(out / f"contact_forces_gyration{g:03d}.csv", {"F_over_R0s2_pa": f})
         for g, f in self.stone_force_distributions.items():
             io.write_csv(out / f"stone_contact_forces_gyration{g:03d}.csv", {"F_over_R0s2_pa": f})
+        for g, f in self.wall_force_distributions.items():
+            io.write_csv(out / f"wall_contact_forces_gyration{g:03d}.csv", {"F_over_r2_pa": f})
+        for g, f in self.stone_wall_force_distributions.items():
+            io.write_csv(out / f"stone_wall_contact_forces_gyration{g:03d}.csv", {"F_over_r2_pa": f})
         title = run_title(self.parameters)
         label = law_label(self.parameters)
         viz.air_voids_figure({label: (self.gyration, self.air_voids)}, title=title).savefig(
@@ -246,13 +269,15 @@ class GyratoryCompaction:
         ticks = -(-ramp_steps // chunk) + self.gyrations * -(-per_gyr // chunk)
         if st is not None and st["phase"] == "test":
             run = st["run"]            # where the test stood, and its records so far
+            for key in ("wall_forces", "stone_wall_forces"):    # (older checkpoints: none)
+                run.setdefault(key, {})
         else:
             place_plate(smp, self.diameter, self.tilt)
             z_top = float(sim.wall_position(k)[2]) + 0.5 * self.diameter * math.tan(self.tilt) + 2e-3
             run = {"stage": "ramp", "done": 0, "g": 0, "t0": sim.time, "z_top": z_top,
                    "series": {"time": [], "height": [], "pressure": [], "applied_pressure": []},
                    "gyration": [], "air_voids": [], "height": [], "fractured": [], "forces": {},
-                   "stone_forces": {},
+                   "stone_forces": {}, "wall_forces": {}, "stone_wall_forces": {},
                    "ke_ratio": [], "timings": {**smp.parameters.get("timings", {}), "gyrations_s": []},
                    "stage_elapsed": 0.0}
         series, timings = run["series"], run["timings"]
@@ -295,6 +320,8 @@ class GyratoryCompaction:
             if 0 in self.force_gyrations:
                 run["forces"]["0"] = normalised_contact_forces(sim).tolist()
                 run["stone_forces"]["0"] = normalised_contact_forces(sim, "stone").tolist()
+                run["wall_forces"]["0"] = normalised_wall_forces(sim).tolist()
+                run["stone_wall_forces"]["0"] = normalised_wall_forces(sim, "stone").tolist()
             clock.next_stage()
         while run["g"] < self.gyrations:
             g = run["g"] + 1
@@ -312,6 +339,8 @@ class GyratoryCompaction:
             if g in self.force_gyrations:
                 run["forces"][str(g)] = normalised_contact_forces(sim).tolist()
                 run["stone_forces"][str(g)] = normalised_contact_forces(sim, "stone").tolist()
+                run["wall_forces"][str(g)] = normalised_wall_forces(sim).tolist()
+                run["stone_wall_forces"][str(g)] = normalised_wall_forces(sim, "stone").tolist()
             run["g"], run["done"] = g, 0
             clock.next_stage()
         bar.close()
@@ -336,9 +365,13 @@ class GyratoryCompaction:
                   "resumed_from_checkpoint": resumed}
         forces = {int(g): np.asarray(f, dtype=float) for g, f in run["forces"].items()}
         stone_forces = {int(g): np.asarray(f, dtype=float) for g, f in run["stone_forces"].items()}
+        # (a checkpoint written before the wall records existed has none)
+        walls = {key: {int(g): np.asarray(f, dtype=float) for g, f in run.get(key, {}).items()}
+                 for key in ("wall_forces", "stone_wall_forces")}
         return GyratoryResult(np.asarray(run["gyration"]), np.asarray(run["air_voids"]), np.asarray(height),
                               np.asarray(run["fractured"]), ser, forces, params, checks, smp,
-                              time.perf_counter() - t_start, frames, stone_forces)
+                              time.perf_counter() - t_start, frames, stone_forces,
+                              walls["wall_forces"], walls["stone_wall_forces"])
 
 
 def place_plate(smp: Sample, diameter: float, tilt: float) -> None:
