@@ -69,7 +69,10 @@ def build_parser() -> argparse.ArgumentParser:
         ps.add_argument("--resume", type=Path, default=None, metavar="DIR",
                         help="continue the stopped run of results folder DIR from its checkpoint, with "
                              "the options it was started with (only --threads and --checkpoint-every "
-                             "may be given), to the final state of an uninterrupted run")
+                             "may be given), to the final state of an uninterrupted run"
+                             + ("; with --gyrations N --out NEW: end it after N gyrations (at least "
+                                "those it has begun) in NEW, its results so far, DIR's checkpoint "
+                                "kept" if scene == "gyratory" else ""))
     pc = command("contact", "single binder-film contact histories (notebooks 01-02)")
     pc.add_argument("--out", type=Path, default=None, help="results folder")
     cli_contact.add_arguments(pc)
@@ -180,11 +183,13 @@ def _resumed(args, argv):
     folder = args.resume
     parser = build_parser()
     defaults = vars(parser.parse_args([args.scene]))
-    given = [k for k, val in vars(args).items()
-             if k not in ("scene", "resume", "threads", "checkpoint_every") and val != defaults[k]]
+    early = getattr(args, "gyrations", None) is not None
+    free = ("scene", "resume", "threads", "checkpoint_every") + (("gyrations", "out") if early else ())
+    given = [k for k, val in vars(args).items() if k not in free and val != defaults[k]]
     if given:
         raise ValueError(f"--resume continues the run with the options it was started with: give only "
-                         f"--threads and --checkpoint-every beside it (got --{given[0].replace('_', '-')})")
+                         f"--threads and --checkpoint-every beside it, or --gyrations N --out NEW to end "
+                         f"it earlier (got --{given[0].replace('_', '-')})")
     meta = read_meta(folder / "checkpoint.npz")
     old = parser.parse_args(meta["command_line"])
     if old.scene != args.scene:
@@ -192,8 +197,41 @@ def _resumed(args, argv):
     if args.threads is not None:
         old.threads = args.threads
     old.checkpoint_every = args.checkpoint_every
+    command = list(meta["command_line"])
+    if early:
+        # the run ended after N gyrations in a folder of its own: the stopped run's checkpoint
+        # stays where it is, to go on to the end later
+        if args.out is None:
+            raise ValueError("--resume with --gyrations ends the stopped run after that many gyrations "
+                             "in a new results folder: give --out NEW (the checkpoint in "
+                             f"{str(folder)!r} stays, to go on later)")
+        if args.out.resolve() == folder.resolve():
+            raise ValueError(f"--out = {str(args.out)!r} is the stopped run's folder: give a new one "
+                             "(its checkpoint stays there, to go on later)")
+        import shutil
+
+        begun = _gyrations_begun(folder / "checkpoint.npz")
+        if args.gyrations < begun:
+            raise ValueError(f"--gyrations = {args.gyrations} is below the {begun} gyration(s) the "
+                             f"stopped run has begun: valid range [{begun}, inf)")
+        new = _results_folder(args)
+        shutil.copy2(folder / "checkpoint.npz", new / "checkpoint.npz")
+        old.gyrations, folder = args.gyrations, new
+        command += ["--gyrations", str(args.gyrations)]
     old.out, old.overwrite, old.resume = folder, False, folder
-    return old, meta["command_line"]
+    return old, command
+
+
+def _gyrations_begun(path) -> int:
+    """The gyrations a gyratory checkpoint has finished, plus the one it is in."""
+    import numpy as np
+
+    with np.load(path) as z:
+        st = json.loads(str(z["state"]))
+    if st["phase"] != "test":
+        return 0
+    run = st["run"]
+    return run["g"] + (1 if run["stage"] == "test" and run["done"] > 0 else 0)
 
 
 def _run(args, argv) -> int:

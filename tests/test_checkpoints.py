@@ -94,6 +94,29 @@ def test_a_gyratory_stopped_and_resumed_ends_bit_for_bit_where_the_uninterrupted
     assert not path.exists()            # the finished run deletes its checkpoint
 
 
+def test_a_stopped_gyratory_resumed_with_fewer_gyrations_ends_as_a_run_started_with_that_many(tmp_path):
+    # the 2-gyration run stopped in its ramp, ended after 1 gyration: the reference is the
+    # 1-gyration run never stopped (the steps of a gyration do not depend on how many follow)
+    ref = GyratoryCompaction(MIX, **{**SMALL, "gyrations": 1}, num_threads=1).run(progress=False)
+    path = tmp_path / "checkpoint.npz"
+    with pytest.raises(Stopped, match="ramp"):
+        GyratoryCompaction(MIX, **SMALL, num_threads=1).run(progress=False,
+                                                            checkpoint=StopAfter(path, "ramp", 50))
+    res = GyratoryCompaction(MIX, **{**SMALL, "gyrations": 1}, num_threads=1).run(
+        progress=False, checkpoint=SceneCheckpoint(path, every=float("inf")), resume=True)
+    same_end(res, ref)
+    assert np.array_equal(res.air_voids, ref.air_voids) and res.gyration.tolist() == [0, 1]
+    assert sorted(res.force_distributions) == [1]
+    assert np.array_equal(res.force_distributions[1], ref.force_distributions[1])
+    # a checkpoint written in the second gyration cannot end after the first
+    with pytest.raises(Stopped, match="test"):
+        GyratoryCompaction(MIX, **SMALL, num_threads=1).run(progress=False,
+                                                            checkpoint=StopAfter(path, "test", 150))
+    with pytest.raises(ValueError, match=r"gyrations = 1 is below the 2 gyration\(s\)"):
+        GyratoryCompaction(MIX, **{**SMALL, "gyrations": 1}, num_threads=1).run(
+            progress=False, checkpoint=SceneCheckpoint(path, every=float("inf")), resume=True)
+
+
 def test_a_creep_test_stopped_in_its_hold_resumes_bit_for_bit(tmp_path):
     kw = {"n_stones": 40, "diameter": 0.03, "hold_time": 0.3, "ramp_time": 0.2, "num_threads": 1}
     ref = CreepTest(MIX, **kw).run(progress=False)
@@ -167,6 +190,33 @@ def test_the_command_line_run_killed_halfway_resumes_to_the_uninterrupted_result
     assert a.parameters["command_line"][:len(CLI)] == CLI
     assert a.parameters["resumed_from_checkpoint"] == 1
     assert not ck.exists()
+
+
+def test_the_command_line_ends_a_stopped_run_early_in_a_new_folder_and_keeps_its_checkpoint(tmp_path, capsys):
+    """``--resume DIR --gyrations N --out NEW``: the stopped 2-gyration run's results after 1
+    gyration, the same as the 1-gyration command's; DIR's checkpoint stays."""
+    two = ["gyratory", "--stones", "40", "--gyrations", "2", "--diameter", "30", "--threads", "1"]
+    run = tmp_path / "run"
+    run.mkdir()
+    # stopped in its ramp (the command's scene, through the API, with the command line kept
+    # in the checkpoint as the command keeps it)
+    stop = StopAfter(run / "checkpoint.npz", "ramp", 20)
+    stop.meta = {"command_line": two + ["--out", str(run)]}
+    with pytest.raises(Stopped):
+        GyratoryCompaction(MIX, n_stones=40, gyrations=2, diameter=0.03, num_threads=1).run(
+            progress=False, checkpoint=stop)
+    assert main(["gyratory", "--resume", str(run), "--gyrations", "1"]) == 2
+    assert "give --out NEW" in capsys.readouterr().err
+    assert main(["gyratory", "--resume", str(run), "--gyrations", "1", "--out", str(run)]) == 2
+    assert "stopped run's folder" in capsys.readouterr().err
+    assert main(["gyratory", "--resume", str(run), "--gyrations", "1", "--out", str(tmp_path / "early")]) == 0
+    ref = tmp_path / "ref"
+    assert main(CLI + ["--out", str(ref), "--checkpoint-every", "0"]) == 0
+    a, b = load_results(tmp_path / "early"), load_results(ref)
+    for col in b["gyratory"]:
+        assert np.array_equal(a["gyratory"][col], b["gyratory"][col]), col
+    assert a.parameters["command_line"][-2:] == ["--gyrations", "1"]
+    assert (run / "checkpoint.npz").is_file() and not (tmp_path / "early" / "checkpoint.npz").exists()
 
 
 def _phase(path):

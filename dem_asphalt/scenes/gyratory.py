@@ -246,7 +246,9 @@ class GyratoryCompaction:
         checkpoint: a ``SceneCheckpoint`` (or a path: one every 10 min of wall time) written
         during settling and the test, deleted when the run ends; resume=True continues the run
         of that checkpoint (this scene built with the same options; the threads may differ) to
-        the final state an uninterrupted run reaches, bit for bit."""
+        the final state an uninterrupted run reaches, bit for bit. Built with fewer gyrations
+        than the stopped run (at least those its checkpoint has begun), the resumed run ends
+        after them: the results so far, the same as a run started with that many."""
         from ..progress import progress_bar
 
         ck, saved, st, t_start, resumed = start_run(checkpoint, resume, sample)
@@ -271,6 +273,12 @@ class GyratoryCompaction:
             run = st["run"]            # where the test stood, and its records so far
             for key in ("wall_forces", "stone_wall_forces"):    # (older checkpoints: none)
                 run.setdefault(key, {})
+            # a resumed run may end earlier than it was started to (its results so far), but
+            # not before the end of the gyration its checkpoint is in
+            begun = run["g"] + (1 if run["stage"] == "test" and run["done"] > 0 else 0)
+            if self.gyrations < begun:
+                raise ValueError(f"gyrations = {self.gyrations} is below the {begun} gyration(s) the "
+                                 f"checkpoint has begun: valid range [{begun}, inf) for this resumed run")
         else:
             place_plate(smp, self.diameter, self.tilt)
             z_top = float(sim.wall_position(k)[2]) + 0.5 * self.diameter * math.tan(self.tilt) + 2e-3
