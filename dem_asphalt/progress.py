@@ -30,16 +30,21 @@ class _Off:
 
 class LineProgress:
     """Plain progress lines for logs: '<desc>: 30 % (3000/10000 step) 12 s, about 28 s left'
-    each time another ``every`` of the total is done (with no total: every ``interval`` seconds)."""
+    each time another ``every`` of the total is done (with no total: every ``interval`` seconds).
+    initial: what was done before (a resumed run): counted in the fraction, not in the rate that
+    the time left is estimated from (time left = elapsed x (total - n) / (n - initial))."""
 
     def __init__(self, total, desc: str, unit: str = "step", every: float = 0.1, interval: float = 30.0,
-                 stream=None):
+                 stream=None, initial: int = 0):
         self.total, self.desc, self.unit = total, desc, unit
         self.every, self.interval = every, interval
         self.stream = sys.stderr if stream is None else stream
-        self.n, self.postfix = 0, ""
+        self.n, self.initial, self.postfix = int(initial), int(initial), ""
         self.t0 = self.last = time.perf_counter()
         self.k = 1          # the next line at k x every of the total
+        if self.total:
+            while self.k * self.every - 1e-12 <= self.n / self.total:
+                self.k += 1
 
     def _line(self, text):
         print(f"{self.desc}: {text}" + (f", {self.postfix}" if self.postfix else ""), file=self.stream,
@@ -52,7 +57,8 @@ class LineProgress:
         if self.total:
             frac = self.n / self.total
             if frac >= self.k * self.every - 1e-12 or self.n >= self.total:
-                left = el * (1.0 - frac) / frac if frac > 0 else float("nan")
+                new = self.n - self.initial
+                left = el * (self.total - self.n) / new if new > 0 else float("nan")
                 self._line(f"{100 * min(frac, 1.0):.0f} % ({self.n}/{self.total} {self.unit}) {el:.0f} s, "
                            f"about {left:.0f} s left")
                 while self.k * self.every - 1e-12 <= frac:
@@ -72,12 +78,13 @@ def _interactive() -> bool:
     return "ipykernel" in sys.modules or sys.stderr.isatty()
 
 
-def progress_bar(total, desc: str, unit: str = "step", enabled: bool = True):
-    """A progress bar (see the module text): tqdm where someone watches, lines in a log."""
+def progress_bar(total, desc: str, unit: str = "step", enabled: bool = True, initial: int = 0):
+    """A progress bar (see the module text): tqdm where someone watches, lines in a log.
+    initial: the units done before it starts (a resumed run), not counted in its rate."""
     if not enabled or os.environ.get("TQDM_DISABLE"):
         return _Off()
     if _interactive():
         from tqdm.auto import tqdm
 
-        return tqdm(total=total, desc=desc, unit=unit)
-    return LineProgress(total, desc, unit)
+        return tqdm(total=total, desc=desc, unit=unit, initial=initial)
+    return LineProgress(total, desc, unit, initial=initial)

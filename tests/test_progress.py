@@ -33,3 +33,15 @@ def test_the_bar_is_off_when_asked_and_plain_lines_without_a_terminal(monkeypatc
     monkeypatch.delitem(sys.modules, "ipykernel", raising=False)
     monkeypatch.setattr(sys, "stderr", io.StringIO())       # not a terminal
     assert isinstance(progress.progress_bar(10, "x"), progress.LineProgress)
+
+
+def test_a_resumed_run_estimates_the_time_left_from_the_steps_it_made_itself(monkeypatch):
+    # 600 of 1000 steps done before the stop; after the resume 100 steps take 10 s, so the 300
+    # left take 30 s (counting the 600 as done in those 10 s would say 4 s)
+    clock = [0.0]
+    monkeypatch.setattr(progress.time, "perf_counter", lambda: clock[0])
+    buf = io.StringIO()
+    bar = progress.LineProgress(1000, "gyratory", stream=buf, initial=600)
+    clock[0] = 10.0
+    bar.update(100)
+    assert buf.getvalue().splitlines() == ["gyratory: 70 % (700/1000 step) 10 s, about 30 s left"]

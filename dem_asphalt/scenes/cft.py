@@ -194,8 +194,7 @@ class CompactionFlowTest:
             frames.restore(saved["frames"], st_saved["frame_count"])
         else:
             frames.take("start")
-        bar = progress_bar(steps, "cft", enabled=progress)
-        bar.update(run["done"])
+        bar = progress_bar(steps, "cft", enabled=progress, initial=run["done"])
         left = steps - run["done"]
         while left > 0:
             n = min(chunk, left)

@@ -106,8 +106,8 @@ class CreepTest:
             rec["pressure"].append(float(sim.wall_force(k)[2]) / area)
 
         clock = StageClock(ck, smp, run, t_start, resumed)
-        bar = progress_bar(ramp + hold, "creep", enabled=progress)
-        bar.update((ramp if run["stage"] == "hold" else 0) + run["done"])
+        bar = progress_bar(ramp + hold, "creep", enabled=progress,
+                           initial=(ramp if run["stage"] == "hold" else 0) + run["done"])
         if run["stage"] == "ramp":
             ramp_plate(sim, k, g.pressure, area, g.ramp_time, chunk, bar, record, t0=t0,
                        done=run["done"], after=clock.after)

@@ -313,8 +313,9 @@ class GyratoryCompaction:
             return cylinder_air_voids(vm, self.diameter, float(sim.wall_position(k)[2]))
 
         clock = StageClock(ck, smp, run, t_start, resumed, frames)
-        bar = progress_bar(total, "gyratory", enabled=progress)
-        bar.update((ramp_steps if run["stage"] == "test" else 0) + run["g"] * per_gyr + run["done"])
+        bar = progress_bar(total, "gyratory", enabled=progress,
+                           initial=(ramp_steps if run["stage"] == "test" else 0) + run["g"] * per_gyr
+                           + run["done"])
         if run["stage"] == "ramp":
             ramp_plate(sim, k, self.pressure, area, self.ramp_time, chunk, bar, record,
                        t0=run["t0"], done=run["done"], after=clock.after)
