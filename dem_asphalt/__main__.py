@@ -228,10 +228,9 @@ def _gyrations_begun(path) -> int:
 
     with np.load(path) as z:
         st = json.loads(str(z["state"]))
-    if st["phase"] != "test":
-        return 0
-    run = st["run"]
-    return run["g"] + (1 if run["stage"] == "test" and run["done"] > 0 else 0)
+    from .scenes.gyratory import gyrations_begun
+
+    return gyrations_begun(st["run"]) if st["phase"] == "test" else 0
 
 
 def _run(args, argv) -> int:

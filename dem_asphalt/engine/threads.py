@@ -15,7 +15,7 @@ one of the step's barriers waits for it, so two threads can run ten times slower
   that a call of a few steps that also paid a neighbour rebuild weighs by its steps, not as a
   call. (An average of each call's seconds per step did not: one call of one step and a rebuild
   looked five times slower than the count was, and the ramp and first gyration of a paper-size
-  run on a quiet machine ran 27 % of their steps on the slower single thread.)
+  run on a quiet machine ran 15–21 % of their steps on the slower single thread.)
 
 The cost is the trials: when the other count is ten times slower, a trial of 0.02 s every 2 s
 costs about 10 % (the budget of 1.25x the one-thread time that the default must meet).
@@ -40,7 +40,7 @@ class ThreadChooser:
         self.probe_every, self.trial_seconds, self._clock = probe_every, trial_seconds, clock
         self.memory = memory
         self.current = self.max_threads
-        self._rate: dict[int, float] = {}        # threads -> seconds per step (averaged)
+        self._rate: dict[int, float] = {}        # threads -> seconds per step (decayed sums' ratio)
         self._sums: dict[int, tuple[float, float, float]] = {}   # threads -> seconds, steps, when
         self._last_probe = None
         self.history: list[tuple[int, int, float]] = []     # (threads, steps, seconds) of trials

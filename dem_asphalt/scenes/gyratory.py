@@ -275,7 +275,7 @@ class GyratoryCompaction:
                 run.setdefault(key, {})
             # a resumed run may end earlier than it was started to (its results so far), but
             # not before the end of the gyration its checkpoint is in
-            begun = run["g"] + (1 if run["stage"] == "test" and run["done"] > 0 else 0)
+            begun = gyrations_begun(run)
             if self.gyrations < begun:
                 raise ValueError(f"gyrations = {self.gyrations} is below the {begun} gyration(s) the "
                                  f"checkpoint has begun: valid range [{begun}, inf) for this resumed run")
@@ -381,6 +381,11 @@ class GyratoryCompaction:
                               np.asarray(run["fractured"]), ser, forces, params, checks, smp,
                               time.perf_counter() - t_start, frames, stone_forces,
                               walls["wall_forces"], walls["stone_wall_forces"])
+
+
+def gyrations_begun(run: dict) -> int:
+    """The gyrations a checkpointed test record (``run``) has finished, plus the one it is in."""
+    return run["g"] + (1 if run["stage"] == "test" and run["done"] > 0 else 0)
 
 
 def place_plate(smp: Sample, diameter: float, tilt: float) -> None:
