@@ -9,7 +9,9 @@ test run on each copy with each lever:
 - uniform S, perturbed: the same with every position moved by one unit in the last place --
   the chaos floor, the spread of runs that differ only by rounding;
 - graded "mean" at S/4 and S (D21): stones below the mean stone radius scaled up to that
-  radius's inertial number, so the small stones no longer set the time step (dt about 2x).
+  radius's inertial number, so the small stones no longer set the time step (dt about 2x);
+- graded "mean" at S with half and twice the scene's dt (0.2 of the normal estimate of the
+  critical step, §10.1): what the time step alone does, at the same S.
 
 Per run: the change of air voids over the gyrations, the median F/R0^2 of the stone-bearing
 contacts at the last gyration (D15), the fractured count, and the test's wall time. The table
@@ -30,22 +32,27 @@ from dem_asphalt.mix import Gradation, MixDesign
 from dem_asphalt.scenes import GyratoryCompaction
 from dem_asphalt.scenes.sample import copy_sample
 
+GRADED = 'graded "mean", S'       # the scene's default lever
 LEVERS = (("uniform S/16 (reference)", dict(factor=1 / 16, radius=None)),
           ("uniform S/4", dict(factor=0.25, radius=None)),
           ("uniform S (the scene's S)", dict(factor=1.0, radius=None)),
           ("uniform S, perturbed", dict(factor=1.0, radius=None, perturb=True)),
           ('graded "mean", S/4', dict(factor=0.25, radius="mean")),
-          ('graded "mean", S', dict(factor=1.0, radius="mean")))
+          (GRADED, dict(factor=1.0, radius="mean")),
+          ('graded "mean", S, dt/2', dict(factor=1.0, radius="mean", dt_of=GRADED, dt_factor=0.5)),
+          ('graded "mean", S, dt x2', dict(factor=1.0, radius="mean", dt_of=GRADED, dt_factor=2.0)))
 
 
-def run_lever(mix, settled, lever, gyrations, n_stones, cutoff_seed):
+def run_lever(mix, settled, lever, gyrations, n_stones, cutoff_seed, dt=None):
+    """One lever's test on a copy of the settled sample; dt: None (the scene's, scaled with S) or
+    the time step to run at."""
     smp = copy_sample(settled)
     if lever.get("perturb"):
         x = smp.sim.state.x
         x[:] = np.nextafter(x, np.inf)
     s = settled.parameters["mass_scaling"] * lever["factor"]
     g = GyratoryCompaction(mix, 150.0, diameter=0.05, n_stones=n_stones, gyrations=gyrations,
-                           mass_scaling=s, mass_scaling_radius=lever["radius"], seed=cutoff_seed)
+                           mass_scaling=s, mass_scaling_radius=lever["radius"], dt=dt, seed=cutoff_seed)
     r = g.run(progress=False, sample=smp)
     f = r.force_distributions[gyrations]
     return dict(change=float(r.air_void_change[-1]), voids_start=float(r.air_voids[0]),
@@ -74,8 +81,11 @@ def main(argv=None):
                                          gyrations=a.gyrations, seed=seed,
                                          mass_scaling_radius=None).prepare(progress=False)
             scene_s = settled.parameters["mass_scaling"]
+            done = {}
             for name, lever in LEVERS:
-                out = run_lever(mix, settled, lever, a.gyrations, a.stones, seed)
+                dt = done[lever["dt_of"]]["dt"] * lever["dt_factor"] if "dt_of" in lever else None
+                out = run_lever(mix, settled, lever, a.gyrations, a.stones, seed, dt=dt)
+                done[name] = out
                 runs[name].append({"seed": seed, **out})
                 print(f"seed {seed} {name}: {out}", flush=True)
         _common.OUT.mkdir(exist_ok=True)
@@ -89,6 +99,8 @@ def main(argv=None):
     floor_f = float(np.sqrt(np.mean([(q["median_f"] / b["median_f"] - 1) ** 2 for q, b in pairs])))
     rows = []
     for name, _ in LEVERS:
+        if name not in runs:        # (a store written before the lever existed)
+            continue
         rs = runs[name]
         dc = np.array([q["change"] - r["change"] for q, r in zip(rs, ref, strict=True)])
         d0 = np.array([q["voids_start"] - r["voids_start"] for q, r in zip(rs, ref, strict=True)])

@@ -300,3 +300,23 @@ def test_weak_stones_fracture_during_gyration_the_same_whatever_the_check_interv
     assert simd.fracture_events == sim1.fracture_events
     np.testing.assert_array_equal(rd.fractured, r1.fractured)
     np.testing.assert_array_equal(simd.state.x, sim1.state.x)
+
+
+def test_gyratory_runs_a_given_sample_at_an_explicit_dt_and_refuses_one_above_the_critical_step():
+    # the speed-against-error table runs one settled sample at several dt
+    # (benchmarks/gyratory_levers.py): with a sample, an explicit dt is the test's time step, the
+    # steps of a gyration follow from it, and the settling's dt is kept beside it
+    scene = GyratoryCompaction(sma(), 150.0, n_stones=100, gyrations=1, seed=7)
+    smp = scene.prepare(progress=False)
+    dt0 = smp.sim.dt
+    limit = smp.sim.law.critical_time_step(smp.sim.state)["stiffness"]
+    half = GyratoryCompaction(sma(), 150.0, n_stones=100, gyrations=1, seed=7, dt=0.5 * dt0)
+    s = dataclasses.replace(smp, sim=smp.sim.copy())
+    r = half.run(progress=False, sample=s)
+    assert s.sim.dt == 0.5 * dt0
+    assert r.parameters["dt"] == 0.5 * dt0 and r.parameters["settle_dt"] == dt0
+    assert r.parameters["steps_per_gyration"] == round(1.0 / (0.5 * 0.5 * dt0))   # 0.5 rev/s
+    assert np.isfinite(r.air_voids).all() and r.air_voids[-1] < r.air_voids[0]
+    too_big = GyratoryCompaction(sma(), 150.0, n_stones=100, gyrations=1, seed=7, dt=1.5 * limit)
+    with pytest.raises(ValueError, match=r"dt = .* outside the valid range"):
+        too_big.run(progress=False, sample=dataclasses.replace(smp, sim=smp.sim.copy()))

@@ -217,16 +217,21 @@ class GyratoryCompaction:
     def _rescale(self, smp: Sample) -> None:
         """Run a given sample at this scene's explicit mass_scaling and graded radius (D21), when
         they differ from the sample's (dt scaled with the critical step,
-        Simulation.set_mass_scaling)."""
+        Simulation.set_mass_scaling), and at this scene's explicit dt, when given (refused above
+        the critical step estimate)."""
         st = smp.sim.state
         s_new = self.mass_scaling or st.mass_scaling
         r_new = resolve_scaling_radius(self.mass_scaling_radius, smp.stone_radii)
-        if s_new == st.mass_scaling and r_new == st.mass_scaling_radius:
+        same_dt = self.dt is None or self.dt == smp.sim.dt
+        if s_new == st.mass_scaling and r_new == st.mass_scaling_radius and same_dt:
             return
         par = smp.parameters
-        par["settle_mass_scaling"] = par["mass_scaling"]
-        par["settle_mass_scaling_radius_m"] = par.get("mass_scaling_radius_m")
-        smp.sim.set_mass_scaling(s_new, radius=r_new)
+        if s_new != st.mass_scaling or r_new != st.mass_scaling_radius:
+            par["settle_mass_scaling"] = par["mass_scaling"]
+            par["settle_mass_scaling_radius_m"] = par.get("mass_scaling_radius_m")
+        if not same_dt:
+            par["settle_dt"] = par["dt"]
+        smp.sim.set_mass_scaling(s_new, dt=self.dt, radius=r_new)
         par.update({"mass_scaling": s_new, "mass_scaling_radius_m": r_new, "dt": smp.sim.dt,
                     "mass_scaling_max_factor": float(np.max(st.mass_scaling_factor)),
                     "inertial_number": inertial_number(self.strain_rate(), par["mean_stone_diameter_m"],
@@ -241,7 +246,8 @@ class GyratoryCompaction:
         """Prepare (or take ``sample`` from ``prepare``; it is used up) and run the test. With a
         sample and an explicit mass_scaling (or mass_scaling_radius), the test runs at that S
         (dt x sqrt(S / S_sample) for uniform scaling): the same settled sample at several S
-        isolates what S does to the test itself.
+        isolates what S does to the test itself; with a sample and an explicit dt, the test runs
+        at that dt (the same sample at several dt: what dt does).
 
         checkpoint: a ``SceneCheckpoint`` (or a path: one every 10 min of wall time) written
         during settling and the test, deleted when the run ends; resume=True continues the run
