@@ -10,15 +10,18 @@ test run on each copy with each lever:
   the chaos floor, the spread of runs that differ only by rounding;
 - graded "mean" at S/4 and S (D21): stones below the mean stone radius scaled up to that
   radius's inertial number, so the small stones no longer set the time step (dt about 2x);
-- graded "mean" at S with half and twice the scene's dt (0.2 of the normal estimate of the
-  critical step, §10.1): what the time step alone does, at the same S.
+
+With --set time-step, the time step alone at the scene's S with graded scaling: dt/4 (the
+reference), dt/2, the scene's dt (0.2 of the normal estimate of the critical step, §10.1) and its
+last-bit perturbed copy (the chaos floor), and 2 dt.
 
 Per run: the change of air voids over the gyrations, the median F/R0^2 of the stone-bearing
 contacts at the last gyration (D15), the fractured count, and the test's wall time. The table
 gives, per lever, the ensemble mean of each quantity, the mean paired difference to the reference
 with its standard error, the chaos floor beside it, and the wall time relative to the reference.
 
-    python benchmarks/gyratory_levers.py [--seeds 5] [--gyrations 3] [--stones 300]
+    python benchmarks/gyratory_levers.py [--set mass-scaling|time-step] [--seeds 5]
+                                         [--gyrations 3] [--stones 300]
 """
 
 import argparse
@@ -30,27 +33,44 @@ import numpy as np
 
 from dem_asphalt.mix import Gradation, MixDesign
 from dem_asphalt.scenes import GyratoryCompaction
-from dem_asphalt.scenes.sample import copy_sample
+from dem_asphalt.scenes.sample import copy_sample, resolve_scaling_radius
 
-GRADED = 'graded "mean", S'       # the scene's default lever
-LEVERS = (("uniform S/16 (reference)", dict(factor=1 / 16, radius=None)),
-          ("uniform S/4", dict(factor=0.25, radius=None)),
-          ("uniform S (the scene's S)", dict(factor=1.0, radius=None)),
-          ("uniform S, perturbed", dict(factor=1.0, radius=None, perturb=True)),
-          ('graded "mean", S/4', dict(factor=0.25, radius="mean")),
-          (GRADED, dict(factor=1.0, radius="mean")),
-          ('graded "mean", S, dt/2', dict(factor=1.0, radius="mean", dt_of=GRADED, dt_factor=0.5)),
-          ('graded "mean", S, dt x2', dict(factor=1.0, radius="mean", dt_of=GRADED, dt_factor=2.0)))
+# each set: its levers (the first is the reference), and the pair whose rms difference is the
+# chaos floor (a run and its last-bit perturbed copy); dt_factor: that multiple of the scene's dt
+# at the lever's S and radius
+SETS = {
+    "mass-scaling": dict(name="gyratory_levers", chaos=(2, 3), levers=(
+        ("uniform S/16 (reference)", dict(factor=1 / 16, radius=None)),
+        ("uniform S/4", dict(factor=0.25, radius=None)),
+        ("uniform S (the scene's S)", dict(factor=1.0, radius=None)),
+        ("uniform S, perturbed", dict(factor=1.0, radius=None, perturb=True)),
+        ('graded "mean", S/4', dict(factor=0.25, radius="mean")),
+        ('graded "mean", S', dict(factor=1.0, radius="mean")))),
+    "time-step": dict(name="gyratory_time_step", chaos=(2, 3), levers=(
+        ('graded "mean", S, dt/4 (reference)', dict(factor=1.0, radius="mean", dt_factor=0.25)),
+        ('graded "mean", S, dt/2', dict(factor=1.0, radius="mean", dt_factor=0.5)),
+        ('graded "mean", S, the scene\'s dt', dict(factor=1.0, radius="mean")),
+        ('graded "mean", S, the scene\'s dt, perturbed', dict(factor=1.0, radius="mean", perturb=True)),
+        ('graded "mean", S, 2 dt', dict(factor=1.0, radius="mean", dt_factor=2.0)))),
+}
 
 
-def run_lever(mix, settled, lever, gyrations, n_stones, cutoff_seed, dt=None):
-    """One lever's test on a copy of the settled sample; dt: None (the scene's, scaled with S) or
-    the time step to run at."""
+def scene_dt(settled, s, radius):
+    """The test's dt that the scene gives the settled sample at S = s and graded radius
+    (Simulation.set_mass_scaling on a copy)."""
+    sim = settled.sim.copy()
+    sim.set_mass_scaling(s, radius=resolve_scaling_radius(radius, settled.stone_radii))
+    return sim.dt
+
+
+def run_lever(mix, settled, lever, gyrations, n_stones, cutoff_seed):
+    """One lever's test on a copy of the settled sample."""
     smp = copy_sample(settled)
     if lever.get("perturb"):
         x = smp.sim.state.x
         x[:] = np.nextafter(x, np.inf)
     s = settled.parameters["mass_scaling"] * lever["factor"]
+    dt = scene_dt(settled, s, lever["radius"]) * lever["dt_factor"] if "dt_factor" in lever else None
     g = GyratoryCompaction(mix, 150.0, diameter=0.05, n_stones=n_stones, gyrations=gyrations,
                            mass_scaling=s, mass_scaling_radius=lever["radius"], dt=dt, seed=cutoff_seed)
     r = g.run(progress=False, sample=smp)
@@ -66,10 +86,14 @@ def main(argv=None):
     p.add_argument("--seeds", type=int, default=5)
     p.add_argument("--gyrations", type=int, default=3)
     p.add_argument("--stones", type=int, default=300)
+    p.add_argument("--set", choices=sorted(SETS), default="mass-scaling",
+                   help="the levers: mass scaling (uniform, graded) or the time step at the scene's S")
     p.add_argument("--table-only", action="store_true",
-                   help="rebuild the table from benchmarks/out/gyratory_levers_runs.json")
+                   help="rebuild the table from the set's benchmarks/out/<name>_runs.json")
     a = p.parse_args(argv)
-    store = _common.OUT / "gyratory_levers_runs.json"
+    chosen = SETS[a.set]
+    LEVERS = chosen["levers"]
+    store = _common.OUT / f"{chosen['name']}_runs.json"
     if a.table_only:
         saved = json.loads(store.read_text())
         runs, scene_s = saved["runs"], saved["scene_mass_scaling"]
@@ -81,26 +105,21 @@ def main(argv=None):
                                          gyrations=a.gyrations, seed=seed,
                                          mass_scaling_radius=None).prepare(progress=False)
             scene_s = settled.parameters["mass_scaling"]
-            done = {}
             for name, lever in LEVERS:
-                dt = done[lever["dt_of"]]["dt"] * lever["dt_factor"] if "dt_of" in lever else None
-                out = run_lever(mix, settled, lever, a.gyrations, a.stones, seed, dt=dt)
-                done[name] = out
+                out = run_lever(mix, settled, lever, a.gyrations, a.stones, seed)
                 runs[name].append({"seed": seed, **out})
                 print(f"seed {seed} {name}: {out}", flush=True)
         _common.OUT.mkdir(exist_ok=True)
         store.write_text(json.dumps({"runs": runs, "scene_mass_scaling": scene_s, "stones": a.stones,
                                      "gyrations": a.gyrations}, indent=1))
     ref = runs[LEVERS[0][0]]
-    base, pert = runs[LEVERS[2][0]], runs[LEVERS[3][0]]
+    base, pert = (runs[LEVERS[k][0]] for k in chosen["chaos"])
     pairs = list(zip(pert, base, strict=True))
     floor_c = float(np.sqrt(np.mean([(q["change"] - b["change"]) ** 2 for q, b in pairs])))
     floor_e = float(np.sqrt(np.mean([(q["voids_end"] - b["voids_end"]) ** 2 for q, b in pairs])))
     floor_f = float(np.sqrt(np.mean([(q["median_f"] / b["median_f"] - 1) ** 2 for q, b in pairs])))
     rows = []
     for name, _ in LEVERS:
-        if name not in runs:        # (a store written before the lever existed)
-            continue
         rs = runs[name]
         dc = np.array([q["change"] - r["change"] for q, r in zip(rs, ref, strict=True)])
         d0 = np.array([q["voids_start"] - r["voids_start"] for q, r in zip(rs, ref, strict=True)])
@@ -125,7 +144,8 @@ def main(argv=None):
              f"seeds 2019-{2018 + a.seeds}, one settled sample per seed run with every lever; scene S = "
              f"{scene_s:g}. Differences are paired (lever minus reference on "
              f"the same sample), mean ± standard error over the seeds; the chaos floor is the rms "
-             f"difference between the uniform-S run and its last-bit perturbed copy. Environment: "
+             f"difference between the {LEVERS[chosen['chaos'][0]][0]} run and its last-bit perturbed copy. "
+             f"Environment: "
              f"{_common.environment()}.", "",
              "| lever | dt [s] | voids after the ramp, minus reference [%-pt] | voids at the end [%] | "
              "minus reference [%-pt] | chaos floor [%-pt] | change over the gyrations [%-pt] | "
@@ -144,7 +164,7 @@ def main(argv=None):
                      f"{100 * r['median_f_diff']:+.1f} ± {100 * r['median_f_diff_se']:.1f} % | "
                      f"{100 * r['median_f_floor']:.1f} % | {r['fractured_mean']:.1f} | "
                      f"{r['wall_vs_reference']:.2f} |")
-    _common.write("gyratory_levers", rows, "\n".join(lines))
+    _common.write(chosen["name"], rows, "\n".join(lines))
 
 
 if __name__ == "__main__":

@@ -210,6 +210,27 @@ def test_a_step_twice_the_critical_is_refused_or_stopped_with_a_diagnostic():
     assert np.all(np.isfinite(sim.state.x))
 
 
+def test_stiffness_ratio_is_the_stiffest_contact_of_the_last_step():
+    # two spheres stacked on the floor at rest: the pair (R* = R/2, m* = m/2) and the floor
+    # contact of the lower one (R* = R, m* = m; a wall is a body of the same material) at the
+    # overlaps the positions give, ratio = dt^2 2 Y* sqrt(R* d) / m* (Hertz's dF/dd); rel 1e-9:
+    # the kernel's and this arithmetic differ in rounding only
+    law = HertzMindlin(restitution=0.5, friction=0.5)
+    st = ParticleState(np.array([[0, 0, R], [0, 0, 3 * R]]) * 0.9999, np.array([R, R]), density=2700)
+    sim = Simulation(st, law, dt=1e-6, walls=[PlaneWall()], skin=1e-4)
+    sim.advance(50_000)
+    m = sim.state.mass[0]
+    d = 2 * R - np.linalg.norm(sim.state.x[0] - sim.state.x[1])
+    d_w = R - sim.state.x[0, 2]
+    pair = sim.dt**2 * 2 * law.y_star * math.sqrt(R / 2 * d) / (m / 2)
+    wall = sim.dt**2 * 2 * law.y_star * math.sqrt(R * d_w) / m
+    assert d > 0 and d_w > 0
+    assert sim.stiffness_ratio() == pytest.approx(max(pair, wall), rel=1e-9)
+    far = Simulation(ParticleState(np.array([[0, 0, 0.1]]), np.array([R]), density=2700), law, dt=1e-6,
+                     gravity=(0, 0, 0))
+    assert far.stiffness_ratio() == 0.0          # no contact
+
+
 def test_a_contact_that_starts_in_the_step_of_a_rebuild_gets_its_force():
     # Two spheres approach at 0.4 skin per step each, starting just outside the list's reach
     # (gap 1.05 skin). Step 1: gap 0.25 skin, nobody beyond half the skin. Step 2: each has

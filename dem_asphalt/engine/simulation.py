@@ -438,6 +438,15 @@ class Simulation:
         n = d / np.maximum(np.linalg.norm(d, axis=1), 1e-300)[:, None]
         return np.sum(self.contacts["out"][:, :3] * n, axis=1)
 
+    def stiffness_ratio(self) -> float:
+        """max dt^2 k / m* over the contacts of the last step, pairs and walls (k the contact's
+        normal stiffness as the kernel's stability check takes it, m* the pair's reduced mass,
+        or the particle's at a wall): the explicit step is stable below 4, so 2 / sqrt(ratio) is
+        the factor by which dt could grow before the stiffest of these contacts went unstable
+        (0 with no contact)."""
+        ratio_p = self.contacts["ratio"]
+        return float(max(ratio_p.max(initial=0.0), self._part_ratio.max(initial=0.0)))
+
     def energy(self) -> dict:
         """Energies [J], the same keys for every law: kinetic (inertial masses), rotational,
         gravity (true masses, relative to z = 0 along -gravity), elastic (what the law's springs

@@ -279,6 +279,7 @@ class GyratoryCompaction:
             run = st["run"]            # where the test stood, and its records so far
             for key in ("wall_forces", "stone_wall_forces"):    # (older checkpoints: none)
                 run.setdefault(key, {})
+            run.setdefault("stiffness_ratio_max", 0.0)
             # a resumed run may end earlier than it was started to (its results so far), but
             # not before the end of the gyration its checkpoint is in
             begun = gyrations_begun(run)
@@ -293,7 +294,7 @@ class GyratoryCompaction:
                    "gyration": [], "air_voids": [], "height": [], "fractured": [], "forces": {},
                    "stone_forces": {}, "wall_forces": {}, "stone_wall_forces": {},
                    "ke_ratio": [], "timings": {**smp.parameters.get("timings", {}), "gyrations_s": []},
-                   "stage_elapsed": 0.0}
+                   "stage_elapsed": 0.0, "stiffness_ratio_max": 0.0}
         series, timings = run["series"], run["timings"]
         frames = FrameRecorder(
             sim, ticks=ticks, walls=lambda: [{"kind": "plane", "point": sim.wall_position(k).tolist(),
@@ -313,6 +314,7 @@ class GyratoryCompaction:
             series["height"].append(float(sim.wall_position(k)[2]))
             series["pressure"].append(float(sim.wall_force(k)[2]) / area)
             series["applied_pressure"].append(applied)
+            run["stiffness_ratio_max"] = max(run["stiffness_ratio_max"], sim.stiffness_ratio())
             frames.tick(phase["label"])
 
         def voids():
@@ -370,7 +372,12 @@ class GyratoryCompaction:
                   "kinetic_to_elastic_max": float(np.max(run["ke_ratio"])),
                   "pressure_mean_deviation": float(np.mean(p_dev)) if p_dev.size else 0.0,
                   "pressure_rms_deviation": float(np.sqrt(np.mean(p_dev**2))) if p_dev.size else 0.0,
-                  "particles_outside_mould": _outside(sim, self.diameter, height[-1])}
+                  "particles_outside_mould": _outside(sim, self.diameter, height[-1]),
+                  # the stiffest contact met at the records (every 1/100 gyration), as dt^2 k / m*
+                  # (stable below 4), and the factor dt could grow by before it went unstable
+                  "stiffness_ratio_max": run["stiffness_ratio_max"],
+                  "dt_headroom": (2.0 / math.sqrt(run["stiffness_ratio_max"])
+                                  if run["stiffness_ratio_max"] > 0.0 else math.inf)}
         params = {"scene": "gyratory", "size": self.size, "diameter_m": self.diameter,
                   "diameter_placeholder": True, "gyrations": self.gyrations, "pressure_pa": self.pressure,
                   "ramp_time_s": self.ramp_time, "tilt_deg": math.degrees(self.tilt),
