@@ -1498,6 +1498,37 @@ for name, rs in runs.items():
           f"{end:5.2f} %, wall time {wall:.2f} x the reference")
 """),
     md("""
+## 5. The time step on an ensemble
+
+The scenes take 0.2 of the normal estimate of the critical step (§10.1; the safety factor is a
+PLACEHOLDER). A stable step is not an accurate one, and stability itself is checked in every
+step: the kernel stops a run whose stiffest contact exceeds dt² k/m* = 4 and names it, and the
+gyratory scene reports the stiffest contact it met (`checks["stiffness_ratio_max"]`, and the
+factor `dt_headroom` by which dt could grow before that contact went unstable). What the step
+does to the *answer* is measured as S was above: `benchmarks/gyratory_levers.py --set time-step`
+runs the same five settled samples at the scene's S with graded scaling, at dt/4 (the reference),
+dt/2, the scene's dt, its last-bit perturbed copy (the chaos floor) and 2 dt
+(`data/levers/gyratory_time_step_runs.json`).
+"""),
+    code("""
+stored_dt = json.loads((Path("..") / "data" / "levers" / "gyratory_time_step_runs.json").read_text())
+runs_dt = stored_dt["runs"]
+names_dt = list(runs_dt)
+viz.lever_ensemble_figure(runs_dt, names_dt[0], (names_dt[2], names_dt[3]))
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+ref = runs_dt[names_dt[0]]
+for name, rs in runs_dt.items():
+    d_change = 100 * np.array([q["change"] - r["change"] for q, r in zip(rs, ref, strict=True)])
+    d_f = 100 * np.array([q["median_f"] / r["median_f"] - 1 for q, r in zip(rs, ref, strict=True)])
+    wall = sum(q["wall"] for q in rs) / sum(q["wall"] for q in ref)
+    se = (lambda d: d.std(ddof=1) / np.sqrt(d.size))
+    print(f"{name:44s} dt {np.mean([q['dt'] for q in rs]) * 1e6:5.1f} µs: change of voids "
+          f"{d_change.mean():+.2f} ± {se(d_change):.2f} %-pt, median F/R0² {d_f.mean():+5.1f} ± "
+          f"{se(d_f):.1f} % vs the reference, wall time {wall:.2f} x")
+"""),
+    md("""
 ## What the numbers say
 
 Read the printed tables together (all from fixed seeds, so they repeat exactly):
@@ -1529,6 +1560,12 @@ Read the printed tables together (all from fixed seeds, so they repeat exactly):
   is still high (31 %), and S/4 with graded scaling costs what uniform S cost and is closer in
   every quantity. The median F/R0² had not stopped moving at S/16: a force study needs a smaller
   S than the air voids do.
+- **The time step on the ensemble (section 5).** At the scene's S, dt/2, the scene's dt and
+  2 dt all sit within the chaos floor of the dt/4 reference in every quantity (air voids after the
+  ramp, at the end, their change, the median F/R0²), with no trend in dt; the floor of the median
+  F/R0² (13.5 %) is larger than any difference. Each halving doubles the wall time and buys
+  nothing five 300-stone samples can see; twice the step runs in 0.59 of the time and is stable.
+  The default stays put until the paper's size says the same (`benchmarks/README.md`).
 
 The same study at the paper's size is a matter of `size="paper"` and patience (hours per run on
 two cores): the questions are the same, the floors lower.
