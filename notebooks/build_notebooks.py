@@ -1561,8 +1561,9 @@ Read the printed tables together (all from fixed seeds, so they repeat exactly):
   every quantity. The median F/R0² had not stopped moving at S/16: a force study needs a smaller
   S than the air voids do.
 - **The time step on the ensemble (section 5).** At the scene's S, dt/2, the scene's dt and
-  2 dt all sit within the chaos floor of the dt/4 reference in every quantity (air voids after the
-  ramp, at the end, their change, the median F/R0²), with no trend in dt; the floor of the median
+  2 dt all sit within the chaos floor of the dt/4 reference, or one standard error beyond it, in
+  every quantity (air voids after the ramp, at the end, their change, the median F/R0²), with no
+  trend in dt; the floor of the median
   F/R0² (13.5 %) is larger than any difference. Each halving doubles the wall time and buys
   nothing five 300-stone samples can see; twice the step runs in 0.59 of the time and is stable.
   The default stays put until the paper's size says the same (`benchmarks/README.md`).

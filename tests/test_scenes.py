@@ -318,9 +318,9 @@ def test_gyratory_runs_a_given_sample_at_an_explicit_dt_and_refuses_one_above_th
     assert r.parameters["steps_per_gyration"] == round(1.0 / (0.5 * 0.5 * dt0))   # 0.5 rev/s
     assert np.isfinite(r.air_voids).all() and r.air_voids[-1] < r.air_voids[0]
     # the stiffest contact met, stable (below 4), and the headroom it leaves for dt
-    ratio = r.parameters["checks"]["stiffness_ratio_max"]
+    ratio = r.checks["stiffness_ratio_max"]
     assert 0.0 < ratio < 4.0
-    assert r.parameters["checks"]["dt_headroom"] == pytest.approx(2.0 / math.sqrt(ratio), rel=1e-12)
+    assert r.checks["dt_headroom"] == pytest.approx(2.0 / math.sqrt(ratio), rel=1e-12)
     too_big = GyratoryCompaction(sma(), 150.0, n_stones=100, gyrations=1, seed=7, dt=1.5 * limit)
     with pytest.raises(ValueError, match=r"dt = .* outside the valid range"):
         too_big.run(progress=False, sample=dataclasses.replace(smp, sim=smp.sim.copy()))
