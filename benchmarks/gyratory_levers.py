@@ -9,7 +9,7 @@ test run on each copy with each lever:
 - uniform S, perturbed: the same with every position moved by one unit in the last place --
   the chaos floor, the spread of runs that differ only by rounding;
 - graded "mean" at S/4 and S (D21): stones below the mean stone radius scaled up to that
-  radius's inertial number, so the small stones no longer set the time step (dt about 2x);
+  radius's inertial number, so the small stones no longer set the time step (dt about 2x).
 
 With --set time-step, the time step alone at the scene's S with graded scaling: dt/4 (the
 reference), dt/2, the scene's dt (0.2 of the normal estimate of the critical step, §10.1) and its
