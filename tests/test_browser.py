@@ -98,7 +98,17 @@ def _changed(pg, css, before, what=None):
     if what:
         TIMES[what] = round(time.perf_counter() - t0, 3)
         (OUT / "response_times.json").write_text(json.dumps(TIMES, indent=1))
-    pg.wait_for_timeout(1500)        # the new PNG lands after the text
+
+
+def _picture_changed(pg, css, before, timeout=60.0) -> bool:
+    """Whether the picture of ``css`` differs from the hash ``before`` within ``timeout`` seconds
+    (the new PNG lands after the text; on a loaded machine that can take seconds)."""
+    t0 = time.perf_counter()
+    while time.perf_counter() - t0 < timeout:
+        if _picture(pg, css) != before:
+            return True
+        pg.wait_for_timeout(250)
+    return False
 
 
 def test_the_contact_explorer_follows_its_rate_slider_and_law_dropdown(page):
@@ -110,7 +120,7 @@ def test_the_contact_explorer_follows_its_rate_slider_and_law_dropdown(page):
     page.keyboard.press("ArrowRight")           # one step of 0.25 decades: 1 -> 10^0.25 mm/s
     _changed(page, readout, before, "contact: rate slider, three laws")
     text = page.locator(readout).inner_text()
-    assert _picture(page, ".contact-output") != pic0
+    assert _picture_changed(page, ".contact-output", pic0)
     page.locator(".contact-output").screenshot(path=str(OUT / "contact_explorer.png"))
     lines = text.splitlines()
     assert len(lines) == 3
@@ -141,7 +151,7 @@ def test_the_mix_explorer_follows_its_gradation_dropdown(page):
     before, pic0 = page.locator(readout).inner_text(), _picture(page, ".mix-output")
     page.locator(".mix-gradation select").select_option("AC11")
     _changed(page, readout, before, "mix: gradation dropdown")
-    assert _picture(page, ".mix-output") != pic0
+    assert _picture_changed(page, ".mix-output", pic0)
     page.locator(".mix-output").screenshot(path=str(OUT / "mix_explorer.png"))
     stones, t_mm, phi_b, voids = _values(page.locator(readout).inner_text())[:4]
     # the same specimen from the library's parts, by hand: 1.2 kg of mix at 6 % binder, the
