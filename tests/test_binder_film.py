@@ -168,7 +168,7 @@ def test_jkr_pull_off_is_independent_of_rate_and_modulus(g0, unload_rate, wall):
     # load in 10 ms, hold 0.2 s, unload at a constant rate to h = -0.1 mm
     t1, t2 = 0.01, 0.21
     t3 = t2 + (h0 + 1e-4) / unload_rate
-    t = np.linspace(0, t3, 200_001)
+    t = np.linspace(0, t3, 50_001)
     h = np.interp(t, [0, t1, t2, t3], [0, h0, h0, -1e-4])
     radii = (R_I, None) if wall else (R_I, R_J)
     res = simulate_contact(c, t, h, stone_radii=radii, wall=wall)

@@ -118,13 +118,16 @@ def test_a_result_saves_its_folder(gyr150, tmp_path):
     assert plate["point"][2] == pytest.approx(gyr150.height[-1], rel=1e-12)
 
 
+@pytest.mark.slow
 def test_colder_binder_compacts_more_slowly(gyr150):
     # §9.3 / paper: lower temperature (stiffer binder) -> slower void reduction (the
     # 130 °C PLACEHOLDER binder has a 4x larger G0 and longer relaxation times). One quick sample
     # is a handful of stone chains, and the drop over 3 gyrations moves by a third or more from
     # one sample to the next, so the test averages four samples (seeds) per temperature: with the
     # scene's graded mass scaling (D21) two seeds were not enough (seed 7 at 130 °C drops 5.8
-    # %-points, more than either 150 °C sample: ratio 0.87); the four give 0.72
+    # %-points, more than either 150 °C sample: ratio 0.87); the four give 0.72. Seven gyratory
+    # runs (6.6 min on the slowest CI machine): a slow study; the temperature's effect on the
+    # binder itself is tested in test_materials (the 130 and 150 °C sets and the shift between)
     seeds = (7, 11, 12)
     drop150 = np.mean([gyr150.air_voids[0] - gyr150.air_voids[-1]] + [_void_drop(150.0, k) for k in seeds])
     drop130 = np.mean([_void_drop(130.0, k) for k in (2019, *seeds)])
@@ -160,7 +163,8 @@ def test_binder_free_frictionless_control_packs_near_random_close_packing():
 
 @pytest.fixture(scope="module")
 def cft():
-    return {0.06: CompactionFlowTest(sma(0.06), 150.0, travel=3e-3).run(progress=False)}
+    # 1 mm of travel: the balance holds at every step; the quick size's 5 mm are 20 s of test
+    return {0.06: CompactionFlowTest(sma(0.06), 150.0, travel=1e-3).run(progress=False)}
 
 
 def test_cft_strip_force_balances_the_walls_and_the_weight(cft):
