@@ -64,7 +64,9 @@ def gyratory_reference():
     return GyratoryCompaction(MIX, **SMALL, num_threads=1).run(progress=False)
 
 
-@pytest.mark.parametrize("where, nth, threads", [("settle", 100, 1), ("ramp", 50, 1), ("test", 120, 2)])
+# threads None: the default chooser, 1 or 2 threads call by call (a fixed two threads collapse,
+# 10x and more, while another process holds a core, as the test suite's other worker does)
+@pytest.mark.parametrize("where, nth, threads", [("settle", 100, 1), ("ramp", 50, 1), ("test", 120, None)])
 def test_a_gyratory_stopped_and_resumed_ends_bit_for_bit_where_the_uninterrupted_run_ends(
         gyratory_reference, tmp_path, where, nth, threads):
     path = tmp_path / "checkpoint.npz"
@@ -159,7 +161,7 @@ def test_resume_without_a_checkpoint_file_is_refused(tmp_path):
         SceneCheckpoint(tmp_path / "c.npz", every=-1)
 
 
-CLI = ["gyratory", "--stones", "40", "--gyrations", "1", "--diameter", "30", "--threads", "1"]
+CLI = ["gyratory", "--stones", "40", "--gyrations", "1", "--diameter", "30"]   # default threads
 
 
 def test_the_command_line_run_killed_halfway_resumes_to_the_uninterrupted_results(tmp_path):
@@ -182,7 +184,7 @@ def test_the_command_line_run_killed_halfway_resumes_to_the_uninterrupted_result
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     assert not (run / "gyratory.csv").exists()
-    assert main(["gyratory", "--resume", str(run), "--threads", "2"]) == 0
+    assert main(["gyratory", "--resume", str(run), "--threads", "1"]) == 0   # another thread count
     a, b = load_results(run), load_results(ref)
     for col in b["gyratory"]:
         assert np.array_equal(a["gyratory"][col], b["gyratory"][col]), col
