@@ -13,6 +13,7 @@ from dem_asphalt.engine import (
     ParticleState,
     PlaneWall,
     Simulation,
+    SlowThreadsWarning,
     brute_force_pairs,
     open_box,
     verlet_pairs,
@@ -515,6 +516,54 @@ def test_thread_chooser_is_not_misled_by_short_calls_that_paid_a_rebuild():
         done[k] += n
     assert ch.current == 2
     assert done[1] / (done[1] + done[2]) < 0.02
+
+
+def _explicit_two_threads(cost, first_call=0.0, total=40_000, warned=None):
+    # an explicit two threads on the simulated clock: calls of up to 100 steps at cost[k] s a
+    # step; the first call also pays first_call s (a run's start-up)
+    from dem_asphalt.engine.threads import ThreadChooser
+
+    clock = _Clock()
+    ch = ThreadChooser(2, fixed=True, trial_seconds=0.02, watch_every=10.0, clock=clock)
+    done = {1: 0, 2: 0}
+    while total > 0:
+        k, n = ch.plan(min(total, 100))
+        seconds = n * cost[k] + (first_call if not any(done.values()) else 0.0)
+        clock.t += seconds
+        ch.record(k, n, seconds)
+        done[k] += n
+        total -= n
+    return ch, done
+
+
+def test_an_explicit_thread_count_is_kept_and_warns_once_when_it_runs_slower_than_one():
+    # a core held busy: two threads take ten times one thread's 1 ms a step (the collapse that
+    # benchmarks/threads_under_load.py measures). The explicit count keeps every call but the
+    # one-thread checks (0.02 s every 10 s of the run: 20 steps in each 1000-odd) and warns once,
+    # at the second check, with the ratio it measured (10, from the simulated costs)
+    with pytest.warns(SlowThreadsWarning, match=r"num_threads = 2 runs 10\.0x slower") as rec:
+        ch, done = _explicit_two_threads({1: 1e-3, 2: 1e-2})
+    assert len(rec) == 1
+    assert ch.current == 2 and ch.slow_ratio == pytest.approx(10.0)
+    assert done[1] / (done[1] + done[2]) < 0.03
+
+
+def test_an_explicit_thread_count_on_a_quiet_machine_does_not_warn():
+    # quiet: two threads 0.69 of one thread's time (measured). The first call's start-up (here
+    # 0.5 s, 5x the call) makes two threads look slower at the first check, not at the second
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SlowThreadsWarning)
+        ch, done = _explicit_two_threads({1: 1e-3, 2: 0.69e-3}, first_call=0.5)
+    assert ch.slow_ratio is None and ch.slow_checks == 0
+    assert done[1] > 0                     # the checks ran
+    # and with no checks at all (watch_every=None) every call runs on the count
+    from dem_asphalt.engine.threads import ThreadChooser
+
+    ch = ThreadChooser(2, fixed=True, watch_every=None, clock=_Clock())
+    ch.record(2, 100, 0.1)
+    assert ch.plan(100) == (2, 100)
 
 
 def test_adaptive_threads_give_the_same_bits_as_one_fixed_thread():

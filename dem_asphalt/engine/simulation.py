@@ -179,7 +179,8 @@ class Simulation:
 
     def set_threads(self, num_threads) -> None:
         """num_threads None: up to the package setting, chosen per call from measured speed
-        (threads.py); an integer: exactly that many."""
+        (threads.py); an integer: that many (with a short one-thread check every 10 s that
+        warns, SlowThreadsWarning, when the count runs slower than one thread)."""
         from .._core import get_num_threads
 
         if num_threads is not None and (int(num_threads) != num_threads or num_threads < 1):

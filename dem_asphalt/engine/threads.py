@@ -19,24 +19,43 @@ one of the step's barriers waits for it, so two threads can run ten times slower
 
 The cost is the trials: when the other count is ten times slower, a trial of 0.02 s every 2 s
 costs about 10 % (the budget of 1.25x the one-thread time that the default must meet).
+
+An explicit count (``num_threads=2``) is kept: every call runs on it, except a short check on one
+thread (about ``trial_seconds``) once the count has run and then every ``watch_every`` seconds. The
+results do not change (they never depend on the count); the check only tells the user. When the
+explicit count's seconds per step exceed ``warn_ratio`` times one thread's at two checks in a row,
+a ``SlowThreadsWarning`` says by how much and that the default would follow the machine. (Two in a
+row: the first call of a run pays its start-up, and one check of 0.02 s can fall on a rebuild.)
 """
 
 from __future__ import annotations
 
 import math
 import time
+import warnings
 
-__all__ = ["ThreadChooser"]
+__all__ = ["ThreadChooser", "SlowThreadsWarning"]
+
+
+class SlowThreadsWarning(RuntimeWarning):
+    """An explicit thread count runs slower per step than one thread, measured in this run."""
 
 
 class ThreadChooser:
-    """Thread count per kernel call. fixed: always that count (an explicit num_threads); else
-    adaptive between 1 and max_threads. probe_every, trial_seconds, memory [s]: as above."""
+    """Thread count per kernel call. fixed: that count (an explicit num_threads; with more than
+    one thread, checked against one thread every ``watch_every`` seconds, None: never); else
+    adaptive between 1 and max_threads. probe_every, trial_seconds, memory [s], warn_ratio: as
+    above."""
 
     def __init__(self, max_threads: int, fixed: bool, *, probe_every: float = 2.0,
-                 trial_seconds: float = 0.02, memory: float = 1.0, clock=time.perf_counter):
+                 trial_seconds: float = 0.02, memory: float = 1.0, watch_every: float | None = 10.0,
+                 warn_ratio: float = 1.5, clock=time.perf_counter):
         self.max_threads = int(max_threads)
         self.fixed = bool(fixed) or self.max_threads == 1
+        self.watch_every = watch_every if self.fixed and self.max_threads > 1 else None
+        self.warn_ratio = warn_ratio
+        self.slow_checks = 0         # checks in a row at which the explicit count was the slower
+        self.slow_ratio = None       # its seconds per step over one thread's, once warned
         self.probe_every, self.trial_seconds, self._clock = probe_every, trial_seconds, clock
         self.memory = memory
         self.current = self.max_threads
@@ -51,6 +70,11 @@ class ThreadChooser:
     def plan(self, steps: int) -> tuple[int, int]:
         """(threads, steps) for the next call of at most ``steps`` steps."""
         if self.fixed:
+            if self.watch_every is not None and self.max_threads in self._rate:
+                now = self._clock()
+                if self._last_probe is None or now - self._last_probe > self.watch_every:
+                    self._last_probe = now
+                    return 1, self._trial_steps(steps, 1)
             return self.max_threads, steps
         now = self._clock()
         for k in (self.max_threads, 1):          # first, a trial of each
@@ -72,7 +96,7 @@ class ThreadChooser:
 
     def record(self, threads: int, steps: int, seconds: float) -> None:
         """A call of ``steps`` steps with ``threads`` took ``seconds``."""
-        if self.fixed or steps <= 0:
+        if steps <= 0 or (self.fixed and self.watch_every is None):
             return
         now = self._clock()
         sec, n, then = self._sums.get(threads, (0.0, 0.0, now))
@@ -82,5 +106,23 @@ class ThreadChooser:
         self._rate[threads] = sec / n
         if threads != self.current:
             self.history.append((threads, steps, seconds))
-        if len(self._rate) == 2:
+        if self.fixed:
+            if threads == 1:
+                self._judge_explicit()
+        elif len(self._rate) == 2:
             self.current = min(self._rate, key=self._rate.get)
+
+    def _judge_explicit(self) -> None:
+        """After a one-thread check of an explicit count: warn (once) at the second check in a
+        row at which the count was more than warn_ratio times slower per step."""
+        ratio = self._rate[self.max_threads] / self._rate[1]
+        self.slow_checks = self.slow_checks + 1 if ratio > self.warn_ratio else 0
+        if self.slow_checks >= 2 and self.slow_ratio is None:
+            self.slow_ratio = ratio
+            warnings.warn(
+                f"num_threads = {self.max_threads} runs {ratio:.1f}x slower per step than one "
+                "thread in this run (measured every "
+                f"{self.watch_every:g} s): another process probably holds a core, and every "
+                "barrier of a step waits for the thread that shares it. The count is kept as "
+                "given; num_threads=None (the default; --threads omitted) chooses the faster "
+                "count as the machine changes.", SlowThreadsWarning, stacklevel=3)
