@@ -68,6 +68,8 @@ def add_arguments(p, scene: str) -> None:
     else:
         p.add_argument("--travel", type=float, default=None,
                        help="strip travel [mm] (quick 5, paper 40: PLACEHOLDER)")
+        p.add_argument("--settle-scaling", type=float, default=1.0, metavar="FACTOR",
+                       help="settle at FACTOR x S, then test at S (see benchmarks/cft_settle_scaling.py)")
 
 
 def check(args) -> None:
@@ -180,7 +182,7 @@ def run(args, out: Path, extra: dict, command=()):
     else:
         res = CompactionFlowTest(mix, args.temperature,
                                  travel=None if args.travel is None else args.travel * 1e-3,
-                                 **common).run(**ck)
+                                 settle_mass_scaling=args.settle_scaling, **common).run(**ck)
         rows = [("strip travel [mm]", 1e3 * res.displacement[-1]),
                 ("final strip pressure [kPa]", res.pressure[-1] / 1e3),
                 ("max uplift [mm]", 1e3 * res.uplift.max()), ("min uplift [mm]", 1e3 * res.uplift.min())]

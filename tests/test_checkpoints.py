@@ -154,6 +154,31 @@ def test_a_compaction_flow_test_stopped_in_its_approach_or_travel_resumes_bit_fo
     assert res.parameters["approach_time_s"] == ref.parameters["approach_time_s"]
 
 
+def test_a_cft_settled_at_a_larger_mass_scaling_resumes_bit_for_bit_and_tests_at_its_own_s(
+        cft_reference, tmp_path):
+    # settle_mass_scaling=16: the settling at 16 S (dt x 4 for uniform scaling), then the
+    # scene's S and dt for the test. Stopped in its settling and resumed, it ends in the state
+    # of the uninterrupted run (the settling's S and dt come back from the checkpoint, not
+    # applied twice); the test runs at the default's S and dt; its slow creep under its own
+    # weight takes fewer steps (quasi-static: about the same simulated time at a 4x step)
+    kw = {**CFT, "settle_mass_scaling": 16.0}
+    ref = CompactionFlowTest(MIX, **kw).run(progress=False)
+    path = tmp_path / "checkpoint.npz"
+    with pytest.raises(Stopped, match="settle"):
+        CompactionFlowTest(MIX, **kw).run(progress=False, checkpoint=StopAfter(path, "settle", 20))
+    res = CompactionFlowTest(MIX, **kw).run(progress=False, resume=True,
+                                            checkpoint=SceneCheckpoint(path, every=float("inf")))
+    same_end(res, ref)
+    assert np.array_equal(res.pressure, ref.pressure)
+    base = cft_reference.parameters
+    assert ref.sample.sim.dt == base["dt"] == ref.parameters["dt"]
+    assert ref.sample.sim.state.mass_scaling == base["mass_scaling"]
+    assert ref.parameters["settle_mass_scaling_factor"] == 16.0
+    assert ref.parameters["settle"]["steps"] < base["settle"]["steps"]
+    with pytest.raises(ValueError, match="settle_mass_scaling"):
+        CompactionFlowTest(MIX, settle_mass_scaling=0.0)
+
+
 def test_resume_without_a_checkpoint_file_is_refused(tmp_path):
     with pytest.raises(ValueError, match="does not exist"):
         GyratoryCompaction(MIX, **SMALL).run(progress=False, checkpoint=tmp_path / "none.npz", resume=True)

@@ -93,7 +93,8 @@ class CompactionFlowTest:
     mass_scaling None: from the inertial number at the strip's strain rate v / H and a pressure
     of 10 kPa (the early test, §10.2). mass_scaling_radius: graded mass scaling (D21), as
     GyratoryCompaction. law, fracture: as GyratoryCompaction (e.g.
-    law=BurgersContact(...) runs the comparison model on the same stones)."""
+    law=BurgersContact(...) runs the comparison model on the same stones). settle_mass_scaling:
+    the settling at this multiple of S (``build_sample``; 1: at S, the default)."""
 
     def __init__(self, mix: MixDesign, temperature_c: float = 150.0, *, size: str = "quick",
                  length: float | None = None, width: float | None = None,
@@ -102,7 +103,7 @@ class CompactionFlowTest:
                  mass_scaling: float | None = None, mass_scaling_radius=None,
                  dt: float | None = None, seed: int = 2019,
                  law=None, fracture: bool | None = None, inertial_target: float = 1e-3,
-                 num_threads: int | None = None):
+                 settle_mass_scaling: float = 1.0, num_threads: int | None = None):
         if not isinstance(mix, MixDesign):
             raise ValueError(f"mix must be a MixDesign, got {mix!r}")
         d = SIZES[check_size(size)]
@@ -124,6 +125,7 @@ class CompactionFlowTest:
         self.seed, self.law, self.fracture = check_seed(seed), check_law(law), fracture
         check_temperature(self.temperature_c, self.law)
         self.inertial_target = v.positive("inertial_target", inertial_target)
+        self.settle_mass_scaling = v.positive("settle_mass_scaling", settle_mass_scaling)
         self.num_threads = num_threads
 
     @property
@@ -147,7 +149,8 @@ class CompactionFlowTest:
                            mass_scaling_radius=self.mass_scaling_radius,
                            seed=self.seed, extra_walls=[strip], law=self.law,
                            fracture=self.fracture, dt=self.dt, num_threads=self.num_threads,
-                           settle_speed=0.1 * self.speed, progress=progress)
+                           settle_speed=0.1 * self.speed,
+                           settle_mass_scaling=self.settle_mass_scaling, progress=progress)
         settled_sample(smp, progress=progress, checkpoint=ck, saved=saved, t_start=t_start)
         sim, k = smp.sim, smp.extra_walls[0]
         st = sim.state

@@ -158,7 +158,8 @@ def build_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, contain
                  fracture: bool | None = None, extra_walls=(),
                  dt: float | None = None, dt_safety: float = 0.2, settle_threshold: float = 1e-6,
                  settle_damping: float = 0.2, settle_speed: float | None = None,
-                 num_threads: int | None = None, progress: bool = True) -> Sample:
+                 settle_mass_scaling: float = 1.0, num_threads: int | None = None,
+                 progress: bool = True) -> Sample:
     """Stones of ``mix`` -> gas at 30 % in ``container``, not yet settled (``settle`` None).
 
     law: None (the paper's binder-film law, ``binder_film_law``), a contact law object, or a
@@ -175,14 +176,19 @@ def build_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, contain
     suggests 0.1-0.2; the tangential limit, about 0.58 of the normal one for Mindlin, is then
     at least 3x away), never above its overall estimate. settle_speed: also require the mean
     particle speed below this [m/s] before the sample counts as settled (the settling options
-    are kept in the record for ``settle_sample``). The parameter record is written once, from
-    the objects.
+    are kept in the record for ``settle_sample``). settle_mass_scaling: the settling runs at
+    this multiple of S, its dt grown by the law's critical-step estimate (sqrt of the factor for
+    uniform scaling); then S and dt are the scene's again. A binder sample's settling ends in a
+    slow creep under its own weight, which is quasi-static: its simulated time hardly depends on
+    S, its steps fall as 1/sqrt(S) (benchmarks/cft_settle_scaling.py measures what this buys
+    and what it changes). The parameter record is written once, from the objects.
     """
     if not isinstance(mix, MixDesign):
         raise ValueError(f"mix must be a MixDesign, got {mix!r}")
     if int(n_stones) != n_stones or n_stones < 2:
         raise ValueError(f"n_stones = {n_stones!r} is outside the valid range: integers >= 2")
     v.in_range("dt_safety", dt_safety, 0.0, 1.0, lo_open=True)
+    v.positive("settle_mass_scaling", settle_mass_scaling)
     t_prepare = time.perf_counter()
     rng = np.random.default_rng(seed)
     radii, film, vols = mix.sample(n=int(n_stones), rng=rng)
@@ -252,6 +258,7 @@ def build_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, contain
               "binder_placeholder": True, "gas_packing_fraction": 0.3, "container": list(container),
               "gas_height_m": gas_height, "settle_threshold": settle_threshold,
               "settle_damping": settle_damping, "settle_max_mean_speed": settle_speed,
+              "settle_mass_scaling_factor": float(settle_mass_scaling),
               "dt": dt, "dt_stiffness_limit": limit["stiffness"], "dt_rayleigh": limit.get("rayleigh"),
               "timings": {"prepare_s": time.perf_counter() - t_prepare}}
     return Sample(sim, radii, film, law, params, None, list(range(len(walls), len(all_walls))),
@@ -262,10 +269,13 @@ def settle_sample(smp: Sample, *, progress: bool = True, start: tuple | None = N
                   on_check=None) -> Sample:
     """Settle a built sample (``build_sample``) under gravity with the settling options of its
     record (threshold, damping, speed); fills ``smp.settle``, ``smp.settled_x`` and the record's
-    ``settle`` and ``timings``. start / on_check: see ``packing.settle`` (a resumed settling).
-    Returns the sample."""
+    ``settle`` and ``timings``. start / on_check: see ``packing.settle`` (a resumed settling:
+    its simulation is already at the settling's S). Returns the sample."""
     par = smp.parameters
+    factor = par.get("settle_mass_scaling_factor", 1.0)
     t_settle = time.perf_counter()
+    if factor != 1.0 and start is None:
+        smp.sim.set_mass_scaling(par["mass_scaling"] * factor)
     res = settle(smp.sim, threshold=par["settle_threshold"], damping=par["settle_damping"],
                  max_mean_speed=par["settle_max_mean_speed"], max_steps=20_000_000, progress=progress,
                  start=start, on_check=on_check)
@@ -274,6 +284,8 @@ def settle_sample(smp: Sample, *, progress: bool = True, start: tuple | None = N
         raise RuntimeError(f"the sample did not settle in {res.steps} steps (E_kin = "
                            f"{res.kinetic_energy:.3g} J > {res.threshold:.3g} J, or {res.floating} "
                            "particles touching nothing)")
+    if factor != 1.0:
+        smp.sim.set_mass_scaling(par["mass_scaling"], dt=par["dt"])
     par["settle"] = {"steps": res.steps, "time_s": res.time, "settled": res.settled,
                      "floating": res.floating}
     par["timings"]["settle_s"] = par["timings"].get("settle_s", 0.0) + t_settle
