@@ -89,6 +89,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="worker processes of the local cluster (default: the number of cores)")
     pr.add_argument("--stones", type=int, default=None, help="stones of every run (default: by size)")
     pr.add_argument("--seed", type=int, default=2019, help="seed of every run")
+    pr.add_argument("--seeds", default=None,
+                    help="an ensemble: comma-separated seeds, every run once per seed, each claim "
+                         "judged on the seeds' mean (replaces --seed)")
     pr.add_argument("--burgers", nargs="+", default=["calibrate"], metavar="VALUE",
                     help="the Burgers constants: 'calibrate' (fitted to the binder-film model's quick "
                          "gyratory air-void curve, a task of the study), 'placeholder' (the set of "
@@ -289,9 +292,17 @@ def _reproduce(args) -> int:
         burgers = dict(zip(BURGERS, values, strict=True))
     calibration = (None if args.calibration_evaluations is None
                    else {"max_evaluations": args.calibration_evaluations})
+    seeds = None
+    if args.seeds is not None:
+        try:
+            seeds = [int(x) for x in args.seeds.split(",") if x.strip()]
+        except ValueError:
+            raise ValueError(f"--seeds = {args.seeds!r} is not valid: comma-separated integers >= 0, "
+                             "e.g. 2019,1,2,3") from None
     t0 = time.perf_counter()
     res = run_study(args.size, only, args.out, scheduler=args.scheduler, workers=args.workers,
-                    stones=args.stones, seed=args.seed, burgers=burgers, calibration=calibration)
+                    stones=args.stones, seed=args.seed, seeds=seeds, burgers=burgers,
+                    calibration=calibration)
     print((res.out / "report.md").read_text())
     print(f"{len(res.results) - res.skipped} runs done, {res.skipped} found done, {len(res.failed)} failed; "
           f"wrote {res.out}/ in {time.perf_counter() - t0:.1f} s")

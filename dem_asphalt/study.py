@@ -19,6 +19,12 @@ that fails is reported with its parameters in ``DIR/failed.json``; the rest of t
 ``DIR/report.md`` puts each of the paper's claims beside our number and says, from the numbers,
 whether it is reproduced at this size.
 
+One sample's verdict can be the sample's rather than the model's (a 300-stone sample's answer moves
+with any perturbation, notebook 09). ``seeds=[...]`` (``--seeds``) makes the study an ensemble:
+every figure's runs once per seed (each seed's runs are the runs of that seed's own study, with the
+same keys), and the report judges each claim on the seeds' mean margin with its Student-t interval
+(``ensemble_claims``) beside every seed's verdict.
+
 The Burgers constants (the paper's source is not available, PHYSICS D16) are calibrated by default,
 as users of empirical laws calibrate them to a macro response: one task of the study fits the four
 constants (``calibration.calibrate_burgers``, Nelder-Mead in log10 from the PLACEHOLDER set of
@@ -45,7 +51,8 @@ import numpy as np
 from . import _validate as v
 
 __all__ = ["BURGERS", "CALIBRATION", "FIGURES", "SIZES", "Run", "calibrate", "calibration_runs", "claims",
-           "execute", "load_results", "load_study", "plan", "run_study", "write_report"]
+           "ensemble_claims", "execute", "load_results", "load_study", "plan", "run_study", "seeds_of",
+           "write_report"]
 
 FIGURES = ("fig4", "fig5", "fig6", "fig7")
 
@@ -102,10 +109,27 @@ def _burgers_constants(burgers) -> dict:
     return {k: v.positive(f"burgers[{k!r}]", burgers[k]) for k in BURGERS}
 
 
+def _seeds(seed, seeds) -> list[int]:
+    """The study's seeds: ``seeds`` (distinct integers >= 0) if given, else [seed]."""
+    values = [seed] if seeds is None else list(seeds)
+    if not values or len(set(values)) != len(values) or any(
+            isinstance(x, bool) or not isinstance(x, (int, np.integer)) or x < 0 for x in values):
+        name = "seed" if seeds is None else "seeds"
+        raise ValueError(f"{name} = {seed if seeds is None else seeds!r} is outside the valid range: "
+                         "distinct integers >= 0, at least one")
+    return [int(x) for x in values]
+
+
 def plan(size: str = "quick", only=None, *, stones: int | None = None, seed: int = 2019,
-         burgers: dict | None = None) -> dict:
+         burgers: dict | None = None, seeds=None) -> dict:
     """{figure: [Run, ...]} of the chosen figures. stones overrides every scene's stone count;
-    burgers: the Burgers runs' four constants (default the PLACEHOLDER set BURGERS)."""
+    burgers: the Burgers runs' four constants (default the PLACEHOLDER set BURGERS); seeds: an
+    ensemble, every figure's runs once per seed (in this order; default [seed])."""
+    seeds = _seeds(seed, seeds)
+    if len(seeds) > 1:
+        per = [plan(size, only, stones=stones, seed=s, burgers=burgers) for s in seeds]
+        return {f: [r for p in per for r in p[f]] for f in per[0]}
+    seed = seeds[0]
     size = v.choice("size", size, tuple(SIZES))
     constants = tuple(sorted(_burgers_constants(BURGERS if burgers is None else burgers).items()))
     only = list(FIGURES) if not only else list(only)
@@ -276,7 +300,7 @@ def _connect(scheduler, workers):
 
 
 def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: str | None = None,
-              workers: int | None = None, stones: int | None = None, seed: int = 2019,
+              workers: int | None = None, stones: int | None = None, seed: int = 2019, seeds=None,
               burgers="calibrate", calibration: dict | None = None, progress: bool = True) -> StudyResult:
     """Plan the study, run what is not done yet on Dask, write DIR/report.md and its figures.
 
@@ -284,7 +308,11 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
     processes, default the number of cores, one thread each).
     burgers: "calibrate" (fit the constants first, a task of the study; see the module's text),
     "placeholder" (the set BURGERS of notebook 08) or a dict of the four constants.
-    calibration: the fit's budget, default CALIBRATION (max_evaluations, tolerance)."""
+    calibration: the fit's budget, default CALIBRATION (max_evaluations, tolerance).
+    seeds: an ensemble (several seeds, every figure's runs once per seed; default [seed]). The
+    report then judges each claim on the seeds' mean (``ensemble_claims``) beside every seed's
+    own verdict. The Burgers constants are calibrated once, on the first seed's sample, and the
+    other seeds' Burgers runs use them (a calibration tested on samples it was not fitted to)."""
     from tqdm.auto import tqdm
 
     if workers is not None and (isinstance(workers, bool) or int(workers) != workers or workers < 1):
@@ -304,18 +332,19 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
         constants = dict(BURGERS)
     else:
         mode, constants = "given", _burgers_constants(burgers)
-    figures = plan(size, only, stones=stones, seed=seed, burgers=constants)
+    seeds = _seeds(seed, seeds)
+    figures = plan(size, only, stones=stones, seeds=seeds, burgers=constants)
     out = Path(out)
     runs_dir = out / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
     calib_dir = out / "calibration"
-    targets, template = calibration_runs(seed, stones)
+    targets, template = calibration_runs(seeds[0], stones)
     use_fit = mode == "calibrate" and any(r.law == "burgers" for rs in figures.values() for r in rs)
     ckey = _calibration_key(targets, template, dict(BURGERS), budget)
     waiting = use_fit                                      # Burgers runs wait for the fit
     if use_fit and (calib_dir / f"{ckey}.json").exists():
         fit = json.loads((calib_dir / f"{ckey}.json").read_text())
-        figures = plan(size, only, stones=stones, seed=seed, burgers=fit["constants"])
+        figures = plan(size, only, stones=stones, seeds=seeds, burgers=fit["constants"])
         waiting = False
 
     def wanted(figs):
@@ -370,7 +399,7 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
                     text = json.dumps(res)
                     (calib_dir / f"{ckey}.json").write_text(text)
                     fit, waiting = json.loads(text), False          # as a later start reads it
-                    figures = plan(size, only, stones=stones, seed=seed, burgers=fit["constants"])
+                    figures = plan(size, only, stones=stones, seeds=seeds, burgers=fit["constants"])
                     before = set(todo)
                     classify(wanted(figures))
                     new = [todo[k] for k in todo if k not in before]
@@ -401,10 +430,12 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
         (out / "failed.json").write_text(json.dumps(failed, indent=2))
     burgers_runs = [r for rs in figures.values() for r in rs if r.law == "burgers"]
     (out / "study.json").write_text(json.dumps(
-        {"size": size, "only": sorted(figures), "stones": stones, "seed": seed, "burgers": mode,
+        {"size": size, "only": sorted(figures), "stones": stones, "seed": seeds[0], "burgers": mode,
+         **({"seeds": seeds} if len(seeds) > 1 else {}),
          "constants": dict(burgers_runs[0].constants) if burgers_runs and not waiting else None,
          "calibration": ckey if fit is not None else None}, indent=1))
-    write_report(out, figures, results, size, burgers=fit if fit is not None else mode)
+    write_report(out, figures, results, size, burgers=fit if fit is not None else mode,
+                 failed=tuple(f["key"] for f in failed))
     return StudyResult(out, results, failed, skipped, fit)
 
 
@@ -414,7 +445,7 @@ def load_study(out) -> tuple[dict, dict, dict | None]:
     out = Path(out)
     spec = json.loads((out / "study.json").read_text())
     figures = plan(spec["size"], spec["only"], stones=spec["stones"], seed=spec["seed"],
-                   burgers=spec["constants"])
+                   seeds=spec.get("seeds"), burgers=spec["constants"])
     fit = None
     if spec["calibration"]:
         fit = json.loads((out / "calibration" / f"{spec['calibration']}.json").read_text())
@@ -432,13 +463,30 @@ def _get(results, run):
     return results.get(run.key)
 
 
+def seeds_of(figures: dict) -> list[int]:
+    """The seeds of a plan's runs, in the order they first appear."""
+    return list(dict.fromkeys(r.seed for rs in figures.values() for r in rs))
+
+
+def _of_seed(figures: dict, seed: int) -> dict:
+    return {f: [r for r in rs if r.seed == seed] for f, rs in figures.items()}
+
+
 def claims(figures: dict, results: dict) -> list[dict]:
     """The paper's claims beside our numbers, each with a verdict computed from the numbers:
-    reproduced, not reproduced, or not resolved at this size (a run missing: not run)."""
+    reproduced, not reproduced, or not resolved at this size (a run missing: not run).
+
+    Each row also has its ``margin``: a number whose sign is the verdict (> 0 reproduced, <= 0 not;
+    None: not resolved), defined in its ``measure``; ``ensemble_claims`` averages it over seeds.
+    A plan of several seeds gives each seed's rows in turn, each with its ``seed``."""
+    seeds = seeds_of(figures)
+    if len(seeds) > 1:
+        return [dict(row, seed=s) for s in seeds for row in claims(_of_seed(figures, s), results)]
     rows = []
 
-    def add(claim, paper, ours, verdict):
-        rows.append({"claim": claim, "paper": paper, "ours": ours, "verdict": verdict})
+    def add(claim, paper, ours, verdict, margin=None, measure=""):
+        rows.append({"claim": claim, "paper": paper, "ours": ours, "verdict": verdict,
+                     "margin": None if margin is None else float(margin), "measure": measure})
 
     if "fig4" in figures:
         c4, c6 = (_get(results, r) for r in figures["fig4"])
@@ -446,14 +494,17 @@ def claims(figures: dict, results: dict) -> list[dict]:
             p4, p6 = np.mean(c4["pressure"]), np.mean(c6["pressure"])
             add("CFT: more binder, more compliant (mean strip pressure, 6 % below 4 %)",
                 "yes", f"{p4 / 1e3:.3g} / {p6 / 1e3:.3g} kPa (4 % / 6 %)",
-                "reproduced" if p6 < p4 else "not reproduced")
+                "reproduced" if p6 < p4 else "not reproduced",
+                (p4 - p6) / (0.5 * (p4 + p6)), "(p4 - p6) / mean(p4, p6)")
             u4, u6 = max(c4["uplift"]), max(c6["uplift"])
             ours = f"{1e3 * u4:.2f} / {1e3 * u6:.2f} mm"
             if u4 <= 0 and u6 <= 0:
-                verdict = "not resolved at this size (no uplift yet)"
+                verdict, margin = "not resolved at this size (no uplift yet)", None
             else:
                 verdict = "reproduced" if u4 > u6 > 0 else "not reproduced"
-            add("CFT: maximum uplift, 4 % above 6 %", "9 / 6 mm (experiment 7.5 / 6)", ours, verdict)
+                margin = 1e3 * min(u4 - u6, u6)
+            add("CFT: maximum uplift, 4 % above 6 %", "9 / 6 mm (experiment 7.5 / 6)", ours, verdict,
+                margin, "min(u4 - u6, u6) [mm]")
     if "fig5" in figures:
         runs = figures["fig5"]
         fr = {(r.gradation, r.binder_content, r.temperature_c): _get(results, r) for r in runs}
@@ -462,12 +513,15 @@ def claims(figures: dict, results: dict) -> list[dict]:
             cold = sum(x["fractured"][-1] for k, x in fr.items() if k[2] == 130.0)
             warm = sum(x["fractured"][-1] for k, x in fr.items() if k[2] == 150.0)
             most = max(x["fractured"][-1] for x in fr.values())
+            limit = max(4, math.ceil(4 * n_stones / 5000))
             add(f"fractured stones per run (of {n_stones})", "0-4 of 5000",
                 f"at most {most}; {cold} at 130 °C, {warm} at 150 °C (all 4 mixes)",
-                "reproduced" if most <= max(4, math.ceil(4 * n_stones / 5000)) else "not reproduced")
+                "reproduced" if most <= limit else "not reproduced",
+                limit + 0.5 - most, f"{limit} + 1/2 - most fractured in a run")
             add("more fractures at the lower temperature", "yes", f"{cold} vs {warm}",
                 "reproduced" if cold > warm else
-                ("not resolved at this size (no fracture)" if cold == warm == 0 else "not reproduced"))
+                ("not resolved at this size (no fracture)" if cold == warm == 0 else "not reproduced"),
+                None if cold == warm == 0 else cold - warm, "fractured at 130 °C - at 150 °C")
     if "fig6" in figures:
         g4, g6, gb = (_get(results, r) for r in figures["fig6"])
         if g6 and gb:
@@ -479,22 +533,25 @@ def claims(figures: dict, results: dict) -> list[dict]:
             if fn.size and fb.size:
                 add("F_max/R0s^2 at the last gyration, binder-film model vs Burgers" + where, "35 vs 6 MPa",
                     f"{fn.max() / 1e6:.3g} vs {fb.max() / 1e6:.3g} MPa",
-                    "reproduced" if fn.max() > fb.max() else "not reproduced")
+                    "reproduced" if fn.max() > fb.max() else "not reproduced",
+                    math.log(fn.max() / fb.max()), "ln(F_max film / F_max Burgers)")
                 ratio = float(np.median(fb) / np.median(fn))
                 add("median F/R0s^2, Burgers over binder-film model" + where, "about 0.5", f"{ratio:.2g}",
-                    "reproduced" if 0.25 <= ratio <= 1.0 else "not reproduced")
+                    "reproduced" if 0.25 <= ratio <= 1.0 else "not reproduced", *_band(ratio))
             sn, sb = (_last_forces(g, "stone_", walls) for g in (g6, gb))
             if sn.size and sb.size:
                 ratio = float(np.median(sb) / np.median(sn))
                 add("median F/R0s^2, Burgers over binder-film model, stone-bearing contacts only (D15)"
                     + where, "about 0.5", f"{ratio:.2g}",
-                    "reproduced" if 0.25 <= ratio <= 1.0 else "not reproduced")
+                    "reproduced" if 0.25 <= ratio <= 1.0 else "not reproduced", *_band(ratio))
             dn = g6["air_voids"][-1] - g6["air_voids"][0]
             db = gb["air_voids"][-1] - gb["air_voids"][0]
             n_g = len(g6["air_voids"]) - 1
             add(f"air-void change alike for binder-film model and Burgers (first 50 gyrations; here {n_g})",
                 "alike", f"{100 * dn:.2f} vs {100 * db:.2f} %-points",
-                "reproduced" if abs(db - dn) <= 0.5 * max(abs(dn), abs(db)) else "not reproduced")
+                "reproduced" if abs(db - dn) <= 0.5 * max(abs(dn), abs(db)) else "not reproduced",
+                100 * (0.5 * max(abs(dn), abs(db)) - abs(db - dn)),
+                "max(|dn|, |db|) / 2 - |db - dn| [%-points]")
     if "fig7" in figures:
         cn, cb = (_get(results, r) for r in figures["fig7"])
         if cn and cb:
@@ -507,7 +564,58 @@ def claims(figures: dict, results: dict) -> list[dict]:
             add(f"creep: binder-film model levels off after ~2 s, Burgers keeps growing (growth after 2 s "
                 f"relative to the strain at 2 s, to {tn:.3g} s)", "plateau vs linear growth",
                 f"{100 * gn:.1f} % vs {100 * gb_:.1f} %",
-                "reproduced" if gn < 0.05 and gb_ > 2 * gn else "not reproduced")
+                "reproduced" if gn < 0.05 and gb_ > 2 * gn else "not reproduced",
+                100 * min(0.05 - gn, gb_ - 2 * gn),
+                "min(5 % - growth film, growth Burgers - 2 growth film) [%]")
+    return rows
+
+
+def _band(ratio: float) -> tuple[float, str]:
+    """The margin of a ratio that the paper puts at about 0.5, read as the band 0.25..1."""
+    return min(math.log(ratio / 0.25), math.log(1.0 / ratio)), "min(ln(ratio / 0.25), ln(1 / ratio))"
+
+
+def ensemble_claims(figures: dict, results: dict, confidence: float = 0.95) -> list[dict]:
+    """Each claim over the seeds of the plan: the seeds' verdicts, and one verdict from the mean of
+    their margins (``claims``) with its Student-t interval at ``confidence``:
+
+        half = t_{(1 + confidence) / 2, n - 1} s / sqrt(n)   (s the margins' sample deviation)
+
+    reproduced if mean - half > 0, not reproduced if mean + half < 0, otherwise not resolved by
+    these n seeds. Seeds whose run did not resolve the claim (margin None) are left out of n."""
+    from scipy import stats
+
+    confidence = v.in_range("confidence", confidence, 0.0, 1.0, lo_open=True, hi_open=True)
+    per_seed = claims(figures, results)
+    seeds = seeds_of(figures)
+    if len(seeds) == 1:
+        per_seed = [dict(row, seed=seeds[0]) for row in per_seed]
+    out = {}
+    for row in per_seed:
+        out.setdefault(row["claim"], []).append(row)
+    rows = []
+    for claim, rs in out.items():
+        m = np.array([r["margin"] for r in rs if r["margin"] is not None], dtype=float)
+        n = m.size
+        row = {"claim": claim, "paper": rs[0]["paper"], "measure": rs[0]["measure"],
+               "seeds": [r["seed"] for r in rs], "verdicts": [r["verdict"] for r in rs],
+               "ours": [r["ours"] for r in rs], "margins": [r["margin"] for r in rs],
+               "reproduced": sum(r["verdict"] == "reproduced" for r in rs), "n": n,
+               "mean": float(m.mean()) if n else None, "half": None}
+        if n >= 2:
+            half = float(stats.t.ppf(0.5 * (1.0 + confidence), n - 1) * m.std(ddof=1) / math.sqrt(n))
+            row["half"] = half
+            if row["mean"] - half > 0:
+                row["verdict"] = "reproduced"
+            elif row["mean"] + half < 0:
+                row["verdict"] = "not reproduced"
+            else:
+                row["verdict"] = f"not resolved by {n} seeds (the interval spans 0)"
+        elif n == 1:
+            row["verdict"] = "not resolved by 1 seed (an interval needs two)"
+        else:
+            row["verdict"] = "not resolved at this size (no seed resolved it)"
+        rows.append(row)
     return rows
 
 
@@ -552,10 +660,38 @@ def _burgers_text(burgers, figures) -> list[str]:
             "were not run."]
 
 
-def write_report(out, figures: dict, results: dict, size: str, burgers="placeholder") -> Path:
+def _ensemble_text(figures: dict, results: dict, seeds: list) -> list[str]:
+    """The report's tables for several seeds: each claim over the ensemble, then seed by seed."""
+    def num(x):
+        return "-" if x is None else f"{x:+.3g}"
+
+    lines = [f"## Each claim over {len(seeds)} seeds ({', '.join(map(str, seeds))})", "",
+             "The verdict is that of the seeds' mean margin with its 95 % Student-t interval "
+             "(`ensemble_claims`): reproduced when the whole interval is above 0, not reproduced when "
+             "it is below, otherwise not resolved by these seeds. A margin's sign is one seed's verdict.",
+             "", "| claim | paper | seeds reproducing | margin: mean ± 95 % | margin | verdict |",
+             "|---|---|---|---|---|---|"]
+    rows = ensemble_claims(figures, results)
+    for row in rows:
+        spread = "-" if row["mean"] is None else (
+            num(row["mean"]) + ("" if row["half"] is None else f" ± {row['half']:.2g}"))
+        lines.append(f"| {row['claim']} | {row['paper']} | {row['reproduced']} of {len(row['seeds'])} "
+                     f"| {spread} (n = {row['n']}) | {row['measure']} | {row['verdict']} |")
+    lines += ["", "### Seed by seed", "", "| claim | seed | ours | margin | verdict |",
+              "|---|---|---|---|---|"]
+    for row in rows:
+        for sd, ours, m, verdict in zip(row["seeds"], row["ours"], row["margins"], row["verdicts"],
+                                        strict=True):
+            lines.append(f"| {row['claim']} | {sd} | {ours} | {num(m)} | {verdict} |")
+    return lines + [""]
+
+
+def write_report(out, figures: dict, results: dict, size: str, burgers="placeholder",
+                 failed: tuple = ()) -> Path:
     """DIR/report.md (the claims table, every run with its key and wall time) and the figures.
     burgers: the calibration's summary (a dict), or "placeholder", "given", "calibrate" (the fit
-    did not finish): how the Burgers constants were chosen, for the report's text."""
+    did not finish): how the Burgers constants were chosen, for the report's text. failed: the
+    keys of runs that failed (their tracebacks in DIR/failed.json)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -565,10 +701,14 @@ def write_report(out, figures: dict, results: dict, size: str, burgers="placehol
     lines = [f"# The paper's study, size `{size}`", "",
              "Made by `python -m dem_asphalt reproduce` (dem_asphalt.study). Each verdict is computed "
              "from the numbers. Binder sets: PLACEHOLDER (the paper's Table 1 is not available).", "",
-             *_burgers_text(burgers, figures), "",
-             "| claim | paper | ours | verdict |", "|---|---|---|---|"]
-    for row in claims(figures, results):
-        lines.append(f"| {row['claim']} | {row['paper']} | {row['ours']} | {row['verdict']} |")
+             *_burgers_text(burgers, figures), ""]
+    seeds = seeds_of(figures)
+    if len(seeds) == 1:
+        lines += ["| claim | paper | ours | verdict |", "|---|---|---|---|"]
+        for row in claims(figures, results):
+            lines.append(f"| {row['claim']} | {row['paper']} | {row['ours']} | {row['verdict']} |")
+    else:
+        lines += _ensemble_text(figures, results, seeds)
     rows = [(fig, r) for fig, runs in figures.items() for r in runs]
     if isinstance(burgers, dict):          # the calibration's target runs (at quick size: fig6's own)
         rows += [("calibration", _run_of(results[k])) for k in burgers["targets"] if k in results]
@@ -579,7 +719,8 @@ def write_report(out, figures: dict, results: dict, size: str, burgers="placehol
               "| figure | run | key | seed | wall time [s] |", "|---|---|---|---|---|"]
     for fig, r in rows:
         res = results.get(r.key)
-        wall = f"{res['wall_time_s']:.0f}" if res else "not run"
+        wall = f"{res['wall_time_s']:.0f}" if res else (
+            "failed (failed.json)" if r.key in failed else "not run")
         lines.append(f"| {fig} | {r.label} | {r.key} | {r.seed} | {wall} |")
     if isinstance(burgers, dict):
         lines.append(f"| calibration | {burgers['evaluations']} quick Burgers runs | {burgers['key']} | "
@@ -589,17 +730,25 @@ def write_report(out, figures: dict, results: dict, size: str, burgers="placehol
     def have(runs):
         return [r for r in runs if r.key in results]
 
+    def curve(r):                           # several seeds: each curve says its seed
+        return r.label if len(seeds) == 1 else f"{r.label}, seed {r.seed}"
+
     if "fig4" in figures and have(figures["fig4"]):
-        viz.cft_figure({r.label: (results[r.key]["displacement"], results[r.key]["pressure"],
+        viz.cft_figure({curve(r): (results[r.key]["displacement"], results[r.key]["pressure"],
                                   results[r.key]["uplift"]) for r in have(figures["fig4"])}
                        ).savefig(out / "fig4_cft.png", dpi=120)
     for fig, name in (("fig5", "fig5_air_void_change.png"), ("fig6", "fig6a_air_voids.png")):
         if fig in figures and have(figures[fig]):
             rs = [r for r in have(figures[fig]) if fig == "fig6" or r.temperature_c == 150.0]
-            viz.air_voids_figure({r.label: (results[r.key]["gyration"], results[r.key]["air_voids"])
-                                  for r in rs}, change=fig == "fig5").savefig(out / name, dpi=120)
+            curves = {}            # several seeds: each configuration's seeds together (mean, band)
+            for r in rs:
+                res = results[r.key]
+                curves.setdefault(r.label, []).append((res["gyration"], res["air_voids"]))
+            viz.air_voids_figure({label: c[0] if len(c) == 1 else (c[0][0], [va for _, va in c])
+                                  for label, c in curves.items()},
+                                 change=fig == "fig5").savefig(out / name, dpi=120)
     if "fig6" in figures and have(figures["fig6"]):
-        viz.force_distribution_figure({r.label: _last_forces(results[r.key], "",
+        viz.force_distribution_figure({curve(r): _last_forces(results[r.key], "",
                                                              "wall_forces_last" in results[r.key])
                                        for r in have(figures["fig6"])}
                                       ).savefig(out / "fig6b_force_distribution.png", dpi=120)
@@ -611,6 +760,6 @@ def write_report(out, figures: dict, results: dict, size: str, burgers="placehol
                              title="the Burgers calibration (quick gyratory)"
                              ).savefig(out / "fig6c_burgers_calibration.png", dpi=120)
     if "fig7" in figures and have(figures["fig7"]):
-        viz.creep_figure({r.label: (results[r.key]["time"], results[r.key]["strain"])
+        viz.creep_figure({curve(r): (results[r.key]["time"], results[r.key]["strain"])
                           for r in have(figures["fig7"])}).savefig(out / "fig7_creep.png", dpi=120)
     return out / "report.md"

@@ -312,12 +312,18 @@ def compression_figure(result, radius: float, neighbour_radius: float, film_thic
 
 def air_voids_figure(curves: dict, *, change: bool = True, title: str = "gyratory compaction") -> Figure:
     """Air voids per gyration: label -> (gyrations, air voids); change=True plots Va - Va(0)
-    in percentage points, as the paper does."""
+    in percentage points, as the paper does. Air voids of several samples (one row each, e.g.
+    seeds) are drawn as their mean with the band from the lowest to the highest."""
     fig, (ax,) = _fig()
     for label, (g, va) in curves.items():
         va = np.asarray(va, dtype=float)
-        y = 100 * (va - va[0]) if change else 100 * va
-        ax.plot(g, y, "o-", ms=3, label=label)
+        y = 100 * (va - va[..., :1]) if change else 100 * va
+        if y.ndim == 2:
+            line, = ax.plot(g, y.mean(axis=0), "o-", ms=3,
+                            label=f"{label} (mean of {y.shape[0]}, band min-max)")
+            ax.fill_between(g, y.min(axis=0), y.max(axis=0), color=line.get_color(), alpha=0.15, lw=0)
+        else:
+            ax.plot(g, y, "o-", ms=3, label=label)
     ax.set_xlabel("gyration")
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_ylabel("change of air voids [%-points]" if change else "air voids [%]")

@@ -1851,6 +1851,58 @@ colder (no fracture at all in 20 gyrations). The paper's size (`--size paper`, 5
 gyrations, 40 mm of CFT travel, 200 s of creep) is a matter of hours per run on two cores: one
 paper-size gyration took 134 s when it was measured on an earlier build (`data/paper_gyratory`),
 so its gyratory runs alone would take about 3.7 h each.
+
+## One sample or several: the quick study on four seeds
+
+Every verdict above is one sample's, and a 300-stone sample's answer moves with any perturbation
+(notebook 09). An ensemble separates what the model says from what one sample happens to do:
+
+```bash
+python -m dem_asphalt reproduce --size quick --seeds 2019,1,2,3 --out data/reproduction/quick_ensemble \
+    --burgers 27413907.80172083 244238876.598898 67180913.0367419 29863462.682073426
+```
+
+runs every figure once per seed. The Burgers constants given are those calibrated above on seed
+2019, so seeds 1–3 test that calibration on samples it was not fitted to. Each claim of the
+table has a *margin*, a number whose sign is one seed's verdict (for the CFT's order, for example,
+(p4 − p6) / mean(p4, p6)). `study.ensemble_claims` takes the mean of the seeds' margins with its
+95 % Student-t interval: the claim is reproduced when the whole interval is above zero, not
+reproduced when it is below, and otherwise not resolved by these seeds — the honest answer when
+the samples disagree.
+"""),
+    code("""
+ensemble = Path("..") / "data" / "reproduction" / "quick_ensemble"
+efigures, eresults, _ = study.load_study(ensemble)
+print(f"seeds {study.seeds_of(efigures)}: {len(eresults)} runs, "
+      f"{sum(r['wall_time_s'] for r in eresults.values()) / 3600:.2f} h of run time")
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+for row in study.ensemble_claims(efigures, eresults):
+    spread = "-" if row["mean"] is None else f"{row['mean']:+.3g}" + (
+        "" if row["half"] is None else f" ± {row['half']:.2g}")
+    print(row["claim"])
+    print(f"    {row['reproduced']} of {len(row['seeds'])} seeds reproduce it; margin {row['measure']}: "
+          f"{spread} (n = {row['n']}) -> {row['verdict']}")
+"""),
+    code("""
+viz.cft_figure({f"{r.label}, seed {r.seed}": (eresults[r.key]["displacement"], eresults[r.key]["pressure"],
+                                              eresults[r.key]["uplift"]) for r in efigures["fig4"]},
+               title="quick CFT, four seeds")
+"""),
+    md("""
+**What four samples say.** Reproduced on the ensemble: fractures within the paper's 0–4 (none in
+any of the 32 gyratory runs), the binder-film maximum F/R0s² above the Burgers one in every seed
+(26–78 against 15–17 MPa), alike air-void changes (the Burgers constants fitted on seed 2019 also
+fit seeds 1–3: −5.2 to −5.5 against −3.8 to −6.6 %-points), and the creep plateau against the
+Burgers flow (three seeds: seed 2's Burgers creep run stopped in its ramp, a stone moving more than
+half the neighbour skin in one step, and is listed as failed rather than judged). Not reproduced:
+the median ratio over every touching contact (6–25, the paper about 0.5). Not resolved by four
+seeds: the CFT's binder-content order (one seed of four has it; the spread of one mix's samples,
+1–5 kPa at 4 % and 1.5–37 kPa at 6 %, is larger than the difference), the stone-bearing median
+ratio (0.78–1.4, at the edge of the band 0.25–1: the single-seed verdict of the quick study above
+is one sample's), the uplift (seen once, 0.19 mm) and more fractures when colder (no fracture).
+The quick size resolves the force claims and the creep; the CFT needs larger samples or more seeds.
 """),
 ]
 

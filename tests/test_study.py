@@ -277,3 +277,114 @@ def test_the_force_claims_count_the_stone_wall_contacts_where_the_runs_recorded_
     assert new["median F/R0s^2, Burgers over binder-film model, stone-bearing contacts only (D15)"
                + where] == "0.01"
     assert new["F_max/R0s^2 at the last gyration, binder-film model vs Burgers" + where] == "100 vs 18 MPa"
+
+
+# --- ensembles: several seeds -------------------------------------------------------------------
+def test_an_ensemble_plan_runs_every_figure_once_per_seed_with_the_single_seed_keys():
+    from dem_asphalt.study import seeds_of
+
+    ens = plan("quick", ["fig4", "fig7"], seeds=[7, 2019, 3])
+    assert seeds_of(ens) == [7, 2019, 3] and len(ens["fig4"]) == 6 and len(ens["fig7"]) == 6
+    # an ensemble's runs are the single-seed studies' runs: a committed or earlier study's runs of
+    # one seed are found done by an ensemble that includes the seed
+    one = plan("quick", ["fig4", "fig7"], seed=2019)
+    assert {r.key for r in one["fig4"] + one["fig7"]} <= {r.key for r in ens["fig4"] + ens["fig7"]}
+    assert [r.key for r in plan("quick", seeds=[2019])["fig6"]] == [r.key for r in plan("quick")["fig6"]]
+    for bad in ([], [1, 1], [-1], [True, 2], [1.5]):
+        with pytest.raises(ValueError, match="seeds"):
+            plan("quick", seeds=bad)
+    with pytest.raises(ValueError, match="seed = -3"):
+        plan("quick", seed=-3)
+
+
+def _synthetic(figures, rng):
+    """Hand-made summaries for every run of a plan, drawn at random so that each claim's verdict
+    comes out both ways across the runs (the margins' signs are tested against the verdicts)."""
+    res = {}
+    for r in (r for rs in figures.values() for r in rs):
+        if r.scene == "cft":
+            p = rng.uniform(1e3, 5e3)
+            res[r.key] = {"pressure": [0.5 * p, 1.5 * p], "uplift": list(rng.uniform(-1e-3, 1e-3, 3))}
+        elif r.scene == "gyratory":
+            mpa = rng.uniform(1e6, 3e7, 12)
+            res[r.key] = {"parameters": {"n_stones": 300}, "gyration": [0, 5],
+                          "air_voids": [0.3, 0.3 - rng.uniform(0.01, 0.05)],
+                          "fractured": [0, int(rng.integers(0, 7))], "forces_last": list(mpa),
+                          "stone_forces_last": list(mpa[:6]), "wall_forces_last": list(mpa[6:]),
+                          "stone_wall_forces_last": list(mpa[9:])}
+        else:
+            late = rng.uniform(0.0, 0.12)
+            res[r.key] = {"time": [0.0, 2.0, 4.0], "strain": [0.0, 0.01, 0.01 * (1 + late)]}
+    return res
+
+
+def test_every_claims_margin_has_the_sign_of_its_verdict():
+    from dem_asphalt.study import claims
+
+    figs = plan("quick", seeds=list(range(40)))
+    rows = claims(figs, _synthetic(figs, np.random.default_rng(5)))
+    assert {r["seed"] for r in rows} == set(range(40))
+    seen = set()
+    for r in rows:
+        if r["verdict"].startswith("not resolved"):
+            assert r["margin"] is None, r
+        else:
+            assert (r["margin"] > 0) == (r["verdict"] == "reproduced"), r
+            seen.add((r["claim"], r["verdict"]))
+    # every claim came out both ways at least once, so each sign rule was exercised
+    assert len(seen) == 2 * len({r["claim"] for r in rows})
+
+
+def _fig4_ensemble(margins):
+    """fig4 of an ensemble whose pressure claim has the given margins: with p6 = 1 kPa,
+    (p4 - p6) / mean(p4, p6) = m for p4 = (2 + m) / (2 - m) kPa."""
+    figs = plan("quick", ["fig4"], seeds=list(range(1, len(margins) + 1)))
+    res = {}
+    for r in figs["fig4"]:
+        m = margins[r.seed - 1]
+        p = 1e3 * ((2 + m) / (2 - m) if r.binder_content == 0.04 else 1.0)
+        res[r.key] = {"pressure": [p], "uplift": [0.0]}
+    return figs, res
+
+
+@pytest.mark.parametrize("margins, t, verdict", [
+    # t_{0.975, n-1} from a table of Student's t: 4.303 (2 degrees of freedom), 3.182 (3)
+    ([1.0, 0.5, 1 / 3], 4.302652729911275, "not resolved by 3 seeds (the interval spans 0)"),
+    ([1.0, 0.9, 1.1, 1.0], 3.182446305284263, "reproduced"),
+    ([-1.0, -0.9, -1.1, -1.0], 3.182446305284263, "not reproduced"),
+])
+def test_an_ensemble_verdict_is_that_of_the_mean_margins_t_interval(margins, t, verdict):
+    from dem_asphalt.study import ensemble_claims
+
+    row = next(r for r in ensemble_claims(*_fig4_ensemble(margins)) if r["claim"].startswith("CFT: more"))
+    m = np.asarray(margins)
+    assert row["n"] == m.size and row["seeds"] == list(range(1, m.size + 1))
+    assert row["mean"] == pytest.approx(m.mean(), rel=1e-12)          # float rounding of p4 only
+    half = t * np.sqrt(np.sum((m - m.mean()) ** 2) / (m.size - 1)) / np.sqrt(m.size)
+    assert row["half"] == pytest.approx(half, rel=1e-9)               # the table's t has 16 digits
+    assert row["verdict"] == verdict
+    assert row["reproduced"] == int(np.sum(m > 0))
+    # the uplift never rose: no seed resolves it, and the ensemble says so rather than judging
+    up = next(r for r in ensemble_claims(*_fig4_ensemble(margins)) if "uplift" in r["claim"])
+    assert up["n"] == 0 and up["verdict"] == "not resolved at this size (no seed resolved it)"
+    with pytest.raises(ValueError, match="confidence"):
+        ensemble_claims(*_fig4_ensemble(margins), confidence=1.0)
+
+
+def test_an_ensemble_study_calibrates_on_its_first_seed_and_reports_each_claim_over_the_seeds(tmp_path):
+    res = run_study("quick", ["fig7"], tmp_path, workers=2, stones=30, seeds=[5, 6], calibration=BUDGET,
+                    progress=False)
+    # two creep runs per seed and the calibration's two target runs on the first seed's sample
+    assert not res.failed and len(res.results) == 6
+    assert res.calibration["template"]["seed"] == 5
+    assert sorted(res.results[k]["run"]["seed"] for k in res.calibration["targets"]) == [5, 5]
+    burgers = [r for r in res.results.values() if r["run"]["law"] == "burgers"]
+    assert sorted(r["run"]["seed"] for r in burgers) == [5, 6]
+    assert all(dict(r["run"]["constants"]) == res.calibration["constants"] for r in burgers)
+    report = (tmp_path / "report.md").read_text()
+    assert "## Each claim over 2 seeds (5, 6)" in report and "### Seed by seed" in report
+    assert "| creep: binder-film model levels off" in report and report.count("| fig7 |") == 4
+    figures, results, fit = load_study(tmp_path)
+    assert [r.seed for r in figures["fig7"]] == [5, 5, 6, 6] and fit == res.calibration
+    assert all(r.key in results for r in figures["fig7"])
+    assert json.loads((tmp_path / "study.json").read_text())["seeds"] == [5, 6]
