@@ -572,3 +572,24 @@ def test_adaptive_threads_give_the_same_bits_as_one_fixed_thread():
     assert set(b.threads._rate) == {1, b.num_threads}      # both counts ran, in calls of their own
     np.testing.assert_array_equal(a.state.x, b.state.x)
     np.testing.assert_array_equal(a.contacts["xi"], b.contacts["xi"])
+
+
+def test_a_trial_of_a_collapsed_count_costs_its_trial_time_not_the_slowdown():
+    # two processes side by side, each on the default: two threads ran 115x slower than one
+    # (14 ms against 0.12 ms a step, measured), so a trial sized by one thread's speed (0.02 s
+    # of it) took 2.3 s, every 2 s. Sized by the count's own speed it takes about 0.02 s: two
+    # threads may hold at most about trial_seconds / probe_every = 1 % of the wall time (2 % here,
+    # for the first trials and the rounding to whole steps)
+    from dem_asphalt.engine.threads import ThreadChooser
+
+    clock = _Clock()
+    ch = ThreadChooser(2, fixed=False, probe_every=2.0, trial_seconds=0.02, clock=clock)
+    cost = {1: 1.2e-4, 2: 1.4e-2}
+    wall = {1: 0.0, 2: 0.0}
+    while clock.t < 60.0:                    # calls of up to 500 steps (0.06 s on one thread)
+        k, n = ch.plan(500)
+        clock.t += n * cost[k]
+        wall[k] += n * cost[k]
+        ch.record(k, n, n * cost[k])
+    assert ch.current == 1
+    assert wall[2] / (wall[1] + wall[2]) < 0.02

@@ -17,8 +17,13 @@ one of the step's barriers waits for it, so two threads can run ten times slower
   looked five times slower than the count was, and the ramp and first gyration of a paper-size
   run on a quiet machine ran 15–21 % of their steps on the slower single thread.)
 
-The cost is the trials: when the other count is ten times slower, a trial of 0.02 s every 2 s
-costs about 10 % (the budget of 1.25x the one-thread time that the default must meet).
+The cost is the trials. A trial runs as many steps as take about ``trial_seconds`` at that
+count's own last measured speed, so it lasts about 0.02 s however slow the count has become, and
+the trials cost about trial_seconds / probe_every (1 %) of a run. (A trial sized by the faster
+count's speed lasts 0.02 s times the slowdown: two processes side by side, each on the default,
+measured two threads 115x slower than one, so every trial took 2.3 s, each process spent about
+half its time in them and held both cores while it did, and a 60-stone run that takes 27 s alone
+took 109 and 141 s.)
 
 An explicit count (``num_threads=2``) is kept: every call runs on it, except a short check on one
 thread (about ``trial_seconds``) once the count has run and then every ``watch_every`` seconds. The
@@ -89,10 +94,13 @@ class ThreadChooser:
         return self.current, steps
 
     def _trial_steps(self, steps: int, k: int) -> int:
-        """About trial_seconds at the best speed measured so far (nothing yet: 8 steps)."""
-        if not self._rate:
+        """About trial_seconds at count k's own last measured speed (not measured yet: 8 steps),
+        so that a trial of a count that has collapsed costs trial_seconds of wall time, not
+        trial_seconds times its slowdown."""
+        rate = self._rate.get(k)
+        if rate is None:
             return min(steps, 8)
-        return max(1, min(steps, int(self.trial_seconds / min(self._rate.values()))))
+        return max(1, min(steps, int(self.trial_seconds / rate)))
 
     def record(self, threads: int, steps: int, seconds: float) -> None:
         """A call of ``steps`` steps with ``threads`` took ``seconds``."""
