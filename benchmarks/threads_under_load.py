@@ -1,7 +1,8 @@
 """Threads when the machine is shared: the quick creep test from the command line with 1 thread,
 2 threads and the default (chosen per call from measured speed, dem_asphalt/engine/threads.py),
-on a quiet machine and with one core held busy by another process (a spinning Python loop, as a
-browser or a notebook server would hold it).
+on a quiet machine, with one core held busy by another process (a spinning Python loop, as a
+browser or a notebook server would hold it), and beside a second run of the same command (two
+notebooks, or a test suite's two workers, each running a scene).
 
     python benchmarks/threads_under_load.py [--scene creep] [--timeout 300] [--repeat 1]
 
@@ -35,6 +36,22 @@ def run(scene, threads, timeout):
         return time.perf_counter() - t0
 
 
+def beside(scene, threads, timeout):
+    """The wall time of a run with a second copy of it (the same thread setting) started beside
+    it: two notebooks, or a test suite's two workers, each running a scene."""
+    with tempfile.TemporaryDirectory() as out:
+        cmd = [sys.executable, "-m", "dem_asphalt", scene, "--size", "quick", "--out", out + "/twin"]
+        if threads is not None:
+            cmd += ["--threads", str(threads)]
+        twin = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                env=dict(os.environ, TQDM_DISABLE="1"))
+        try:
+            return run(scene, threads, timeout)
+        finally:
+            twin.kill()
+            twin.wait()
+
+
 def spinner():
     """A process that keeps one core busy until killed."""
     return subprocess.Popen([sys.executable, "-c", "while True: pass"])
@@ -59,9 +76,17 @@ def main(argv=None):
         for name, _ in cases:
             rows.append(dict(load=load, threads=name, wall_s=times[name],
                              vs_one_thread=times[name] / times["1 thread"]))
+    # a second run of the same scene beside it (two fixed threads each: left out, see above)
+    load = "a second run beside it"
+    times = {name: min(beside(a.scene, k, a.timeout) for _ in range(a.repeat))
+             for name, k in cases if k != 2}
+    for name in times:
+        rows.append(dict(load=load, threads=name, wall_s=times[name],
+                         vs_one_thread=times[name] / times["1 thread"]))
     lines = ["# Threads under load", "",
              f"`python -m dem_asphalt {a.scene} --size quick`, a fresh process per run (prepare, settle, "
-             f"run), best of {a.repeat}; 'one core busy': a spinning Python process beside it; "
+             f"run), best of {a.repeat}; 'one core busy': a spinning Python process beside it; 'a second "
+             f"run beside it': the same command with the same thread setting started with it; "
              f"timeout {a.timeout:g} s (inf: not finished); environment: {_common.environment()}.", "",
              "| machine | threads | wall time [s] | vs 1 thread |", "|---|---|---|---|"]
     for r in rows:
