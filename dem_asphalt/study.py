@@ -476,8 +476,9 @@ def claims(figures: dict, results: dict) -> list[dict]:
     """The paper's claims beside our numbers, each with a verdict computed from the numbers:
     reproduced, not reproduced, or not resolved at this size (a run missing: not run).
 
-    Each row also has its ``margin``: a number whose sign is the verdict (> 0 reproduced, <= 0 not;
-    None: not resolved), defined in its ``measure``; ``ensemble_claims`` averages it over seeds.
+    Each row also has its ``margin``: a number whose sign is the verdict (> 0 reproduced, < 0 not
+    reproduced, 0 on the claim's boundary; None: not resolved), defined in its ``measure``;
+    ``ensemble_claims`` averages it over seeds.
     A plan of several seeds gives each seed's rows in turn, each with its ``seed``."""
     seeds = seeds_of(figures)
     if len(seeds) > 1:
