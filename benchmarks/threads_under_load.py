@@ -21,16 +21,21 @@ import time
 
 import _common
 
+ENV = dict(os.environ, TQDM_DISABLE="1")
+
+
+def command(scene, threads, out):
+    """The scene's quick run from the command line, with --threads unless threads is None."""
+    cmd = [sys.executable, "-m", "dem_asphalt", scene, "--size", "quick", "--out", out]
+    return cmd if threads is None else cmd + ["--threads", str(threads)]
+
 
 def run(scene, threads, timeout):
     with tempfile.TemporaryDirectory() as out:
-        cmd = [sys.executable, "-m", "dem_asphalt", scene, "--size", "quick", "--out", out + "/r"]
-        if threads is not None:
-            cmd += ["--threads", str(threads)]
-        env = dict(os.environ, TQDM_DISABLE="1")
         t0 = time.perf_counter()
         try:
-            subprocess.run(cmd, check=True, capture_output=True, timeout=timeout, env=env)
+            subprocess.run(command(scene, threads, out + "/r"), check=True, capture_output=True,
+                           timeout=timeout, env=ENV)
         except subprocess.TimeoutExpired:
             return float("inf")
         return time.perf_counter() - t0
@@ -38,13 +43,12 @@ def run(scene, threads, timeout):
 
 def beside(scene, threads, timeout):
     """The wall time of a run with a second copy of it (the same thread setting) started beside
-    it: two notebooks, or a test suite's two workers, each running a scene."""
+    it: two notebooks, or a test suite's two workers, each running a scene. The copy is stopped
+    when the timed run ends (the two take about as long, so the timed run has it beside it
+    throughout)."""
     with tempfile.TemporaryDirectory() as out:
-        cmd = [sys.executable, "-m", "dem_asphalt", scene, "--size", "quick", "--out", out + "/twin"]
-        if threads is not None:
-            cmd += ["--threads", str(threads)]
-        twin = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                                env=dict(os.environ, TQDM_DISABLE="1"))
+        twin = subprocess.Popen(command(scene, threads, out + "/twin"), stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL, env=ENV)
         try:
             return run(scene, threads, timeout)
         finally:
@@ -76,7 +80,8 @@ def main(argv=None):
         for name, _ in cases:
             rows.append(dict(load=load, threads=name, wall_s=times[name],
                              vs_one_thread=times[name] / times["1 thread"]))
-    # a second run of the same scene beside it (two fixed threads each: left out, see above)
+    # a second run of the same scene beside it (two fixed threads each: left out, as they
+    # collapse with one core busy already)
     load = "a second run beside it"
     times = {name: min(beside(a.scene, k, a.timeout) for _ in range(a.repeat))
              for name, k in cases if k != 2}

@@ -3,6 +3,7 @@
 import re
 
 import matplotlib
+import numpy as np
 import pytest
 
 matplotlib.use("Agg")
@@ -105,3 +106,20 @@ def test_the_weibull_and_mix_explorers_numbers_by_hand():
     assert m["air_voids"] == pytest.approx(va, rel=1e-12)
     with pytest.raises(ValueError, match="law"):
         widgets.contact_case("Maxwell")
+
+
+def test_air_voids_of_several_samples_are_drawn_as_their_mean_with_a_min_max_band():
+    from dem_asphalt import viz
+
+    g = [0, 1, 2]
+    runs = [[0.30, 0.28, 0.27], [0.32, 0.29, 0.26], [0.31, 0.30, 0.28]]     # three seeds
+    ax = viz.air_voids_figure({"SMA11 6 %": (g, runs)}).axes[0]
+    # changes in %-points: (0, -2, -3), (0, -3, -6), (0, -1, -3): mean (0, -2, -4), band -6..0
+    np.testing.assert_allclose(ax.lines[0].get_ydata(), [0.0, -2.0, -4.0], atol=1e-12)
+    assert "mean of 3" in ax.lines[0].get_label()
+    band = ax.collections[0].get_paths()[0].vertices[:, 1]
+    assert band.min() == pytest.approx(-6.0) and band.max() == pytest.approx(0.0)
+    # one sample: one line through its own changes, no band
+    ax1 = viz.air_voids_figure({"one": (g, runs[0])}).axes[0]
+    np.testing.assert_allclose(ax1.lines[0].get_ydata(), [0.0, -2.0, -3.0], atol=1e-12)
+    assert not ax1.collections
