@@ -31,7 +31,9 @@ constants (``calibration.calibrate_burgers``, Nelder-Mead in log10 from the PLAC
 notebook 08) so that the Burgers law's air-void change per gyration matches the mean of the
 binder-film model's SMA11 4 % and 6 % curves at 150 °C over the quick gyratory test (the two
 target runs are the quick study's own fig6 runs; each evaluation is a quick Burgers run of the same
-seeded sample). The fit is kept in ``DIR/calibration/<key>.json`` (resumable like the runs) and the
+seeded sample; in an ensemble, a Burgers run on every seed's sample, fitted as the seeds' mean to
+the mean of all the seeds' targets, the runs of one evaluation as Dask sub-tasks). The fit is kept
+in ``DIR/calibration/<key>.json`` (resumable like the runs) and the
 Burgers runs of fig6 and fig7 use its constants; ``burgers=`` gives the user's own constants, or
 "placeholder" the set of notebook 08.
 """
@@ -51,8 +53,8 @@ import numpy as np
 from . import _validate as v
 
 __all__ = ["BURGERS", "CALIBRATION", "FIGURES", "SIZES", "Run", "calibrate", "calibration_runs", "claims",
-           "ensemble_claims", "execute", "load_results", "load_study", "plan", "run_study", "seeds_of",
-           "write_report"]
+           "ensemble_claims", "execute", "load_results", "load_study", "plan", "platform_label",
+           "platform_record", "run_study", "seeds_of", "write_report"]
 
 FIGURES = ("fig4", "fig5", "fig6", "fig7")
 
@@ -158,6 +160,35 @@ def plan(size: str = "quick", only=None, *, stones: int | None = None, seed: int
     return out
 
 
+def platform_record() -> dict:
+    """The kind of machine a run was made on: its CPU model and the SIMD extensions numpy
+    dispatches to. A run is the same bit for bit on one kind and at any thread count; on another
+    kind numpy's vectorised functions and the BLAS kernels can differ in the last bit, and a
+    chaotic run's answer moves as with any perturbation (the same seed is then another sample of
+    the same ensemble, not the same sample)."""
+    import platform
+
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next((ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name")), cpu)
+    except OSError:
+        pass
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__ as feats
+    except ImportError:                                      # numpy's private table moved
+        feats = {}
+    simd = [k for k in ("AVX2", "FMA3", "AVX512F", "AVX512_SKX") if feats.get(k)]
+    return {"cpu": cpu, "machine": platform.machine(), "numpy_simd": simd, "numpy": np.__version__}
+
+
+def platform_label(record: dict | None) -> str:
+    """'AMD EPYC, numpy SIMD AVX2 FMA3' for a run's platform record; 'not recorded' for None."""
+    if not record:
+        return "not recorded"
+    return f"{record['cpu']}, numpy SIMD {' '.join(record['numpy_simd']) or 'baseline'}"
+
+
 def execute(run: Run, num_threads: int | None = 1) -> dict:
     """Run one scene and return its summary (plain JSON: lists, numbers, the parameters)."""
     from .contacts import BurgersContact
@@ -175,6 +206,7 @@ def execute(run: Run, num_threads: int | None = 1) -> dict:
     scene = {"cft": CompactionFlowTest, "gyratory": GyratoryCompaction, "creep": CreepTest}[run.scene]
     res = scene(mix, run.temperature_c, **kw).run(progress=False)
     out = {"run": asdict(run), "key": run.key, "wall_time_s": time.perf_counter() - t0,
+           "platform": platform_record(),
            "parameters": json.loads(json.dumps(res.parameters, default=_plain))}
     if run.scene == "cft":
         out.update(displacement=res.displacement.tolist(), pressure=res.pressure.tolist(),
@@ -217,46 +249,78 @@ def _safe_execute(run: Run, num_threads: int | None) -> dict:
         return {"run": asdict(run), "key": run.key, "error": traceback.format_exc()}
 
 
-def calibration_runs(seed: int = 2019, stones: int | None = None) -> tuple[list, Run]:
-    """The Burgers calibration's runs: the two binder-film target runs (quick gyratory, SMA11 4 %
-    and 6 %, 150 °C: the quick study's fig6 runs) and the Burgers run whose constants the fit moves
-    (the same seeded sample, bare stones)."""
-    runs = plan("quick", ["fig6"], stones=stones, seed=seed)["fig6"]
-    return [r for r in runs if r.law == "binder_film"], next(r for r in runs if r.law == "burgers")
+def calibration_runs(seed: int = 2019, stones: int | None = None, seeds=None) -> tuple[list, object]:
+    """The Burgers calibration's runs: the binder-film target runs (quick gyratory, SMA11 4 % and
+    6 %, 150 °C: the quick study's fig6 runs) and the Burgers run whose constants the fit moves
+    (the same seeded sample, bare stones). seeds (an ensemble): the target runs of every seed and
+    a list of Burgers runs, one per seed (the fit then matches the seeds' mean curves)."""
+    if seeds is None:
+        runs = plan("quick", ["fig6"], stones=stones, seed=seed)["fig6"]
+        return [r for r in runs if r.law == "binder_film"], next(r for r in runs if r.law == "burgers")
+    runs = plan("quick", ["fig6"], stones=stones, seeds=_seeds(seed, seeds))["fig6"]
+    return [r for r in runs if r.law == "binder_film"], [r for r in runs if r.law == "burgers"]
 
 
-def _calibration_key(targets, template: Run, start: dict, budget: dict) -> str:
-    text = json.dumps({"targets": [r.key for r in targets], "template": replace(template, constants=()).key,
+def _templates(template) -> list:
+    return list(template) if isinstance(template, (list, tuple)) and not isinstance(template, Run) \
+        else [template]
+
+
+def _calibration_key(targets, template, start: dict, budget: dict) -> str:
+    runs = [replace(t, constants=()).key for t in _templates(template)]
+    text = json.dumps({"targets": [r.key for r in targets], "template": runs[0] if len(runs) == 1 else runs,
                        "start": start, "budget": budget}, sort_keys=True)
     return hashlib.sha1(text.encode()).hexdigest()[:16]
 
 
-def calibrate(targets: list, template: Run, start: dict, budget: dict, num_threads: int | None = 1,
+def _map_runs(runs: list, num_threads: int | None) -> list:
+    """_safe_execute of every run: as sub-tasks of the cluster when called in a Dask task (the task
+    leaves its worker's thread pool while it waits, so the runs fill every worker), else in turn."""
+    try:
+        from dask.distributed import get_worker, worker_client
+        get_worker()
+    except (ImportError, ValueError):
+        return [_safe_execute(r, num_threads) for r in runs]
+    with worker_client() as client:
+        futures = [client.submit(_safe_execute, r, num_threads, key=f"evaluation-{r.key}", pure=False)
+                   for r in runs]
+        return client.gather(futures)
+
+
+def calibrate(targets: list, template, start: dict, budget: dict, num_threads: int | None = 1,
               key: str = "") -> dict:
     """The calibration task: fit the four Burgers constants (calibrate_burgers, from ``start``) so
-    that the Burgers run ``template``'s air-void change per gyration matches the mean of the
-    target runs' (summaries of ``execute``). Plain JSON: the constants, the rms misfit [-] and the
-    curves of the target, the start and the fit, every evaluation."""
+    that the Burgers air-void change per gyration matches the mean of the target runs'
+    (summaries of ``execute``). template: the Burgers run (a Run), or one per seed of an ensemble
+    (a list): each evaluation then runs every one of them with the same constants (as sub-tasks
+    on Dask) and their mean curve is what is fitted, y(p) = mean_s y_s(p), to the mean of all the
+    targets. An evaluation whose run fails (unstable constants) has no curve: misfit infinite.
+    Plain JSON: the constants, the rms misfit [-] and the curves of the target, the start and the
+    fit, every evaluation."""
     from .calibration import calibrate_burgers
 
     t0 = time.perf_counter()
+    runs = _templates(template)
     curves = [np.asarray(t["air_voids"]) - t["air_voids"][0] for t in targets]
     target = np.mean(curves, axis=0)
     seen = []
 
     def response(constants):
-        res = execute(replace(template, constants=tuple(sorted(constants.items()))), num_threads)
-        av = np.asarray(res["air_voids"])
-        seen.append(av - av[0])
+        done = _map_runs([replace(r, constants=tuple(sorted(constants.items()))) for r in runs], num_threads)
+        ys = [np.asarray(d["air_voids"]) - d["air_voids"][0] if "error" not in d
+              else np.full(target.shape, np.nan) for d in done]
+        seen.append(np.mean(ys, axis=0))
         return seen[-1]
 
     cal = calibrate_burgers(target, response, start, **budget)
     return {"kind": "calibration", "key": key, "targets": [t["key"] for t in targets],
-            "template": asdict(template), "start": start,
+            "template": asdict(runs[0]), "seeds": [r.seed for r in runs], "start": start,
             "budget": budget, "constants": cal.parameters, "rms": cal.rms, "start_rms": cal.history[0][1],
-            "evaluations": cal.evaluations, "gyration": list(targets[0]["gyration"]),
+            "evaluations": cal.evaluations, "runs_per_evaluation": len(runs),
+            "gyration": list(targets[0]["gyration"]),
             "target": target.tolist(), "start_curve": seen[0].tolist(), "fitted": cal.fitted.tolist(),
             "history": [{"constants": p, "rms": r} for p, r in cal.history],
+            "failed_evaluations": int(sum(not np.all(np.isfinite(c)) for c in seen)),
             "wall_time_s": time.perf_counter() - t0}
 
 
@@ -311,8 +375,10 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
     calibration: the fit's budget, default CALIBRATION (max_evaluations, tolerance).
     seeds: an ensemble (several seeds, every figure's runs once per seed; default [seed]). The
     report then judges each claim on the seeds' mean (``ensemble_claims``) beside every seed's
-    own verdict. The Burgers constants are calibrated once, on the first seed's sample, and the
-    other seeds' Burgers runs use them (a calibration tested on samples it was not fitted to)."""
+    own verdict. The Burgers constants are then calibrated once on the whole ensemble: each
+    evaluation runs the Burgers law on every seed's sample and fits the seeds' mean curve to the
+    mean of every seed's binder-film targets (``calibrate``), so that no one sample's rearrangement
+    bursts set the constants."""
     from tqdm.auto import tqdm
 
     if workers is not None and (isinstance(workers, bool) or int(workers) != workers or workers < 1):
@@ -338,7 +404,7 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
     runs_dir = out / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
     calib_dir = out / "calibration"
-    targets, template = calibration_runs(seeds[0], stones)
+    targets, template = calibration_runs(seeds[0], stones, seeds=seeds if len(seeds) > 1 else None)
     use_fit = mode == "calibrate" and any(r.law == "burgers" for rs in figures.values() for r in rs)
     ckey = _calibration_key(targets, template, dict(BURGERS), budget)
     waiting = use_fit                                      # Burgers runs wait for the fit
@@ -428,6 +494,8 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
                 cluster.close()
     if failed:
         (out / "failed.json").write_text(json.dumps(failed, indent=2))
+    elif (out / "failed.json").exists():       # an earlier start's failures, run again and done
+        (out / "failed.json").unlink()
     burgers_runs = [r for rs in figures.values() for r in rs if r.law == "burgers"]
     (out / "study.json").write_text(json.dumps(
         {"size": size, "only": sorted(figures), "stones": stones, "seed": seeds[0], "burgers": mode,
@@ -639,10 +707,16 @@ def _burgers_text(burgers, figures) -> list[str]:
 
     if isinstance(burgers, dict):
         n = len(burgers["gyration"]) - 1
-        return [f"Burgers constants: calibrated in this study (`calibrate_burgers`, {burgers['evaluations']} "
-                f"quick Burgers runs, Nelder-Mead in log10 from the PLACEHOLDER set of notebook 08) to the "
+        sd = burgers.get("seeds", [burgers["template"]["seed"]])
+        per = len(sd)
+        runs = f"{burgers['evaluations']} quick Burgers runs" if per == 1 else (
+            f"{burgers['evaluations']} evaluations of {per} quick Burgers runs each, one per seed")
+        on = f"seed {sd[0]}" if per == 1 else (
+            f"seeds {', '.join(map(str, sd))}: the mean of every seed's curves, Burgers and binder film")
+        return [f"Burgers constants: calibrated in this study (`calibrate_burgers`, {runs}, "
+                f"Nelder-Mead in log10 from the PLACEHOLDER set of notebook 08) to the "
                 f"binder-film model's mean air-void change of SMA11 4 % and 6 % at 150 °C over the quick "
-                f"gyratory test ({n} gyrations, seed {burgers['template']['seed']}): "
+                f"gyratory test ({n} gyrations, {on}): "
                 f"{fmt(burgers['constants'])}; "
                 f"rms misfit {100 * burgers['rms']:.3g} %-points (the PLACEHOLDER start: "
                 f"{100 * burgers['start_rms']:.3g}); calibration wall time {burgers['wall_time_s']:.0f} s "
@@ -715,8 +789,15 @@ def write_report(out, figures: dict, results: dict, size: str, burgers="placehol
         rows += [("calibration", _run_of(results[k])) for k in burgers["targets"] if k in results]
     keys = {r.key for _, r in rows}
     wall = sum(results[k]["wall_time_s"] for k in keys if k in results)
+    kinds = {}
+    for k in sorted(keys & set(results)):
+        label = platform_label(results[k].get("platform"))
+        kinds[label] = kinds.get(label, 0) + 1
     lines += ["", f"Runs: {len(keys)} (a run two figures share counted once); their wall times sum "
-              f"to {wall:.0f} s.", "",
+              f"to {wall:.0f} s. Made on: "
+              + "; ".join(f"{label} ({n} runs)" for label, n in kinds.items())
+              + " (`platform_record`: the same seed is the same sample bit for bit only on one "
+              "kind of CPU).", "",
               "| figure | run | key | seed | wall time [s] |", "|---|---|---|---|---|"]
     for fig, r in rows:
         res = results.get(r.key)
@@ -724,8 +805,10 @@ def write_report(out, figures: dict, results: dict, size: str, burgers="placehol
             "failed (failed.json)" if r.key in failed else "not run")
         lines.append(f"| {fig} | {r.label} | {r.key} | {r.seed} | {wall} |")
     if isinstance(burgers, dict):
-        lines.append(f"| calibration | {burgers['evaluations']} quick Burgers runs | {burgers['key']} | "
-                     f"{burgers['template']['seed']} | {burgers['wall_time_s']:.0f} |")
+        sd = burgers.get("seeds", [burgers["template"]["seed"]])
+        lines.append(f"| calibration | {burgers['evaluations'] * len(sd)} quick Burgers runs | "
+                     f"{burgers['key']} | "
+                     f"{', '.join(map(str, sd))} | {burgers['wall_time_s']:.0f} |")
     (out / "report.md").write_text("\n".join(lines) + "\n")
 
     def have(runs):
@@ -755,7 +838,9 @@ def write_report(out, figures: dict, results: dict, size: str, burgers="placehol
                                       ).savefig(out / "fig6b_force_distribution.png", dpi=120)
     if isinstance(burgers, dict):
         g = burgers["gyration"]
-        viz.air_voids_figure({"binder-film model (target: mean of SMA11 4 %, 6 %)": (g, burgers["target"]),
+        over = "" if len(burgers.get("seeds", [0])) == 1 else f", over {len(burgers['seeds'])} seeds"
+        viz.air_voids_figure({f"binder-film model (target: mean of SMA11 4 %, 6 %{over})":
+                              (g, burgers["target"]),
                               "Burgers, PLACEHOLDER start": (g, burgers["start_curve"]),
                               "Burgers, calibrated": (g, burgers["fitted"])},
                              title="the Burgers calibration (quick gyratory)"

@@ -6,11 +6,25 @@ import json
 import shutil
 import subprocess
 import time
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from dem_asphalt.study import BURGERS, Run, _safe_execute, execute, load_study, plan, run_study
+from dem_asphalt.study import (
+    BURGERS,
+    Run,
+    _calibration_key,
+    _safe_execute,
+    calibrate,
+    calibration_runs,
+    execute,
+    load_study,
+    plan,
+    platform_label,
+    platform_record,
+    run_study,
+)
 
 #: the small study's calibration budget: three evaluations (a first simplex is five), so the
 #: fit is short; what is tested is the wiring, not the quality of the fit (test_calibration)
@@ -118,9 +132,11 @@ def test_a_study_folder_is_read_back_with_the_constants_it_used(local_study):
 
 def test_given_burgers_constants_need_no_calibration(tmp_path):
     given = dict(BURGERS, maxwell_viscosity=1e9)
+    (tmp_path / "failed.json").write_text("[]")      # an earlier start's failures (none here now)
     res = run_study("quick", ["fig7"], tmp_path, workers=1, stones=30, burgers=given, progress=False)
     # no calibration and none of its target runs: just the two creep runs
     assert not res.failed and res.calibration is None and len(res.results) == 2
+    assert not (tmp_path / "failed.json").exists()
     assert not (tmp_path / "calibration").exists()
     b = next(r for r in res.results.values() if r["run"]["law"] == "burgers")
     assert dict(b["run"]["constants"]) == given
@@ -371,20 +387,64 @@ def test_an_ensemble_verdict_is_that_of_the_mean_margins_t_interval(margins, t, 
         ensemble_claims(*_fig4_ensemble(margins), confidence=1.0)
 
 
-def test_an_ensemble_study_calibrates_on_its_first_seed_and_reports_each_claim_over_the_seeds(tmp_path):
+def test_an_ensemble_study_calibrates_on_every_seed_and_reports_each_claim_over_the_seeds(tmp_path):
     res = run_study("quick", ["fig7"], tmp_path, workers=2, stones=30, seeds=[5, 6], calibration=BUDGET,
                     progress=False)
-    # two creep runs per seed and the calibration's two target runs on the first seed's sample
-    assert not res.failed and len(res.results) == 6
-    assert res.calibration["template"]["seed"] == 5
-    assert sorted(res.results[k]["run"]["seed"] for k in res.calibration["targets"]) == [5, 5]
+    # two creep runs per seed and the calibration's two target runs on each seed's sample
+    assert not res.failed and len(res.results) == 8
+    fit = res.calibration
+    assert fit["seeds"] == [5, 6] and fit["runs_per_evaluation"] == 2 and fit["failed_evaluations"] == 0
+    assert sorted(res.results[k]["run"]["seed"] for k in fit["targets"]) == [5, 5, 6, 6]
+    # the target is the mean of the four target curves, recomputed here
+    curves = [np.subtract(res.results[k]["air_voids"], res.results[k]["air_voids"][0])
+              for k in fit["targets"]]
+    np.testing.assert_allclose(fit["target"], np.mean(curves, axis=0), rtol=0, atol=1e-15)
+    # the fitted curve is the mean of the two seeds' Burgers runs with the fitted constants, run
+    # again here outside Dask, one after the other (the sub-tasks gave the same bits)
+    template = Run(**{**fit["template"], "options": tuple(map(tuple, fit["template"]["options"]))})
+    again = [execute(replace(template, seed=sd, constants=tuple(sorted(fit["constants"].items()))))
+             for sd in (5, 6)]
+    want = np.mean([np.subtract(a["air_voids"], a["air_voids"][0]) for a in again], axis=0)
+    np.testing.assert_array_equal(want, fit["fitted"])
+    assert fit["rms"] == pytest.approx(float(np.sqrt(np.mean((want - np.asarray(fit["target"])) ** 2))),
+                                       rel=1e-12)
     burgers = [r for r in res.results.values() if r["run"]["law"] == "burgers"]
     assert sorted(r["run"]["seed"] for r in burgers) == [5, 6]
-    assert all(dict(r["run"]["constants"]) == res.calibration["constants"] for r in burgers)
+    assert all(dict(r["run"]["constants"]) == fit["constants"] for r in burgers)
     report = (tmp_path / "report.md").read_text()
     assert "## Each claim over 2 seeds (5, 6)" in report and "### Seed by seed" in report
     assert "| creep: binder-film model levels off" in report and report.count("| fig7 |") == 4
+    assert "seeds 5, 6: the mean of every seed's curves" in report
+    assert f"Made on: {platform_label(platform_record())} (8 runs)" in report
     figures, results, fit = load_study(tmp_path)
     assert [r.seed for r in figures["fig7"]] == [5, 5, 6, 6] and fit == res.calibration
     assert all(r.key in results for r in figures["fig7"])
     assert json.loads((tmp_path / "study.json").read_text())["seeds"] == [5, 6]
+
+
+def test_one_seed_keeps_the_calibration_key_of_the_committed_studies():
+    # the key data/reproduction/quick/study.json names (written before ensembles were calibrated)
+    from dem_asphalt.study import CALIBRATION
+    for seeds in (None, [2019]):
+        targets, template = calibration_runs(2019, seeds=seeds)
+        assert _calibration_key(targets, template, dict(BURGERS), dict(CALIBRATION)) == "7e0bbb6e06ced488"
+
+
+def test_a_calibration_evaluation_whose_run_fails_has_an_infinite_misfit():
+    # a Burgers run that cannot run (an unknown gradation) beside one that does: the evaluation
+    # has no mean curve, its misfit is infinite and it is counted, and the fit does not stop
+    target = {"key": "t", "gyration": [0, 1, 2], "air_voids": [0.2, 0.19, 0.185]}
+    bad = Run("gyratory", "NOPE", 0.06, 150.0, "burgers", (("n_stones", 20),))
+    fit = calibrate([target], [bad, bad], dict(BURGERS), {"max_evaluations": 2, "tolerance": 0.02})
+    assert fit["evaluations"] == 2 and fit["failed_evaluations"] == 2 and fit["rms"] == float("inf")
+    assert fit["seeds"] == [2019, 2019]
+
+
+def test_every_run_says_what_kind_of_machine_made_it(local_study):
+    out, res = local_study
+    here = platform_record()
+    assert here["cpu"] and here["machine"] and here["numpy"] == np.__version__
+    assert set(here["numpy_simd"]) <= {"AVX2", "FMA3", "AVX512F", "AVX512_SKX"}
+    assert all(r["platform"] == here for r in res.results.values())
+    assert platform_label(None) == "not recorded"
+    assert platform_label({"cpu": "X", "numpy_simd": []}) == "X, numpy SIMD baseline"
