@@ -818,8 +818,11 @@ def write_report(out, figures: dict, results: dict, size: str, burgers="placehol
         return r.label if len(seeds) == 1 else f"{r.label}, seed {r.seed}"
 
     if "fig4" in figures and have(figures["fig4"]):
-        viz.cft_figure({curve(r): (results[r.key]["displacement"], results[r.key]["pressure"],
-                                  results[r.key]["uplift"]) for r in have(figures["fig4"])}
+        cft = {}                   # several seeds: each configuration's seeds in one colour
+        for r in have(figures["fig4"]):
+            res = results[r.key]
+            cft.setdefault(r.label, []).append((res["displacement"], res["pressure"], res["uplift"]))
+        viz.cft_figure({label: c[0] if len(seeds) == 1 else c for label, c in cft.items()}
                        ).savefig(out / "fig4_cft.png", dpi=120)
     for fig, name in (("fig5", "fig5_air_void_change.png"), ("fig6", "fig6a_air_voids.png")):
         if fig in figures and have(figures[fig]):

@@ -352,13 +352,22 @@ def force_distribution_figure(distributions: dict, *, title: str = "") -> Figure
 
 def cft_figure(curves: dict, *, title: str = "") -> Figure:
     """Compaction flow test: label -> (displacement, pressure, uplift) [m, Pa, m]; pressure and
-    uplift against the strip displacement, side by side."""
+    uplift against the strip displacement, side by side. Several samples of one configuration
+    (label -> a list of such triples, e.g. seeds) are drawn as thin lines of one colour with one
+    legend entry, so that an ensemble's spread is seen without a legend per sample."""
     fig, (a, b) = _fig(2)
     if title:
         fig.suptitle(title, fontsize=9)
-    for label, (d, p, u) in curves.items():
-        a.plot(np.asarray(d) * 1e3, np.asarray(p) / 1e3, label=label)
-        b.plot(np.asarray(d) * 1e3, np.asarray(u) * 1e3, label=label)
+    for label, value in curves.items():
+        samples = value if isinstance(value, list) else [value]
+        lw, name = (0.8, f"{label} ({len(samples)} samples)") if isinstance(value, list) else (None, label)
+        colour = None
+        for k, (d, p, u) in enumerate(samples):
+            line, = a.plot(np.asarray(d) * 1e3, np.asarray(p) / 1e3, color=colour, lw=lw,
+                           label=name if k == 0 else None)
+            colour = line.get_color()
+            b.plot(np.asarray(d) * 1e3, np.asarray(u) * 1e3, color=colour, lw=lw,
+                   label=name if k == 0 else None)
     a.set_xlabel("strip displacement [mm]")
     a.set_ylabel("strip pressure [kPa]")
     b.set_xlabel("strip displacement [mm]")

@@ -123,3 +123,17 @@ def test_air_voids_of_several_samples_are_drawn_as_their_mean_with_a_min_max_ban
     ax1 = viz.air_voids_figure({"one": (g, runs[0])}).axes[0]
     np.testing.assert_allclose(ax1.lines[0].get_ydata(), [0.0, -2.0, -3.0], atol=1e-12)
     assert not ax1.collections
+
+
+def test_cft_curves_of_several_samples_share_one_colour_and_one_legend_entry():
+    from dem_asphalt import viz
+
+    d = [0.0, 1e-3, 2e-3]
+    seeds = [(d, [0.0, 1e3, 2e3], [0.0, 0.0, 1e-4]), (d, [0.0, 3e3, 9e3], [0.0, -1e-4, -2e-4])]
+    fig = viz.cft_figure({"4 %": seeds, "6 %": (d, [0.0, 5e2, 1e3], [0.0, 0.0, 0.0])})
+    a, b = fig.axes
+    assert len(a.lines) == 3 and len(b.lines) == 3
+    np.testing.assert_allclose(a.lines[1].get_ydata(), [0.0, 3.0, 9.0])          # kPa
+    np.testing.assert_allclose(b.lines[1].get_ydata(), [0.0, -0.1, -0.2])        # mm
+    assert a.lines[0].get_color() == a.lines[1].get_color() != a.lines[2].get_color()
+    assert [t.get_text() for t in a.get_legend().get_texts()] == ["4 % (2 samples)", "6 %"]
