@@ -1858,13 +1858,15 @@ Every verdict above is one sample's, and a 300-stone sample's answer moves with 
 (notebook 09). An ensemble separates what the model says from what one sample happens to do:
 
 ```bash
-python -m dem_asphalt reproduce --size quick --seeds 2019,1,2,3 --out data/reproduction/quick_ensemble \
-    --burgers 27413907.80172083 244238876.598898 67180913.0367419 29863462.682073426
+python -m dem_asphalt reproduce --size quick --seeds 2019,1,2,3 --out data/reproduction/quick_ensemble
 ```
 
-runs every figure once per seed. The Burgers constants given are those calibrated above on seed
-2019, so seeds 1–3 test that calibration on samples it was not fitted to. Each claim of the
-table has a *margin*, a number whose sign is one seed's verdict (for the CFT's order, for example,
+runs every figure once per seed. The Burgers constants are fitted on the ensemble: each of the
+fit's evaluations runs the Burgers law on all four seeds' samples and compares the seeds' mean
+air-void curve with the mean of their binder-film curves, so that no one sample's rearrangement
+bursts set them. (The folder's README tells how it was made: its binder-film runs on one kind of
+CPU, the fit and the Burgers runs on another; a seed is the same sample bit for bit only on one
+kind.) Each claim of the table has a *margin*, a number whose sign is one seed's verdict (for the CFT's order, for example,
 (p4 − p6) / mean(p4, p6)). `study.ensemble_claims` takes the mean of the seeds' margins with its
 95 % Student-t interval: the claim is reproduced when the whole interval is above zero, not
 reproduced when it is below, and otherwise not resolved by these seeds — the honest answer when
@@ -1875,6 +1877,14 @@ ensemble = Path("..") / "data" / "reproduction" / "quick_ensemble"
 efigures, eresults, _ = study.load_study(ensemble)
 print(f"seeds {study.seeds_of(efigures)}: {len(eresults)} runs, "
       f"{sum(r['wall_time_s'] for r in eresults.values()) / 3600:.2f} h of run time")
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+_, _, efit = study.load_study(ensemble)
+print(f"fitted on seeds {efit['seeds']}: {efit['evaluations']} evaluations of {efit['runs_per_evaluation']} "
+      f"runs ({efit['failed_evaluations']} with a run that stopped), rms {100 * efit['rms']:.3f} %-points "
+      f"(start {100 * efit['start_rms']:.2f})")
+print(", ".join(f"{k} = {v:.3g}" for k, v in sorted(efit["constants"].items())))
 """),
     code("""
 # NBVAL_CHECK_OUTPUT
@@ -1892,17 +1902,50 @@ viz.cft_figure({f"{r.label}, seed {r.seed}": (eresults[r.key]["displacement"], e
 """),
     md("""
 **What four samples say.** Reproduced on the ensemble: fractures within the paper's 0–4 (none in
-any of the 32 gyratory runs), the binder-film maximum F/R0s² above the Burgers one in every seed
-(26–78 against 15–17 MPa), alike air-void changes (the Burgers constants fitted on seed 2019 also
-fit seeds 1–3: −5.2 to −5.5 against −3.8 to −6.6 %-points), and the creep plateau against the
-Burgers flow (three seeds: seed 2's Burgers creep run stopped in its ramp, a stone moving more than
-half the neighbour skin in one step, and is listed as failed rather than judged). Not reproduced:
-the median ratio over every touching contact (6–25, the paper about 0.5). Not resolved by four
-seeds: the CFT's binder-content order (one seed of four has it; the spread of one mix's samples,
-1–5 kPa at 4 % and 1.5–37 kPa at 6 %, is larger than the difference), the stone-bearing median
-ratio (0.78–1.4, at the edge of the band 0.25–1: the single-seed verdict of the quick study above
-is one sample's), the uplift (seen once, 0.19 mm) and more fractures when colder (no fracture).
-The quick size resolves the force claims and the creep; the CFT needs larger samples or more seeds.
+any of the 32 gyratory runs), alike air-void changes (the Burgers runs with the constants fitted on
+the four seeds: −5.1 to −6.2 %-points against −3.8 to −6.6 for the binder film), and the creep
+plateau against the Burgers flow on all four seeds. Not reproduced: the median ratio over every
+touching contact (6–29, the paper about 0.5). Not resolved by four seeds: the force maxima (the
+binder-film maximum F/R0s² is the larger in every seed, 26–78 against 15–20 MPa, but the log
+ratio's interval, +0.77 ± 0.99, reaches below zero), the stone-bearing median ratio (0.88–1.3,
+at the edge of the band 0.25–1), the CFT's binder-content order (one seed of four), the uplift
+(seen once, 0.19 mm) and more fractures when colder (no fracture). With the constants of the
+earlier single-seed fit the force maxima were resolved (+0.94 ± 0.87): the verdict sits at the
+edge of what four samples can say.
+
+## The CFT on twelve seeds
+
+Four seeds left the CFT's order open. Twelve (`data/reproduction/quick_cft_seeds`, made by
+`python -m dem_asphalt reproduce --size quick --seeds 2019,1,2,3,4,5,6,7,8,9,10,11 --only fig4
+--out data/reproduction/quick_cft_seeds`, 24 runs, 39 min on two workers) show why:
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+cft12 = Path("..") / "data" / "reproduction" / "quick_cft_seeds"
+cfigures, cresults, _ = study.load_study(cft12)
+row = study.ensemble_claims(cfigures, cresults)[0]
+print(row["claim"])
+print(f"    {row['reproduced']} of {len(row['seeds'])} seeds; margin {row['mean']:+.2f} ± {row['half']:.2f}"
+      f" -> {row['verdict']}")
+for b in (0.04, 0.06):
+    p = sorted(np.mean(cresults[r.key]["pressure"]) / 1e3 for r in cfigures["fig4"] if r.binder_content == b)
+    print(f"{100 * b:.0f} %: mean strip pressure {p[0]:.2g}-{p[-1]:.3g} kPa over the seeds, median "
+          f"{np.median(p):.3g} kPa")
+"""),
+    code("""
+viz.cft_figure({label: [(cresults[r.key]["displacement"], cresults[r.key]["pressure"], cresults[r.key]["uplift"])
+                        for r in cfigures["fig4"] if r.label == label]
+                for label in dict.fromkeys(r.label for r in cfigures["fig4"])},
+               title="quick CFT, twelve seeds")
+"""),
+    md("""
+A 300-stone sample either builds a stone chain under the strip within the 5 mm of travel — the
+pressure then climbs to tens or hundreds of kPa — or it does not and stays at a few kPa. Which
+happens is the sample's more than the mix's: half the seeds put the 6 % mix below the 4 % mix and
+half above. The medians over the seeds (29 against 6.2 kPa) lean the paper's way, since the 4 %
+samples build a chain more often (7 of 12 have a mean strip pressure above 20 kPa, against 3 of 12), but twelve pairs do
+not resolve it. The quick CFT cannot answer the paper's question; a larger mould, longer travel
+(the medium size) or many more seeds can.
 """),
 ]
 
