@@ -262,8 +262,8 @@ def calibration_runs(seed: int = 2019, stones: int | None = None, seeds=None) ->
 
 
 def _templates(template) -> list:
-    return list(template) if isinstance(template, (list, tuple)) and not isinstance(template, Run) \
-        else [template]
+    """The calibration's Burgers runs: one Run, or a list of them (one per seed)."""
+    return list(template) if isinstance(template, (list, tuple)) else [template]
 
 
 def _calibration_key(targets, template, start: dict, budget: dict) -> str:
