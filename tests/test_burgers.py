@@ -56,13 +56,13 @@ def test_constant_velocity_matches_the_closed_form_to_second_order():
     assert errs[-1] < 1e-4
 
 
-def restitution_exact(m_eff, v0):
+def restitution_exact(m_eff, v0, contact=(KM, CM, KK, CK), h=1e-7):
     """e and contact time of the linear system u' = v, v' = -F/m, u_k' = (F - K_k u_k)/C_k,
     F' = K_m (v - u_k' - F/C_m), from u = 0, v = v0, by the matrix exponential until F returns
-    to 0 (§11.6(c))."""
-    a = np.array([[0, 1, 0, 0], [0, 0, 0, -1 / m_eff], [0, 0, -KK / CK, 1 / CK],
-                  [0, KM, KM * KK / CK, -KM / CK - KM / CM]])
-    h = 1e-7
+    to 0 (§11.6(c)); contact = (K_m, C_m, K_k, C_k), h the sampling interval [s]."""
+    km, cm, kk, ck = contact
+    a = np.array([[0, 1, 0, 0], [0, 0, 0, -1 / m_eff], [0, 0, -kk / ck, 1 / ck],
+                  [0, km, km * kk / ck, -km / ck - km / cm]])
     step = expm(a * h)
     s = np.array([0.0, v0, 0.0, 0.0])
     t = 0.0

@@ -10,7 +10,7 @@ from test_burgers import CK, CM, KK, KM, restitution_exact
 
 from dem_asphalt._core import openmp_enabled
 from dem_asphalt.contacts.burgers import BurgersContact
-from dem_asphalt.engine import InstabilityError, ParticleState, Simulation, open_box
+from dem_asphalt.engine import InstabilityError, ParticleState, PlaneWall, Simulation, open_box
 
 R = 0.01
 # m* = 1e-3 kg for two equal spheres of R = 1 cm: m = 2e-3 kg
@@ -191,3 +191,40 @@ def test_bad_input_with_the_burgers_law():
         Simulation(st, LAW, dt=1e-5, fracture=StoneFracture(), strength=np.full(2, 1e8))
     with pytest.raises(ValueError, match="tangential=False"):
         Simulation(st, LAW, dt=1e-5, tangential=False)
+
+
+#: the constants the quick ensemble fitted (data/reproduction/quick_ensemble/study.json): at a
+#: contact's time scale both of their dashpots lock, and the law is nearly a spring
+FITTED = dict(maxwell_modulus=63875877.732317835, maxwell_viscosity=239968795.9251142,
+              kelvin_modulus=71018151.20924297, kelvin_viscosity=25994774.472853854)
+
+
+@pytest.mark.parametrize("per_contact, tol", [(13, 4e-3), (26, 2e-3)])
+def test_a_nearly_elastic_burgers_impact_gains_no_energy_at_13_steps_per_contact(per_contact, tol):
+    # a 3.46 mm stone (S = 315) striking a wall at 0.3 m/s with the fitted constants, the contact
+    # begun at six phases of the step: the rebound's e is the exact linear solution's (K = E R for
+    # a wall) within tol (the spread over the phases at that step) and below 1 at every phase. At
+    # the scenes' default step (8.6 steps in this contact) e reached 1.013: a step that adds
+    # energy (docs/physics.md 10.1)
+    r, v0 = 3.46e-3, 0.3
+    law = BurgersContact(**FITTED)
+    st0 = ParticleState(np.zeros((1, 3)), np.array([r]), density=2650, mass_scaling=315)
+    m = float(st0.inertial_mass[0])
+    e_ref, tc = restitution_exact(m, v0, tuple(k * r for k in (FITTED["maxwell_modulus"],
+                                  FITTED["maxwell_viscosity"], FITTED["kelvin_modulus"],
+                                  FITTED["kelvin_viscosity"])), h=1e-6)
+    dt = tc / per_contact
+    es = []
+    for phase in np.arange(6) / 6:
+        st = ParticleState(np.array([[0.0, 0.0, r + phase * v0 * dt]]), np.array([r]), density=2650,
+                           mass_scaling=315, v=np.array([[0.0, 0.0, -v0]]))
+        sim = Simulation(st, law, dt=dt, walls=[PlaneWall((0, 0, 0), (0, 0, 1))], gravity=(0, 0, 0),
+                         num_threads=1)
+        for _ in range(int(10 * per_contact)):
+            sim.advance(1)
+            if sim.state.x[0, 2] > r and sim.state.v[0, 2] > 0:
+                break
+        es.append(sim.state.v[0, 2] / v0)
+    assert 0.99 < e_ref < 1.0                       # nearly elastic: the hard case
+    np.testing.assert_allclose(es, e_ref, atol=tol)
+    assert max(es) < 1.0
