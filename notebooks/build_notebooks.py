@@ -1724,9 +1724,12 @@ The calibrated Burgers law compacts like the binder-film model by construction (
 ramp (42.9 % against 45.2 % air voids: the calibration matches the change, not the level). Most of
 the binder-film model's contacts are binder-only and carry little, so its median lies far below
 the Burgers one: with every touching contact counted the median ratio comes out far above the
-paper's 0.5 (15 here). Counted as the specification reads D15 — only the stone-bearing contacts,
-whose stones touch — the ratio is 0.98, inside the table's band around the paper's 0.5 (the dashed
-curves; stone–wall contacts are in neither). The maxima (39 and 60 MPa for 6 % and 4 % against
+paper's 0.5 (14 here). Counted as the specification reads D15 — only the stone-bearing contacts,
+whose stones touch — the ratio is 0.84, inside the table's band around the paper's 0.5. The
+table's ratios count the stone–wall contacts too, as D15 does; the figure's curves are the
+stone–stone contacts (dashed: the stone-bearing ones). The study's gyratory runs were made again
+for those stone–wall records, on the kind of machine that made them first: their air voids came
+out the same bit for bit, so the calibration made on them still holds. The maxima (39 and 60 MPa for 6 % and 4 % against
 15 MPa for Burgers) rest on a handful of contacts of one 300-stone sample after five gyrations: at
 this size they are not a result; the paper's 35 against 6 MPa is for 5000 stones after 100
 gyrations.
