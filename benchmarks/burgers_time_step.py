@@ -1,0 +1,137 @@
+"""The Burgers law's time step: what the step does to a nearly elastic contact, and to the test.
+
+With constants fitted to the binder-film model (the committed quick ensemble's fit), both Burgers
+dashpots lock at a contact's time scale and the law is nearly a spring. The scenes' step
+(0.2 x 2 sqrt(m*/K_m)) gives such a contact about eight steps, and velocity Verlet then lets a
+rebound gain energy, depending on the phase of the step at which the contact begins
+(docs/physics.md 10.1). Two tables:
+
+1. one 3.46 mm stone (S = 315) striking a wall at 0.3 m/s, the contact begun at 12 phases of the
+   step: the rebound's restitution e, its lowest and highest value, against the converged value at
+   140 steps per contact, for 8.6 (the scenes' step for this contact) to 69 steps per contact;
+2. the quick Burgers gyratory test (the calibration's runs, seeds 2019, 1, 2, 3) at the scene's dt
+   and at dt / 1.5 and dt / 2: air-void change over five gyrations, runs that stopped, wall time
+   relative to the scene's dt.
+
+    python benchmarks/burgers_time_step.py [--seeds 2019 1 2 3] [--factors 1 1.5 2]
+"""
+
+import argparse
+import json
+import math
+import time
+from dataclasses import replace
+
+import _common
+import numpy as np
+
+from dem_asphalt.contacts import BurgersContact
+from dem_asphalt.engine import InstabilityError, ParticleState, PlaneWall, Simulation
+
+FIT = json.loads((_common.OUT.parent.parent / "data" / "reproduction" / "quick_ensemble"
+                  / "study.json").read_text())["constants"]
+R, S, V0 = 3.46e-3, 315.0, 0.3
+
+
+def rebound(law, dt, phase):
+    """e of one stone striking a wall, the contact begun a fraction ``phase`` into a step."""
+    st = ParticleState(np.array([[0.0, 0.0, R + phase * V0 * dt]]), np.array([R]), density=2650,
+                       mass_scaling=S, v=np.array([[0.0, 0.0, -V0]]))
+    sim = Simulation(st, law, dt=dt, walls=[PlaneWall((0, 0, 0), (0, 0, 1))], gravity=(0, 0, 0),
+                     num_threads=1)
+    for _ in range(100000):
+        sim.advance(1)
+        if sim.state.x[0, 2] > R and sim.state.v[0, 2] > 0:
+            return float(sim.state.v[0, 2] / V0)
+    raise RuntimeError("no rebound")
+
+
+def impact_table():
+    law = BurgersContact(**FIT)
+    m = float(ParticleState(np.zeros((1, 3)), np.array([R]), density=2650, mass_scaling=S).inertial_mass[0])
+    # the contact time of the locked law, a spring K_m = E_m R on mass m: pi sqrt(m / K_m)
+    tc = math.pi * math.sqrt(m / (FIT["maxwell_modulus"] * R))
+    phases = np.arange(12) / 12
+    ref = np.mean([rebound(law, tc / 140, p) for p in phases])
+    rows = []
+    for per in (8.6, 13, 17, 26, 35, 69):
+        es = [rebound(law, tc / per, p) for p in phases]
+        rows.append({"steps_per_contact": per, "e_min": min(es), "e_max": max(es),
+                     "max_error_vs_140_steps": max(abs(e - ref) for e in es), "cost_vs_8_6": per / 8.6})
+    return ref, rows
+
+
+def gyratory_table(seeds, factors):
+    from dem_asphalt.study import calibration_runs, execute
+
+    _, templates = calibration_runs(seeds[0], seeds=seeds)
+    rows = []
+    for f in factors:
+        changes, stopped, wall = [], 0, 0.0
+        for run in templates:
+            run = replace(run, constants=tuple(sorted(FIT.items())))
+            if f != 1:
+                dt = _scene_dt(run) / f
+                run = replace(run, options=tuple(sorted({**dict(run.options), "dt": dt}.items())))
+            t0 = time.perf_counter()
+            try:
+                out = execute(run, 1)
+                changes.append(100 * (out["air_voids"][-1] - out["air_voids"][0]))
+            except InstabilityError:
+                stopped += 1
+            wall += time.perf_counter() - t0
+        rows.append({"dt": f"scene dt / {f:g}", "runs": len(templates), "stopped": stopped,
+                     "change_mean_pct_points": float(np.mean(changes)) if changes else float("nan"),
+                     "change_min": min(changes, default=float("nan")),
+                     "change_max": max(changes, default=float("nan")), "wall_s": wall})
+    base = rows[0]["wall_s"]
+    for r in rows:
+        r["wall_vs_scene_dt"] = r["wall_s"] / base
+    return rows
+
+
+_DT = {}
+
+
+def _scene_dt(run):
+    """The scene's own dt for this run (a short prepare of the same sample)."""
+    from dem_asphalt.mix import Gradation, MixDesign
+    from dem_asphalt.scenes import GyratoryCompaction
+
+    if run.seed not in _DT:
+        mix = MixDesign(Gradation.preset(run.gradation), run.binder_content, cutoff=run.cutoff_mm * 1e-3)
+        scene = GyratoryCompaction(mix, run.temperature_c, law=BurgersContact(**dict(run.constants)),
+                                   seed=run.seed, num_threads=1, **dict(run.options))
+        _DT[run.seed] = scene._prepare(False).sim.dt
+    return _DT[run.seed]
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--seeds", type=int, nargs="+", default=[2019, 1, 2, 3])
+    p.add_argument("--factors", type=float, nargs="+", default=[1.0, 1.5, 2.0])
+    a = p.parse_args(argv)
+    ref, impacts = impact_table()
+    gyr = gyratory_table(a.seeds, a.factors)
+    fit = ", ".join(f"{k} = {v:.3g}" for k, v in sorted(FIT.items()))
+    lines = ["# The Burgers law's time step", "", f"Constants: {fit} (the quick ensemble's fit); "
+             f"environment: {_common.environment()}.", "",
+             f"One 3.46 mm stone (S = 315) on a wall at 0.3 m/s, 12 phases of onset; e at 140 steps "
+             f"per contact: {ref:.5f}.", "",
+             "| steps per contact | e lowest | e highest | largest error vs 140 steps | cost vs 8.6 steps |",
+             "|---|---|---|---|---|"]
+    for r in impacts:
+        lines.append(f"| {r['steps_per_contact']:g} | {r['e_min']:.4f} | {r['e_max']:.4f} | "
+                     f"{r['max_error_vs_140_steps']:.4f} | {r['cost_vs_8_6']:.2f} |")
+    _common.write("burgers_time_step", impacts, "\n".join(lines))
+    lines = [f"Quick Burgers gyratory test, seeds {', '.join(map(str, a.seeds))}, five gyrations:", "",
+             "| dt | runs | stopped | air-void change, mean (min..max) [%-points] | wall time vs scene dt |",
+             "|---|---|---|---|---|"]
+    for r in gyr:
+        lines.append(f"| {r['dt']} | {r['runs']} | {r['stopped']} | {r['change_mean_pct_points']:.2f} "
+                     f"({r['change_min']:.2f}..{r['change_max']:.2f}) | {r['wall_vs_scene_dt']:.2f} |")
+    _common.write("burgers_time_step_gyratory", gyr, "\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
