@@ -62,48 +62,39 @@ def impact_table():
 
 
 def gyratory_table(seeds, factors):
+    """The runs at the scene's own dt first (each seed's dt read from its summary), then at that
+    dt / f for every other factor f; a seed whose scene-dt run stopped has no smaller-dt runs."""
     from dem_asphalt.study import calibration_runs, execute
 
     _, templates = calibration_runs(seeds[0], seeds=seeds)
+    templates = [replace(r, constants=tuple(sorted(FIT.items()))) for r in templates]
+    scene_dt = {}
     rows = []
-    for f in factors:
-        changes, stopped, wall = [], 0, 0.0
+    for f in [1.0] + [f for f in factors if f != 1]:
+        changes, stopped, wall, runs = [], 0, 0.0, 0
         for run in templates:
-            run = replace(run, constants=tuple(sorted(FIT.items())))
             if f != 1:
-                dt = _scene_dt(run) / f
-                run = replace(run, options=tuple(sorted({**dict(run.options), "dt": dt}.items())))
+                if run.seed not in scene_dt:
+                    continue
+                run = replace(run, options=tuple(sorted({**dict(run.options),
+                                                         "dt": scene_dt[run.seed] / f}.items())))
+            runs += 1
             t0 = time.perf_counter()
             try:
                 out = execute(run, 1)
                 changes.append(100 * (out["air_voids"][-1] - out["air_voids"][0]))
+                if f == 1:
+                    scene_dt[run.seed] = out["parameters"]["dt"]
             except InstabilityError:
                 stopped += 1
             wall += time.perf_counter() - t0
-        rows.append({"dt": f"scene dt / {f:g}", "runs": len(templates), "stopped": stopped,
+        rows.append({"dt": f"scene dt / {f:g}", "runs": runs, "stopped": stopped,
                      "change_mean_pct_points": float(np.mean(changes)) if changes else float("nan"),
                      "change_min": min(changes, default=float("nan")),
                      "change_max": max(changes, default=float("nan")), "wall_s": wall})
-    base = rows[0]["wall_s"]
     for r in rows:
-        r["wall_vs_scene_dt"] = r["wall_s"] / base
+        r["wall_vs_scene_dt"] = r["wall_s"] / rows[0]["wall_s"]
     return rows
-
-
-_DT = {}
-
-
-def _scene_dt(run):
-    """The scene's own dt for this run (a short prepare of the same sample)."""
-    from dem_asphalt.mix import Gradation, MixDesign
-    from dem_asphalt.scenes import GyratoryCompaction
-
-    if run.seed not in _DT:
-        mix = MixDesign(Gradation.preset(run.gradation), run.binder_content, cutoff=run.cutoff_mm * 1e-3)
-        scene = GyratoryCompaction(mix, run.temperature_c, law=BurgersContact(**dict(run.constants)),
-                                   seed=run.seed, num_threads=1, **dict(run.options))
-        _DT[run.seed] = scene._prepare(False).sim.dt
-    return _DT[run.seed]
 
 
 def main(argv=None):
