@@ -1,17 +1,20 @@
 """The Burgers law's time step: what the step does to a nearly elastic contact, and to the test.
 
 With constants fitted to the binder-film model (the committed quick ensemble's fit), both Burgers
-dashpots lock at a contact's time scale and the law is nearly a spring. The scenes' step
-(0.2 x 2 sqrt(m*/K_m)) gives such a contact about eight steps, and velocity Verlet then lets a
-rebound gain energy, depending on the phase of the step at which the contact begins
-(docs/physics.md 10.1). Two tables:
+dashpots lock at a contact's time scale and the law is nearly a spring. The stable-step rule alone
+(0.2 x 2 sqrt(m*/K_m), the scenes' Burgers step before ``BurgersContact.steps_per_contact``) gives
+such a contact about eight steps, and velocity Verlet then lets a rebound gain energy, depending
+on the phase of the step at which the contact begins (docs/physics.md 10.1). This benchmark is
+the measurement that chose the rule (13 steps per contact); it runs the rule before it. Two
+tables:
 
 1. one 3.46 mm stone (S = 315) striking a wall at 0.3 m/s, the contact begun at 12 phases of the
    step: the rebound's restitution e, its lowest and highest value, against the converged value at
-   140 steps per contact, for 8.6 (the scenes' step for this contact) to 69 steps per contact;
-2. the quick Burgers gyratory test (the calibration's runs, seeds 2019, 1, 2, 3) at the scene's dt
-   and at dt / 1.5 and dt / 2: air-void change over five gyrations, runs that stopped, wall time
-   relative to the scene's dt.
+   140 steps per contact, for 8.6 (the stable-step rule's step for this contact) to 69 steps per
+   contact;
+2. the quick Burgers gyratory test (the calibration's runs, seeds 2019, 1, 2, 3) at the stable-step
+   rule's dt ("scene dt") and at dt / 1.5 and dt / 2: air-void change over five gyrations, runs
+   that stopped, wall time relative to the scene's dt.
 
     python benchmarks/burgers_time_step.py [--seeds 2019 1 2 3] [--factors 1 1.5 2]
 """
@@ -66,7 +69,7 @@ def gyratory_table(seeds, factors):
     dt / f for every other factor f; a seed whose scene-dt run stopped has no smaller-dt runs."""
     from dem_asphalt.study import calibration_runs, execute
 
-    _, templates = calibration_runs(seeds[0], seeds=seeds)
+    _, templates = calibration_runs(seeds[0], seeds=seeds, steps_per_contact=None)   # the rule before
     templates = [replace(r, constants=tuple(sorted(FIT.items()))) for r in templates]
     scene_dt = {}
     rows = []

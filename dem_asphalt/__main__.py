@@ -99,6 +99,10 @@ def build_parser() -> argparse.ArgumentParser:
                          "the scene commands take them")
     pr.add_argument("--calibration-evaluations", type=int, default=None,
                     help="DEM runs of the Burgers calibration at most (default: 40)")
+    pr.add_argument("--burgers-steps-per-contact", default=None, metavar="N",
+                    help="the Burgers runs' step: at least N steps in the limiting pair's contact "
+                         "(default: 13, docs/physics.md 10.1), or 'none' for the stable-step rule "
+                         "alone (the rule of the studies made before it)")
     pe = command("explore", "the explorers (contact laws, Weibull, mix design) as a Voilà app")
     pe.add_argument("--port", type=int, default=None, help="port on 127.0.0.1 (default: a free one)")
     pe.add_argument("--no-browser", action="store_true", help="do not open a browser")
@@ -299,10 +303,18 @@ def _reproduce(args) -> int:
         except ValueError:
             raise ValueError(f"--seeds = {args.seeds!r} is not valid: comma-separated integers >= 0, "
                              "e.g. 2019,1,2,3") from None
+    spc = {}
+    if args.burgers_steps_per_contact is not None:
+        text = args.burgers_steps_per_contact
+        try:
+            spc["steps_per_contact"] = None if text.strip().lower() == "none" else float(text)
+        except ValueError:
+            raise ValueError(f"--burgers-steps-per-contact = {text!r} is not valid: a number > 0 "
+                             "or 'none'") from None
     t0 = time.perf_counter()
     res = run_study(args.size, only, args.out, scheduler=args.scheduler, workers=args.workers,
                     stones=args.stones, seed=args.seed, seeds=seeds, burgers=burgers,
-                    calibration=calibration)
+                    calibration=calibration, **spc)
     print((res.out / "report.md").read_text())
     print(f"{len(res.results) - res.skipped} runs done, {res.skipped} found done, {len(res.failed)} failed; "
           f"wrote {res.out}/ in {time.perf_counter() - t0:.1f} s")

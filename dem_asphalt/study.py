@@ -52,9 +52,9 @@ import numpy as np
 
 from . import _validate as v
 
-__all__ = ["BURGERS", "CALIBRATION", "FIGURES", "SIZES", "Run", "calibrate", "calibration_runs", "claims",
-           "ensemble_claims", "execute", "load_results", "load_study", "plan", "platform_label",
-           "platform_record", "run_study", "seeds_of", "write_report"]
+__all__ = ["BURGERS", "CALIBRATION", "FIGURES", "SIZES", "STEPS_PER_CONTACT", "Run", "calibrate",
+           "calibration_runs", "claims", "ensemble_claims", "execute", "load_results", "load_study",
+           "plan", "platform_label", "platform_record", "run_study", "seeds_of", "write_report"]
 
 FIGURES = ("fig4", "fig5", "fig6", "fig7")
 
@@ -73,6 +73,10 @@ SIZES = {
 BURGERS = {"maxwell_modulus": 5e7, "maxwell_viscosity": 5e8, "kelvin_modulus": 2e7,
            "kelvin_viscosity": 2e7}
 
+#: the Burgers runs' step rule: at least this many steps in a contact of the limiting pair
+#: (``BurgersContact.steps_per_contact``; studies made before it: None, the stable-step rule alone)
+STEPS_PER_CONTACT = 13.0
+
 #: the Burgers calibration's budget: DEM runs at most, and the simplex size (log10) at which it stops
 CALIBRATION = {"max_evaluations": 40, "tolerance": 0.02}
 
@@ -90,12 +94,15 @@ class Run:
     seed: int = 2019
     cutoff_mm: float = 4.0
     constants: tuple = ()        # sorted (name, value) pairs of the law's constants (Burgers)
+    steps_per_contact: float = 0.0   # Burgers: the step rule (BurgersContact); 0: the rule before it
 
     @property
     def key(self) -> str:
         d = asdict(self)
         if not d["constants"]:
             del d["constants"]           # a run without law constants keeps the key it had before
+        if not d["steps_per_contact"]:
+            del d["steps_per_contact"]   # so does a run made before the Burgers step rule
         text = json.dumps(d, sort_keys=True)
         return hashlib.sha1(text.encode()).hexdigest()[:16]
 
@@ -123,16 +130,21 @@ def _seeds(seed, seeds) -> list[int]:
 
 
 def plan(size: str = "quick", only=None, *, stones: int | None = None, seed: int = 2019,
-         burgers: dict | None = None, seeds=None) -> dict:
+         burgers: dict | None = None, seeds=None,
+         steps_per_contact: float | None = STEPS_PER_CONTACT) -> dict:
     """{figure: [Run, ...]} of the chosen figures. stones overrides every scene's stone count;
     burgers: the Burgers runs' four constants (default the PLACEHOLDER set BURGERS); seeds: an
-    ensemble, every figure's runs once per seed (in this order; default [seed])."""
+    ensemble, every figure's runs once per seed (in this order; default [seed]);
+    steps_per_contact: the Burgers runs' step rule (``BurgersContact.steps_per_contact``; None:
+    the stable-step rule alone, as the studies made before the rule)."""
     seeds = _seeds(seed, seeds)
     if len(seeds) > 1:
-        per = [plan(size, only, stones=stones, seed=s, burgers=burgers) for s in seeds]
+        per = [plan(size, only, stones=stones, seed=s, burgers=burgers, steps_per_contact=steps_per_contact)
+               for s in seeds]
         return {f: [r for p in per for r in p[f]] for f in per[0]}
     seed = seeds[0]
     size = v.choice("size", size, tuple(SIZES))
+    spc = 0.0 if steps_per_contact is None else v.positive("steps_per_contact", steps_per_contact)
     constants = tuple(sorted(_burgers_constants(BURGERS if burgers is None else burgers).items()))
     only = list(FIGURES) if not only else list(only)
     for f in only:
@@ -143,8 +155,9 @@ def plan(size: str = "quick", only=None, *, stones: int | None = None, seed: int
         opts = dict(SIZES[size][scene])
         if stones is not None:
             opts["n_stones"] = int(stones)
+        burgers = law == "burgers"
         return Run(scene, grad, binder, temp, law, tuple(sorted(opts.items())), seed, cutoff,
-                   constants if law == "burgers" else ())
+                   constants if burgers else (), spc if burgers else 0.0)
 
     out = {}
     if "fig4" in only:
@@ -202,7 +215,7 @@ def execute(run: Run, num_threads: int | None = 1) -> dict:
     if run.law == "burgers":
         if not run.constants:
             raise ValueError("Run.constants = () is not valid for law 'burgers': give its four constants")
-        kw["law"] = BurgersContact(**dict(run.constants))
+        kw["law"] = BurgersContact(**dict(run.constants), steps_per_contact=run.steps_per_contact or None)
     scene = {"cft": CompactionFlowTest, "gyratory": GyratoryCompaction, "creep": CreepTest}[run.scene]
     res = scene(mix, run.temperature_c, **kw).run(progress=False)
     out = {"run": asdict(run), "key": run.key, "wall_time_s": time.perf_counter() - t0,
@@ -249,15 +262,18 @@ def _safe_execute(run: Run, num_threads: int | None) -> dict:
         return {"run": asdict(run), "key": run.key, "error": traceback.format_exc()}
 
 
-def calibration_runs(seed: int = 2019, stones: int | None = None, seeds=None) -> tuple[list, object]:
+def calibration_runs(seed: int = 2019, stones: int | None = None, seeds=None,
+                     steps_per_contact: float | None = STEPS_PER_CONTACT) -> tuple[list, object]:
     """The Burgers calibration's runs: the binder-film target runs (quick gyratory, SMA11 4 % and
     6 %, 150 °C: the quick study's fig6 runs) and the Burgers run whose constants the fit moves
-    (the same seeded sample, bare stones). seeds (an ensemble): the target runs of every seed and
-    a list of Burgers runs, one per seed (the fit then matches the seeds' mean curves)."""
+    (the same seeded sample, bare stones, the step rule ``steps_per_contact``). seeds (an
+    ensemble): the target runs of every seed and a list of Burgers runs, one per seed (the fit
+    then matches the seeds' mean curves)."""
+    spc = dict(steps_per_contact=steps_per_contact)
     if seeds is None:
-        runs = plan("quick", ["fig6"], stones=stones, seed=seed)["fig6"]
+        runs = plan("quick", ["fig6"], stones=stones, seed=seed, **spc)["fig6"]
         return [r for r in runs if r.law == "binder_film"], next(r for r in runs if r.law == "burgers")
-    runs = plan("quick", ["fig6"], stones=stones, seeds=_seeds(seed, seeds))["fig6"]
+    runs = plan("quick", ["fig6"], stones=stones, seeds=_seeds(seed, seeds), **spc)["fig6"]
     return [r for r in runs if r.law == "binder_film"], [r for r in runs if r.law == "burgers"]
 
 
@@ -365,7 +381,8 @@ def _connect(scheduler, workers):
 
 def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: str | None = None,
               workers: int | None = None, stones: int | None = None, seed: int = 2019, seeds=None,
-              burgers="calibrate", calibration: dict | None = None, progress: bool = True) -> StudyResult:
+              burgers="calibrate", calibration: dict | None = None,
+              steps_per_contact: float | None = STEPS_PER_CONTACT, progress: bool = True) -> StudyResult:
     """Plan the study, run what is not done yet on Dask, write DIR/report.md and its figures.
 
     scheduler: a Dask scheduler address (default: a LocalCluster on this machine with ``workers``
@@ -378,7 +395,10 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
     own verdict. The Burgers constants are then calibrated once on the whole ensemble: each
     evaluation runs the Burgers law on every seed's sample and fits the seeds' mean curve to the
     mean of every seed's binder-film targets (``calibrate``), so that no one sample's rearrangement
-    bursts set the constants."""
+    bursts set the constants.
+    steps_per_contact: the Burgers runs' step rule (``BurgersContact.steps_per_contact``, default
+    STEPS_PER_CONTACT; None: the stable-step rule alone, the rule of the studies made before it).
+    It is part of every Burgers run's key and of the calibration's."""
     from tqdm.auto import tqdm
 
     if workers is not None and (isinstance(workers, bool) or int(workers) != workers or workers < 1):
@@ -399,18 +419,20 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
     else:
         mode, constants = "given", _burgers_constants(burgers)
     seeds = _seeds(seed, seeds)
-    figures = plan(size, only, stones=stones, seeds=seeds, burgers=constants)
+    spc = {"steps_per_contact": None if steps_per_contact is None
+           else v.positive("steps_per_contact", steps_per_contact)}
+    figures = plan(size, only, stones=stones, seeds=seeds, burgers=constants, **spc)
     out = Path(out)
     runs_dir = out / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
     calib_dir = out / "calibration"
-    targets, template = calibration_runs(seeds[0], stones, seeds=seeds if len(seeds) > 1 else None)
+    targets, template = calibration_runs(seeds[0], stones, seeds=seeds if len(seeds) > 1 else None, **spc)
     use_fit = mode == "calibrate" and any(r.law == "burgers" for rs in figures.values() for r in rs)
     ckey = _calibration_key(targets, template, dict(BURGERS), budget)
     waiting = use_fit                                      # Burgers runs wait for the fit
     if use_fit and (calib_dir / f"{ckey}.json").exists():
         fit = json.loads((calib_dir / f"{ckey}.json").read_text())
-        figures = plan(size, only, stones=stones, seeds=seeds, burgers=fit["constants"])
+        figures = plan(size, only, stones=stones, seeds=seeds, burgers=fit["constants"], **spc)
         waiting = False
 
     def wanted(figs):
@@ -465,7 +487,7 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
                     text = json.dumps(res)
                     (calib_dir / f"{ckey}.json").write_text(text)
                     fit, waiting = json.loads(text), False          # as a later start reads it
-                    figures = plan(size, only, stones=stones, seeds=seeds, burgers=fit["constants"])
+                    figures = plan(size, only, stones=stones, seeds=seeds, burgers=fit["constants"], **spc)
                     before = set(todo)
                     classify(wanted(figures))
                     new = [todo[k] for k in todo if k not in before]
@@ -501,6 +523,7 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
         {"size": size, "only": sorted(figures), "stones": stones, "seed": seeds[0], "burgers": mode,
          **({"seeds": seeds} if len(seeds) > 1 else {}),
          "constants": dict(burgers_runs[0].constants) if burgers_runs and not waiting else None,
+         **({} if steps_per_contact is None else {"steps_per_contact": spc["steps_per_contact"]}),
          "calibration": ckey if fit is not None else None}, indent=1))
     write_report(out, figures, results, size, burgers=fit if fit is not None else mode,
                  failed=tuple(f["key"] for f in failed))
@@ -509,11 +532,12 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
 
 def load_study(out) -> tuple[dict, dict, dict | None]:
     """(figures, results, calibration) of a study folder written by run_study (DIR/study.json:
-    its size, figures, seed and the Burgers constants it used), e.g. a committed one."""
+    its size, figures, seed, the Burgers constants and step rule it used), e.g. a committed one."""
     out = Path(out)
     spec = json.loads((out / "study.json").read_text())
     figures = plan(spec["size"], spec["only"], stones=spec["stones"], seed=spec["seed"],
-                   seeds=spec.get("seeds"), burgers=spec["constants"])
+                   seeds=spec.get("seeds"), burgers=spec["constants"],
+                   steps_per_contact=spec.get("steps_per_contact"))    # absent: made before the rule
     fit = None
     if spec["calibration"]:
         fit = json.loads((out / "calibration" / f"{spec['calibration']}.json").read_text())
@@ -696,6 +720,19 @@ def _run_of(summary: dict) -> Run:
     return Run(**d)
 
 
+def _burgers_step_text(figures) -> list[str]:
+    """The Burgers runs' step rule, for the report."""
+    rules = sorted({r.steps_per_contact for rs in figures.values() for r in rs if r.law == "burgers"})
+    if not rules:
+        return []
+    if rules == [0.0]:
+        return ["Burgers step: the stable-step rule alone (0.2 of 2 sqrt(m*/K_m), about 8 steps in a "
+                "contact; these runs were made before the step rule of docs/physics.md 10.1)."]
+    return [f"Burgers step: at most the undamped contact time pi sqrt(m*/K_m) of the limiting pair "
+            f"over {', '.join(f'{x:g}' for x in rules)} (`BurgersContact.steps_per_contact`, "
+            f"docs/physics.md 10.1)."]
+
+
 def _burgers_text(burgers, figures) -> list[str]:
     names = {"maxwell_modulus": "E_m", "maxwell_viscosity": "eta_m", "kelvin_modulus": "E_k",
              "kelvin_viscosity": "eta_k"}
@@ -776,7 +813,7 @@ def write_report(out, figures: dict, results: dict, size: str, burgers="placehol
     lines = [f"# The paper's study, size `{size}`", "",
              "Made by `python -m dem_asphalt reproduce` (dem_asphalt.study). Each verdict is computed "
              "from the numbers. Binder sets: PLACEHOLDER (the paper's Table 1 is not available).", "",
-             *_burgers_text(burgers, figures), ""]
+             *_burgers_text(burgers, figures), *_burgers_step_text(figures), ""]
     seeds = seeds_of(figures)
     if len(seeds) == 1:
         lines += ["| claim | paper | ours | verdict |", "|---|---|---|---|"]

@@ -1269,8 +1269,10 @@ print({name: f"{w:.1f} s" for name, w in walls.items()})   # wall time: the Burg
 """),
     md("""
 The binder-film model stops where the stones meet; the Burgers sample keeps flowing after the ramp. The
-Burgers run is also several times cheaper: without the stiff stone (Hertz) contact its stable
-step is set by $K_m$, about ten times longer here. What this costs is the physics of the stone
+Burgers run is also several times cheaper: without the stiff stone (Hertz) contact its step is
+set by $K_m$, about four times longer here (90 against 21 µs) even though it is chosen to give
+the shortest Burgers contact at least 13 steps (`BurgersContact.steps_per_contact`: with fewer,
+a nearly elastic rebound can gain energy, docs/physics.md §10.1). What this costs is the physics of the stone
 skeleton: a Burgers sample has no stones to carry a load, only dashpots that eventually yield.
 
 ## 4. Gyratory compaction with both laws
@@ -1294,9 +1296,10 @@ for name, r in gyr.items():
 """),
     md("""
 The air voids of the Burgers run count the bare stones alone (D16: the binder content does not
-enter its curve). After the ramp both samples hold about the same voids (42.3 and 42.6 %); over these three
-gyrations the Burgers sample loses more (6.2 against 4.8 %-points), most of the difference in the
-first gyration (4.2 against 1.7), and the two curves run nearly parallel after it. So the paper's
+enter its curve). After the ramp the two samples hold 42.3 % (binder film) and 43.6 % (Burgers); over
+these three gyrations the Burgers sample loses more (6.4 against 4.8 %-points), most of it in the
+first gyration (4.4 against 1.7), after which its curve flattens (1.2 and 0.8 against about 1.6
+%-points a gyration, read from the figure). So the paper's
 "similar for the first 50 gyrations" is seen here in direction only: one sample, three gyrations. Three gyrations are not the paper's 100, and the stiffness of the
 PLACEHOLDER Burgers set decides how close the curves start: the run sizes are for teaching. For the full-size comparison build the scene with
 `GyratoryCompaction(mix, 150, size="paper", law=BurgersContact(...))` (or `CreepTest(...,

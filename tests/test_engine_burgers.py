@@ -204,8 +204,8 @@ def test_a_nearly_elastic_burgers_impact_gains_no_energy_at_13_steps_per_contact
     # a 3.46 mm stone (S = 315) striking a wall at 0.3 m/s with the fitted constants, the contact
     # begun at six phases of the step: the rebound's e is the exact linear solution's (K = E R for
     # a wall) within tol (the spread over the phases at that step) and below 1 at every phase. At
-    # the scenes' default step (8.6 steps in this contact) e reached 1.013: a step that adds
-    # energy (docs/physics.md 10.1)
+    # the stable-step rule alone (0.2 of 2 sqrt(m*/K_m): 8.6 steps in this contact) e reached
+    # 1.013: a step that adds energy (docs/physics.md 10.1); hence the scenes' steps_per_contact
     r, v0 = 3.46e-3, 0.3
     law = BurgersContact(**FITTED)
     st0 = ParticleState(np.zeros((1, 3)), np.array([r]), density=2650, mass_scaling=315)
@@ -228,3 +228,42 @@ def test_a_nearly_elastic_burgers_impact_gains_no_energy_at_13_steps_per_contact
     assert 0.99 < e_ref < 1.0                       # nearly elastic: the hard case
     np.testing.assert_allclose(es, e_ref, atol=tol)
     assert max(es) < 1.0
+
+
+@pytest.mark.parametrize("rule, lo, hi", [(13.0, 12.99, 16.0), (20.0, 19.98, 24.0), (None, 7.5, 9.5)])
+def test_the_scenes_default_burgers_step_puts_the_limiting_pair_s_contact_in_enough_steps(rule, lo, hi):
+    # a sample built as the scenes build it, at the scenes' default dt: the pair of stones whose
+    # inertial mass over radius is the smallest (the shortest contact, m* = m/2, K = E R for an
+    # equal pair) has an exact contact time (the linear impact of test_burgers, not the law's own
+    # estimate) of at least `rule` steps (less 0.1 %: the reference's sampling); the undamped time
+    # the rule counts on is a lower bound, so at most about 1.2x that (the Kelvin spring in
+    # series can lengthen the contact; with these constants it hardly does). None: the rule
+    # before, 0.2 of the stable step, pi/0.4 = 7.85 steps
+    from dem_asphalt.mix import Gradation, MixDesign
+    from dem_asphalt.scenes.sample import build_sample
+
+    law = BurgersContact(**FITTED, steps_per_contact=rule)
+    mix = MixDesign(Gradation.preset("SMA11"), 0.06, cutoff=4e-3)
+    smp = build_sample(mix, temperature_c=150.0, n_stones=40, container=("cylinder", 0.05),
+                       mass_scaling=315.0, seed=3, law=law, fracture=False, progress=False)
+    st = smp.sim.state
+    k = int(np.argmin(st.inertial_mass / st.radius))
+    r, m_eff = float(st.radius[k]), 0.5 * float(st.inertial_mass[k])
+    _, tc = restitution_exact(m_eff, 0.1, tuple(c * r for c in (
+        FITTED["maxwell_modulus"], FITTED["maxwell_viscosity"], FITTED["kelvin_modulus"],
+        FITTED["kelvin_viscosity"])), h=tc_sampling(m_eff, r))
+    steps = tc / smp.sim.dt
+    assert lo <= steps <= hi, steps
+    assert smp.parameters["dt"] == smp.sim.dt
+
+
+def tc_sampling(m_eff, r):
+    """A sampling interval of about 1/2000 of the undamped contact time."""
+    return math.pi * math.sqrt(m_eff / (FITTED["maxwell_modulus"] * r)) / 2000
+
+
+def test_a_bad_steps_per_contact_is_refused_by_name():
+    with pytest.raises(ValueError, match="steps_per_contact"):
+        BurgersContact(steps_per_contact=0.0)
+    with pytest.raises(ValueError, match="steps_per_contact"):
+        BurgersContact(steps_per_contact=float("nan"))

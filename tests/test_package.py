@@ -118,6 +118,10 @@ def test_scene_commands_reject_bad_input(tmp_path, capsys):
              "kelvin_modulus")
     _refused(capsys, ["reproduce", "--out", str(tmp_path / "r"), "--calibration-evaluations", "0"],
              "max_evaluations")
+    _refused(capsys, ["reproduce", "--out", str(tmp_path / "r"), "--burgers-steps-per-contact", "0"],
+             "steps_per_contact = 0")
+    _refused(capsys, ["reproduce", "--out", str(tmp_path / "r"), "--burgers-steps-per-contact", "many"],
+             "--burgers-steps-per-contact")
     # a negative number in exponent form is a value, not an option (argparse alone would print
     # its usage and 'expected 4 arguments'): it reaches the value check
     _refused(capsys, ["creep", "--out", str(tmp_path / "n"), "--burgers", "-2e7", "5e8", "2e7", "2e7"],

@@ -229,12 +229,15 @@ def test_burgers_creep_keeps_flowing_where_the_new_model_levels_off():
 
 def test_cft_runs_with_the_burgers_law():
     # the comparison model on the CFT sample: it runs, the strip pushes into the sample (a
-    # positive pressure at the end) and the parameters say which law ran
+    # positive pressure once it has met the stones) and the parameters say which law ran. The
+    # travel is 8 mm, not the quick 5: a Burgers bed creeps away under its own weight, and the
+    # strip of this sample meets it after about 6 mm at the Burgers step (2.4 mm at the step before)
     law = BurgersContact(maxwell_modulus=5e7, maxwell_viscosity=5e8, kelvin_modulus=2e7,
                          kelvin_viscosity=2e7)
-    r = CompactionFlowTest(sma(), 150.0, size="quick", law=law).run(progress=False)
+    r = CompactionFlowTest(sma(), 150.0, size="quick", travel=0.008, law=law).run(progress=False)
     assert r.parameters["law"] == "burgers"
-    assert r.pressure[-1] > 0 and np.all(np.isfinite(r.pressure))
+    assert r.pressure.max() > 0 and np.all(np.isfinite(r.pressure))
+    assert r.parameters["dt"] == r.parameters["dt_contact_limit"]     # the step rule set the step
 
 
 def test_law_option_takes_a_law_or_a_factory():

@@ -7,6 +7,7 @@ import shutil
 import subprocess
 import time
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -25,6 +26,9 @@ from dem_asphalt.study import (
     platform_record,
     run_study,
 )
+
+#: the committed studies (data/reproduction/)
+DATA = Path(__file__).resolve().parents[1] / "data" / "reproduction"
 
 #: the small study's calibration budget: three evaluations (a first simplex is five), so the
 #: fit is short; what is tested is the wiring, not the quality of the fit (test_calibration)
@@ -425,9 +429,39 @@ def test_an_ensemble_study_calibrates_on_every_seed_and_reports_each_claim_over_
 def test_one_seed_keeps_the_calibration_key_of_the_committed_studies():
     # the key data/reproduction/quick/study.json names (written before ensembles were calibrated)
     from dem_asphalt.study import CALIBRATION
+    # and made before the Burgers step rule (steps_per_contact=None)
     for seeds in (None, [2019]):
-        targets, template = calibration_runs(2019, seeds=seeds)
+        targets, template = calibration_runs(2019, seeds=seeds, steps_per_contact=None)
         assert _calibration_key(targets, template, dict(BURGERS), dict(CALIBRATION)) == "7e0bbb6e06ced488"
+    targets, template = calibration_runs(2019)      # the rule is part of the calibration's key
+    assert _calibration_key(targets, template, dict(BURGERS), dict(CALIBRATION)) != "7e0bbb6e06ced488"
+
+
+def test_the_burgers_step_rule_is_part_of_a_burgers_run_s_key_and_nothing_else_s():
+    from dem_asphalt.study import STEPS_PER_CONTACT
+
+    old = plan("quick", steps_per_contact=None)
+    new = plan("quick")
+    for f in old:
+        for a, b in zip(old[f], new[f], strict=True):
+            if a.law == "burgers":
+                assert a.key != b.key and a.steps_per_contact == 0.0
+                assert b.steps_per_contact == STEPS_PER_CONTACT == 13.0
+            else:
+                assert a.key == b.key and b.steps_per_contact == 0.0
+    twenty = next(r for r in plan("quick", ["fig7"], steps_per_contact=20)["fig7"] if r.law == "burgers")
+    assert twenty.key != next(r for r in new["fig7"] if r.law == "burgers").key
+    with pytest.raises(ValueError, match="steps_per_contact"):
+        plan("quick", steps_per_contact=-1)
+
+
+def test_a_committed_study_made_before_the_step_rule_still_finds_its_burgers_runs():
+    # data/reproduction/quick/study.json has no steps_per_contact: its Burgers runs are planned
+    # with the rule before and found under their old keys (which the committed report lists)
+    figures, results, _ = load_study(DATA / "quick")
+    burgers = [r for rs in figures.values() for r in rs if r.law == "burgers"]
+    assert burgers and all(r.steps_per_contact == 0.0 and r.key in results for r in burgers)
+    assert all(r.key in (DATA / "quick" / "report.md").read_text() for r in burgers)
 
 
 def test_a_calibration_evaluation_whose_run_fails_has_an_infinite_misfit():

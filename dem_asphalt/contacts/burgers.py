@@ -99,6 +99,10 @@ class BurgersContact(PointLaw):
     friction: float = 0.7                   # Coulomb slider on the shear force
     length_factor: float = 1.0              # K = E (length_factor Rbar)  PLACEHOLDER (Q6: 2 for 2r)
     density: float = 2650.0                 # only for the Rayleigh time-step estimate [kg/m^3]
+    #: the scenes' default step resolves a contact of the limiting pair in at least this many
+    #: steps (DERIVED: from 13 on a nearly elastic rebound loses energy at every onset phase,
+    #: benchmarks/burgers_time_step.py); None: the stable-step rule alone (the rule before)
+    steps_per_contact: float | None = 13.0
 
     def __post_init__(self):
         for name in ("maxwell_modulus", "maxwell_viscosity", "kelvin_modulus", "kelvin_viscosity",
@@ -106,6 +110,8 @@ class BurgersContact(PointLaw):
             v.positive(name, getattr(self, name))
         v.in_range("poisson_ratio", self.poisson_ratio, -1.0, 0.5, lo_open=True)
         v.non_negative("friction", self.friction)
+        if self.steps_per_contact is not None:
+            v.positive("steps_per_contact", self.steps_per_contact)
 
     def contact_parameters(self, rbar, shear: bool = False):
         """(K_m, C_m, K_k, C_k) of contacts of mean radius rbar [m] (N/m, N s/m)."""
@@ -144,7 +150,10 @@ class BurgersContact(PointLaw):
         (§8); stiffness: 2 sqrt(m*/K_m) for the equal pair whose ratio m*/K_m is the smallest
         (m* ~ S_i r^3, K_m ~ r: the smallest particle under uniform mass scaling); rayleigh from
         the Maxwell modulus and the law's Poisson ratio and density (scaled by the mass
-        scaling). The overlap does not enter (a linear law)."""
+        scaling); contact (with ``steps_per_contact``): the undamped contact time of that pair,
+        pi sqrt(m*/K_m), over steps_per_contact -- the step at which a nearly elastic contact is
+        resolved well enough not to gain energy (docs/physics.md 10.1). The overlap does not
+        enter (a linear law)."""
         k = int(np.argmin(state.inertial_mass / state.radius))
         r = float(state.radius[k])
         m_eff = 0.5 * state.inertial_mass[k]
@@ -152,7 +161,10 @@ class BurgersContact(PointLaw):
         g = self.maxwell_modulus / (2 * (1 + nu))
         rho = self.density * state.mass_scaling_factor
         rayleigh = float(np.min(math.pi * state.radius * np.sqrt(rho / g)) / (0.1631 * nu + 0.8766))
-        return {"rayleigh": rayleigh, "stiffness": self.critical_stiffness_step(m_eff, r)}
+        out = {"rayleigh": rayleigh, "stiffness": self.critical_stiffness_step(m_eff, r)}
+        if self.steps_per_contact is not None:
+            out["contact"] = self.contact_time(m_eff, r) / self.steps_per_contact
+        return out
 
     def engine_elastic_energy(self, sim) -> float:
         """The springs' energy (``elastic_energy``) of every pair and wall contact [J]."""
@@ -231,6 +243,12 @@ class BurgersContact(PointLaw):
         new[~touch] = 0.0
         h[:] = new
         return f1[:, None] * nrm - h[:, 3:6]
+
+    def contact_time(self, m_eff, rbar) -> float:
+        """pi sqrt(m*/K_m) [s]: the duration of an undamped contact of stiffness K_m (a fast
+        impact locks the Kelvin dashpot; its spring in series makes the real contact a little
+        longer, so steps counted on this time are a lower bound)."""
+        return math.pi * math.sqrt(float(m_eff) / float(self.instantaneous_stiffness(rbar)))
 
     def critical_stiffness_step(self, m_eff, rbar) -> float:
         """2 sqrt(m*/K_m) [s] for a contact of effective mass m* and mean radius rbar."""

@@ -174,11 +174,13 @@ def build_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, contain
     walls the scene moves later (created now, so each has its contact history from the start).
     dt: default dt_safety x the normal estimate of the law's critical time step (§10.1
     suggests 0.1-0.2; the tangential limit, about 0.58 of the normal one for Mindlin, is then
-    at least 3x away), never above its overall estimate. settle_speed: also require the mean
-    particle speed below this [m/s] before the sample counts as settled (the settling options
-    are kept in the record for ``settle_sample``). settle_mass_scaling: the settling runs at
-    this multiple of S, its dt grown by the law's critical-step estimate (sqrt of the factor for
-    uniform scaling); then S and dt are the scene's again. A binder sample's settling ends in a
+    at least 3x away), never above its overall estimate, nor above the law's "contact" step
+    (a law that says how many steps a contact needs: Burgers' steps_per_contact).
+    settle_speed: also require the mean particle speed below this [m/s] before the sample counts
+    as settled (the settling options are kept in the record for ``settle_sample``).
+    settle_mass_scaling: the settling runs at this multiple of S, its dt grown by the law's
+    critical-step estimate (sqrt of the factor for uniform scaling); then S and dt are the
+    scene's again. A binder sample's settling ends in a
     slow creep under its own weight, which is quasi-static: its simulated time hardly depends on
     S, its steps fall as 1/sqrt(S) (benchmarks/cft_settle_scaling.py measures what this buys
     and what it changes). The parameter record is written once, from the objects.
@@ -231,7 +233,8 @@ def build_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, contain
                           mass_scaling_radius=r_ref)
     limit = law.critical_time_step(state)
     if dt is None:
-        dt = min(dt_safety * limit.get("normal", limit["stiffness"]), limit["stiffness"])
+        dt = min(dt_safety * limit.get("normal", limit["stiffness"]), limit["stiffness"],
+                 limit.get("contact", math.inf))
     else:
         dt = v.positive("dt", dt)
     all_walls = walls + list(extra_walls)
@@ -260,6 +263,7 @@ def build_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, contain
               "settle_damping": settle_damping, "settle_max_mean_speed": settle_speed,
               "settle_mass_scaling_factor": float(settle_mass_scaling),
               "dt": dt, "dt_stiffness_limit": limit["stiffness"], "dt_rayleigh": limit.get("rayleigh"),
+              "dt_contact_limit": limit.get("contact"),
               "timings": {"prepare_s": time.perf_counter() - t_prepare}}
     return Sample(sim, radii, film, law, params, None, list(range(len(walls), len(all_walls))),
                   None, materials)
