@@ -1652,8 +1652,8 @@ ax.legend(fontsize=8)
 fig
 """),
     md("""
-The misfit fell from 2.36 to 0.26 %-points of air voids, most of it in the first ten runs (the
-Kelvin spring E_k and the Maxwell viscosity η_m move the curve most). The scatter of the later
+The misfit fell from 2.12 to 0.12 %-points of air voids: to 0.58 by the fourth run, to 0.16 by
+the twentieth, and little after it. The scatter of the later
 evaluations — neighbouring constants differing by a factor 2 in misfit — is the sample's own noise
 (the rearrangement bursts of a 300-stone sample, notebook 09), so the fit's last digits are not
 meaningful: a calibration on several seeds or a larger sample would be. Since the binder-film
@@ -1722,18 +1722,21 @@ def forces_figure(runs, get, title=""):
 forces_figure(figures["fig6"], res)
 """),
     md("""
-The calibrated Burgers law compacts like the binder-film model by construction (−5.26 against
-−5.41 %-points over five gyrations for SMA11 6 %), although it starts from a denser bed after the
-ramp (42.9 % against 45.2 % air voids: the calibration matches the change, not the level). Most of
+The calibrated Burgers law compacts like the binder-film model by construction (−5.16 against
+−5.41 %-points over five gyrations for SMA11 6 %), from about the same bed after the ramp (45.7 %
+against 45.2 % air voids; the calibration matches the change, not the level). Its runs were made
+again with the Burgers step rule (at least 13 steps in a contact, docs/physics.md §10.1), and the
+calibration with them: E_m 82 MPa instead of 27 MPa, the misfit 0.12 instead of 0.26 %-points; every
+verdict stayed the same. Most of
 the binder-film model's contacts are binder-only and carry little, so its median lies far below
 the Burgers one: with every touching contact counted the median ratio comes out far above the
-paper's 0.5 (14 here). Counted as the specification reads D15 — only the stone-bearing contacts,
-whose stones touch — the ratio is 0.84, inside the table's band around the paper's 0.5. The
+paper's 0.5 (15 here). Counted as the specification reads D15 — only the stone-bearing contacts,
+whose stones touch — the ratio is 0.88, inside the table's band around the paper's 0.5. The
 table's ratios count the stone–wall contacts too, as D15 does; the figure's curves are the
 stone–stone contacts (dashed: the stone-bearing ones). The study's gyratory runs were made again
 for those stone–wall records, on the kind of machine that made them first: their air voids came
 out the same bit for bit, so the calibration made on them still holds. The maxima (39 and 60 MPa for 6 % and 4 % against
-15 MPa for Burgers) rest on a handful of contacts of one 300-stone sample after five gyrations: at
+21 MPa for Burgers) rest on a handful of contacts of one 300-stone sample after five gyrations: at
 this size they are not a result; the paper's 35 against 6 MPa is for 5000 stones after 100
 gyrations.
 
@@ -1743,12 +1746,12 @@ gyrations.
 viz.creep_figure({r.label: (res(r)["time"], res(r)["strain"]) for r in figures["fig7"]})
 """),
     md("""
-The calibrated Burgers sample creeps steadily after the ramp (20.5 % at 2 s, 23.3 % at 5 s). The
+The calibrated Burgers sample creeps steadily after the ramp (17.4 % at 2 s, 19.7 % at 5 s). The
 binder-film sample deforms fast in the first second and is then flat — except for one jump of
 1.5 %-points between 3 and 4 s (11.8 → 13.4 %), a rearrangement burst of this 300-stone sample,
 after which it is flat again (13.39 → 13.40 % over the last second). The table's measure, the
-growth after 2 s relative to the strain at 2 s, counts the burst as creep: 13.8 % for both laws,
-so "not reproduced"; the measure is left as it was defined before this run. Whether the paper's
+growth after 2 s relative to the strain at 2 s, counts the burst as creep: 13.8 % for the binder
+film against 12.8 % for Burgers, so "not reproduced"; the measure is left as it was defined before this run. Whether the paper's
 plateau holds on average is a question for several seeds or a larger sample (`--size medium`).
 What is left for the paper's own sizes is in the table: run `python -m dem_asphalt reproduce
 --size paper` (hours per run on two cores) on as many machines as a Dask scheduler reaches.
@@ -1827,12 +1830,15 @@ MPa, against median strengths σ_F of about 380–850 MPa for stones of 11 down 
 notebook 03).
 
 The calibrated Burgers law, fitted over five gyrations of the quick sample, compacts the medium
-sample by −16.3 %-points in 20 gyrations against −12.5 for the binder-film SMA11 6 % mix: alike
-within the table's band (half the larger change), but 30 % more; a calibration transfers between
-sizes only roughly. The force distributions keep the quick study's picture (below): with every
-touching contact counted the Burgers median is 4.1× the binder-film one (the paper: 0.5), counted
-over the stone-bearing contacts of D15 it is 0.72×, and the binder-film maximum is 8× the Burgers
-one (119 against 14 MPa; the paper: 35 against 6).
+sample by −15.2 %-points in 20 gyrations against −12.5 for the binder-film SMA11 6 % mix: alike
+within the table's band (half the larger change), but 21 % more; a calibration transfers between
+sizes only roughly. (The medium study's two Burgers runs were made again with the Burgers step
+rule and the quick study's new calibration, docs/physics.md §10.1; its binder-film runs are the
+earlier ones, their keys unchanged. Before: −16.3 %-points, medians 4.1× and 0.72×, maximum 14
+MPa, creep growth 52 %; every verdict stayed the same.) The force distributions keep the quick study's picture (below): with every
+touching contact counted the Burgers median is 4.2× the binder-film one (the paper: 0.5), counted
+over the stone-bearing contacts of D15 it is 0.73×, and the binder-film maximum is 7× the Burgers
+one (119 against 17 MPa; the paper: 35 against 6).
 """),
     code("""
 forces_figure(mfigures["fig6"], mres, title="medium: F/R0s² after 20 gyrations")
@@ -1844,7 +1850,7 @@ viz.creep_figure({r.label: (mres(r)["time"], mres(r)["strain"]) for r in mfigure
     md("""
 **Figure 7 is reproduced at the medium size.** The binder-film sample deforms in the first
 second and then stands still: 10.64 % at 2 s, 10.72 % at 21 s (0.8 % growth). The calibrated
-Burgers sample keeps flowing: 16.8 % at 2 s, 25.2 % at 21 s (52 % growth), nearly linearly, as
+Burgers sample keeps flowing: 14.4 % at 2 s, 23.2 % at 21 s (61 % growth), nearly linearly, as
 the paper describes. The quick study's single 300-stone burst, which made the binder-film curve
 jump, does not appear in 1000 stones.
 

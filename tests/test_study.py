@@ -427,7 +427,8 @@ def test_an_ensemble_study_calibrates_on_every_seed_and_reports_each_claim_over_
 
 
 def test_one_seed_keeps_the_calibration_key_of_the_committed_studies():
-    # the key data/reproduction/quick/study.json names (written before ensembles were calibrated)
+    # the key the quick and medium studies named before they were made again with the Burgers
+    # step rule (written before ensembles were calibrated)
     from dem_asphalt.study import CALIBRATION
     # and made before the Burgers step rule (steps_per_contact=None)
     for seeds in (None, [2019]):
@@ -456,12 +457,17 @@ def test_the_burgers_step_rule_is_part_of_a_burgers_run_s_key_and_nothing_else_s
 
 
 def test_a_committed_study_made_before_the_step_rule_still_finds_its_burgers_runs():
-    # data/reproduction/quick/study.json has no steps_per_contact: its Burgers runs are planned
-    # with the rule before and found under their old keys (which the committed report lists)
-    figures, results, _ = load_study(DATA / "quick")
-    burgers = [r for rs in figures.values() for r in rs if r.law == "burgers"]
-    assert burgers and all(r.steps_per_contact == 0.0 and r.key in results for r in burgers)
-    assert all(r.key in (DATA / "quick" / "report.md").read_text() for r in burgers)
+    # data/reproduction/quick_ensemble/study.json has no steps_per_contact: its Burgers runs are
+    # planned with the rule before and found under their old keys (which the committed report
+    # lists); the quick and medium studies, made again with the rule, find their own
+    for name, rule in (("quick_ensemble", 0.0), ("quick", 13.0), ("medium", 13.0)):
+        figures, results, _ = load_study(DATA / name)
+        burgers = [r for rs in figures.values() for r in rs if r.law == "burgers"]
+        assert burgers and all(r.steps_per_contact == rule and r.key in results for r in burgers)
+        assert all(r.key in (DATA / name / "report.md").read_text() for r in burgers)
+        for r in burgers:                   # the step rule set the new runs' step
+            par = results[r.key]["parameters"]
+            assert par.get("dt_contact_limit") == (par["dt"] if rule else None)
 
 
 def test_a_calibration_evaluation_whose_run_fails_has_an_infinite_misfit():
