@@ -43,6 +43,8 @@ API = [
     ("BinderFilmContact(friction=-1)",
      lambda: BinderFilmContact(Stone(), B, 1e-4, friction=-1.0), "friction"),
     ("BurgersContact(maxwell_modulus=0)", lambda: BurgersContact(maxwell_modulus=0.0), "maxwell_modulus"),
+    ("BurgersContact(steps_per_contact=0)", lambda: BurgersContact(steps_per_contact=0.0),
+     "steps_per_contact"),
     ("HertzMindlin(restitution=2)", lambda: HertzMindlin(restitution=2.0), "restitution"),
     ("simulate_contact(law='x')", lambda: simulate_contact("x", T, H, stone_radii=(1e-3, 1e-3)), "law"),
     ("simulate_contact(stone_radii=scalar)",
