@@ -40,8 +40,9 @@ def add_arguments(p, scene: str) -> None:
                         "number, so they no longer set the time step: 'mean', 'max', a radius [mm], or "
                         "'none' for uniform S (default: 'mean' for gyratory, 'none' for cft and creep)")
     p.add_argument("--dt", type=float, default=None,
-                   help="time step [s] (default: 0.2 of the normal critical-step estimate, §10.1; "
-                        "refused above the critical step)")
+                   help="time step [s] (default: 0.2 of the normal critical-step estimate, with "
+                        "--law burgers at most its shortest contact over 13 steps, §10.1; refused "
+                        "above the critical step)")
     p.add_argument("--seed", type=int, default=2019, help="seed of the stones, gas and strengths")
     p.add_argument("--threads", type=int, default=None,
                    help="OpenMP threads (default: chosen while running, 1 or all cores by measured speed)")
