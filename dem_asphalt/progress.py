@@ -30,14 +30,16 @@ class _Off:
 
 class LineProgress:
     """Plain progress lines for logs: '<desc>: 30 % (3000/10000 step) 12 s, about 28 s left'
-    each time another ``every`` of the total is done (with no total: every ``interval`` seconds).
+    each time another ``every`` of the total is done, and between them at least every
+    ``heartbeat`` seconds (a paper-size run's tenth takes a quarter of an hour); with no total:
+    every ``interval`` seconds.
     initial: what was done before (a resumed run): counted in the fraction, not in the rate that
     the time left is estimated from (time left = elapsed x (total - n) / (n - initial))."""
 
     def __init__(self, total, desc: str, unit: str = "step", every: float = 0.1, interval: float = 30.0,
-                 stream=None, initial: int = 0):
+                 stream=None, initial: int = 0, heartbeat: float = 300.0):
         self.total, self.desc, self.unit = total, desc, unit
-        self.every, self.interval = every, interval
+        self.every, self.interval, self.heartbeat = every, interval, heartbeat
         self.stream = sys.stderr if stream is None else stream
         self.n, self.initial, self.postfix = int(initial), int(initial), ""
         self.t0 = self.last = time.perf_counter()
@@ -56,11 +58,14 @@ class LineProgress:
         el = now - self.t0
         if self.total:
             frac = self.n / self.total
-            if frac >= self.k * self.every - 1e-12 or self.n >= self.total:
+            tenth = frac >= self.k * self.every - 1e-12 or self.n >= self.total
+            if tenth or now - self.last >= self.heartbeat:
                 new = self.n - self.initial
                 left = el * (self.total - self.n) / new if new > 0 else float("nan")
-                self._line(f"{100 * min(frac, 1.0):.0f} % ({self.n}/{self.total} {self.unit}) {el:.0f} s, "
+                pct = f"{100 * min(frac, 1.0):.0f}" if tenth else f"{100 * min(frac, 1.0):.1f}"
+                self._line(f"{pct} % ({self.n}/{self.total} {self.unit}) {el:.0f} s, "
                            f"about {left:.0f} s left")
+                self.last = now
                 while self.k * self.every - 1e-12 <= frac:
                     self.k += 1
         elif now - self.last >= self.interval:

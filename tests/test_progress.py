@@ -45,3 +45,18 @@ def test_a_resumed_run_estimates_the_time_left_from_the_steps_it_made_itself(mon
     clock[0] = 10.0
     bar.update(100)
     assert buf.getvalue().splitlines() == ["gyratory: 70 % (700/1000 step) 10 s, about 30 s left"]
+
+
+def test_a_long_tenth_gets_a_line_every_heartbeat_between_the_tenths(monkeypatch):
+    # 1000 steps of 1 s each: the tenths at 100, 200, ... s and, with a heartbeat of 30 s, a line
+    # at 30, 60, 90 s between them (with one decimal: a heartbeat line is not a tenth)
+    clock = [0.0]
+    monkeypatch.setattr(progress.time, "perf_counter", lambda: clock[0])
+    buf = io.StringIO()
+    bar = progress.LineProgress(1000, "gyratory", stream=buf, heartbeat=30.0)
+    for _ in range(200):
+        clock[0] += 1.0
+        bar.update(1)
+    assert [ln.split(":")[1].split("%")[0].strip() for ln in buf.getvalue().splitlines()] == [
+        "3.0", "6.0", "9.0", "10", "13.0", "16.0", "19.0", "20"]
+    assert buf.getvalue().splitlines()[0] == "gyratory: 3.0 % (30/1000 step) 30 s, about 970 s left"
