@@ -20,7 +20,6 @@ tables:
 """
 
 import argparse
-import json
 import math
 import time
 from dataclasses import replace
@@ -31,8 +30,11 @@ import numpy as np
 from dem_asphalt.contacts import BurgersContact
 from dem_asphalt.engine import InstabilityError, ParticleState, PlaneWall, Simulation
 
-FIT = json.loads((_common.OUT.parent.parent / "data" / "reproduction" / "quick_ensemble"
-                  / "study.json").read_text())["constants"]
+#: the Burgers constants the quick ensemble (data/reproduction/quick_ensemble) fitted with the
+#: stable-step rule alone, the rule this table replaced (in that folder's history; its fit with
+#: the step rule, E_m = 7.58e7 Pa, locks the dashpots in the same way)
+FIT = dict(maxwell_modulus=63875877.732317835, maxwell_viscosity=239968795.9251142,
+           kelvin_modulus=71018151.20924297, kelvin_viscosity=25994774.472853854)
 R, S, V0 = 3.46e-3, 315.0, 0.3
 
 

@@ -1877,7 +1877,7 @@ runs every figure once per seed. The Burgers constants are fitted on the ensembl
 fit's evaluations runs the Burgers law on all four seeds' samples and compares the seeds' mean
 air-void curve with the mean of their binder-film curves, so that no one sample's rearrangement
 bursts set them. (The folder's README tells how it was made: its binder-film runs on one kind of
-CPU, the fit and the Burgers runs on another; a seed is the same sample bit for bit only on one
+CPU, the fit and the Burgers runs, with the Burgers step rule, on another; a seed is the same sample bit for bit only on one
 kind.) Each claim of the table has a *margin*, a number whose sign is one seed's verdict (for the CFT's order, for example,
 (p4 − p6) / mean(p4, p6)). `study.ensemble_claims` takes the mean of the seeds' margins with its
 95 % Student-t interval: the claim is reproduced when the whole interval is above zero, not
@@ -1915,11 +1915,11 @@ viz.cft_figure({f"{r.label}, seed {r.seed}": (eresults[r.key]["displacement"], e
     md("""
 **What four samples say.** Reproduced on the ensemble: fractures within the paper's 0–4 (none in
 any of the 32 gyratory runs), alike air-void changes (the Burgers runs with the constants fitted on
-the four seeds: −5.1 to −6.2 %-points against −3.8 to −6.6 for the binder film), and the creep
+the four seeds: −5.2 to −5.9 %-points against −3.8 to −6.6 for the binder film), and the creep
 plateau against the Burgers flow on all four seeds. Not reproduced: the median ratio over every
 touching contact (6–29, the paper about 0.5). Not resolved by four seeds: the force maxima (the
-binder-film maximum F/R0s² is the larger in every seed, 26–78 against 15–20 MPa, but the log
-ratio's interval, +0.77 ± 0.99, reaches below zero), the stone-bearing median ratio (0.88–1.3,
+binder-film maximum F/R0s² is the larger in every seed, 26–78 against 19–22 MPa, but the log
+ratio's interval, +0.68 ± 0.88, reaches below zero), the stone-bearing median ratio (0.89–1.6,
 at the edge of the band 0.25–1), the CFT's binder-content order (one seed of four), the uplift
 (seen once, 0.19 mm) and more fractures when colder (no fracture). With the constants of the
 earlier single-seed fit the force maxima were resolved (+0.94 ± 0.87): the verdict sits at the

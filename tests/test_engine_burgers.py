@@ -193,8 +193,9 @@ def test_bad_input_with_the_burgers_law():
         Simulation(st, LAW, dt=1e-5, tangential=False)
 
 
-#: the constants the quick ensemble fitted (data/reproduction/quick_ensemble/study.json): at a
-#: contact's time scale both of their dashpots lock, and the law is nearly a spring
+#: the constants the quick ensemble fitted with the stable-step rule alone (in the history of
+#: data/reproduction/quick_ensemble/study.json): at a contact's time scale both of their
+#: dashpots lock, and the law is nearly a spring
 FITTED = dict(maxwell_modulus=63875877.732317835, maxwell_viscosity=239968795.9251142,
               kelvin_modulus=71018151.20924297, kelvin_viscosity=25994774.472853854)
 

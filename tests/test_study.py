@@ -456,18 +456,32 @@ def test_the_burgers_step_rule_is_part_of_a_burgers_run_s_key_and_nothing_else_s
         plan("quick", steps_per_contact=-1)
 
 
-def test_a_committed_study_made_before_the_step_rule_still_finds_its_burgers_runs():
-    # data/reproduction/quick_ensemble/study.json has no steps_per_contact: its Burgers runs are
-    # planned with the rule before and found under their old keys (which the committed report
-    # lists); the quick and medium studies, made again with the rule, find their own
-    for name, rule in (("quick_ensemble", 0.0), ("quick", 13.0), ("medium", 13.0)):
+def test_the_committed_studies_find_their_burgers_runs_and_an_older_study_json_its_old_keys(tmp_path):
+    # the quick, medium and quick-ensemble studies were made again with the step rule: each
+    # finds its Burgers runs, whose step the rule set
+    for name in ("quick_ensemble", "quick", "medium"):
         figures, results, _ = load_study(DATA / name)
         burgers = [r for rs in figures.values() for r in rs if r.law == "burgers"]
-        assert burgers and all(r.steps_per_contact == rule and r.key in results for r in burgers)
+        assert burgers and all(r.steps_per_contact == 13.0 and r.key in results for r in burgers)
         assert all(r.key in (DATA / name / "report.md").read_text() for r in burgers)
-        for r in burgers:                   # the step rule set the new runs' step
+        for r in burgers:
             par = results[r.key]["parameters"]
-            assert par.get("dt_contact_limit") == (par["dt"] if rule else None)
+            assert par.get("dt_contact_limit") == par["dt"]
+    # a study.json written before the rule (no steps_per_contact: the quick ensemble's, with the
+    # constants of its fit then) plans its Burgers runs with the rule before, under the keys its
+    # report of then listed (in the folder's history)
+    spec = json.loads((DATA / "quick_ensemble" / "study.json").read_text())
+    del spec["steps_per_contact"]
+    spec["constants"] = dict(kelvin_modulus=71018151.20924297, kelvin_viscosity=25994774.472853854,
+                             maxwell_modulus=63875877.732317835, maxwell_viscosity=239968795.9251142)
+    spec["calibration"] = None                  # its fit file is in the history too
+    (tmp_path / "study.json").write_text(json.dumps(spec))
+    figures, results, _ = load_study(tmp_path)
+    burgers = [r for rs in figures.values() for r in rs if r.law == "burgers"]
+    assert len(burgers) == 8 and all(r.steps_per_contact == 0.0 for r in burgers) and not results
+    assert {r.key for r in burgers} == {
+        "8b9066d20bda087a", "8381a7b9c153c5d3", "049c79fb394c95c7", "9abf4d921beab3ac",
+        "514b189db1adfd52", "fb5f14807a9f316e", "b271525f5953f8cf", "4cc154d5782f2362"}
 
 
 def test_a_calibration_evaluation_whose_run_fails_has_an_infinite_misfit():
