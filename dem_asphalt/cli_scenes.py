@@ -193,8 +193,17 @@ def run(args, out: Path, extra: dict, command=()):
              ("mass scaling S", res.parameters["mass_scaling"]), ("time step dt [s]", smp.sim.dt),
              *((f"check: {k}", val) for k, val in res.checks.items()),
              *_timing_rows(res.parameters.get("timings", {})),
-             ("wall time [s]", res.wall_time)]
+             ("wall time [s]", res.wall_time), *_made_on_rows(res.parameters.get("made_on", []))]
     return rows, res.parameters
+
+
+def _made_on_rows(pieces: list):
+    """Where the run was made: one row per piece (a run resumed from a checkpoint has several)."""
+    from .study import platform_label
+
+    for i, p in enumerate(pieces):
+        name = "made on" if len(pieces) == 1 else f"made on, piece {i + 1} (from {p['began'] or '?'})"
+        yield (name, platform_label(p["platform"]))
 
 
 def _timing_rows(timings: dict):

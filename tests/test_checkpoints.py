@@ -4,6 +4,7 @@ of a run that was never stopped, bit for bit. The reference is that uninterrupte
 (the same scene, options and seed), not a value from the code under test; the tolerance is
 zero because the resumed run must make the very same floating-point operations."""
 
+import json
 import os
 import signal
 import subprocess
@@ -19,6 +20,7 @@ from dem_asphalt.io import load_results
 from dem_asphalt.mix import Gradation, MixDesign
 from dem_asphalt.scenes import CompactionFlowTest, CreepTest, GyratoryCompaction
 from dem_asphalt.scenes.checkpoints import SceneCheckpoint, read_meta
+from dem_asphalt.study import platform_record
 
 MIX = MixDesign(Gradation.preset("SMA11"), 0.06, cutoff=4e-3)
 # a small, fast gyratory: 40 stones, 2 gyrations at 5 rev/s, a 0.2 s ramp
@@ -94,6 +96,59 @@ def test_a_gyratory_stopped_and_resumed_ends_bit_for_bit_where_the_uninterrupted
         assert np.array_equal(fa["x"], fb["x"]) and fa["time"] == fb["time"] and fa["label"] == fb["label"]
     assert res.parameters["resumed_from_checkpoint"] == 1
     assert not path.exists()            # the finished run deletes its checkpoint
+    # where each piece was made: the uninterrupted run one, the resumed run two, on this machine
+    here = platform_record()
+    assert [(p["platform"], p["began"]) for p in ref.parameters["made_on"]] == [(here, "start")]
+    pieces = res.parameters["made_on"]
+    assert [p["platform"] for p in pieces] == [here, here] and pieces[0]["began"] == "start"
+    assert pieces[1]["began"] in ({"test": ("gyration 1", "gyration 2")}.get(where, (where,)))
+    assert pieces[1]["after_s"] > 0.0       # the wall time the run had spent before the stop
+
+
+def _edit_state(path, edit):
+    """Rewrite the state record of a checkpoint file (as an older or another machine's would be)."""
+    with np.load(path) as z:
+        files = {k: z[k] for k in z.files}
+    state = json.loads(str(files["state"]))
+    edit(state)
+    files["state"] = np.array(json.dumps(state))
+    with open(path, "wb") as f:
+        np.savez(f, **files)
+
+
+def test_a_run_resumed_on_another_kind_of_cpu_warns_and_records_each_piece(tmp_path):
+    path = tmp_path / "checkpoint.npz"
+    with pytest.raises(Stopped):
+        GyratoryCompaction(MIX, **SMALL, num_threads=1).run(progress=False,
+                                                            checkpoint=StopAfter(path, "settle", 3))
+    other = {"cpu": "Another CPU", "machine": "x86_64", "numpy_simd": [], "numpy": "0"}
+
+    def elsewhere(state):
+        state["parameters"]["made_on"][0]["platform"] = other
+    _edit_state(path, elsewhere)
+    with pytest.warns(RuntimeWarning, match="made so far on Another CPU"):
+        res = GyratoryCompaction(MIX, **{**SMALL, "gyrations": 1}, num_threads=1).run(
+            progress=False, checkpoint=SceneCheckpoint(path, every=float("inf")), resume=True)
+    assert [p["platform"] for p in res.parameters["made_on"]] == [other, platform_record()]
+    assert [p["began"] for p in res.parameters["made_on"]] == ["start", "settle"]
+
+
+def test_a_checkpoint_older_than_the_record_counts_its_pieces_as_not_recorded(tmp_path):
+    # a checkpoint written before made_on existed, of a run resumed once already
+    path = tmp_path / "checkpoint.npz"
+    with pytest.raises(Stopped):
+        GyratoryCompaction(MIX, **SMALL, num_threads=1).run(progress=False,
+                                                            checkpoint=StopAfter(path, "settle", 3))
+
+    def older(state):
+        del state["parameters"]["made_on"]
+        state["resumed"] = 1
+    _edit_state(path, older)
+    res = GyratoryCompaction(MIX, **{**SMALL, "gyrations": 1}, num_threads=1).run(
+        progress=False, checkpoint=SceneCheckpoint(path, every=float("inf")), resume=True)
+    pieces = res.parameters["made_on"]
+    assert [p["platform"] for p in pieces] == [None, None, platform_record()]
+    assert res.parameters["resumed_from_checkpoint"] == 2
 
 
 def test_a_stopped_gyratory_resumed_with_fewer_gyrations_ends_as_a_run_started_with_that_many(tmp_path):

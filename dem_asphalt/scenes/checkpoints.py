@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["SceneCheckpoint", "read_meta", "settled_sample", "start_run"]
+__all__ = ["SceneCheckpoint", "made_on", "read_meta", "settled_sample", "start_run"]
 
 
 def _bytes(write) -> np.ndarray:
@@ -127,6 +127,38 @@ def start_run(checkpoint, resume: bool, sample=None):
     return ck, saved, st, t_start, 0 if st is None else st["resumed"] + 1
 
 
+def made_on(parameters: dict, st: dict | None, after_s: float) -> list:
+    """Append this piece of a run to ``parameters["made_on"]``: where it ran (``platform_record``)
+    and where it began ("start", or the phase or stage of the checkpoint it resumed from, after
+    ``after_s`` s of the run's wall time). A run resumed on another kind of CPU than a piece before
+    it goes on (with a warning): it is then another sample of the same ensemble, not the
+    uninterrupted run bit for bit. A checkpoint written before this record existed counts its
+    pieces as not recorded (None)."""
+    import warnings
+
+    from ..study import platform_label, platform_record
+
+    pieces = parameters.get("made_on")
+    if pieces is None:
+        pieces = [] if st is None else [{"platform": None, "began": None}] * (st["resumed"] + 1)
+    if st is None:
+        began = "start"
+    elif st["phase"] == "test":
+        run = st["run"]
+        began = f"gyration {run['g'] + 1}" if run["stage"] == "test" and "g" in run else run["stage"]
+    else:
+        began = st["phase"]
+    here = platform_record()
+    other = [p["platform"] for p in pieces if p["platform"] is not None and p["platform"] != here]
+    if other:
+        warnings.warn(f"resume: this run was made so far on {platform_label(other[-1])} and goes on on "
+                      f"{platform_label(here)}; its result is not the uninterrupted run's bit for bit "
+                      "(the same seed on another kind of CPU is another sample of the same ensemble)",
+                      RuntimeWarning, stacklevel=3)
+    parameters["made_on"] = pieces + [{"platform": here, "began": began, "after_s": after_s}]
+    return parameters["made_on"]
+
+
 def settled_sample(smp, *, progress: bool, checkpoint=None, saved=None, t_start: float | None = None):
     """A built sample (``sample.build_sample``) settled, or brought to where a checkpoint left it:
     without ``saved`` it is settled, writing to ``checkpoint`` when due (phase "settle"); with
@@ -141,6 +173,7 @@ def settled_sample(smp, *, progress: bool, checkpoint=None, saved=None, t_start:
     if st is not None:
         smp.sim = load_simulation(saved, smp.sim)
         smp.parameters = st["parameters"]
+    made_on(smp.parameters, st, time.perf_counter() - t_start)
     if st is None or st["phase"] == "settle":
         def on_check(steps, min_steps):
             checkpoint.maybe(smp.sim, lambda: {"phase": "settle", "settle": [steps, min_steps],
