@@ -851,8 +851,11 @@ def write_report(out, figures: dict, results: dict, size: str, burgers="placehol
     def have(runs):
         return [r for r in runs if r.key in results]
 
-    def curve(r):                           # several seeds: each curve says its seed
-        return r.label if len(seeds) == 1 else f"{r.label}, seed {r.seed}"
+    def grouped(runs, value):               # several seeds: each configuration's seeds together
+        out = {}
+        for r in have(runs):
+            out.setdefault(r.label, []).append(value(results[r.key]))
+        return {label: v[0] if len(seeds) == 1 else v for label, v in out.items()}
 
     if "fig4" in figures and have(figures["fig4"]):
         cft = {}                   # several seeds: each configuration's seeds in one colour
@@ -872,10 +875,8 @@ def write_report(out, figures: dict, results: dict, size: str, burgers="placehol
                                   for label, c in curves.items()},
                                  change=fig == "fig5").savefig(out / name, dpi=120)
     if "fig6" in figures and have(figures["fig6"]):
-        viz.force_distribution_figure({curve(r): _last_forces(results[r.key], "",
-                                                             "wall_forces_last" in results[r.key])
-                                       for r in have(figures["fig6"])}
-                                      ).savefig(out / "fig6b_force_distribution.png", dpi=120)
+        viz.force_distribution_figure(grouped(figures["fig6"], lambda res: list(_last_forces(
+            res, "", "wall_forces_last" in res)))).savefig(out / "fig6b_force_distribution.png", dpi=120)
     if isinstance(burgers, dict):
         g = burgers["gyration"]
         over = "" if len(burgers.get("seeds", [0])) == 1 else f", over {len(burgers['seeds'])} seeds"
@@ -886,6 +887,6 @@ def write_report(out, figures: dict, results: dict, size: str, burgers="placehol
                              title="the Burgers calibration (quick gyratory)"
                              ).savefig(out / "fig6c_burgers_calibration.png", dpi=120)
     if "fig7" in figures and have(figures["fig7"]):
-        viz.creep_figure({curve(r): (results[r.key]["time"], results[r.key]["strain"])
-                          for r in have(figures["fig7"])}).savefig(out / "fig7_creep.png", dpi=120)
+        viz.creep_figure(grouped(figures["fig7"], lambda res: (res["time"], res["strain"]))
+                         ).savefig(out / "fig7_creep.png", dpi=120)
     return out / "report.md"

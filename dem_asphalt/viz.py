@@ -333,16 +333,32 @@ def air_voids_figure(curves: dict, *, change: bool = True, title: str = "gyrator
     return fig
 
 
+def _samples(label, value, several):
+    """(the samples, line width, legend name) of one entry of an ensemble figure: ``several``
+    (a list of samples, e.g. seeds) -> thin lines of one colour and one legend entry."""
+    if several:
+        return value, 0.8, f"{label} ({len(value)} samples)"
+    return [value], None, label
+
+
 def force_distribution_figure(distributions: dict, *, title: str = "") -> Figure:
-    """Cumulative distributions of F/R0s^2 (label -> ascending values [Pa]), log x."""
+    """Cumulative distributions of F/R0s^2 (label -> values [Pa], in any order), log x. Several
+    samples of one configuration (label -> a list of such arrays, e.g. seeds) are drawn as thin
+    lines of one colour with one legend entry."""
     fig, (ax,) = _fig()
     if title:
         ax.set_title(title, fontsize=9)
-    for label, f in distributions.items():
-        f = np.asarray(f, dtype=float)
-        if f.size == 0:
-            continue
-        ax.semilogx(f / 1e6, np.arange(1, f.size + 1) / f.size, label=label)
+    for label, value in distributions.items():
+        several = isinstance(value, list) and len(value) > 0 and np.ndim(value[0]) == 1
+        samples, lw, name = _samples(label, value, several)
+        colour = None
+        for f in samples:
+            f = np.sort(np.asarray(f, dtype=float))
+            if f.size == 0:
+                continue
+            line, = ax.semilogx(f / 1e6, np.arange(1, f.size + 1) / f.size, color=colour, lw=lw,
+                                label=name if colour is None else None)
+            colour = line.get_color()
     ax.set_xlabel("normalised contact force F / R$_{0s}^2$ [MPa]")
     ax.set_ylabel("cumulative fraction of contacts")
     ax.grid(alpha=0.3, which="both")
@@ -359,8 +375,7 @@ def cft_figure(curves: dict, *, title: str = "") -> Figure:
     if title:
         fig.suptitle(title, fontsize=9)
     for label, value in curves.items():
-        samples = value if isinstance(value, list) else [value]
-        lw, name = (0.8, f"{label} ({len(samples)} samples)") if isinstance(value, list) else (None, label)
+        samples, lw, name = _samples(label, value, isinstance(value, list))
         colour = None
         for k, (d, p, u) in enumerate(samples):
             line, = a.plot(np.asarray(d) * 1e3, np.asarray(p) / 1e3, color=colour, lw=lw,
@@ -379,12 +394,19 @@ def cft_figure(curves: dict, *, title: str = "") -> Figure:
 
 
 def creep_figure(curves: dict, *, title: str = "") -> Figure:
-    """Constant-load creep: label -> (time [s], vertical strain)."""
+    """Constant-load creep: label -> (time [s], vertical strain); several samples of one
+    configuration (label -> a list of such pairs, e.g. seeds): thin lines of one colour, one
+    legend entry."""
     fig, (ax,) = _fig()
     if title:
         ax.set_title(title, fontsize=9)
-    for label, (t, e) in curves.items():
-        ax.plot(t, 100 * np.asarray(e), label=label)
+    for label, value in curves.items():
+        samples, lw, name = _samples(label, value, isinstance(value, list))
+        colour = None
+        for t, e in samples:
+            line, = ax.plot(t, 100 * np.asarray(e), color=colour, lw=lw,
+                            label=name if colour is None else None)
+            colour = line.get_color()
     ax.set_xlabel("time from the start of loading [s]")
     ax.set_ylabel("vertical strain [%]")
     ax.grid(alpha=0.3)
