@@ -1923,7 +1923,7 @@ ratio's interval, +0.68 ± 0.88, reaches below zero), the stone-bearing median r
 at the edge of the band 0.25–1), the CFT's binder-content order (one seed of four), the uplift
 (seen once, 0.19 mm) and more fractures when colder (no fracture). With the constants of the
 earlier single-seed fit the force maxima were resolved (+0.94 ± 0.87): the verdict sits at the
-edge of what four samples can say.
+edge of what four samples can say (twelve resolve it, below).
 
 ## The CFT on twelve seeds
 
@@ -1958,6 +1958,43 @@ half above. The medians over the seeds (29 against 6.2 kPa) lean the paper's way
 samples build a chain more often (7 of 12 have a mean strip pressure above 20 kPa, against 3 of 12), but twelve pairs do
 not resolve it. The quick CFT cannot answer the paper's question; a larger mould, longer travel
 (the medium size) or many more seeds can.
+
+## Figure 6 on twelve seeds
+
+The force maxima were larger with the binder film in all four seeds of the ensemble, but four
+margins left the interval across zero. Twelve (`data/reproduction/quick_fig6_seeds`: `reproduce
+--only fig6` with the ensemble's fitted Burgers constants given by `--burgers`, the four seeds'
+runs copied from the ensemble, 24 new runs in 17 min on one worker; its README tells how):
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+fig6_12 = Path("..") / "data" / "reproduction" / "quick_fig6_seeds"
+gfigures, gresults, _ = study.load_study(fig6_12)
+for row in study.ensemble_claims(gfigures, gresults):
+    print(row["claim"])
+    print(f"    {row['reproduced']} of {len(row['seeds'])} seeds; margin {row['mean']:+.2f} ± "
+          f"{row['half']:.2f} -> {row['verdict']}")
+fmax = {label: [max(max(gresults[r.key]["forces_last"]), max(gresults[r.key]["wall_forces_last"])) / 1e6
+                for r in gfigures["fig6"] if r.label == label] for label in ("gyratory SMA11 6 % 150 °C",
+                                                                             "gyratory Burgers 150 °C")}
+for label, f in fmax.items():
+    print(f"{label}: F_max/R0s² {min(f):.3g}-{max(f):.3g} MPa over the seeds")
+"""),
+    code("""
+viz.force_distribution_figure({label: [np.concatenate([gresults[r.key]["forces_last"], gresults[r.key]["wall_forces_last"]])
+                                       for r in gfigures["fig6"] if r.label == label]
+                               for label in dict.fromkeys(r.label for r in gfigures["fig6"])},
+                              title="quick gyratory, last gyration, twelve seeds")
+"""),
+    md("""
+Resolved with twelve: the binder-film maximum is the larger in every seed and the log ratio's
+interval lies above zero — about a factor 2 where the paper has 35 against 6 MPa (5.8). The
+direction of the paper's claim holds at this size; the size of the gap does not, and whether it
+grows with the sample is a question for the medium and paper sizes. The Burgers distributions
+(green) are narrow and sit at a few MPa; the binder film's spread over four decades and more,
+its weak contacts the films that carry little. The stone-bearing median ratio stays unresolved (the seeds
+put it on both sides of 1, the edge of the paper's band), and the all-contacts median ratio stays
+far from the paper's 0.5.
 """),
 ]
 
