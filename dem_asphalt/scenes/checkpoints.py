@@ -151,7 +151,7 @@ def made_on(parameters: dict, st: dict | None, after_s: float) -> list:
     here = platform_record()
     other = [p["platform"] for p in pieces if p["platform"] is not None and p["platform"] != here]
     if other:
-        warnings.warn(f"resume: this run was made so far on {platform_label(other[-1])} and goes on on "
+        warnings.warn(f"resume: this run was made so far on {platform_label(other[-1])} and continues on "
                       f"{platform_label(here)}; its result is not the uninterrupted run's bit for bit "
                       "(the same seed on another kind of CPU is another sample of the same ensemble)",
                       RuntimeWarning, stacklevel=3)
