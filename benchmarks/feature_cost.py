@@ -15,6 +15,13 @@ fracture checks (the kernel's test of every stone contact at every step and the 
 at its default interval; strengths so high that no stone breaks: the cost of checking alone).
 
     python benchmarks/feature_cost.py [--particles 8000] [--steps 2000] [--repeat 3] [--threads 1 2]
+        [--features SET ...]
+
+Instruction counts, which a shared machine does not move (one feature set a run, the engine's
+``advance`` calls only: the warm-up and the timed steps):
+
+    valgrind --tool=callgrind --toggle-collect='*advance*' python benchmarks/feature_cost.py \
+        --particles 1000 --steps 200 --repeat 1 --threads 1 --features "hertz + friction"
 """
 
 import argparse
@@ -95,11 +102,13 @@ def main(argv=None):
     p.add_argument("--steps", type=int, default=2000)
     p.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     p.add_argument("--repeat", type=int, default=3, help="best of this many timed runs")
+    p.add_argument("--features", nargs="+", choices=FEATURES, default=list(FEATURES), metavar="SET",
+                   help="the feature sets to run (default all; the first is the cost's reference)")
     a = p.parse_args(argv)
     rows = []
     for threads in a.threads:
         base = None
-        for feature in FEATURES:
+        for feature in a.features:
             sim = build(feature, a.particles, threads)
             sim.advance(200)                          # warm-up: first contacts, first rebuilds
             wall = float("inf")
