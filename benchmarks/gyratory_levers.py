@@ -21,6 +21,7 @@ gives, per lever, the ensemble mean of each quantity, the mean paired difference
 with its standard error, the chaos floor beside it, and the wall time relative to the reference.
 
     python benchmarks/gyratory_levers.py [--set mass-scaling|time-step] [--seeds 5]
+                                         [--first-seed 2019] [--append]
                                          [--gyrations 3] [--stones 300]
 """
 
@@ -84,6 +85,9 @@ def run_lever(mix, settled, lever, gyrations, n_stones, cutoff_seed):
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seeds", type=int, default=5)
+    p.add_argument("--first-seed", type=int, default=2019)
+    p.add_argument("--append", action="store_true",
+                   help="add these seeds to the set's stored runs (benchmarks/out/<name>_runs.json)")
     p.add_argument("--gyrations", type=int, default=3)
     p.add_argument("--stones", type=int, default=300)
     p.add_argument("--set", choices=sorted(SETS), default="mass-scaling",
@@ -97,10 +101,21 @@ def main(argv=None):
     if a.table_only:
         saved = json.loads(store.read_text())
         runs, scene_s = saved["runs"], saved["scene_mass_scaling"]
+        a.stones, a.gyrations = saved["stones"], saved["gyrations"]
     else:
         mix = MixDesign(Gradation.preset("SMA11"), 0.06, cutoff=2e-3)
         runs = {name: [] for name, _ in LEVERS}
-        for seed in range(2019, 2019 + a.seeds):
+        seeds = range(a.first_seed, a.first_seed + a.seeds)
+        if a.append:
+            saved = json.loads(store.read_text())
+            if (saved["stones"], saved["gyrations"]) != (a.stones, a.gyrations):
+                raise SystemExit(f"--append: the stored runs have {saved['stones']} stones and "
+                                 f"{saved['gyrations']} gyrations, not {a.stones} and {a.gyrations}")
+            runs = saved["runs"]
+            have = {q["seed"] for q in runs[LEVERS[0][0]]}
+            if have & set(seeds):
+                raise SystemExit(f"--append: seeds {sorted(have & set(seeds))} are stored already")
+        for seed in seeds:
             settled = GyratoryCompaction(mix, 150.0, diameter=0.05, n_stones=a.stones,
                                          gyrations=a.gyrations, seed=seed,
                                          mass_scaling_radius=None).prepare(progress=False)
@@ -141,7 +156,8 @@ def main(argv=None):
                          wall_vs_reference=sum(q["wall"] for q in rs) / sum(q["wall"] for q in ref)))
     lines = ["# Gyratory compaction: levers against the reference on an ensemble", "",
              f"{a.stones} stones, 50 mm mould, SMA11 6 %, 150 °C, 2 mm cut-off, {a.gyrations} gyrations, "
-             f"seeds 2019-{2018 + a.seeds}, one settled sample per seed run with every lever; scene S = "
+             f"seeds {', '.join(str(q['seed']) for q in ref)}, one settled sample per seed run with every "
+             "lever; scene S = "
              f"{scene_s:g}. Differences are paired (lever minus reference on "
              f"the same sample), mean ± standard error over the seeds; the chaos floor is the rms "
              f"difference between the {LEVERS[chosen['chaos'][0]][0]} run and its last-bit perturbed copy. "

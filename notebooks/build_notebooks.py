@@ -1437,7 +1437,7 @@ print({f"S x {q:g}": f"{w / mass[1.0][1]:.2f} x the wall time" for q, (r, w) in 
 ## 4. Mass scaling on an ensemble, and graded mass scaling
 
 One sample cannot judge S: the answer jumps with any perturbation. `benchmarks/gyratory_levers.py`
-settles one gyratory sample per seed (300 stones, 50 mm mould, the paper's 2 mm cut-off, five
+settles one gyratory sample per seed (300 stones, 50 mm mould, the paper's 2 mm cut-off, ten
 seeds), copies it, and runs three gyrations on each copy with each lever; every difference is
 *paired* (the lever minus the reference run on the same sample), and the chaos floor is measured
 beside it (the same run with every position moved by one unit in the last place).
@@ -1479,7 +1479,8 @@ print(f"critical step: uniform {step_u * 1e6:.1f} µs, graded {step_g * 1e6:.1f}
 """),
     md("""
 The ensemble (the benchmark's stored runs, `data/levers/gyratory_levers_runs.json`; re-run with
-`python benchmarks/gyratory_levers.py`, about 40 minutes on two cores). Dots: one seed each;
+`python benchmarks/gyratory_levers.py` and `--first-seed 2024 --append`, about 65 minutes on two
+cores). Dots: one seed each;
 squares: the mean ± its standard error; grey: the chaos floor; under each lever its wall time
 relative to the reference.
 """),
@@ -1509,7 +1510,7 @@ step: the kernel stops a run whose stiffest contact exceeds dt² k/m* = 4 and na
 gyratory scene reports the stiffest contact it met (`checks["stiffness_ratio_max"]`, and the
 factor `dt_headroom` by which dt could grow before that contact went unstable). What the step
 does to the *answer* is measured as S was above: `benchmarks/gyratory_levers.py --set time-step`
-runs the same five settled samples at the scene's S with graded scaling, at dt/4 (the reference),
+runs five of these settled samples (seeds 2019–2023) at the scene's S with graded scaling, at dt/4 (the reference),
 dt/2, the scene's dt, its last-bit perturbed copy (the chaos floor) and 2 dt
 (`data/levers/gyratory_time_step_runs.json`).
 """),
@@ -1555,14 +1556,14 @@ Read the printed tables together (all from fixed seeds, so they repeat exactly):
   S × 4 by +1.2 (the stored run; an earlier sample, settled by a looser criterion, had shown the
   opposite sizes): beyond the chaos floor, but one sample cannot say which way S converges: section 4 judges S on an ensemble of gyratory
   samples; notebook 05 looks at a slow compression.
-- **The ensemble (section 4).** With uniform S the gyratory samples end the pressure ramp about
-  1.8 %-points denser than at S/16 and then lose fewer voids over the gyrations (the change the
-  paper plots is 1.6 ± 0.5 %-points smaller, against a chaos floor of 0.65); their median F/R0²
-  is 22 % higher. The inertia of the stones is in the answer. Graded mass scaling at the same S
-  halves the cost and brings the voids back within the floor of the reference; its median F/R0²
-  is still high (31 %), and S/4 with graded scaling costs what uniform S cost and is closer in
-  every quantity. The median F/R0² had not stopped moving at S/16: a force study needs a smaller
-  S than the air voids do.
+- **The ensemble (section 4).** On this build the samples at the scene's S end the three
+  gyrations less dense than at S/16: 1.1 ± 0.4 %-points with uniform S and 1.4 ± 0.2 with graded
+  scaling (the default), and the change the paper plots is 0.7–1.2 %-points smaller, against a
+  single pair's chaos floor of 0.5–0.9 (a mean over ten pairs has about a third of that). S/4
+  halves these errors, at twice the cost with graded scaling. The inertia of the stones is in
+  the answer: the default is not converged in S, and the errors fall with S without having
+  stopped at S/4. The median F/R0² is 12–27 % above the S/16 run at every lever. An earlier
+  build had put graded S within the floor; this one does not (`benchmarks/README.md`).
 - **The time step on the ensemble (section 5).** At the scene's S, dt/2, the scene's dt and
   2 dt all sit within the chaos floor of the dt/4 reference, or one standard error beyond it, in
   every quantity (air voids after the ramp, at the end, their change, the median F/R0²), with no
@@ -1571,8 +1572,9 @@ Read the printed tables together (all from fixed seeds, so they repeat exactly):
   nothing five 300-stone samples can see; twice the step runs in 0.59 of the time and is stable.
   The default stays put until the paper's size says the same (`benchmarks/README.md`).
 
-The same study at the paper's size is a matter of `size="paper"` and patience (hours per run on
-two cores): the questions are the same, the floors lower.
+The same study at the paper's size is a matter of `size="paper"` and patience: one paper-size
+gyratory run of 100 gyrations took 5.0 h on two cores (`data/paper_gyratory/run_100/`, 170 s a
+gyration). The questions are the same, the floors lower.
 """),
 ]
 
