@@ -3,7 +3,7 @@ binder-film law on the same spheres, 2 threads), LIGGGHTS (1 and 2 MPI ranks, x-
 deck) and YADE, in one run, for N = 1000, 8000, 64000.
 
     python benchmarks/peers_pour.py [--sizes 1000 8000 64000] [--steps 20000 20000 10000]
-                                    [--repeat 3] [--peers DIR]
+                                    [--repeat 3] [--peers DIR] [--chaos 4]
 
 The decks are benchmarks/peers/ (README.md there: the scene, the physics, how each peer runs).
 
@@ -15,6 +15,9 @@ is the mean final height of the particle centres. Cost per particle-step is comp
 for each code: in this scene it is not a pure function of N (the taller columns of larger N
 are still falling after a fixed number of steps, with fewer contacts), so the peers' own
 variation is the yardstick; benchmarks/engine_scaling.py measures it in one phase of motion.
+
+The pour is chaotic: its final heights are compared against a chaos floor, this engine's own
+spread when every coordinate of the scene moves by k nm (k = 1 .. --chaos, one thread each).
 """
 
 import argparse
@@ -45,6 +48,20 @@ def ours(scene, steps, threads, law="hertz_mindlin"):
                          capture_output=True, text=True, check=True, env=os.environ.copy())
     r = json.loads(out.stdout.strip().splitlines()[-1])
     return r["wall_time_s"], r["mean_height_m"]
+
+
+def shifted_scene(scene, work, nm):
+    """The scene with every coordinate moved by ``nm`` nanometres (radii unchanged)."""
+    import numpy as np
+
+    head = scene.read_text().splitlines()[0]
+    data = np.loadtxt(scene, comments="#", ndmin=2)
+    data[:, :3] += nm * 1e-9
+    out = work / f"scene_shift{nm}.txt"
+    with open(out, "w") as f:
+        f.write(head + "\n")
+        np.savetxt(f, data, fmt="%.12f")
+    return out
 
 
 def liggghts(peers, scene, work, steps, ranks):
@@ -79,12 +96,14 @@ def main(argv=None):
                    help="steps for each size (one value: the same for all)")
     p.add_argument("--repeat", type=int, default=3)
     p.add_argument("--peers", default=None)
+    p.add_argument("--chaos", type=int, default=4,
+                   help="runs of this engine on the scene shifted by 1..K nm: the height's chaos floor")
     a = p.parse_args(argv)
     steps = a.steps * len(a.sizes) if len(a.steps) == 1 else a.steps
     if len(steps) != len(a.sizes):
         raise SystemExit("--steps: give one value or one per size")
     peers = find_peers(a.peers)
-    rows, missing = [], []
+    rows, missing, floors = [], [], {}
     for n, n_steps in zip(a.sizes, steps, strict=True):
         with tempfile.TemporaryDirectory() as tmp:
             work = Path(tmp)
@@ -110,6 +129,11 @@ def main(argv=None):
                 best[("YADE", 1)] = yade(peers, scene, n_steps)
             else:
                 missing.append("YADE")
+            shifted = [ours(shifted_scene(scene, work, k), n_steps, 1)[1] for k in range(1, a.chaos + 1)]
+            if shifted:
+                h0 = best[("dem_asphalt", 1)][1]
+                heights = [h0] + shifted
+                floors[n] = (100 * (max(heights) - min(heights)) / h0, heights)
             for (code, par), (wall, height) in best.items():
                 rows.append(dict(N=n, steps=n_steps, code=code, parallel=par, loop_time_s=wall,
                                  particle_steps_per_s=n * n_steps / wall, mean_height_m=height))
@@ -138,6 +162,12 @@ def main(argv=None):
             flat = first[(r["code"], r["parallel"])] / r["particle_steps_per_s"]
             lines.append(f"| {n} | {r['code']} | {r['parallel']} | {r['particle_steps_per_s']:.3g} | "
                          f"{ratio} | {flat:.2f} | {1e3 * r['mean_height_m']:.2f} | {dh} |")
+    if floors:
+        lines += ["", "Chaos floor: this engine's mean final height on the scene and on its copies with "
+                  f"every coordinate moved by 1..{a.chaos} nm (1 thread):"]
+        for n, (spread, heights) in floors.items():
+            lines.append(f"- N = {n}: {', '.join(f'{1e3 * h:.2f}' for h in heights)} mm; spread "
+                         f"{spread:.2f} % of the unshifted height")
     _common.write("peers_pour", rows, "\n".join(lines))
 
 
