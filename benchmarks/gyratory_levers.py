@@ -112,6 +112,8 @@ def main(argv=None):
                 raise SystemExit(f"--append: the stored runs have {saved['stones']} stones and "
                                  f"{saved['gyrations']} gyrations, not {a.stones} and {a.gyrations}")
             runs = saved["runs"]
+            if list(runs) != [name for name, _ in LEVERS]:
+                raise SystemExit(f"--append: the stored levers {list(runs)} are not this set's")
             have = {q["seed"] for q in runs[LEVERS[0][0]]}
             if have & set(seeds):
                 raise SystemExit(f"--append: seeds {sorted(have & set(seeds))} are stored already")
