@@ -1560,7 +1560,8 @@ Read the printed tables together (all from fixed seeds, so they repeat exactly):
   gyrations less dense than at S/16: 1.1 ± 0.4 %-points with uniform S and 1.4 ± 0.2 with graded
   scaling (the default), and the change the paper plots is 0.7–1.2 %-points smaller, against a
   single pair's chaos floor of 0.5–0.9 (a mean over ten pairs has about a third of that). S/4
-  halves these errors, at twice the cost with graded scaling. The inertia of the stones is in
+  halves the error at the end (and, with graded scaling, the change) at twice the cost with graded
+  scaling; with uniform S/4 the change stays 0.7 %-points off. The inertia of the stones is in
   the answer: the default is not converged in S, and the errors fall with S without having
   stopped at S/4. The median F/R0² is 12–27 % above the S/16 run at every lever. An earlier
   build had put graded S within the floor; this one does not (`benchmarks/README.md`).
