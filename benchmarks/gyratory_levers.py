@@ -15,6 +15,15 @@ With --set time-step, the time step alone at the scene's S with graded scaling: 
 reference), dt/2, the scene's dt (0.2 of the normal estimate of the critical step, §10.1) and its
 last-bit perturbed copy (the chaos floor), and 2 dt.
 
+With --set reference, whether the reference itself has converged: uniform S/64 against S/16 (no
+perturbed pair: the chaos floors are those of the mass-scaling set on the same seeds).
+
+With --set neck, whether the neck of D19 is what makes the answer depend on S: the test run
+without it (film_stretch = 0, the tension drops at h = 0; the samples settled with it) at uniform
+S/16 (the reference), uniform S and its perturbed copy (the floor), and graded S. Set beside the
+mass-scaling set's rows (with the neck), the paired S-minus-S/16 difference with and without the
+neck says how much of it the neck makes.
+
 Per run: the change of air voids over the gyrations, the median F/R0^2 of the stone-bearing
 contacts at the last gyration (D15), the fractured count, and the test's wall time. The table
 gives, per lever, the ensemble mean of each quantity, the mean paired difference to the reference
@@ -22,10 +31,11 @@ with its standard error, the chaos floor beside it, and the wall time relative t
 
     python benchmarks/gyratory_levers.py [--set mass-scaling|time-step] [--seeds 5]
                                          [--first-seed 2019] [--append]
-                                         [--gyrations 3] [--stones 300]
+                                         [--gyrations 3] [--stones 300] [--threads N]
 """
 
 import argparse
+import dataclasses
 import json
 import math
 
@@ -53,6 +63,14 @@ SETS = {
         ('graded "mean", S, the scene\'s dt', dict(factor=1.0, radius="mean")),
         ('graded "mean", S, the scene\'s dt, perturbed', dict(factor=1.0, radius="mean", perturb=True)),
         ('graded "mean", S, 2 dt', dict(factor=1.0, radius="mean", dt_factor=2.0)))),
+    "reference": dict(name="gyratory_reference", chaos=None, levers=(
+        ("uniform S/64 (reference)", dict(factor=1 / 64, radius=None)),
+        ("uniform S/16", dict(factor=1 / 16, radius=None)))),
+    "neck": dict(name="gyratory_neck", chaos=(1, 2), levers=(
+        ("no neck, uniform S/16 (reference)", dict(factor=1 / 16, radius=None, film_stretch=0.0)),
+        ("no neck, uniform S", dict(factor=1.0, radius=None, film_stretch=0.0)),
+        ("no neck, uniform S, perturbed", dict(factor=1.0, radius=None, film_stretch=0.0, perturb=True)),
+        ('no neck, graded "mean", S', dict(factor=1.0, radius="mean", film_stretch=0.0)))),
 }
 
 
@@ -64,22 +82,49 @@ def scene_dt(settled, s, radius):
     return sim.dt
 
 
-def run_lever(mix, settled, lever, gyrations, n_stones, cutoff_seed):
-    """One lever's test on a copy of the settled sample."""
+def run_lever(mix, settled, lever, gyrations, n_stones, cutoff_seed, threads=None):
+    """One lever's test on a copy of the settled sample (film_stretch: the test's law with that
+    D19 neck length, the sample settled with the scene's)."""
     smp = copy_sample(settled)
+    if "film_stretch" in lever:
+        law = dataclasses.replace(smp.sim.law, film_stretch=lever["film_stretch"])
+        smp.sim.law = law
+        smp = dataclasses.replace(smp, law=law)
+        smp.parameters["law_parameters"]["film_stretch"] = lever["film_stretch"]
     if lever.get("perturb"):
         x = smp.sim.state.x
         x[:] = np.nextafter(x, np.inf)
     s = settled.parameters["mass_scaling"] * lever["factor"]
     dt = scene_dt(settled, s, lever["radius"]) * lever["dt_factor"] if "dt_factor" in lever else None
     g = GyratoryCompaction(mix, 150.0, diameter=0.05, n_stones=n_stones, gyrations=gyrations,
-                           mass_scaling=s, mass_scaling_radius=lever["radius"], dt=dt, seed=cutoff_seed)
+                           mass_scaling=s, mass_scaling_radius=lever["radius"], dt=dt, seed=cutoff_seed,
+                           num_threads=threads)
     r = g.run(progress=False, sample=smp)
     f = r.force_distributions[gyrations]
     return dict(change=float(r.air_void_change[-1]), voids_start=float(r.air_voids[0]),
                 voids_end=float(r.air_voids[-1]),
                 median_f=float(np.median(f)) if f.size else math.nan, fractured=int(r.fractured[-1]),
                 dt=r.parameters["dt"], wall=r.wall_time)
+
+
+def chaos_pairs(chosen, runs, seeds):
+    """The (perturbed, unperturbed) run pairs of the chaos floor, and what they are: this set's
+    pair, or (chaos None) the mass-scaling set's stored pair on the same seeds (none: no floor)."""
+    if chosen["chaos"] is not None:
+        levers = chosen["levers"]
+        base, pert = (runs[levers[k][0]] for k in chosen["chaos"])
+        return list(zip(pert, base, strict=True)), levers[chosen["chaos"][0]][0]
+    other = SETS["mass-scaling"]
+    store = _common.OUT / f"{other['name']}_runs.json"
+    if store.exists():
+        saved = json.loads(store.read_text())["runs"]
+        base, pert = (saved[other["levers"][k][0]] for k in other["chaos"])
+        by_seed = {q["seed"]: q for q in base}
+        pairs = [(q, by_seed[q["seed"]]) for q in pert if q["seed"] in seeds]
+        if {q["seed"] for q, _ in pairs} == set(seeds):
+            return pairs, f"mass-scaling set's {other['levers'][other['chaos'][0]][0]}"
+    nan = dict(change=math.nan, voids_end=math.nan, median_f=math.nan)
+    return [(nan, nan)], "(no pair stored for these seeds: no floor)"
 
 
 def main(argv=None):
@@ -90,6 +135,8 @@ def main(argv=None):
                    help="add these seeds to the set's stored runs (benchmarks/out/<name>_runs.json)")
     p.add_argument("--gyrations", type=int, default=3)
     p.add_argument("--stones", type=int, default=300)
+    p.add_argument("--threads", type=int, default=None,
+                   help="threads of every run (default: the engine's choice)")
     p.add_argument("--set", choices=sorted(SETS), default="mass-scaling",
                    help="the levers: mass scaling (uniform, graded) or the time step at the scene's S")
     p.add_argument("--table-only", action="store_true",
@@ -120,18 +167,18 @@ def main(argv=None):
         for seed in seeds:
             settled = GyratoryCompaction(mix, 150.0, diameter=0.05, n_stones=a.stones,
                                          gyrations=a.gyrations, seed=seed,
-                                         mass_scaling_radius=None).prepare(progress=False)
+                                         mass_scaling_radius=None,
+                                         num_threads=a.threads).prepare(progress=False)
             scene_s = settled.parameters["mass_scaling"]
             for name, lever in LEVERS:
-                out = run_lever(mix, settled, lever, a.gyrations, a.stones, seed)
+                out = run_lever(mix, settled, lever, a.gyrations, a.stones, seed, a.threads)
                 runs[name].append({"seed": seed, **out})
                 print(f"seed {seed} {name}: {out}", flush=True)
         _common.OUT.mkdir(exist_ok=True)
         store.write_text(json.dumps({"runs": runs, "scene_mass_scaling": scene_s, "stones": a.stones,
                                      "gyrations": a.gyrations}, indent=1))
     ref = runs[LEVERS[0][0]]
-    base, pert = (runs[LEVERS[k][0]] for k in chosen["chaos"])
-    pairs = list(zip(pert, base, strict=True))
+    pairs, floor_from = chaos_pairs(chosen, runs, [q["seed"] for q in ref])
     floor_c = float(np.sqrt(np.mean([(q["change"] - b["change"]) ** 2 for q, b in pairs])))
     floor_e = float(np.sqrt(np.mean([(q["voids_end"] - b["voids_end"]) ** 2 for q, b in pairs])))
     floor_f = float(np.sqrt(np.mean([(q["median_f"] / b["median_f"] - 1) ** 2 for q, b in pairs])))
@@ -162,7 +209,7 @@ def main(argv=None):
              "lever; scene S = "
              f"{scene_s:g}. Differences are paired (lever minus reference on "
              f"the same sample), mean ± standard error over the seeds; the chaos floor is the rms "
-             f"difference between the {LEVERS[chosen['chaos'][0]][0]} run and its last-bit perturbed copy. "
+             f"difference between the {floor_from} run and its last-bit perturbed copy. "
              f"Environment: "
              f"{_common.environment()}.", "",
              "| lever | dt [s] | voids after the ramp, minus reference [%-pt] | voids at the end [%] | "
