@@ -18,6 +18,8 @@ last-bit perturbed copy (the chaos floor), and 2 dt.
 With --set reference, whether the reference itself has converged: uniform S/64 against S/16 (no
 perturbed pair: the chaos floors are those of the mass-scaling set on the same seeds).
 
+With --set unscaled, the same at the real mass: S = 1 (the reference) against uniform S/64.
+
 With --set neck, whether the neck of D19 is what makes the answer depend on S: the test run
 without it (film_stretch = 0, the tension drops at h = 0; the samples settled with it) at uniform
 S/16 (the reference), uniform S and its perturbed copy (the floor), and graded S. Set beside the
@@ -66,6 +68,9 @@ SETS = {
     "reference": dict(name="gyratory_reference", chaos=None, levers=(
         ("uniform S/64 (reference)", dict(factor=1 / 64, radius=None)),
         ("uniform S/16", dict(factor=1 / 16, radius=None)))),
+    "unscaled": dict(name="gyratory_unscaled", chaos=None, levers=(
+        ("S = 1, no mass scaling (reference)", dict(mass_scaling=1.0, radius=None)),
+        ("uniform S/64", dict(factor=1 / 64, radius=None)))),
     "neck": dict(name="gyratory_neck", chaos=(1, 2), levers=(
         ("no neck, uniform S/16 (reference)", dict(factor=1 / 16, radius=None, film_stretch=0.0)),
         ("no neck, uniform S", dict(factor=1.0, radius=None, film_stretch=0.0)),
@@ -94,7 +99,7 @@ def run_lever(mix, settled, lever, gyrations, n_stones, cutoff_seed, threads=Non
     if lever.get("perturb"):
         x = smp.sim.state.x
         x[:] = np.nextafter(x, np.inf)
-    s = settled.parameters["mass_scaling"] * lever["factor"]
+    s = lever.get("mass_scaling") or settled.parameters["mass_scaling"] * lever["factor"]
     dt = scene_dt(settled, s, lever["radius"]) * lever["dt_factor"] if "dt_factor" in lever else None
     g = GyratoryCompaction(mix, 150.0, diameter=0.05, n_stones=n_stones, gyrations=gyrations,
                            mass_scaling=s, mass_scaling_radius=lever["radius"], dt=dt, seed=cutoff_seed,
@@ -113,7 +118,8 @@ def chaos_pairs(chosen, runs, seeds):
     if chosen["chaos"] is not None:
         levers = chosen["levers"]
         base, pert = (runs[levers[k][0]] for k in chosen["chaos"])
-        return list(zip(pert, base, strict=True)), levers[chosen["chaos"][0]][0]
+        return (list(zip(pert, base, strict=True)), "the chaos floor is the rms difference between "
+                f"the {levers[chosen['chaos'][0]][0]} run and its last-bit perturbed copy")
     other = SETS["mass-scaling"]
     store = _common.OUT / f"{other['name']}_runs.json"
     if store.exists():
@@ -122,9 +128,11 @@ def chaos_pairs(chosen, runs, seeds):
         by_seed = {q["seed"]: q for q in base}
         pairs = [(q, by_seed[q["seed"]]) for q in pert if q["seed"] in seeds]
         if {q["seed"] for q, _ in pairs} == set(seeds):
-            return pairs, f"mass-scaling set's {other['levers'][other['chaos'][0]][0]}"
+            return pairs, ("the chaos floor is the rms difference between the mass-scaling set's "
+                           f"{other['levers'][other['chaos'][0]][0]} run and its last-bit perturbed "
+                           "copy on these seeds")
     nan = dict(change=math.nan, voids_end=math.nan, median_f=math.nan)
-    return [(nan, nan)], "(no pair stored for these seeds: no floor)"
+    return [(nan, nan)], "no chaos floor (the mass-scaling set has no runs of these seeds)"
 
 
 def main(argv=None):
@@ -206,10 +214,9 @@ def main(argv=None):
     lines = ["# Gyratory compaction: levers against the reference on an ensemble", "",
              f"{a.stones} stones, 50 mm mould, SMA11 6 %, 150 °C, 2 mm cut-off, {a.gyrations} gyrations, "
              f"seeds {', '.join(str(q['seed']) for q in ref)}, one settled sample per seed run with every "
-             "lever; scene S = "
+             "lever; the scene's S (from each sample's mean stone diameter, §10.2; the last seed's) = "
              f"{scene_s:g}. Differences are paired (lever minus reference on "
-             f"the same sample), mean ± standard error over the seeds; the chaos floor is the rms "
-             f"difference between the {floor_from} run and its last-bit perturbed copy. "
+             f"the same sample), mean ± standard error over the seeds; {floor_from}. "
              f"Environment: "
              f"{_common.environment()}.", "",
              "| lever | dt [s] | voids after the ramp, minus reference [%-pt] | voids at the end [%] | "

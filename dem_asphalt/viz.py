@@ -478,12 +478,14 @@ def sample_figure(x, radius, *, color=None, title: str = "", clabel: str = "", s
 
 def lever_ensemble_figure(runs: dict, reference: str, floor_pair: tuple[str, str],
                           quantities=(("voids_start", "air voids after the ramp"),
-                                      ("voids_end", "air voids after the gyrations"))) -> Figure:
+                                      ("voids_end", "air voids after the gyrations")),
+                          wall_times: bool = True) -> Figure:
     """Levers judged on an ensemble: for each quantity, every seed's paired difference to the
     reference run of the same sample [%-points] (dots), their mean ± standard error (bar), and the
     chaos floor (grey band: the rms difference between the two runs of ``floor_pair``, which
     differ only by a last-bit perturbation); the x labels carry each lever's wall time relative
-    to the reference. runs: {lever: [{"seed", quantity..., "wall"}, ...]} in the same seed order."""
+    to the reference (wall_times False: not, for runs gathered from runs made on different thread
+    counts). runs: {lever: [{"seed", quantity..., "wall"}, ...]} in the same seed order."""
     fig, axes = _fig(len(quantities), width=5.6, height=4.2)
     ref = runs[reference]
     names = [k for k in runs if k != reference]
@@ -499,8 +501,8 @@ def lever_ensemble_figure(runs: dict, reference: str, floor_pair: tuple[str, str
                     alpha=0.6)
             se = d.std(ddof=1) / np.sqrt(d.size) if d.size > 1 else 0.0
             ax.errorbar(j + 0.3, d.mean(), yerr=se, fmt="s", color=f"C{j}", capsize=3)
-        ax.set_xticks(range(len(names)), [f"{k}\n{wall[k]:.2f}x time" for k in names], fontsize=7,
-                      rotation=20)
+        labels = [f"{k}\n{wall[k]:.2f}x time" if wall_times else k for k in names]
+        ax.set_xticks(range(len(names)), labels, fontsize=7, rotation=20)
         ax.set_ylabel(f"minus {reference} [%-points]")
         ax.set_title(title, fontsize=10)
         ax.legend(fontsize=7, loc="best")

@@ -1502,6 +1502,102 @@ for name, rs in runs.items():
           f"{end:5.2f} %, wall time {wall:.2f} x the reference")
 """),
     md("""
+### Is the reference converged? Is it the neck?
+
+Two more sets of the same benchmark on the same ten settled samples. `--set reference` runs each
+at uniform **S/64** (S ≈ 10, the reference now) and S/16 again; the S/16 runs repeat the stored
+ones bit for bit (on one thread here, two there). `--set neck` runs the test without the neck of
+D19 (`film_stretch=0`: a bonded film's tension drops to zero where its surfaces part, the rule
+before D19; the samples settled with it) at uniform S/16, S, its perturbed copy and graded S
+(`data/levers/gyratory_reference_runs.json`, `gyratory_neck_runs.json`). Below, every lever
+against S/64; the wall-time labels are left off, as the sets ran on different thread counts.
+"""),
+    code("""
+ref_runs = json.loads((Path("..") / "data" / "levers" / "gyratory_reference_runs.json").read_text())["runs"]
+neck_runs = json.loads((Path("..") / "data" / "levers" / "gyratory_neck_runs.json").read_text())["runs"]
+s64 = ref_runs["uniform S/64 (reference)"]
+assert [q["seed"] for q in s64] == [q["seed"] for q in runs[names[0]]]
+same = [a[k] == b[k] for a, b in zip(ref_runs["uniform S/16"], runs[names[0]], strict=True)
+        for k in ("voids_start", "voids_end", "change", "median_f")]
+print(f"S/16 again: {sum(same)} of {len(same)} numbers bit for bit as stored")
+against_s64 = {"uniform S/64": s64, "uniform S/16": runs[names[0]], **{k: runs[k] for k in names[1:]}}
+viz.lever_ensemble_figure(against_s64, "uniform S/64", (names[2], names[3]),
+                          quantities=(("voids_end", "air voids after the gyrations"),
+                                      ("change", "change over the gyrations")), wall_times=False)
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+se = (lambda d: d.std(ddof=1) / np.sqrt(d.size))
+for name, rs in against_s64.items():
+    d_end = 100 * np.array([q["voids_end"] - r["voids_end"] for q, r in zip(rs, s64, strict=True)])
+    d_ch = 100 * np.array([q["change"] - r["change"] for q, r in zip(rs, s64, strict=True)])
+    d_f = 100 * np.array([q["median_f"] / r["median_f"] - 1 for q, r in zip(rs, s64, strict=True)])
+    if name != "uniform S/64":
+        print(f"{name:26s} minus S/64: voids at the end {d_end.mean():+.2f} ± {se(d_end):.2f}, change "
+              f"{d_ch.mean():+.2f} ± {se(d_ch):.2f} %-pt, median F/R0² {d_f.mean():+5.1f} ± {se(d_f):.1f} %")
+"""),
+    code("""
+# the same, along S: the mean ± standard error of each uniform lever against S/64 (the scene's S
+# is 600 or 700 by seed, from the sample's mean stone diameter)
+from matplotlib.figure import Figure
+scene_s = stored["scene_mass_scaling"]
+by_s = {1 / 64: s64, 1 / 16: runs[names[0]], 1 / 4: runs[names[1]], 1.0: runs[names[2]]}
+fig = Figure(figsize=(9, 3.2), layout="constrained")
+axes = fig.subplots(1, 3)
+for ax, (key, label, rel) in zip(axes, (("voids_end", "voids at the end minus S/64 [%-pt]", False),
+                                        ("change", "change minus S/64 [%-pt]", False),
+                                        ("median_f", "median F/R0² vs S/64 [%]", True)), strict=True):
+    for s_val, rs in by_s.items():
+        d = 100 * np.array([(q[key] / r[key] - 1) if rel else (q[key] - r[key]) for q, r in zip(rs, s64, strict=True)])
+        ax.errorbar(s_val, d.mean(), yerr=se(d) if s_val != 1 / 64 else 0, fmt="s", color="C0", capsize=3)
+    ax.axhline(0, color="k", lw=0.8)
+    ax.set_xscale("log")
+    ax.set_xlabel("uniform mass scaling / the scene's S")
+    ax.set_ylabel(label)
+    ax.grid(alpha=0.3)
+fig
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+# the neck: S minus S/16 with the neck (the mass-scaling set) and without it (the neck set)
+nk = list(neck_runs)
+for lbl, (a, b, c, d) in {"uniform S": (neck_runs[nk[1]], neck_runs[nk[0]], runs[names[2]], runs[names[0]]),
+                          'graded "mean", S': (neck_runs[nk[3]], neck_runs[nk[0]], runs[names[5]], runs[names[0]])}.items():
+    for key in ("voids_end", "change"):
+        without = 100 * np.array([p[key] - q[key] for p, q in zip(a, b, strict=True)])
+        with_ = 100 * np.array([p[key] - q[key] for p, q in zip(c, d, strict=True)])
+        print(f"{lbl:17s} {key:9s} minus S/16: with the neck {with_.mean():+.2f} ± {se(with_):.2f}, "
+              f"without {without.mean():+.2f} ± {se(without):.2f}, paired difference "
+              f"{(without - with_).mean():+.2f} ± {se(without - with_):.2f} %-pt")
+"""),
+    md("""
+Why more mass should matter at an inertial number of 1e-3 or less: the inertial number compares
+the stones' inertia with the confining pressure, but a stone here also rides on viscoelastic
+films, and mass scaling keeps the films' relaxation times physical (§10.2). The period of a
+stone of the mean radius on the instantaneous stiffness of its film, 2π √(m* S / k0), k0 =
+(3/2) C √(R0b h) G0 (the film's dF/dh at the glassy modulus, h half the film thickness), set
+beside the binder's shortest relaxation time τ1:
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+b150 = Binder.at_temperature(150)
+r_mean = float(np.mean(r2))
+film = BinderFilmContact(Stone(), b150, t2)
+k0 = 1.5 * film.prefactor(False) * np.sqrt(0.5 * (r_mean + t2) * 0.5 * t2) * sum(b150.branch_moduli)
+m_star = 0.5 * Stone().density * 4 / 3 * np.pi * r_mean ** 3
+for s_val in (scene_s, scene_s / 16, scene_s / 64, 1.0):
+    period = 2 * np.pi * np.sqrt(m_star * s_val / k0)
+    print(f"S = {s_val:6.1f}: period {period * 1e3:5.1f} ms, tau_1 / period = {b150.taus[0] / period:5.2f}")
+"""),
+    md("""
+At the scene's S a stone's motion on its films is slower than the binder's main relaxation
+(τ1 = 16.6 ms, a period of about 41 ms): the film is a dashpot to it. At the real mass it is
+about 8 times faster than τ1, and the film is a glassy spring to it. Mass scaling moves the
+stones across the binder's time scale, which the inertial number does not see; S/64 (S ≈ 10) is
+still within a factor of three of τ1. This is a reading of the numbers, not a measurement: the
+next check is the test at S = 1 (`--set unscaled`) on the ensemble.
+"""),
+    md("""
 ## 5. The time step on an ensemble
 
 The scenes take 0.2 of the normal estimate of the critical step (§10.1; the safety factor is a
@@ -1565,6 +1661,14 @@ Read the printed tables together (all from fixed seeds, so they repeat exactly):
   the answer: the default is not converged in S, and the errors fall with S without having
   stopped at S/4. The median F/R0² is 12–27 % above the S/16 run at every lever. An earlier
   build had put graded S within the floor; this one does not (`benchmarks/README.md`).
+- **Nor at S/16.** Against uniform S/64 (S ≈ 10) the S/16 runs end +0.98 ± 0.37 %-points less
+  dense, with a change 1.03 ± 0.41 smaller and a median F/R0² 15 ± 7 % higher; the scene's
+  default (graded S) is +2.36 ± 0.34, +2.19 ± 0.54 and +46 ± 8 % off. Every step down in S has
+  moved the answer the same way, and S/64 is not shown to be converged either. The neck of D19
+  is not the cause: without it uniform S is still +0.78 ± 0.32 %-points above S/16 at the end
+  (with it +1.11 ± 0.44; the paired difference −0.33 ± 0.56). A reading, not a measurement: at
+  the scene's S a stone moves on its films more slowly than the binder relaxes (τ1/period 0.40),
+  at the real mass ten times faster.
 - **The time step on the ensemble (section 5).** At the scene's S, dt/2, the scene's dt and
   2 dt all sit within the chaos floor of the dt/4 reference, or one standard error beyond it, in
   every quantity (air voids after the ramp, at the end, their change, the median F/R0²), with no
