@@ -31,7 +31,8 @@ contacts at the last gyration (D15), the fractured count, and the test's wall ti
 gives, per lever, the ensemble mean of each quantity, the mean paired difference to the reference
 with its standard error, the chaos floor beside it, and the wall time relative to the reference.
 
-    python benchmarks/gyratory_levers.py [--set mass-scaling|time-step] [--seeds 5]
+    python benchmarks/gyratory_levers.py [--set mass-scaling|time-step|reference|unscaled|neck]
+                                         [--seeds 5]
                                          [--first-seed 2019] [--append]
                                          [--gyrations 3] [--stones 300] [--threads N]
 """
@@ -146,7 +147,9 @@ def main(argv=None):
     p.add_argument("--threads", type=int, default=None,
                    help="threads of every run (default: the engine's choice)")
     p.add_argument("--set", choices=sorted(SETS), default="mass-scaling",
-                   help="the levers: mass scaling (uniform, graded) or the time step at the scene's S")
+                   help="the levers: mass scaling (uniform, graded), the time step at the scene's S, "
+                        "S/64 against S/16 (reference), S = 1 against S/64 (unscaled), or the test "
+                        "without the D19 neck (neck)")
     p.add_argument("--table-only", action="store_true",
                    help="rebuild the table from the set's benchmarks/out/<name>_runs.json")
     a = p.parse_args(argv)
