@@ -1591,10 +1591,10 @@ for s_val in (scene_s, scene_s / 16, scene_s / 64, 1.0):
 """),
     md("""
 At the scene's S a stone's motion on its films is slower than the binder's main relaxation
-(τ1 = 16.6 ms, a period of about 41 ms): the film is a dashpot to it. At the real mass it is
-about 8 times faster than τ1, and the film is a glassy spring to it. Mass scaling moves the
-stones across the binder's time scale, which the inertial number does not see; S/64 (S ≈ 10) is
-still within a factor of three of τ1. This is a reading of the numbers, not a measurement: the
+(τ1 = 16.6 ms, a period of about 41 ms): the film is a dashpot to it. At the real mass the
+period is about a tenth of τ1, and the film is a glassy spring to it. Mass scaling moves the
+stones across the binder's time scale, which the inertial number does not see; at S/64 (S ≈ 10)
+the period is still a third of τ1. This is a reading of the numbers, not a measurement: the
 next check is the test at S = 1 (`--set unscaled`) on the ensemble.
 """),
     md("""
