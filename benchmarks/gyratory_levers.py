@@ -19,6 +19,8 @@ With --set reference, whether the reference itself has converged: uniform S/64 a
 perturbed pair: the chaos floors are those of the mass-scaling set on the same seeds).
 
 With --set unscaled, the same at the real mass: S = 1 (the reference) against uniform S/64.
+With --reuse its S/64 runs are the reference set's stored runs of the same seeds (the same
+settled sample and the same lever, so the same numbers bit for bit), not run again.
 
 With --set neck, whether the neck of D19 is what makes the answer depend on S: the test run
 without it (film_stretch = 0, the tension drops at h = 0; the samples settled with it) at uniform
@@ -33,7 +35,7 @@ with its standard error, the chaos floor beside it, and the wall time relative t
 
     python benchmarks/gyratory_levers.py [--set mass-scaling|time-step|reference|unscaled|neck]
                                          [--seeds 5]
-                                         [--first-seed 2019] [--append]
+                                         [--first-seed 2019] [--append] [--reuse]
                                          [--gyrations 3] [--stones 300] [--threads N]
 """
 
@@ -71,7 +73,8 @@ SETS = {
         ("uniform S/16", dict(factor=1 / 16, radius=None)))),
     "unscaled": dict(name="gyratory_unscaled", chaos=None, levers=(
         ("S = 1, no mass scaling (reference)", dict(mass_scaling=1.0, radius=None)),
-        ("uniform S/64", dict(factor=1 / 64, radius=None)))),
+        ("uniform S/64", dict(factor=1 / 64, radius=None))),
+        reuse={"uniform S/64": ("reference", "uniform S/64 (reference)")}),
     "neck": dict(name="gyratory_neck", chaos=(1, 2), levers=(
         ("no neck, uniform S/16 (reference)", dict(factor=1 / 16, radius=None, film_stretch=0.0)),
         ("no neck, uniform S", dict(factor=1.0, radius=None, film_stretch=0.0)),
@@ -136,6 +139,20 @@ def chaos_pairs(chosen, runs, seeds):
     return [(nan, nan)], "no chaos floor (the mass-scaling set has no runs of these seeds)"
 
 
+def stored_run(chosen, name, seed):
+    """The run of lever `name` on `seed` that another set has stored (the set's `reuse` names it:
+    the same lever under that set's name), or None."""
+    other_set, other_name = chosen.get("reuse", {}).get(name, (None, None))
+    if other_set is None:
+        return None
+    store = _common.OUT / f"{SETS[other_set]['name']}_runs.json"
+    if not store.exists():
+        return None
+    by_seed = {q["seed"]: q for q in json.loads(store.read_text())["runs"][other_name]}
+    q = by_seed.get(seed)
+    return None if q is None else {**q, "reused_from": SETS[other_set]["name"]}
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seeds", type=int, default=5)
@@ -150,6 +167,10 @@ def main(argv=None):
                    help="the levers: mass scaling (uniform, graded), the time step at the scene's S, "
                         "S/64 against S/16 (reference), S = 1 against S/64 (unscaled), or the test "
                         "without the D19 neck (neck)")
+    p.add_argument("--reuse", action="store_true",
+                   help="take a lever's run from another set's stored runs of the same seed where "
+                        "the set names one (unscaled: S/64 from the reference set) instead of "
+                        "running it again")
     p.add_argument("--table-only", action="store_true",
                    help="rebuild the table from the set's benchmarks/out/<name>_runs.json")
     a = p.parse_args(argv)
@@ -182,7 +203,10 @@ def main(argv=None):
                                          num_threads=a.threads).prepare(progress=False)
             scene_s = settled.parameters["mass_scaling"]
             for name, lever in LEVERS:
-                out = run_lever(mix, settled, lever, a.gyrations, a.stones, seed, a.threads)
+                out = stored_run(chosen, name, seed) if a.reuse else None
+                if out is None:
+                    out = run_lever(mix, settled, lever, a.gyrations, a.stones, seed, a.threads)
+                out.pop("seed", None)
                 runs[name].append({"seed": seed, **out})
                 print(f"seed {seed} {name}: {out}", flush=True)
         _common.OUT.mkdir(exist_ok=True)
