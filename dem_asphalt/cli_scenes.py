@@ -190,7 +190,10 @@ def run(args, out: Path, extra: dict, command=()):
     res.save(out, extra)
     smp = res.sample
     rows += [("stones", smp.sim.state.n), ("film thickness t [mm]", smp.film_thickness * 1e3),
-             ("mass scaling S", res.parameters["mass_scaling"]), ("time step dt [s]", smp.sim.dt),
+             ("mass scaling S", res.parameters["mass_scaling"]),
+             *((("relaxation number tau_1/period (§10.2)", res.parameters["relaxation_number"]),)
+               if res.parameters.get("relaxation_number") is not None else ()),
+             ("time step dt [s]", smp.sim.dt),
              *((f"check: {k}", val) for k, val in res.checks.items()),
              *_timing_rows(res.parameters.get("timings", {})),
              ("wall time [s]", res.wall_time), *_made_on_rows(res.parameters.get("made_on", []))]

@@ -13,9 +13,10 @@ from .sample import (
     inertial_number,
     prepare_sample,
     quasi_static_mass_scaling,
+    relaxation_number,
 )
 
 __all__ = ["CFTResult", "CompactionFlowTest", "CreepResult", "CreepTest", "GyratoryCompaction", "copy_sample",
            "GyratoryResult", "MixMaterials", "Sample", "SettleResult", "binder_film_law",
            "hertz_control_law", "inertial_number", "prepare_sample", "quasi_static_mass_scaling",
-           "random_gas", "settle"]
+           "random_gas", "relaxation_number", "settle"]

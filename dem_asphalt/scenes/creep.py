@@ -18,7 +18,7 @@ import numpy as np
 from .. import _validate as v
 from .checkpoints import StageClock, start_run
 from .gyratory import GyratoryCompaction, _outside, advance_in_chunks, place_plate, ramp_plate
-from .sample import Sample, law_label, run_title, save_common
+from .sample import Sample, law_label, relaxation_number, run_title, save_common
 
 __all__ = ["CreepTest", "CreepResult"]
 
@@ -131,7 +131,10 @@ class CreepTest:
                   "plate_mass_kg": sim.wall_mass(k), "plate_mass_placeholder": True,
                   "initial_height_m": h0, **smp.parameters,
                   # as run (a sample may be re-timed)
-                  "dt": sim.dt, "mass_scaling": sim.state.mass_scaling, "timings": timings,
-                  "resumed_from_checkpoint": resumed}
+                  "dt": sim.dt, "mass_scaling": sim.state.mass_scaling,
+                  "relaxation_number": relaxation_number(
+                      smp.law, 0.5 * smp.parameters["mean_stone_diameter_m"],
+                      float(sim.state.density), sim.state.mass_scaling),
+                  "timings": timings, "resumed_from_checkpoint": resumed}
         return CreepResult(out["time"], (h0 - out["height"]) / h0, out["height"], out["pressure"],
                            params, checks, smp, time.perf_counter() - t_start)

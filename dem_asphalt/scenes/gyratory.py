@@ -40,6 +40,7 @@ from .sample import (
     inertial_number,
     law_label,
     quasi_static_mass_scaling,
+    relaxation_number,
     resolve_scaling_radius,
     run_title,
     save_common,
@@ -235,7 +236,9 @@ class GyratoryCompaction:
         par.update({"mass_scaling": s_new, "mass_scaling_radius_m": r_new, "dt": smp.sim.dt,
                     "mass_scaling_max_factor": float(np.max(st.mass_scaling_factor)),
                     "inertial_number": inertial_number(self.strain_rate(), par["mean_stone_diameter_m"],
-                                                       s_new * self.mix.stone.density, self.pressure)})
+                                                       s_new * self.mix.stone.density, self.pressure),
+                    "relaxation_number": relaxation_number(smp.law, 0.5 * par["mean_stone_diameter_m"],
+                                                           self.mix.stone.density, s_new)})
 
     def prepare(self, progress: bool = True) -> Sample:
         """The settled sample with the plate parked above it (what ``run`` starts from)."""

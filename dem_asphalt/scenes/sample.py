@@ -9,7 +9,9 @@ simulation, parked out of reach, and moved into place by the scene.
 
 Mass scaling (§10.2, D12): ``quasi_static_mass_scaling`` returns the largest S (one
 significant digit, rounded down) with inertial number I = gamma_dot d sqrt(S rho / P) at or below
-the target (default 1e-3, the quasi-static limit); the scene reports I with its results.
+the target (default 1e-3, the quasi-static limit); the scene reports I with its results, and
+beside it ``relaxation_number``: the binder's shortest relaxation time over the period of a stone
+on its film at that S, which the inertial number does not see (§10.2).
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ from .packing import SettleResult, random_gas, settle
 
 __all__ = ["MixMaterials", "Sample", "binder_film_law", "hertz_control_law", "law_label", "prepare_sample",
            "build_sample", "settle_sample", "quasi_static_mass_scaling", "inertial_number",
-           "resolve_scaling_radius"]
+           "resolve_scaling_radius", "relaxation_number"]
 
 SIZES = ("quick", "paper")
 #: how figures name each law's curve
@@ -77,6 +79,29 @@ def quasi_static_mass_scaling(strain_rate: float, diameter: float, density: floa
         return 1.0
     mag = 10.0 ** math.floor(math.log10(s_max))
     return math.floor(s_max / mag) * mag
+
+
+def relaxation_number(law, stone_radius: float, density: float, mass_scaling: float) -> float | None:
+    """Rx = tau_1 / T (§10.2, DERIVED): the binder's shortest relaxation time against the period
+    T = 2 pi sqrt(m* S / k0) of two equal stones of radius r, m* = (1/2)(4 pi/3) rho r^3, on the
+    glassy stiffness of their film at h = t/2,
+
+        k0 = dF/dh = (3/2) C sqrt(R0b) G0 sqrt(h),   1/R0b = 2/(r + t),  C = 8/3
+
+    (the film's Lee-Radok force at G(0), a loading faster than every relaxation). Rx well below 1:
+    at this S the film is a dashpot to the stones' motion; Rx above a few: a glassy spring, as at
+    the real mass. Mass scaling moves Rx as 1/sqrt(S). None for a law without a binder film."""
+    if not getattr(law, "has_film", False):
+        return None
+    r = v.positive("stone_radius", stone_radius)
+    rho = v.positive("density", density)
+    s = v.positive("mass_scaling", mass_scaling)
+    h = 0.5 * law.film_thickness
+    r_b = float(law.binder_contact_radius(np.array([r, r])))
+    k0 = 1.5 * law.prefactor(False) * math.sqrt(r_b) * law.binder.shear_modulus_0 * math.sqrt(h)
+    m_star = 0.5 * rho * 4.0 / 3.0 * math.pi * r ** 3
+    period = 2.0 * math.pi * math.sqrt(m_star * s / k0)
+    return float(min(law.binder.taus)) / period
 
 
 @dataclass
@@ -253,6 +278,7 @@ def build_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, contain
                       "cutoff_m": mix.cutoff, "binder_density": mix.binder_density},
               "film_thickness_m": film, "binder_volume_fraction": vols.binder_volume_fraction,
               "mean_stone_diameter_m": d_mean, "mass_scaling": s,
+              "relaxation_number": relaxation_number(law, 0.5 * d_mean, mix.stone.density, s),
               "mass_scaling_radius_m": r_ref,
               "mass_scaling_max_factor": float(np.max(state.mass_scaling_factor)),
               "law": law.name, "law_parameters": _law_record(law),
