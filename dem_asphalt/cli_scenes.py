@@ -35,6 +35,10 @@ def add_arguments(p, scene: str) -> None:
     p.add_argument("--stones", type=int, default=None, help="number of stones (default: by size)")
     p.add_argument("--mass-scaling", type=float, default=None,
                    help="mass scaling S (default: from the inertial number, §10.2)")
+    p.add_argument("--relaxation-target", type=float, default=None,
+                   help="with the default S: also at most the S whose relaxation number (tau_1 over a "
+                        "mean stone's period on its glassy film, §10.2) is at least this (e.g. 3; "
+                        "default: the inertial number alone)")
     p.add_argument("--mass-scaling-radius", default=None,
                    help="graded mass scaling (D21): stones below this radius scaled up to its inertial "
                         "number, so they no longer set the time step: 'mean', 'max', a radius [mm], or "
@@ -157,7 +161,7 @@ def run(args, out: Path, extra: dict, command=()):
     mix = _mix(args)
     common = {"size": args.size, "n_stones": args.stones, "mass_scaling": args.mass_scaling,
               "mass_scaling_radius": _scaling_radius(args.mass_scaling_radius, args.scene),
-              "dt": args.dt,
+              "dt": args.dt, "relaxation_target": args.relaxation_target,
               "seed": args.seed, "num_threads": args.threads}
     common["law"] = _law(args)
     if args.scene == "gyratory":

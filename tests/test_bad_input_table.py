@@ -92,6 +92,8 @@ CLI = [
     (["gyratory", "--dt", "-1"], "dt"),
     (["gyratory", "--gyrations", "0"], "gyrations"),
     (["gyratory", "--mass-scaling", "0"], "mass_scaling"),
+    (["gyratory", "--relaxation-target", "0"], "relaxation_target"),
+    (["cft", "--mass-scaling", "10", "--relaxation-target", "3"], "relaxation_target"),
     (["gyratory", "--mass-scaling-radius", "huge"], "--mass-scaling-radius"),
     (["gyratory", "--gradation", "no_such_file.csv"], "--gradation"),
     (["gyratory", "--diameter", "-50"], "diameter"),

@@ -9,7 +9,7 @@ from dem_asphalt.contacts import BinderFilmContact, BurgersContact
 from dem_asphalt.materials import Binder, Stone
 from dem_asphalt.mix import Gradation, MixDesign
 from dem_asphalt.scenes import GyratoryCompaction, relaxation_number
-from dem_asphalt.scenes.sample import build_sample
+from dem_asphalt.scenes.sample import build_sample, relaxation_mass_scaling
 
 R = 2.66e-3      # the mean stone radius of the 300-stone gyratory samples (§10.2)
 T_FILM = 0.5e-3  # the film of a 6 % SMA11 with the 2 mm cut-off (0.504 mm, seed 2019)
@@ -86,3 +86,34 @@ def test_a_sample_run_at_another_s_records_the_relaxation_number_of_that_s():
                        mass_scaling_radius=None)._rescale(smp)
     assert smp.parameters["mass_scaling"] == 100.0
     assert smp.parameters["relaxation_number"] / before == pytest.approx(2.0, rel=1e-12)
+
+
+def test_the_relaxation_mass_scaling_is_the_largest_one_digit_s_that_meets_the_target():
+    # the reference: a scan of one-significant-digit S (1, 2, ..., 9, 10, 20, ...) with
+    # relaxation_number itself; the chosen S meets the target and the next value up does not
+    law = BinderFilmContact(Stone(), Binder.at_temperature(150), T_FILM)
+    grid = [d * 10.0 ** e for e in range(4) for d in range(1, 10)]
+    for target in (0.5, 1.0, 3.0, 10.0):
+        meets = [s for s in grid if relaxation_number(law, R, 2650.0, s) >= target]
+        s = relaxation_mass_scaling(law, R, 2650.0, target)
+        assert s == max(meets)
+    # a target the real mass does not reach: S = 1, and the record's Rx says it is short
+    assert relaxation_mass_scaling(law, R, 2650.0, 100.0) == 1.0
+
+
+def test_a_sample_with_a_relaxation_target_takes_the_smaller_s_and_an_explicit_s_is_refused():
+    mix = MixDesign(Gradation.preset("SMA11"), 0.06, cutoff=2e-3)
+    par = build_sample(mix, temperature_c=150.0, n_stones=300, container=("cylinder", 0.05),
+                       mass_scaling=lambda d: 600.0, seed=2019, relaxation_target=3.0,
+                       progress=False).parameters
+    assert par["mass_scaling"] == 10.0             # (10.66 / 3)^2 = 12.6, one digit down
+    assert par["relaxation_number"] >= 3.0 and par["relaxation_target"] == 3.0
+    with pytest.raises(ValueError, match="relaxation_target"):
+        GyratoryCompaction(mix, 150.0, mass_scaling=10.0, relaxation_target=3.0)
+    with pytest.raises(ValueError, match="relaxation_target"):
+        GyratoryCompaction(mix, 150.0, relaxation_target=-1.0)
+    with pytest.raises(ValueError, match="relaxation_target"):
+        build_sample(mix, temperature_c=150.0, n_stones=300, container=("cylinder", 0.05),
+                     mass_scaling=10.0, seed=2019, relaxation_target=3.0, progress=False)
+    with pytest.raises(ValueError, match="binder film"):
+        relaxation_mass_scaling(BurgersContact(), R, 2650.0, 3.0)

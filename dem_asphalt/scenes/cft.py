@@ -91,7 +91,8 @@ class CFTResult:
 class CompactionFlowTest:
     """``CompactionFlowTest(mix, 150).run()``. speed [m/s] of the strip (15 mm/min); travel [m];
     mass_scaling None: from the inertial number at the strip's strain rate v / H and a pressure
-    of 10 kPa (the early test, §10.2). mass_scaling_radius: graded mass scaling (D21), as
+    of 10 kPa (the early test, §10.2), and with relaxation_target at most the S of that
+    relaxation number (as GyratoryCompaction). mass_scaling_radius: graded mass scaling (D21), as
     GyratoryCompaction. law, fracture: as GyratoryCompaction (e.g.
     law=BurgersContact(...) runs the comparison model on the same stones). settle_mass_scaling:
     the settling at this multiple of S (``build_sample``; 1: at S, the default)."""
@@ -103,6 +104,7 @@ class CompactionFlowTest:
                  mass_scaling: float | None = None, mass_scaling_radius=None,
                  dt: float | None = None, seed: int = 2019,
                  law=None, fracture: bool | None = None, inertial_target: float = 1e-3,
+                 relaxation_target: float | None = None,
                  settle_mass_scaling: float = 1.0, num_threads: int | None = None):
         if not isinstance(mix, MixDesign):
             raise ValueError(f"mix must be a MixDesign, got {mix!r}")
@@ -125,6 +127,11 @@ class CompactionFlowTest:
         self.seed, self.law, self.fracture = check_seed(seed), check_law(law), fracture
         check_temperature(self.temperature_c, self.law)
         self.inertial_target = v.positive("inertial_target", inertial_target)
+        self.relaxation_target = None if relaxation_target is None else v.positive(
+            "relaxation_target", relaxation_target)
+        if self.relaxation_target is not None and self.mass_scaling is not None:
+            raise ValueError(f"relaxation_target = {relaxation_target!r} chooses S; with an explicit "
+                             f"mass_scaling = {mass_scaling!r} give None")
         self.settle_mass_scaling = v.positive("settle_mass_scaling", settle_mass_scaling)
         self.num_threads = num_threads
 
@@ -150,7 +157,8 @@ class CompactionFlowTest:
                            seed=self.seed, extra_walls=[strip], law=self.law,
                            fracture=self.fracture, dt=self.dt, num_threads=self.num_threads,
                            settle_speed=0.1 * self.speed,
-                           settle_mass_scaling=self.settle_mass_scaling, progress=progress)
+                           settle_mass_scaling=self.settle_mass_scaling,
+                           relaxation_target=self.relaxation_target, progress=progress)
         settled_sample(smp, progress=progress, checkpoint=ck, saved=saved, t_start=t_start)
         sim, k = smp.sim, smp.extra_walls[0]
         st = sim.state

@@ -137,10 +137,12 @@ class GyratoryCompaction:
     mix: a MixDesign; temperature_c: binder temperature [°C] (PLACEHOLDER binder sets). Every
     option has the paper's value or a labelled PLACEHOLDER; size picks the defaults of diameter,
     n_stones and gyrations. mass_scaling None: chosen from the inertial number (§10.2) for the
-    gyration's shear rate 2 w a, the sample's mean stone diameter and P. mass_scaling_radius:
-    graded mass scaling (D21): "mean" (default: stones below the mean stone radius scaled up to
-    its inertial number; chosen on an ensemble, benchmarks/gyratory_levers.py), "max", a radius
-    [m], or None (every stone scaled by S).
+    gyration's shear rate 2 w a, the sample's mean stone diameter and P; with relaxation_target
+    also at most the S whose relaxation number (tau_1 over a mean stone's period on its glassy
+    film, §10.2) is at least the target (default None: the inertial number alone).
+    mass_scaling_radius: graded mass scaling (D21): "mean" (default: stones below the mean stone
+    radius scaled up to its inertial number; chosen on an ensemble,
+    benchmarks/gyratory_levers.py), "max", a radius [m], or None (every stone scaled by S).
     law: None (the paper's binder-film law), a contact law, or a factory ``f(MixMaterials)``
     (scenes.sample); e.g. ``law=BurgersContact(...)`` runs the comparison model on the same
     stones (bare stones, D16), ``law=hertz_control_law`` the binder-free control.
@@ -153,7 +155,8 @@ class GyratoryCompaction:
                  tilt_deg: float = 1.0, speed_rev_s: float = 0.5, mass_scaling: float | None = None,
                  mass_scaling_radius="mean", dt: float | None = None, seed: int = 2019, law=None,
                  fracture: bool | None = None,
-                 force_gyrations=None, inertial_target: float = 1e-3, num_threads: int | None = None):
+                 force_gyrations=None, inertial_target: float = 1e-3,
+                 relaxation_target: float | None = None, num_threads: int | None = None):
         if not isinstance(mix, MixDesign):
             raise ValueError(f"mix must be a MixDesign, got {mix!r}")
         d = SIZES[check_size(size)]
@@ -175,6 +178,11 @@ class GyratoryCompaction:
         self.seed, self.law, self.fracture = check_seed(seed), check_law(law), fracture
         check_temperature(self.temperature_c, self.law)
         self.inertial_target = v.positive("inertial_target", inertial_target)
+        self.relaxation_target = None if relaxation_target is None else v.positive(
+            "relaxation_target", relaxation_target)
+        if self.relaxation_target is not None and self.mass_scaling is not None:
+            raise ValueError(f"relaxation_target = {relaxation_target!r} chooses S; with an explicit "
+                             f"mass_scaling = {mass_scaling!r} give None")
         self.num_threads = num_threads
         fg = (1, self.gyrations) if force_gyrations is None else tuple(force_gyrations)
         for g in fg:
@@ -205,7 +213,8 @@ class GyratoryCompaction:
                            container=("cylinder", self.diameter), mass_scaling=s, seed=self.seed,
                            mass_scaling_radius=self.mass_scaling_radius, extra_walls=[plate],
                            law=self.law, fracture=self.fracture, dt=self.dt,
-                           num_threads=self.num_threads, progress=progress)
+                           num_threads=self.num_threads, relaxation_target=self.relaxation_target,
+                           progress=progress)
         if 2 * float(smp.sim.state.radius.max()) >= self.diameter:
             raise ValueError("the largest particle does not fit the mould")
         settled_sample(smp, progress=progress, checkpoint=checkpoint, saved=saved, t_start=t_start)

@@ -33,7 +33,7 @@ from .packing import SettleResult, random_gas, settle
 
 __all__ = ["MixMaterials", "Sample", "binder_film_law", "hertz_control_law", "law_label", "prepare_sample",
            "build_sample", "settle_sample", "quasi_static_mass_scaling", "inertial_number",
-           "resolve_scaling_radius", "relaxation_number"]
+           "resolve_scaling_radius", "relaxation_number", "relaxation_mass_scaling"]
 
 SIZES = ("quick", "paper")
 #: how figures name each law's curve
@@ -102,6 +102,22 @@ def relaxation_number(law, stone_radius: float, density: float, mass_scaling: fl
     m_star = 0.5 * rho * 4.0 / 3.0 * math.pi * r ** 3
     period = 2.0 * math.pi * math.sqrt(m_star * s / k0)
     return float(min(law.binder.taus)) / period
+
+
+def relaxation_mass_scaling(law, stone_radius: float, density: float, target: float) -> float:
+    """The largest S, rounded down to one significant digit (and at least 1), with
+    relaxation_number(S) = Rx(1) / sqrt(S) >= target: S <= (Rx(1) / target)^2. At S = 1 (the
+    real mass) Rx can be below the target: the record's relaxation_number says so."""
+    target = v.positive("target", target)
+    rx1 = relaxation_number(law, stone_radius, density, 1.0)
+    if rx1 is None:
+        raise ValueError(f"relaxation_target = {target!r} needs a law with a binder film; "
+                         f"{type(law).__name__} has none (valid: None)")
+    s_max = (rx1 / target) ** 2
+    if s_max < 1.0:
+        return 1.0
+    mag = 10.0 ** math.floor(math.log10(s_max))
+    return math.floor(s_max / mag) * mag
 
 
 @dataclass
@@ -184,14 +200,16 @@ def build_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, contain
                  dt: float | None = None, dt_safety: float = 0.2, settle_threshold: float = 1e-6,
                  settle_damping: float = 0.2, settle_speed: float | None = None,
                  settle_mass_scaling: float = 1.0, num_threads: int | None = None,
-                 progress: bool = True) -> Sample:
+                 relaxation_target: float | None = None, progress: bool = True) -> Sample:
     """Stones of ``mix`` -> gas at 30 % in ``container``, not yet settled (``settle`` None).
 
     law: None (the paper's binder-film law, ``binder_film_law``), a contact law object, or a
     factory ``f(MixMaterials) -> law``. The particles are what the law acts on
     (``law.particle_radius``: stone + film for the binder film; the bare stones otherwise, as the
     paper's Burgers runs, D16). mass_scaling: S, or a function of the stones' mean diameter
-    giving S (the scenes: the inertial number, §10.2). mass_scaling_radius: the reference radius
+    giving S (the scenes: the inertial number, §10.2); relaxation_target: with such a function, S
+    is also at most ``relaxation_mass_scaling`` of the mean stone radius (the relaxation number
+    at or above the target, §10.2). mass_scaling_radius: the reference radius
     r_ref of graded mass scaling (D21; ``resolve_scaling_radius``): None (uniform), "mean" or
     "max" of the stone radii, or a radius [m]. fracture: None checks fracture if the law
     supports it; True demands it. container: ("cylinder", diameter) with a floor at z = 0 and the
@@ -237,6 +255,11 @@ def build_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, contain
     d_mean = 2.0 * float(np.mean(radii))
     s = float(mass_scaling(d_mean)) if callable(mass_scaling) else float(mass_scaling)
     v.positive("mass_scaling", s)
+    if relaxation_target is not None:
+        if not callable(mass_scaling):
+            raise ValueError(f"relaxation_target = {relaxation_target!r} chooses S; with an explicit "
+                             f"mass_scaling = {mass_scaling!r} give None")
+        s = min(s, relaxation_mass_scaling(law, 0.5 * d_mean, mix.stone.density, relaxation_target))
     r_ref = resolve_scaling_radius(mass_scaling_radius, radii)
     dem_radius = law.particle_radius(radii)
     film_law = bool(np.any(dem_radius != radii))
@@ -279,6 +302,7 @@ def build_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, contain
               "film_thickness_m": film, "binder_volume_fraction": vols.binder_volume_fraction,
               "mean_stone_diameter_m": d_mean, "mass_scaling": s,
               "relaxation_number": relaxation_number(law, 0.5 * d_mean, mix.stone.density, s),
+              "relaxation_target": relaxation_target,
               "mass_scaling_radius_m": r_ref,
               "mass_scaling_max_factor": float(np.max(state.mass_scaling_factor)),
               "law": law.name, "law_parameters": _law_record(law),
