@@ -1580,22 +1580,82 @@ beside the binder's shortest relaxation time τ1:
 """),
     code("""
 # NBVAL_CHECK_OUTPUT
+from dem_asphalt.scenes import relaxation_number
+
 b150 = Binder.at_temperature(150)
 r_mean = float(np.mean(r2))
 film = BinderFilmContact(Stone(), b150, t2)
-k0 = 1.5 * film.prefactor(False) * np.sqrt(0.5 * (r_mean + t2) * 0.5 * t2) * sum(b150.branch_moduli)
-m_star = 0.5 * Stone().density * 4 / 3 * np.pi * r_mean ** 3
 for s_val in (scene_s, scene_s / 16, scene_s / 64, 1.0):
-    period = 2 * np.pi * np.sqrt(m_star * s_val / k0)
-    print(f"S = {s_val:6.1f}: period {period * 1e3:5.1f} ms, tau_1 / period = {b150.taus[0] / period:5.2f}")
+    rx = relaxation_number(film, r_mean, Stone().density, s_val)
+    print(f"S = {s_val:6.1f}: period {b150.taus[0] / rx * 1e3:5.1f} ms, tau_1 / period = {rx:5.2f}")
 """),
     md("""
 At the scene's S a stone's motion on its films is slower than the binder's main relaxation
 (τ1 = 16.6 ms, a period of about 41 ms): the film is a dashpot to it. At the real mass the
 period is about a tenth of τ1, and the film is a glassy spring to it. Mass scaling moves the
 stones across the binder's time scale, which the inertial number does not see; at S/64 (S ≈ 10)
-the period is still a third of τ1. This is a reading of the numbers, not a measurement: the
-next check is the test at S = 1 (`--set unscaled`) on the ensemble.
+the period is still a third of τ1. This is a reading of the numbers, not a measurement. Every
+run records this ratio (`relaxation_number` in its `parameters.json`, the function
+`scenes.relaxation_number`), and `relaxation_target=` (`--relaxation-target`) caps the scene's S
+at a ratio of your choice; whether any ratio short of the real mass is enough is what the test
+at S = 1 says.
+
+### At the real mass
+
+`--set unscaled` runs the same settled samples with no mass scaling at all (S = 1, dt 0.68 µs:
+about 30 minutes a seed on one thread) against uniform S/64; with `--reuse` the S/64 runs are
+the reference set's stored ones (the same sample and lever; on seed 2019, run again, they
+repeated bit for bit). Every lever against S = 1, on the seeds that have it
+(`data/levers/gyratory_unscaled_runs.json`):
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+real = json.loads((Path("..") / "data" / "levers" / "gyratory_unscaled_runs.json").read_text())["runs"]
+s1 = real["S = 1, no mass scaling (reference)"]
+seeds1 = [q["seed"] for q in s1]
+pick = (lambda rs: [next(q for q in rs if q["seed"] == k) for k in seeds1])
+against_s1 = {"uniform S/64": pick(s64), "uniform S/16": pick(runs[names[0]]), "uniform S/4": pick(runs[names[1]]),
+              "uniform S": pick(runs[names[2]]), 'graded "mean", S/4': pick(runs[names[4]]),
+              'graded "mean", S (the default)': pick(runs[names[5]])}
+print(f"seeds {seeds1}: S = 1 voids after the ramp {100 * np.mean([q['voids_start'] for q in s1]):.2f} %, "
+      f"at the end {100 * np.mean([q['voids_end'] for q in s1]):.2f} %")
+for name, rs in against_s1.items():
+    d = {key: 100 * np.array([q[key] - r[key] for q, r in zip(rs, s1, strict=True)])
+         for key in ("voids_start", "voids_end", "change")}
+    d["median_f"] = 100 * np.array([q["median_f"] / r["median_f"] - 1 for q, r in zip(rs, s1, strict=True)])
+    pm = (lambda a: f"{a.mean():+.2f}" + (f" ± {se(a):.2f}" if a.size > 1 else ""))
+    print(f"{name:31s} minus S = 1: after the ramp {pm(d['voids_start'])}, at the end {pm(d['voids_end'])}, "
+          f"change {pm(d['change'])} %-pt, median F/R0² {pm(d['median_f'])} %")
+"""),
+    code("""
+# along S, against S = 1 (mean ± standard error over the seeds that have S = 1). Each seed's
+# scene S (600 or 700) from its dt: uniform scaling moves dt as sqrt(S), so S = (dt_S / dt_1)^2
+s_scene = np.mean([(q["dt"] / r["dt"]) ** 2 for q, r in zip(against_s1["uniform S"], s1, strict=True)])
+factor = {"uniform S/64": 1 / 64, "uniform S/16": 1 / 16, "uniform S/4": 1 / 4, "uniform S": 1.0,
+          'graded "mean", S/4': 1 / 4, 'graded "mean", S (the default)': 1.0}
+fig = Figure(figsize=(9, 3.2), layout="constrained")
+axes = fig.subplots(1, 3)
+for ax, (key, label, rel) in zip(axes, (("voids_end", "voids at the end minus S = 1 [%-pt]", False),
+                                        ("change", "change minus S = 1 [%-pt]", False),
+                                        ("median_f", "median F/R0² vs S = 1 [%]", True)), strict=True):
+    for kind, marker, color in (("uniform", "s-", "C0"), ("graded", "^", "C1")):
+        xs, ys, es = ([1.0], [0.0], [0.0]) if kind == "uniform" else ([], [], [])
+        for name, rs in against_s1.items():
+            if name.startswith(kind):
+                d = 100 * np.array([(q[key] / r[key] - 1) if rel else (q[key] - r[key])
+                                    for q, r in zip(rs, s1, strict=True)])
+                xs.append(factor[name] * s_scene)
+                ys.append(d.mean())
+                es.append(se(d) if d.size > 1 else 0.0)
+        ax.errorbar(xs, ys, yerr=es, fmt=marker, color=color, capsize=3,
+                    label="uniform" if kind == "uniform" else "graded (mean radius)")
+    ax.axhline(0, color="k", lw=0.8)
+    ax.set_xscale("log")
+    ax.set_xlabel("mass scaling S")
+    ax.set_ylabel(label)
+    ax.grid(alpha=0.3)
+axes[0].legend(fontsize=8)
+fig
 """),
     md("""
 ## 5. The time step on an ensemble
