@@ -1602,8 +1602,8 @@ at S = 1 says.
 
 ### At the real mass
 
-`--set unscaled` runs the same settled samples with no mass scaling at all (S = 1, dt 0.68 µs:
-about 30 minutes a seed on one thread) against uniform S/64; with `--reuse` the S/64 runs are
+`--set unscaled` runs the same settled samples with no mass scaling at all (S = 1, dt 0.69 µs:
+23–26 minutes a seed on one thread) against uniform S/64; with `--reuse` the S/64 runs are
 the reference set's stored ones (the same sample and lever; on seed 2019, run again, they
 repeated bit for bit). Every lever against S = 1, on the seeds that have it
 (`data/levers/gyratory_unscaled_runs.json`):
@@ -1656,6 +1656,27 @@ for ax, (key, label, rel) in zip(axes, (("voids_end", "voids at the end minus S 
     ax.grid(alpha=0.3)
 axes[0].legend(fontsize=8)
 fig
+"""),
+    md("""
+The two cheapest runs nearest the real mass (`--set near-real --reuse`, on the seeds it has run;
+its S = 1 runs are those above): graded scaling at S = 1 (only the stones below the mean radius
+are made heavier, to that stone's inertia, so the smallest no longer set the step) and uniform
+S = 4 (half the steps of S = 1):
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+near = json.loads((Path("..") / "data" / "levers" / "gyratory_near_real_runs.json").read_text())["runs"]
+ref_n = near["S = 1, no mass scaling (reference)"]
+print("seeds", [q["seed"] for q in ref_n])
+for name in list(near)[1:]:
+    rs = near[name]
+    d = {key: 100 * np.array([q[key] - r[key] for q, r in zip(rs, ref_n, strict=True)])
+         for key in ("voids_start", "voids_end", "change")}
+    d["median_f"] = 100 * np.array([q["median_f"] / r["median_f"] - 1 for q, r in zip(rs, ref_n, strict=True)])
+    steps = np.mean([r["dt"] / q["dt"] for q, r in zip(rs, ref_n, strict=True)])
+    pm = (lambda a: f"{a.mean():+.2f}" + (f" ± {se(a):.2f}" if a.size > 1 else ""))
+    print(f"{name:22s} minus S = 1: after the ramp {pm(d['voids_start'])}, at the end {pm(d['voids_end'])}, "
+          f"change {pm(d['change'])} %-pt, median F/R0² {pm(d['median_f'])} %; {steps:.2f} of its steps")
 """),
     md("""
 ## 5. The time step on an ensemble
