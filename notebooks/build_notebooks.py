@@ -1661,22 +1661,24 @@ fig
 The two cheapest runs nearest the real mass (`--set near-real --reuse`, on the seeds it has run;
 its S = 1 runs are those above): graded scaling at S = 1 (only the stones below the mean radius
 are made heavier, to that stone's inertia, so the smallest no longer set the step) and uniform
-S = 4 (half the steps of S = 1):
+S = 4 (half the steps of S = 1); and whether what moves between S = 1 and S = 4 is the mass or
+the step (`--set real-dt`: S = 1 at twice its dt, the dt of S = 4):
 """),
     code("""
 # NBVAL_CHECK_OUTPUT
-near = json.loads((Path("..") / "data" / "levers" / "gyratory_near_real_runs.json").read_text())["runs"]
-ref_n = near["S = 1, no mass scaling (reference)"]
-print("seeds", [q["seed"] for q in ref_n])
-for name in list(near)[1:]:
-    rs = near[name]
-    d = {key: 100 * np.array([q[key] - r[key] for q, r in zip(rs, ref_n, strict=True)])
-         for key in ("voids_start", "voids_end", "change")}
-    d["median_f"] = 100 * np.array([q["median_f"] / r["median_f"] - 1 for q, r in zip(rs, ref_n, strict=True)])
-    steps = np.mean([r["dt"] / q["dt"] for q, r in zip(rs, ref_n, strict=True)])
-    pm = (lambda a: f"{a.mean():+.2f}" + (f" ± {se(a):.2f}" if a.size > 1 else ""))
-    print(f"{name:22s} minus S = 1: after the ramp {pm(d['voids_start'])}, at the end {pm(d['voids_end'])}, "
-          f"change {pm(d['change'])} %-pt, median F/R0² {pm(d['median_f'])} %; {steps:.2f} of its steps")
+pm = (lambda a: f"{a.mean():+.2f}" + (f" ± {se(a):.2f}" if a.size > 1 else ""))
+for store in ("gyratory_near_real", "gyratory_real_dt"):
+    near = json.loads((Path("..") / "data" / "levers" / f"{store}_runs.json").read_text())["runs"]
+    ref_n = near["S = 1, no mass scaling (reference)"]
+    print(store, "seeds", [q["seed"] for q in ref_n])
+    for name in list(near)[1:]:
+        rs = near[name]
+        d = {key: 100 * np.array([q[key] - r[key] for q, r in zip(rs, ref_n, strict=True)])
+             for key in ("voids_start", "voids_end", "change")}
+        d["median_f"] = 100 * np.array([q["median_f"] / r["median_f"] - 1 for q, r in zip(rs, ref_n, strict=True)])
+        steps = np.mean([r["dt"] / q["dt"] for q, r in zip(rs, ref_n, strict=True)])
+        print(f"  {name:22s} minus S = 1: after the ramp {pm(d['voids_start'])}, at the end {pm(d['voids_end'])}, "
+              f"change {pm(d['change'])} %-pt, median F/R0² {pm(d['median_f'])} %; {steps:.2f} of its steps")
 """),
     md("""
 ## 5. The time step on an ensemble
@@ -1750,6 +1752,15 @@ Read the printed tables together (all from fixed seeds, so they repeat exactly):
   (with it +1.11 ± 0.44; the paired difference −0.33 ± 0.56). A reading, not a measurement: at
   the scene's S a stone moves on its films more slowly than the binder relaxes (τ1/period 0.40),
   at the real mass ten times faster.
+- **At the real mass.** With no mass scaling at all (S = 1, five seeds) every sample ends denser:
+  the default is 4.19 ± 0.27 %-points off at the end (its change 2.94 ± 0.85 smaller, its median
+  F/R0² 64 ± 12 % higher), uniform S ≈ 10 is 1.83 ± 0.30 off, and uniform S = 4 still 1.25 ±
+  0.20 (four seeds). The error does not flatten towards S = 1: no S above 1 is converged in the
+  voids at the end, and S = 1 takes 48 times the default's steps. Graded scaling at S = 1 (half
+  the steps) is +0.66 ± 0.64, not resolved.
+  S = 1 at twice its dt moves the voids after the ramp by several %-points either way on its
+  two seeds: at the real mass the ramp is chaotic, and whether the step or the mass moves S = 4
+  is not resolved.
 - **The time step on the ensemble (section 5).** At the scene's S, dt/2, the scene's dt and
   2 dt all sit within the chaos floor of the dt/4 reference, or one standard error beyond it, in
   every quantity (air voids after the ramp, at the end, their change, the median F/R0²), with no
