@@ -33,6 +33,7 @@ from .sample import (
     Sample,
     build_sample,
     check_law,
+    check_relaxation_target,
     check_seed,
     check_size,
     check_stones,
@@ -178,11 +179,7 @@ class GyratoryCompaction:
         self.seed, self.law, self.fracture = check_seed(seed), check_law(law), fracture
         check_temperature(self.temperature_c, self.law)
         self.inertial_target = v.positive("inertial_target", inertial_target)
-        self.relaxation_target = None if relaxation_target is None else v.positive(
-            "relaxation_target", relaxation_target)
-        if self.relaxation_target is not None and self.mass_scaling is not None:
-            raise ValueError(f"relaxation_target = {relaxation_target!r} chooses S; with an explicit "
-                             f"mass_scaling = {mass_scaling!r} give None")
+        self.relaxation_target = check_relaxation_target(relaxation_target, self.mass_scaling)
         self.num_threads = num_threads
         fg = (1, self.gyrations) if force_gyrations is None else tuple(force_gyrations)
         for g in fg:

@@ -74,7 +74,11 @@ def quasi_static_mass_scaling(strain_rate: float, diameter: float, density: floa
     for name, val in (("strain_rate", strain_rate), ("diameter", diameter), ("density", density),
                       ("pressure", pressure), ("target", target)):
         v.positive(name, val)
-    s_max = (target / (strain_rate * diameter)) ** 2 * pressure / density
+    return _one_digit_down((target / (strain_rate * diameter)) ** 2 * pressure / density)
+
+
+def _one_digit_down(s_max: float) -> float:
+    """s_max rounded down to one significant digit, and at least 1 (the real mass)."""
     if s_max < 1.0:
         return 1.0
     mag = 10.0 ** math.floor(math.log10(s_max))
@@ -113,11 +117,18 @@ def relaxation_mass_scaling(law, stone_radius: float, density: float, target: fl
     if rx1 is None:
         raise ValueError(f"relaxation_target = {target!r} needs a law with a binder film; "
                          f"{type(law).__name__} has none (valid: None)")
-    s_max = (rx1 / target) ** 2
-    if s_max < 1.0:
-        return 1.0
-    mag = 10.0 ** math.floor(math.log10(s_max))
-    return math.floor(s_max / mag) * mag
+    return _one_digit_down((rx1 / target) ** 2)
+
+
+def check_relaxation_target(relaxation_target, mass_scaling) -> float | None:
+    """relaxation_target None or > 0; it chooses S, so not beside an explicit mass_scaling."""
+    if relaxation_target is None:
+        return None
+    relaxation_target = v.positive("relaxation_target", relaxation_target)
+    if mass_scaling is not None and not callable(mass_scaling):
+        raise ValueError(f"relaxation_target = {relaxation_target!r} chooses S; with an explicit "
+                         f"mass_scaling = {mass_scaling!r} give None")
+    return relaxation_target
 
 
 @dataclass
@@ -255,10 +266,7 @@ def build_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, contain
     d_mean = 2.0 * float(np.mean(radii))
     s = float(mass_scaling(d_mean)) if callable(mass_scaling) else float(mass_scaling)
     v.positive("mass_scaling", s)
-    if relaxation_target is not None:
-        if not callable(mass_scaling):
-            raise ValueError(f"relaxation_target = {relaxation_target!r} chooses S; with an explicit "
-                             f"mass_scaling = {mass_scaling!r} give None")
+    if check_relaxation_target(relaxation_target, mass_scaling) is not None:
         s = min(s, relaxation_mass_scaling(law, 0.5 * d_mean, mix.stone.density, relaxation_target))
     r_ref = resolve_scaling_radius(mass_scaling_radius, radii)
     dem_radius = law.particle_radius(radii)
