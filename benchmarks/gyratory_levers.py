@@ -186,7 +186,7 @@ def main(argv=None):
                         "without the D19 neck (neck)")
     p.add_argument("--reuse", action="store_true",
                    help="take a lever's run from another set's stored runs of the same seed where "
-                        "the set names one (unscaled: S/64 from the reference set; near-real: "
+                        "the set names one (unscaled: S/64 from the reference set; near-real "
                         "and real-dt: S = 1 from the unscaled set) instead of "
                         "running it again")
     p.add_argument("--table-only", action="store_true",
