@@ -27,6 +27,8 @@ at S = 1 (the stones below the mean radius get its inertia, so the smallest no l
 D21) and uniform S = 4 (half the steps); with --reuse the S = 1 runs are the unscaled set's.
 With --set real-dt, S = 1 at twice the scene's dt (the dt of uniform S = 4) against S = 1:
 whether what moves between S = 1 and S = 4 is the mass or the step.
+With --set real-chaos, S = 1 and its last-bit perturbed copy: the chaos floor at the real mass
+(with --reuse the S = 1 runs are the unscaled set's).
 
 With --set neck, whether the neck of D19 is what makes the answer depend on S: the test run
 without it (film_stretch = 0, the tension drops at h = 0; the samples settled with it) at uniform
@@ -39,8 +41,8 @@ contacts at the last gyration (D15), the fractured count, and the test's wall ti
 gives, per lever, the ensemble mean of each quantity, the mean paired difference to the reference
 with its standard error, the chaos floor beside it, and the wall time relative to the reference.
 
-    python benchmarks/gyratory_levers.py [--set mass-scaling|time-step|reference|unscaled|near-real|real-dt|
-                                          neck]
+    python benchmarks/gyratory_levers.py [--set mass-scaling|time-step|reference|unscaled|near-real|
+                                                real-dt|real-chaos|neck]
                                          [--seeds 5]
                                          [--first-seed 2019] [--append] [--reuse]
                                          [--gyrations 3] [--stones 300] [--threads N]
@@ -90,6 +92,10 @@ SETS = {
     "real-dt": dict(name="gyratory_real_dt", chaos=None, levers=(
         ("S = 1, no mass scaling (reference)", dict(mass_scaling=1.0, radius=None)),
         ("S = 1, 2 dt", dict(mass_scaling=1.0, radius=None, dt_factor=2.0))),
+        reuse={"S = 1, no mass scaling (reference)": ("unscaled", "S = 1, no mass scaling (reference)")}),
+    "real-chaos": dict(name="gyratory_real_chaos", chaos=(0, 1), levers=(
+        ("S = 1, no mass scaling (reference)", dict(mass_scaling=1.0, radius=None)),
+        ("S = 1, perturbed", dict(mass_scaling=1.0, radius=None, perturb=True))),
         reuse={"S = 1, no mass scaling (reference)": ("unscaled", "S = 1, no mass scaling (reference)")}),
     "neck": dict(name="gyratory_neck", chaos=(1, 2), levers=(
         ("no neck, uniform S/16 (reference)", dict(factor=1 / 16, radius=None, film_stretch=0.0)),
@@ -182,12 +188,13 @@ def main(argv=None):
     p.add_argument("--set", choices=sorted(SETS), default="mass-scaling",
                    help="the levers: mass scaling (uniform, graded), the time step at the scene's S, "
                         "S/64 against S/16 (reference), S = 1 against S/64 (unscaled), graded S = 1 "
-                        "and uniform S = 4 against S = 1 (near-real), S = 1 at 2 dt (real-dt), or the test "
+                        "and uniform S = 4 against S = 1 (near-real), S = 1 at 2 dt (real-dt), S = 1 and its "
+                        "perturbed copy (real-chaos), or the test "
                         "without the D19 neck (neck)")
     p.add_argument("--reuse", action="store_true",
                    help="take a lever's run from another set's stored runs of the same seed where "
                         "the set names one (unscaled: S/64 from the reference set; near-real "
-                        "and real-dt: S = 1 from the unscaled set) instead of "
+                        ", real-dt and real-chaos: S = 1 from the unscaled set) instead of "
                         "running it again")
     p.add_argument("--table-only", action="store_true",
                    help="rebuild the table from the set's benchmarks/out/<name>_runs.json")
