@@ -27,6 +27,8 @@ at S = 1 (the stones below the mean radius get its inertia, so the smallest no l
 D21) and uniform S = 4 (half the steps); with --reuse the S = 1 runs are the unscaled set's.
 With --set real-dt, S = 1 at twice the scene's dt (the dt of uniform S = 4) against S = 1:
 whether what moves between S = 1 and S = 4 is the mass or the step.
+With --set near-real-dt, graded scaling at S = 1 at twice its scene dt (a quarter of the steps
+of S = 1) against S = 1.
 With --set real-chaos, S = 1 and its last-bit perturbed copy: the chaos floor at the real mass
 (with --reuse the S = 1 runs are the unscaled set's).
 
@@ -42,7 +44,7 @@ gives, per lever, the ensemble mean of each quantity, the mean paired difference
 with its standard error, the chaos floor beside it, and the wall time relative to the reference.
 
     python benchmarks/gyratory_levers.py [--set mass-scaling|time-step|reference|unscaled|near-real|
-                                                real-dt|real-chaos|neck]
+                                                near-real-dt|real-dt|real-chaos|neck]
                                          [--seeds 5]
                                          [--first-seed 2019] [--append] [--reuse]
                                          [--gyrations 3] [--stones 300] [--threads N]
@@ -92,6 +94,10 @@ SETS = {
     "real-dt": dict(name="gyratory_real_dt", chaos=None, levers=(
         ("S = 1, no mass scaling (reference)", dict(mass_scaling=1.0, radius=None)),
         ("S = 1, 2 dt", dict(mass_scaling=1.0, radius=None, dt_factor=2.0))),
+        reuse={"S = 1, no mass scaling (reference)": ("unscaled", "S = 1, no mass scaling (reference)")}),
+    "near-real-dt": dict(name="gyratory_near_real_dt", chaos=None, levers=(
+        ("S = 1, no mass scaling (reference)", dict(mass_scaling=1.0, radius=None)),
+        ('graded "mean", S = 1, 2 dt', dict(mass_scaling=1.0, radius="mean", dt_factor=2.0))),
         reuse={"S = 1, no mass scaling (reference)": ("unscaled", "S = 1, no mass scaling (reference)")}),
     "real-chaos": dict(name="gyratory_real_chaos", chaos=(0, 1), levers=(
         ("S = 1, no mass scaling (reference)", dict(mass_scaling=1.0, radius=None)),
@@ -188,13 +194,14 @@ def main(argv=None):
     p.add_argument("--set", choices=sorted(SETS), default="mass-scaling",
                    help="the levers: mass scaling (uniform, graded), the time step at the scene's S, "
                         "S/64 against S/16 (reference), S = 1 against S/64 (unscaled), graded S = 1 "
-                        "and uniform S = 4 against S = 1 (near-real), S = 1 at 2 dt (real-dt), S = 1 and its "
+                        "and uniform S = 4 against S = 1 (near-real), graded S = 1 at 2 dt (near-real-dt), "
+                        "S = 1 at 2 dt (real-dt), S = 1 and its "
                         "perturbed copy (real-chaos), or the test "
                         "without the D19 neck (neck)")
     p.add_argument("--reuse", action="store_true",
                    help="take a lever's run from another set's stored runs of the same seed where "
-                        "the set names one (unscaled: S/64 from the reference set; near-real "
-                        ", real-dt and real-chaos: S = 1 from the unscaled set) instead of "
+                        "the set names one (unscaled: S/64 from the reference set; near-real, "
+                        "near-real-dt, real-dt and real-chaos: S = 1 from the unscaled set) instead of "
                         "running it again")
     p.add_argument("--table-only", action="store_true",
                    help="rebuild the table from the set's benchmarks/out/<name>_runs.json")
