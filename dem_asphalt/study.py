@@ -798,12 +798,29 @@ def _ensemble_text(figures: dict, results: dict, seeds: list) -> list[str]:
     return lines + [""]
 
 
+def _scaling_cells(res: dict | None, run) -> str:
+    """The runs table's "S | relaxation number" cells of one run: its recorded mass scaling and
+    relaxation number (none for a law without a binder film; "not recorded" for a run made before
+    runs recorded it); empty for a run that has no result."""
+    if res is None:
+        return " | "
+    par = res["parameters"]
+    rx = par.get("relaxation_number")
+    if rx is None:
+        rx_text = "none (no film)" if run.law == "burgers" else (
+            "not recorded" if "relaxation_number" not in par else "none")
+    else:
+        rx_text = f"{rx:.2g}"
+    return f"{par['mass_scaling']:.4g} | {rx_text}"
+
+
 def write_report(out, figures: dict, results: dict, size: str, burgers="placeholder",
                  failed: tuple = ()) -> Path:
-    """DIR/report.md (the claims table, every run with its key and wall time) and the figures.
-    burgers: the calibration's summary (a dict), or "placeholder", "given", "calibrate" (the fit
-    did not finish): how the Burgers constants were chosen, for the report's text. failed: the
-    keys of runs that failed (their tracebacks in DIR/failed.json)."""
+    """DIR/report.md (the claims table, every run with its key, mass scaling, relaxation number
+    and wall time) and the figures. burgers: the calibration's summary (a dict), or
+    "placeholder", "given", "calibrate" (the fit did not finish): how the Burgers constants were
+    chosen, for the report's text. failed: the keys of runs that failed (their tracebacks in
+    DIR/failed.json)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -835,17 +852,23 @@ def write_report(out, figures: dict, results: dict, size: str, burgers="placehol
               + "; ".join(f"{label} ({n} runs)" for label, n in kinds.items())
               + " (`platform_record`: the same seed is the same sample bit for bit only on one "
               "kind of CPU).", "",
-              "| figure | run | key | seed | wall time [s] |", "|---|---|---|---|---|"]
+              "Every run is mass-scaled: S multiplies every stone's inertia (the scene's choice, "
+              "docs/physics.md §10.2). The relaxation number is the binder's τ1 over a stone's "
+              "period on its glassy film at that S (`relaxation_number`; at the real mass it is "
+              "well above 1). The gyratory test's air voids move with S down to S = 1 "
+              "(benchmarks/README.md, the gyratory levers), so each verdict holds at these S.", "",
+              "| figure | run | key | seed | S | relaxation number | wall time [s] |",
+              "|---|---|---|---|---|---|---|"]
     for fig, r in rows:
         res = results.get(r.key)
         wall = f"{res['wall_time_s']:.0f}" if res else (
             "failed (failed.json)" if r.key in failed else "not run")
-        lines.append(f"| {fig} | {r.label} | {r.key} | {r.seed} | {wall} |")
+        lines.append(f"| {fig} | {r.label} | {r.key} | {r.seed} | {_scaling_cells(res, r)} | {wall} |")
     if isinstance(burgers, dict):
         sd = burgers.get("seeds", [burgers["template"]["seed"]])
         lines.append(f"| calibration | {burgers['evaluations'] * len(sd)} quick Burgers runs | "
                      f"{burgers['key']} | "
-                     f"{', '.join(map(str, sd))} | {burgers['wall_time_s']:.0f} |")
+                     f"{', '.join(map(str, sd))} | | | {burgers['wall_time_s']:.0f} |")
     (out / "report.md").write_text("\n".join(lines) + "\n")
 
     def have(runs):

@@ -101,6 +101,18 @@ def test_a_small_study_on_a_local_cluster_writes_its_report(local_study):
     assert laws == [("creep", "binder_film"), ("creep", "burgers"), ("gyratory", "binder_film"),
                     ("gyratory", "binder_film")]
     assert all(r["parameters"]["n_stones"] == 60 and r["parameters"]["seed"] == 2019 for r in runs)
+    # each run's row carries the mass scaling and relaxation number the run recorded (a Burgers
+    # run has no film, so no relaxation number)
+    for r in runs:
+        row = next(line for line in report.splitlines() if f"| {r['key']} |" in line)
+        s_cell, rx_cell = (c.strip() for c in row.split("|")[5:7])
+        par = r["parameters"]
+        assert float(s_cell) == pytest.approx(par["mass_scaling"], rel=1e-3)
+        if r["run"]["law"] == "burgers":
+            assert rx_cell == "none (no film)"
+        else:
+            assert par["relaxation_number"] > 0 and float(rx_cell) == pytest.approx(
+                par["relaxation_number"], rel=0.05)
 
 
 def test_the_burgers_runs_use_the_constants_the_calibration_found(local_study):
