@@ -63,8 +63,8 @@ from dem_asphalt.scenes import GyratoryCompaction
 from dem_asphalt.scenes.sample import copy_sample, resolve_scaling_radius
 
 # each set: its levers (the first is the reference), and the pair whose rms difference is the
-# chaos floor (a run and its last-bit perturbed copy); dt_factor: that multiple of the scene's dt
-# at the lever's S and radius
+# chaos floor (a run and its last-bit perturbed copy; chaos None: the pair of the set chaos_from
+# names, default mass-scaling); dt_factor: that multiple of the scene's dt at the lever's S and radius
 SETS = {
     "mass-scaling": dict(name="gyratory_levers", chaos=(2, 3), levers=(
         ("uniform S/16 (reference)", dict(factor=1 / 16, radius=None)),
@@ -82,20 +82,20 @@ SETS = {
     "reference": dict(name="gyratory_reference", chaos=None, levers=(
         ("uniform S/64 (reference)", dict(factor=1 / 64, radius=None)),
         ("uniform S/16", dict(factor=1 / 16, radius=None)))),
-    "unscaled": dict(name="gyratory_unscaled", chaos=None, levers=(
+    "unscaled": dict(name="gyratory_unscaled", chaos=None, chaos_from="real-chaos", levers=(
         ("S = 1, no mass scaling (reference)", dict(mass_scaling=1.0, radius=None)),
         ("uniform S/64", dict(factor=1 / 64, radius=None))),
         reuse={"uniform S/64": ("reference", "uniform S/64 (reference)")}),
-    "near-real": dict(name="gyratory_near_real", chaos=None, levers=(
+    "near-real": dict(name="gyratory_near_real", chaos=None, chaos_from="real-chaos", levers=(
         ("S = 1, no mass scaling (reference)", dict(mass_scaling=1.0, radius=None)),
         ('graded "mean", S = 1', dict(mass_scaling=1.0, radius="mean")),
         ("uniform S = 4", dict(mass_scaling=4.0, radius=None))),
         reuse={"S = 1, no mass scaling (reference)": ("unscaled", "S = 1, no mass scaling (reference)")}),
-    "real-dt": dict(name="gyratory_real_dt", chaos=None, levers=(
+    "real-dt": dict(name="gyratory_real_dt", chaos=None, chaos_from="real-chaos", levers=(
         ("S = 1, no mass scaling (reference)", dict(mass_scaling=1.0, radius=None)),
         ("S = 1, 2 dt", dict(mass_scaling=1.0, radius=None, dt_factor=2.0))),
         reuse={"S = 1, no mass scaling (reference)": ("unscaled", "S = 1, no mass scaling (reference)")}),
-    "near-real-dt": dict(name="gyratory_near_real_dt", chaos=None, levers=(
+    "near-real-dt": dict(name="gyratory_near_real_dt", chaos=None, chaos_from="real-chaos", levers=(
         ("S = 1, no mass scaling (reference)", dict(mass_scaling=1.0, radius=None)),
         ('graded "mean", S = 1, 2 dt', dict(mass_scaling=1.0, radius="mean", dt_factor=2.0))),
         reuse={"S = 1, no mass scaling (reference)": ("unscaled", "S = 1, no mass scaling (reference)")}),
@@ -146,13 +146,15 @@ def run_lever(mix, settled, lever, gyrations, n_stones, cutoff_seed, threads=Non
 
 def chaos_pairs(chosen, runs, seeds):
     """The (perturbed, unperturbed) run pairs of the chaos floor, and what they are: this set's
-    pair, or (chaos None) the mass-scaling set's stored pair on the same seeds (none: no floor)."""
+    pair, or (chaos None) the stored pair of the set named by chaos_from (default the
+    mass-scaling set; at the real mass the real-chaos set) on the same seeds (none: no floor)."""
     if chosen["chaos"] is not None:
         levers = chosen["levers"]
         base, pert = (runs[levers[k][0]] for k in chosen["chaos"])
         return (list(zip(pert, base, strict=True)), "the chaos floor is the rms difference between "
                 f"the {levers[chosen['chaos'][0]][0]} run and its last-bit perturbed copy")
-    other = SETS["mass-scaling"]
+    from_set = chosen.get("chaos_from", "mass-scaling")
+    other = SETS[from_set]
     store = _common.OUT / f"{other['name']}_runs.json"
     if store.exists():
         saved = json.loads(store.read_text())["runs"]
@@ -160,11 +162,11 @@ def chaos_pairs(chosen, runs, seeds):
         by_seed = {q["seed"]: q for q in base}
         pairs = [(q, by_seed[q["seed"]]) for q in pert if q["seed"] in seeds]
         if {q["seed"] for q, _ in pairs} == set(seeds):
-            return pairs, ("the chaos floor is the rms difference between the mass-scaling set's "
+            return pairs, (f"the chaos floor is the rms difference between the {from_set} set's "
                            f"{other['levers'][other['chaos'][0]][0]} run and its last-bit perturbed "
                            "copy on these seeds")
     nan = dict(change=math.nan, voids_end=math.nan, median_f=math.nan)
-    return [(nan, nan)], "no chaos floor (the mass-scaling set has no runs of these seeds)"
+    return [(nan, nan)], f"no chaos floor (the {from_set} set has no runs of these seeds)"
 
 
 def stored_run(chosen, name, seed):
