@@ -1661,13 +1661,16 @@ fig
 The two cheapest runs nearest the real mass (`--set near-real --reuse`, on the seeds it has run;
 its S = 1 runs are those above): graded scaling at S = 1 (only the stones below the mean radius
 are made heavier, to that stone's inertia, so the smallest no longer set the step) and uniform
-S = 4 (half the steps of S = 1); and whether what moves between S = 1 and S = 4 is the mass or
-the step (`--set real-dt`: S = 1 at twice its dt, the dt of S = 4):
+S = 4 (half the steps of S = 1); graded scaling at S = 1 at twice its dt (`--set near-real-dt`,
+a quarter of the steps of S = 1); whether what moves between S = 1 and S = 4 is the mass or the
+step (`--set real-dt`: S = 1 at twice its dt, the dt of S = 4); and the chaos floor at the real
+mass (`--set real-chaos`: S = 1 and its copy with every position moved by one unit in the last
+place, whose rms difference is the floor):
 """),
     code("""
 # NBVAL_CHECK_OUTPUT
 pm = (lambda a: f"{a.mean():+.2f}" + (f" ± {se(a):.2f}" if a.size > 1 else ""))
-for store in ("gyratory_near_real", "gyratory_real_dt"):
+for store in ("gyratory_near_real", "gyratory_near_real_dt", "gyratory_real_dt", "gyratory_real_chaos"):
     near = json.loads((Path("..") / "data" / "levers" / f"{store}_runs.json").read_text())["runs"]
     ref_n = near["S = 1, no mass scaling (reference)"]
     print(store, "seeds", [q["seed"] for q in ref_n])
@@ -1677,8 +1680,12 @@ for store in ("gyratory_near_real", "gyratory_real_dt"):
              for key in ("voids_start", "voids_end", "change")}
         d["median_f"] = 100 * np.array([q["median_f"] / r["median_f"] - 1 for q, r in zip(rs, ref_n, strict=True)])
         steps = np.mean([r["dt"] / q["dt"] for q, r in zip(rs, ref_n, strict=True)])
-        print(f"  {name:22s} minus S = 1: after the ramp {pm(d['voids_start'])}, at the end {pm(d['voids_end'])}, "
+        print(f"  {name:27s} minus S = 1: after the ramp {pm(d['voids_start'])}, at the end {pm(d['voids_end'])}, "
               f"change {pm(d['change'])} %-pt, median F/R0² {pm(d['median_f'])} %; {steps:.2f} of its steps")
+        if name.endswith("perturbed"):
+            rms = {key: np.sqrt(np.mean(a ** 2)) for key, a in d.items()}
+            print(f"  {'chaos floor (rms)':27s}              after the ramp {rms['voids_start']:.2f}, at the end "
+                  f"{rms['voids_end']:.2f}, change {rms['change']:.2f} %-pt, median F/R0² {rms['median_f']:.1f} %")
 """),
     md("""
 ## 5. The time step on an ensemble
@@ -1757,7 +1764,10 @@ Read the printed tables together (all from fixed seeds, so they repeat exactly):
   F/R0² 64 ± 12 % higher), uniform S ≈ 10 is 1.83 ± 0.30 off, and uniform S = 4 still 1.25 ±
   0.20 (four seeds). The error does not flatten towards S = 1: no S above 1 is converged in the
   voids at the end, and S = 1 takes 48 times the default's steps. Graded scaling at S = 1 (half
-  the steps) is +0.66 ± 0.64, not resolved.
+  the steps) is +0.66 ± 0.64, not resolved; at twice its dt (a quarter of the steps) +0.06 ±
+  0.28, with a median F/R0² 5.5 ± 1.5 % high. The chaos floor at S = 1 is 1.39 %-points at the
+  end (five last-bit pairs), more than at the scene's S: five seeds resolve about 0.6 %-points
+  against the real mass.
   S = 1 at twice its dt moves the voids after the ramp by several %-points either way on its
   two seeds: at the real mass the ramp is chaotic, and whether the step or the mass moves S = 4
   is not resolved.
