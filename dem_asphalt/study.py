@@ -800,17 +800,18 @@ def _ensemble_text(figures: dict, results: dict, seeds: list) -> list[str]:
 
 def _scaling_cells(res: dict | None, run) -> str:
     """The runs table's "S | relaxation number" cells of one run: its recorded mass scaling and
-    relaxation number (none for a law without a binder film; "not recorded" for a run made before
-    runs recorded it); empty for a run that has no result."""
+    relaxation number (none for a law without a binder film; "not recorded" for a binder-film run
+    made before runs recorded it); empty for a run that has no result."""
     if res is None:
         return " | "
     par = res["parameters"]
     rx = par.get("relaxation_number")
-    if rx is None:
-        rx_text = "none (no film)" if run.law == "burgers" else (
-            "not recorded" if "relaxation_number" not in par else "none")
-    else:
+    if rx is not None:
         rx_text = f"{rx:.2g}"
+    elif "relaxation_number" in par or run.law == "burgers":
+        rx_text = "none (no film)"
+    else:
+        rx_text = "not recorded"
     return f"{par['mass_scaling']:.4g} | {rx_text}"
 
 
@@ -854,8 +855,8 @@ def write_report(out, figures: dict, results: dict, size: str, burgers="placehol
               "kind of CPU).", "",
               "Every run is mass-scaled: S multiplies every stone's inertia (the scene's choice, "
               "docs/physics.md §10.2). The relaxation number is the binder's τ1 over a stone's "
-              "period on its glassy film at that S (`relaxation_number`; at the real mass it is "
-              "well above 1). The gyratory test's air voids move with S down to S = 1 "
+              "period on its glassy film at that S (`relaxation_number`; below 1 the film is a "
+              "dashpot to the stones' swing). The gyratory test's air voids move with S down to S = 1 "
               "(benchmarks/README.md, the gyratory levers), so each verdict holds at these S.", "",
               "| figure | run | key | seed | S | relaxation number | wall time [s] |",
               "|---|---|---|---|---|---|---|"]
