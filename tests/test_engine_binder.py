@@ -127,8 +127,10 @@ def test_a_copy_runs_exactly_like_the_original_and_mass_scaling_can_change_mid_r
     np.testing.assert_allclose(twin.state.inertial_mass, 400 * twin.state.mass, rtol=1e-15)
     twin.advance(10)
     assert twin.time == pytest.approx(t + 10 * 2e-5, rel=1e-12)
-    with pytest.raises(ValueError, match="dt"):
-        twin.set_mass_scaling(400, dt=1.0)
+    # a refused change names the S asked for (not the one kept) and leaves the state as it was
+    with pytest.raises(ValueError, match=r"dt = 1 s .* for mass_scaling = 1600 \(uniform\)"):
+        twin.set_mass_scaling(1600, dt=1.0)
+    assert twin.state.mass_scaling == 400 and twin.dt == pytest.approx(2e-5, rel=1e-12)
 
 
 @pytest.mark.parametrize("v0", [0.05, 0.5])

@@ -82,6 +82,13 @@ def test_set_mass_scaling_moves_dt_with_the_estimate_and_back_bit_for_bit():
     sim.set_mass_scaling(100.0, radius=None)
     assert sim.dt == pytest.approx(dt0, rel=1e-12)
     np.testing.assert_array_equal(sim.state.inertial_mass, m0)
+    # a step above the stiffest spring's critical step is refused, naming the S and radius asked
+    # for; the state keeps its own
+    dt1 = sim.dt
+    with pytest.raises(ValueError, match=r"mass_scaling = 1 \(graded below radius 0.003 m\)"):
+        sim.set_mass_scaling(1.0, dt=100 * dt0, radius=3e-3)
+    assert (sim.state.mass_scaling, sim.state.mass_scaling_radius, sim.dt) == (100.0, None, dt1)
+    np.testing.assert_array_equal(sim.state.inertial_mass, m0)
 
 
 def test_a_checkpoint_keeps_the_graded_radius():

@@ -513,10 +513,11 @@ class Simulation:
         dt = self.dt * est[key] / before if dt is None else v.positive("dt", dt)
         limit = est["stiffness"]
         if dt > limit:
-            s.set_mass_scaling(*old)
+            s.set_mass_scaling(*old)        # refused: the state keeps its S and radius
+            graded = "uniform" if rr is None else f"graded below radius {rr:.3g} m"
             raise ValueError(f"dt = {dt:.3g} s is outside the valid range (0, {limit:.3g}] s for "
-                             f"mass_scaling = {s.mass_scaling:g}: the critical time step of "
-                             f"{limiting_spring(est)}")
+                             f"mass_scaling = {mass_scaling:g} ({graded}): the critical time step "
+                             f"of {limiting_spring(est)} (estimates {_fmt_estimates(est)})")
         self.dt = dt
         # the time stays continuous: later steps count from the current time at the new dt
         self._t_offset = self.time - self.step_count * self.dt
