@@ -47,6 +47,10 @@ def add_arguments(p, scene: str) -> None:
                    help="time step [s] (default: 0.2 of the normal critical-step estimate, with "
                         "--law burgers at most its shortest contact over 13 steps, §10.1; refused "
                         "above the critical step)")
+    p.add_argument("--dt-safety", type=float, default=0.2, metavar="FACTOR",
+                   help="without --dt: the step as this share of the normal critical-step estimate "
+                        "(default 0.2, a PLACEHOLDER, §10.1; refused above the stiffest spring's "
+                        "estimate, about 0.56 for the binder film)")
     p.add_argument("--seed", type=int, default=2019, help="seed of the stones, gas and strengths")
     p.add_argument("--threads", type=int, default=None,
                    help="OpenMP threads (default: chosen while running, 1 or all cores by measured speed)")
@@ -161,7 +165,7 @@ def run(args, out: Path, extra: dict, command=()):
     mix = _mix(args)
     common = {"size": args.size, "n_stones": args.stones, "mass_scaling": args.mass_scaling,
               "mass_scaling_radius": _scaling_radius(args.mass_scaling_radius, args.scene),
-              "dt": args.dt, "relaxation_target": args.relaxation_target,
+              "dt": args.dt, "dt_safety": args.dt_safety, "relaxation_target": args.relaxation_target,
               "seed": args.seed, "num_threads": args.threads}
     common["law"] = _law(args)
     if args.scene == "gyratory":

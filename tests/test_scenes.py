@@ -4,6 +4,7 @@ Each run is seeded; the sizes are the smallest that show the effect (about 20-40
 cores). Tolerances are stated where they are used.
 """
 
+import copy
 import dataclasses
 import math
 
@@ -14,6 +15,7 @@ from dem_asphalt.contacts import BurgersContact
 from dem_asphalt.io import load_results
 from dem_asphalt.mix import Gradation, MixDesign
 from dem_asphalt.scenes import CompactionFlowTest, CreepTest, GyratoryCompaction, hertz_control_law
+from dem_asphalt.scenes.sample import safe_step
 
 
 def sma(binder=0.06):
@@ -316,6 +318,7 @@ def test_gyratory_runs_a_given_sample_at_an_explicit_dt_and_refuses_one_above_th
     scene = GyratoryCompaction(sma(), 150.0, n_stones=100, gyrations=1, seed=7)
     smp = scene.prepare(progress=False)
     dt0 = smp.sim.dt
+    par0 = copy.deepcopy(smp.parameters)      # the runs below write into the sample's record
     limit = smp.sim.law.critical_time_step(smp.sim.state)["stiffness"]
     half = GyratoryCompaction(sma(), 150.0, n_stones=100, gyrations=1, seed=7, dt=0.5 * dt0)
     s = dataclasses.replace(smp, sim=smp.sim.copy())
@@ -331,3 +334,34 @@ def test_gyratory_runs_a_given_sample_at_an_explicit_dt_and_refuses_one_above_th
     too_big = GyratoryCompaction(sma(), 150.0, n_stones=100, gyrations=1, seed=7, dt=1.5 * limit)
     with pytest.raises(ValueError, match=r"dt = .* outside the valid range"):
         too_big.run(progress=False, sample=dataclasses.replace(smp, sim=smp.sim.copy()))
+    # dt_safety of its own: the step is that share of the normal estimate, so twice the default's
+    # share is twice the default's step (the settling ran at 0.2); one above the stiffest
+    # spring's estimate (the Mindlin spring of the film, 0.56 of the normal one) is refused
+    # before anything runs, and the sample is left as it was
+    assert par0["dt_safety"] == 0.2
+    double = GyratoryCompaction(sma(), 150.0, n_stones=100, gyrations=1, seed=7, dt_safety=0.4)
+    s = dataclasses.replace(smp, sim=smp.sim.copy(), parameters=copy.deepcopy(par0))
+    double._rescale(s)
+    assert s.sim.dt == pytest.approx(2.0 * dt0, rel=1e-15)
+    assert (s.parameters["dt_safety"], s.parameters["settle_dt"]) == (0.4, dt0)
+    unstable = GyratoryCompaction(sma(), 150.0, n_stones=100, gyrations=1, seed=7, dt_safety=0.6)
+    s = dataclasses.replace(smp, sim=smp.sim.copy(), parameters=copy.deepcopy(par0))
+    with pytest.raises(ValueError, match=r"dt_safety = 0.6 is outside the valid range \(0, 0.5\d*\]"):
+        unstable.run(progress=False, sample=s)
+    assert (s.sim.dt, s.sim.state.mass_scaling) == (dt0, smp.sim.state.mass_scaling)
+
+
+def test_the_step_is_its_share_of_the_normal_estimate_and_never_above_the_stiffest_spring():
+    # hand-made estimates [s]: 0.4 x 10 us = 4 us; the stiffest spring's 5.6 us caps the share at
+    # 0.56 (refused above it, not clipped); a law's contact step (Burgers) is an upper bound; a
+    # law with only an overall estimate takes its share of that
+    est = {"normal": 1e-5, "tangential": 5.6e-6, "stiffness": 5.6e-6}
+    assert safe_step(0.4, est) == pytest.approx(4e-6, rel=1e-15)
+    assert safe_step(0.55, est) == pytest.approx(5.5e-6, rel=1e-15)
+    with pytest.raises(ValueError, match=r"dt_safety = 0.6 is outside the valid range \(0, 0.56\]"):
+        safe_step(0.6, est)
+    assert safe_step(0.4, {**est, "contact": 1e-6}) == 1e-6
+    assert safe_step(0.5, {"stiffness": 2e-5}) == pytest.approx(1e-5, rel=1e-15)
+    for bad in (0.0, -0.2, 1.5, math.nan):
+        with pytest.raises(ValueError, match="dt_safety"):
+            safe_step(bad, est)

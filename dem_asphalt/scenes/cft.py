@@ -28,6 +28,7 @@ from ..engine import RectangleWall
 from ..mix import MixDesign
 from .checkpoints import StageClock, settled_sample, start_run
 from .sample import (
+    DT_SAFETY,
     Sample,
     build_sample,
     check_law,
@@ -96,14 +97,15 @@ class CompactionFlowTest:
     relaxation number (as GyratoryCompaction). mass_scaling_radius: graded mass scaling (D21), as
     GyratoryCompaction. law, fracture: as GyratoryCompaction (e.g.
     law=BurgersContact(...) runs the comparison model on the same stones). settle_mass_scaling:
-    the settling at this multiple of S (``build_sample``; 1: at S, the default)."""
+    the settling at this multiple of S (``build_sample``; 1: at S, the default). dt,
+    dt_safety: as GyratoryCompaction."""
 
     def __init__(self, mix: MixDesign, temperature_c: float = 150.0, *, size: str = "quick",
                  length: float | None = None, width: float | None = None,
                  strip_length: float | None = None, n_stones: int | None = None,
                  speed: float = 0.25e-3, travel: float | None = None,
                  mass_scaling: float | None = None, mass_scaling_radius=None,
-                 dt: float | None = None, seed: int = 2019,
+                 dt: float | None = None, dt_safety: float = DT_SAFETY, seed: int = 2019,
                  law=None, fracture: bool | None = None, inertial_target: float = 1e-3,
                  relaxation_target: float | None = None,
                  settle_mass_scaling: float = 1.0, num_threads: int | None = None):
@@ -125,6 +127,7 @@ class CompactionFlowTest:
         resolve_scaling_radius(mass_scaling_radius, np.ones(1))     # validates the choice
         self.mass_scaling_radius = mass_scaling_radius
         self.dt = None if dt is None else v.positive("dt", dt)
+        self.dt_safety = v.in_range("dt_safety", dt_safety, 0.0, 1.0, lo_open=True)
         self.seed, self.law, self.fracture = check_seed(seed), check_law(law), fracture
         check_temperature(self.temperature_c, self.law)
         self.inertial_target = v.positive("inertial_target", inertial_target)
@@ -152,7 +155,8 @@ class CompactionFlowTest:
                            container=("box", self.length, self.width), mass_scaling=s,
                            mass_scaling_radius=self.mass_scaling_radius,
                            seed=self.seed, extra_walls=[strip], law=self.law,
-                           fracture=self.fracture, dt=self.dt, num_threads=self.num_threads,
+                           fracture=self.fracture, dt=self.dt, dt_safety=self.dt_safety,
+                           num_threads=self.num_threads,
                            settle_speed=0.1 * self.speed,
                            settle_mass_scaling=self.settle_mass_scaling,
                            relaxation_target=self.relaxation_target, progress=progress)

@@ -30,6 +30,7 @@ from ..engine import PlaneWall
 from ..mix import MixDesign
 from .checkpoints import StageClock, settled_sample, start_run
 from .sample import (
+    DT_SAFETY,
     Sample,
     build_sample,
     check_law,
@@ -44,6 +45,7 @@ from .sample import (
     relaxation_number,
     resolve_scaling_radius,
     run_title,
+    safe_step,
     save_common,
 )
 
@@ -147,15 +149,17 @@ class GyratoryCompaction:
     law: None (the paper's binder-film law), a contact law, or a factory ``f(MixMaterials)``
     (scenes.sample); e.g. ``law=BurgersContact(...)`` runs the comparison model on the same
     stones (bare stones, D16), ``law=hertz_control_law`` the binder-free control.
-    fracture: None = if the law supports it.
+    fracture: None = if the law supports it. dt: an explicit step; default dt_safety x the
+    normal estimate of the law's critical step (0.2, PLACEHOLDER, §10.1; refused where it is
+    above the stiffest spring's estimate: ``sample.safe_step``).
     """
 
     def __init__(self, mix: MixDesign, temperature_c: float = 150.0, *, size: str = "quick",
                  diameter: float | None = None, n_stones: int | None = None,
                  gyrations: int | None = None, pressure: float = 600e3, ramp_time: float = 1.0,
                  tilt_deg: float = 1.0, speed_rev_s: float = 0.5, mass_scaling: float | None = None,
-                 mass_scaling_radius="mean", dt: float | None = None, seed: int = 2019, law=None,
-                 fracture: bool | None = None,
+                 mass_scaling_radius="mean", dt: float | None = None, dt_safety: float = DT_SAFETY,
+                 seed: int = 2019, law=None, fracture: bool | None = None,
                  force_gyrations=None, inertial_target: float = 1e-3,
                  relaxation_target: float | None = None, num_threads: int | None = None):
         if not isinstance(mix, MixDesign):
@@ -176,6 +180,7 @@ class GyratoryCompaction:
         resolve_scaling_radius(mass_scaling_radius, np.ones(1))     # validates the choice
         self.mass_scaling_radius = mass_scaling_radius
         self.dt = None if dt is None else v.positive("dt", dt)
+        self.dt_safety = v.in_range("dt_safety", dt_safety, 0.0, 1.0, lo_open=True)
         self.seed, self.law, self.fracture = check_seed(seed), check_law(law), fracture
         check_temperature(self.temperature_c, self.law)
         self.inertial_target = v.positive("inertial_target", inertial_target)
@@ -209,7 +214,7 @@ class GyratoryCompaction:
         smp = build_sample(self.mix, temperature_c=self.temperature_c, n_stones=self.n_stones,
                            container=("cylinder", self.diameter), mass_scaling=s, seed=self.seed,
                            mass_scaling_radius=self.mass_scaling_radius, extra_walls=[plate],
-                           law=self.law, fracture=self.fracture, dt=self.dt,
+                           law=self.law, fracture=self.fracture, dt=self.dt, dt_safety=self.dt_safety,
                            num_threads=self.num_threads, relaxation_target=self.relaxation_target,
                            progress=progress)
         if 2 * float(smp.sim.state.radius.max()) >= self.diameter:
@@ -225,20 +230,39 @@ class GyratoryCompaction:
         """Run a given sample at this scene's explicit mass_scaling and graded radius (D21), when
         they differ from the sample's (dt scaled with the critical step,
         Simulation.set_mass_scaling), and at this scene's explicit dt, when given (refused above
-        the critical step estimate)."""
+        the critical step estimate), or else at this scene's dt_safety, when it is not the
+        sample's (dt_safety x the normal estimate at the new S, ``safe_step``)."""
         st = smp.sim.state
+        par = smp.parameters
         s_new = self.mass_scaling or st.mass_scaling
         r_new = resolve_scaling_radius(self.mass_scaling_radius, smp.stone_radii)
-        same_dt = self.dt is None or self.dt == smp.sim.dt
+        # the sample's dt_safety: a sample made before the record had it was made at the
+        # default; None: made with an explicit dt (kept, scaled with the estimate, unless this
+        # scene asks for a dt_safety of its own)
+        sample_safety = par.get("dt_safety", DT_SAFETY)
+        new_safety = (self.dt is None and self.dt_safety != sample_safety
+                      and (sample_safety is not None or self.dt_safety != DT_SAFETY))
+        same_dt = (self.dt is None or self.dt == smp.sim.dt) and not new_safety
         if s_new == st.mass_scaling and r_new == st.mass_scaling_radius and same_dt:
             return
-        par = smp.parameters
         if s_new != st.mass_scaling or r_new != st.mass_scaling_radius:
             par["settle_mass_scaling"] = par["mass_scaling"]
             par["settle_mass_scaling_radius_m"] = par.get("mass_scaling_radius_m")
         if not same_dt:
             par["settle_dt"] = par["dt"]
-        smp.sim.set_mass_scaling(s_new, dt=self.dt, radius=r_new)
+        dt = self.dt
+        if new_safety:
+            # the estimates at the new S and radius (a refused step leaves the sample as it was)
+            old = (st.mass_scaling, st.mass_scaling_radius)
+            st.set_mass_scaling(s_new, r_new)
+            est = smp.law.critical_time_step(st)
+            st.set_mass_scaling(*old)
+            dt = safe_step(self.dt_safety, est)
+        smp.sim.set_mass_scaling(s_new, dt=dt, radius=r_new)
+        if self.dt is not None:
+            par["dt_safety"] = None
+        elif new_safety:
+            par["dt_safety"] = self.dt_safety
         par.update({"mass_scaling": s_new, "mass_scaling_radius_m": r_new, "dt": smp.sim.dt,
                     "mass_scaling_max_factor": float(np.max(st.mass_scaling_factor)),
                     "inertial_number": inertial_number(self.strain_rate(), par["mean_stone_diameter_m"],

@@ -25,6 +25,7 @@ import numpy as np
 from .. import _validate as v
 from ..contacts.binder_film import BinderFilmContact
 from ..contacts.hertz_mindlin import HertzMindlin
+from ..contacts.protocol import limiting_spring
 from ..engine import CylinderWall, ParticleState, PlaneWall, Simulation, open_box
 from ..fracture import StoneFracture, WeibullStrength
 from ..materials import Binder
@@ -205,10 +206,30 @@ def prepare_sample(mix: MixDesign, **options) -> Sample:
     return settle_sample(build_sample(mix, **options), progress=progress)
 
 
+DT_SAFETY = 0.2     # PLACEHOLDER (§10.1: 0.1-0.2 of the normal estimate)
+
+
+def safe_step(dt_safety: float, estimates: dict) -> float:
+    """dt = dt_safety x the normal estimate of a law's critical time step (``estimates``: the
+    law's ``critical_time_step``; without a "normal" entry, its overall "stiffness" one), at most
+    its "contact" step (Burgers: its shortest contact over the steps it needs). A step above the
+    overall estimate (the stiffest spring: for the binder film's Mindlin spring about 0.56 of the
+    normal one) is refused, naming dt_safety and its valid range for these estimates."""
+    v.in_range("dt_safety", dt_safety, 0.0, 1.0, lo_open=True)
+    normal = estimates.get("normal", estimates["stiffness"])
+    step = dt_safety * normal
+    if step > estimates["stiffness"]:
+        raise ValueError(f"dt_safety = {dt_safety:g} is outside the valid range (0, "
+                         f"{estimates['stiffness'] / normal:.3g}] for this sample: {dt_safety:g} x the "
+                         f"normal estimate {normal:.3g} s is above the critical time step of "
+                         f"{limiting_spring(estimates)} ({estimates['stiffness']:.3g} s)")
+    return min(step, estimates.get("contact", math.inf))
+
+
 def build_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, container: tuple,
                  mass_scaling, seed: int, mass_scaling_radius=None, law=None,
                  fracture: bool | None = None, extra_walls=(),
-                 dt: float | None = None, dt_safety: float = 0.2, settle_threshold: float = 1e-6,
+                 dt: float | None = None, dt_safety: float = DT_SAFETY, settle_threshold: float = 1e-6,
                  settle_damping: float = 0.2, settle_speed: float | None = None,
                  settle_mass_scaling: float = 1.0, num_threads: int | None = None,
                  relaxation_target: float | None = None, progress: bool = True) -> Sample:
@@ -226,10 +247,11 @@ def build_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, contain
     supports it; True demands it. container: ("cylinder", diameter) with a floor at z = 0 and the
     axis on z, or ("box", length, width) with the open box of ``engine.open_box``. extra_walls:
     walls the scene moves later (created now, so each has its contact history from the start).
-    dt: default dt_safety x the normal estimate of the law's critical time step (§10.1
-    suggests 0.1-0.2; the tangential limit, about 0.58 of the normal one for Mindlin, is then
-    at least 3x away), never above its overall estimate, nor above the law's "contact" step
-    (a law that says how many steps a contact needs: Burgers' steps_per_contact).
+    dt: default dt_safety x the normal estimate of the law's critical time step (``safe_step``;
+    §10.1 suggests 0.1-0.2, a PLACEHOLDER; the tangential limit, about 0.56 of the normal one
+    for the binder film's Mindlin spring, is then almost 3x away): a dt_safety that puts the step
+    above the law's overall estimate is refused, and the step is never above the law's "contact"
+    step (a law that says how many steps a contact needs: Burgers' steps_per_contact).
     settle_speed: also require the mean particle speed below this [m/s] before the sample counts
     as settled (the settling options are kept in the record for ``settle_sample``).
     settle_mass_scaling: the settling runs at this multiple of S, its dt grown by the law's
@@ -244,6 +266,7 @@ def build_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, contain
     if int(n_stones) != n_stones or n_stones < 2:
         raise ValueError(f"n_stones = {n_stones!r} is outside the valid range: integers >= 2")
     v.in_range("dt_safety", dt_safety, 0.0, 1.0, lo_open=True)
+    dt_given = dt
     v.positive("settle_mass_scaling", settle_mass_scaling)
     t_prepare = time.perf_counter()
     rng = np.random.default_rng(seed)
@@ -288,11 +311,7 @@ def build_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, contain
                           film_density=film_density, mass_scaling=s, strength=strength,
                           mass_scaling_radius=r_ref)
     limit = law.critical_time_step(state)
-    if dt is None:
-        dt = min(dt_safety * limit.get("normal", limit["stiffness"]), limit["stiffness"],
-                 limit.get("contact", math.inf))
-    else:
-        dt = v.positive("dt", dt)
+    dt = safe_step(dt_safety, limit) if dt is None else v.positive("dt", dt)
     all_walls = walls + list(extra_walls)
     sim = Simulation(state, law, dt=dt, walls=all_walls, gravity=(0, 0, -9.81),
                      num_threads=num_threads, fracture=StoneFracture() if fracture else None)
@@ -320,7 +339,8 @@ def build_sample(mix: MixDesign, *, temperature_c: float, n_stones: int, contain
               "gas_height_m": gas_height, "settle_threshold": settle_threshold,
               "settle_damping": settle_damping, "settle_max_mean_speed": settle_speed,
               "settle_mass_scaling_factor": float(settle_mass_scaling),
-              "dt": dt, "dt_stiffness_limit": limit["stiffness"], "dt_rayleigh": limit.get("rayleigh"),
+              "dt": dt, "dt_safety": dt_safety if dt_given is None else None,
+              "dt_stiffness_limit": limit["stiffness"], "dt_rayleigh": limit.get("rayleigh"),
               "dt_contact_limit": limit.get("contact"),
               "timings": {"prepare_s": time.perf_counter() - t_prepare}}
     return Sample(sim, radii, film, law, params, None, list(range(len(walls), len(all_walls))),
