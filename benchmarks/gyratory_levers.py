@@ -28,7 +28,10 @@ D21) and uniform S = 4 (half the steps); with --reuse the S = 1 runs are the uns
 With --set real-dt, S = 1 at twice the scene's dt (the dt of uniform S = 4) against S = 1:
 whether what moves between S = 1 and S = 4 is the mass or the step.
 With --set near-real-dt, graded scaling at S = 1 at twice its scene dt (a quarter of the steps
-of S = 1) against S = 1.
+of S = 1) against S = 1. (Three times that dt is refused: above the critical step of the
+tangential spring of the stiffest expected contact.) With --set near-real-max, the same with
+every stone below the largest scaled up to its inertia (radius "max": dt about 2.2x that of
+"mean", the total inertial mass 4.5x the real one on seed 2019's sample, against 1.15x).
 With --set real-chaos, S = 1 and its last-bit perturbed copy: the chaos floor at the real mass
 (with --reuse the S = 1 runs are the unscaled set's).
 
@@ -44,7 +47,8 @@ gives, per lever, the ensemble mean of each quantity, the mean paired difference
 with its standard error, the chaos floor beside it, and the wall time relative to the reference.
 
     python benchmarks/gyratory_levers.py [--set mass-scaling|time-step|reference|unscaled|near-real|
-                                                near-real-dt|real-dt|real-chaos|neck]
+                                                near-real-dt|near-real-max|real-dt|
+                                                real-chaos|neck]
                                          [--seeds 5]
                                          [--first-seed 2019] [--append] [--reuse]
                                          [--gyrations 3] [--stones 300] [--threads N]
@@ -99,6 +103,10 @@ SETS = {
         ("S = 1, no mass scaling (reference)", dict(mass_scaling=1.0, radius=None)),
         ('graded "mean", S = 1, 2 dt', dict(mass_scaling=1.0, radius="mean", dt_factor=2.0))),
         reuse={"S = 1, no mass scaling (reference)": ("unscaled", "S = 1, no mass scaling (reference)")}),
+    "near-real-max": dict(name="gyratory_near_real_max", chaos=None, chaos_from="real-chaos", levers=(
+        ("S = 1, no mass scaling (reference)", dict(mass_scaling=1.0, radius=None)),
+        ('graded "max", S = 1, 2 dt', dict(mass_scaling=1.0, radius="max", dt_factor=2.0))),
+        reuse={"S = 1, no mass scaling (reference)": ("unscaled", "S = 1, no mass scaling (reference)")}),
     "real-chaos": dict(name="gyratory_real_chaos", chaos=(0, 1), levers=(
         ("S = 1, no mass scaling (reference)", dict(mass_scaling=1.0, radius=None)),
         ("S = 1, perturbed", dict(mass_scaling=1.0, radius=None, perturb=True))),
@@ -147,7 +155,7 @@ def run_lever(mix, settled, lever, gyrations, n_stones, cutoff_seed, threads=Non
 def chaos_pairs(chosen, runs, seeds):
     """The (perturbed, unperturbed) run pairs of the chaos floor, and what they are: this set's
     pair, or (chaos None) the stored pair of the set named by chaos_from (default the
-    mass-scaling set; at the real mass the real-chaos set) on the same seeds (none: no floor)."""
+    mass-scaling set; at the real mass the real-chaos set) on the seeds both have (none: no floor)."""
     if chosen["chaos"] is not None:
         levers = chosen["levers"]
         base, pert = (runs[levers[k][0]] for k in chosen["chaos"])
@@ -161,10 +169,13 @@ def chaos_pairs(chosen, runs, seeds):
         base, pert = (saved[other["levers"][k][0]] for k in other["chaos"])
         by_seed = {q["seed"]: q for q in base}
         pairs = [(q, by_seed[q["seed"]]) for q in pert if q["seed"] in seeds]
-        if {q["seed"] for q, _ in pairs} == set(seeds):
+        have = sorted(q["seed"] for q, _ in pairs)
+        if have:
+            which = ("these seeds" if set(have) == set(seeds) else
+                     f"seeds {', '.join(map(str, have))} of these (the others have no pair)")
             return pairs, (f"the chaos floor is the rms difference between the {from_set} set's "
                            f"{other['levers'][other['chaos'][0]][0]} run and its last-bit perturbed "
-                           "copy on these seeds")
+                           f"copy on {which}")
     nan = dict(change=math.nan, voids_end=math.nan, median_f=math.nan)
     return [(nan, nan)], f"no chaos floor (the {from_set} set has no runs of these seeds)"
 
@@ -197,14 +208,15 @@ def main(argv=None):
                    help="the levers: mass scaling (uniform, graded), the time step at the scene's S, "
                         "S/64 against S/16 (reference), S = 1 against S/64 (unscaled), graded S = 1 "
                         "and uniform S = 4 against S = 1 (near-real), graded S = 1 at 2 dt (near-real-dt), "
+                        "the same graded below the largest radius (near-real-max), "
                         "S = 1 at 2 dt (real-dt), S = 1 and its "
                         "perturbed copy (real-chaos), or the test "
                         "without the D19 neck (neck)")
     p.add_argument("--reuse", action="store_true",
                    help="take a lever's run from another set's stored runs of the same seed where "
                         "the set names one (unscaled: S/64 from the reference set; near-real, "
-                        "near-real-dt, real-dt and real-chaos: S = 1 from the unscaled set) instead of "
-                        "running it again")
+                        "near-real-dt, near-real-max, real-dt and real-chaos: S = 1 from the "
+                        "unscaled set) instead of running it again")
     p.add_argument("--table-only", action="store_true",
                    help="rebuild the table from the set's benchmarks/out/<name>_runs.json")
     a = p.parse_args(argv)

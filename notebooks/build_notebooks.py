@@ -1631,6 +1631,14 @@ for name, rs in against_s1.items():
 # along S, against S = 1 (mean ± standard error over the seeds that have S = 1). Each seed's
 # scene S (600 or 700) from its dt: uniform scaling moves dt as sqrt(S), so S = (dt_S / dt_1)^2
 s_scene = np.mean([(q["dt"] / r["dt"]) ** 2 for q, r in zip(against_s1["uniform S"], s1, strict=True)])
+# the grey band: the chaos floor at S = 1 (rms of the five pairs of a run and its last-bit
+# perturbed copy, --set real-chaos): how far one run lies from another that differs only by
+# rounding; a mean over n seeds resolves about floor / sqrt(n)
+chaos1 = json.loads((Path("..") / "data" / "levers" / "gyratory_real_chaos_runs.json").read_text())["runs"]
+pairs1 = list(zip(chaos1["S = 1, perturbed"], chaos1["S = 1, no mass scaling (reference)"], strict=True))
+floor1 = {key: 100 * np.sqrt(np.mean([((q[key] / r[key] - 1) if key == "median_f" else (q[key] - r[key])) ** 2
+                                       for q, r in pairs1]))
+          for key in ("voids_end", "change", "median_f")}
 factor = {"uniform S/64": 1 / 64, "uniform S/16": 1 / 16, "uniform S/4": 1 / 4, "uniform S": 1.0,
           'graded "mean", S/4': 1 / 4, 'graded "mean", S (the default)': 1.0}
 fig = Figure(figsize=(9, 3.2), layout="constrained")
@@ -1650,6 +1658,8 @@ for ax, (key, label, rel) in zip(axes, (("voids_end", "voids at the end minus S 
         ax.errorbar(xs, ys, yerr=es, fmt=marker, color=color, capsize=3,
                     label="uniform" if kind == "uniform" else "graded (mean radius)")
     ax.axhline(0, color="k", lw=0.8)
+    ax.axhspan(-floor1[key], floor1[key], color="0.85", zorder=0,
+               label="chaos floor at S = 1 (one run, rms)")
     ax.set_xscale("log")
     ax.set_xlabel("mass scaling S")
     ax.set_ylabel(label)
@@ -1764,12 +1774,16 @@ Read the printed tables together (all from fixed seeds, so they repeat exactly):
   F/R0² 64 ± 12 % higher), uniform S ≈ 10 is 1.83 ± 0.30 off, and uniform S = 4 still 1.25 ±
   0.20 (four seeds). The error does not flatten towards S = 1: no S above 1 is converged in the
   voids at the end, and S = 1 takes 48 times the default's steps. Graded scaling at S = 1 (half
-  the steps) is +0.66 ± 0.64, not resolved; at twice its dt (a quarter of the steps) +0.06 ±
-  0.28, with a median F/R0² 5.5 ± 1.5 % high. The chaos floor at S = 1 is 1.39 %-points at the
+  the steps) is +0.66 ± 0.64, not resolved; at twice its dt (a quarter of the steps) −0.05 ±
+  0.27 on nine seeds, with a median F/R0² 3.1 ± 1.8 % high (+0.06 ± 0.28 and 5.5 ± 1.5 % on the
+  first five): within the goal's 0.3 %-points and 5 % in the mean, not yet to that resolution.
+  In a scene it is `mass_scaling=1, dt_safety=0.4`. Graded below the largest stone instead, an
+  eighth of the steps of S = 1 but 4.5 times the real mass in the sample, is +1.10 ± 0.78 with a
+  median force 23 ± 15 % high: not converged. The chaos floor at S = 1 is 1.39 %-points at the
   end (five last-bit pairs), more than at the scene's S: five seeds resolve about 0.6 %-points
   against the real mass.
   S = 1 at twice its dt moves the voids after the ramp by several %-points either way on its
-  two seeds: at the real mass the ramp is chaotic, and whether the step or the mass moves S = 4
+  four seeds: at the real mass the ramp is chaotic, and whether the step or the mass moves S = 4
   is not resolved.
 - **The time step on the ensemble (section 5).** At the scene's S, dt/2, the scene's dt and
   2 dt all sit within the chaos floor of the dt/4 reference, or one standard error beyond it, in
