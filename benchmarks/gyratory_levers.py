@@ -110,7 +110,10 @@ SETS = {
     "real-chaos": dict(name="gyratory_real_chaos", chaos=(0, 1), levers=(
         ("S = 1, no mass scaling (reference)", dict(mass_scaling=1.0, radius=None)),
         ("S = 1, perturbed", dict(mass_scaling=1.0, radius=None, perturb=True))),
-        reuse={"S = 1, no mass scaling (reference)": ("unscaled", "S = 1, no mass scaling (reference)")}),
+        # S = 1 from the unscaled set, or (seeds 2024-2027) from the near-real-dt set
+        reuse={"S = 1, no mass scaling (reference)": [
+            ("unscaled", "S = 1, no mass scaling (reference)"),
+            ("near-real-dt", "S = 1, no mass scaling (reference)")]}),
     "neck": dict(name="gyratory_neck", chaos=(1, 2), levers=(
         ("no neck, uniform S/16 (reference)", dict(factor=1 / 16, radius=None, film_stretch=0.0)),
         ("no neck, uniform S", dict(factor=1.0, radius=None, film_stretch=0.0)),
@@ -182,16 +185,17 @@ def chaos_pairs(chosen, runs, seeds):
 
 def stored_run(chosen, name, seed):
     """The run of lever `name` on `seed` that another set has stored (the set's `reuse` names it:
-    the same lever under that set's name), or None."""
-    other_set, other_name = chosen.get("reuse", {}).get(name, (None, None))
-    if other_set is None:
-        return None
-    store = _common.OUT / f"{SETS[other_set]['name']}_runs.json"
-    if not store.exists():
-        return None
-    by_seed = {q["seed"]: q for q in json.loads(store.read_text())["runs"][other_name]}
-    q = by_seed.get(seed)
-    return None if q is None else {**q, "reused_from": SETS[other_set]["name"]}
+    the same lever under that set's name; a list of such sets: the first that has the seed), or
+    None."""
+    sources = chosen.get("reuse", {}).get(name, [])
+    for other_set, other_name in [sources] if isinstance(sources, tuple) else sources:
+        store = _common.OUT / f"{SETS[other_set]['name']}_runs.json"
+        if not store.exists():
+            continue
+        by_seed = {q["seed"]: q for q in json.loads(store.read_text())["runs"][other_name]}
+        if seed in by_seed:
+            return {**by_seed[seed], "reused_from": SETS[other_set]["name"]}
+    return None
 
 
 def main(argv=None):

@@ -1631,7 +1631,7 @@ for name, rs in against_s1.items():
 # along S, against S = 1 (mean ± standard error over the seeds that have S = 1). Each seed's
 # scene S (600 or 700) from its dt: uniform scaling moves dt as sqrt(S), so S = (dt_S / dt_1)^2
 s_scene = np.mean([(q["dt"] / r["dt"]) ** 2 for q, r in zip(against_s1["uniform S"], s1, strict=True)])
-# the grey band: the chaos floor at S = 1 (rms of the five pairs of a run and its last-bit
+# the grey band: the chaos floor at S = 1 (rms of the seven pairs of a run and its last-bit
 # perturbed copy, --set real-chaos): how far one run lies from another that differs only by
 # rounding; a mean over n seeds resolves about floor / sqrt(n)
 chaos1 = json.loads((Path("..") / "data" / "levers" / "gyratory_real_chaos_runs.json").read_text())["runs"]
@@ -1779,8 +1779,8 @@ Read the printed tables together (all from fixed seeds, so they repeat exactly):
   first five): within the goal's 0.3 %-points and 5 % in the mean, not yet to that resolution.
   In a scene it is `mass_scaling=1, dt_safety=0.4`. Graded below the largest stone instead, an
   eighth of the steps of S = 1 but 4.5 times the real mass in the sample, is +1.10 ± 0.78 with a
-  median force 23 ± 15 % high: not converged. The chaos floor at S = 1 is 1.39 %-points at the
-  end (five last-bit pairs), more than at the scene's S: five seeds resolve about 0.6 %-points
+  median force 23 ± 15 % high: not converged. The chaos floor at S = 1 is 1.31 %-points at the
+  end (seven last-bit pairs), more than at the scene's S: five seeds resolve about 0.6 %-points
   against the real mass.
   S = 1 at twice its dt moves the voids after the ramp by several %-points either way on its
   four seeds: at the real mass the ramp is chaotic, and whether the step or the mass moves S = 4
