@@ -33,7 +33,8 @@ tangential spring of the stiffest expected contact.) With --set near-real-max, t
 every stone below the largest scaled up to its inertia (radius "max": dt about 2.2x that of
 "mean", the total inertial mass 4.5x the real one on seed 2019's sample, against 1.15x).
 With --set real-chaos, S = 1 and its last-bit perturbed copy: the chaos floor at the real mass
-(with --reuse the S = 1 runs are the unscaled set's).
+(with --reuse the S = 1 runs are the unscaled set's, or the near-real-dt set's for seeds the
+unscaled set does not have).
 
 With --set neck, whether the neck of D19 is what makes the answer depend on S: the test run
 without it (film_stretch = 0, the tension drops at h = 0; the samples settled with it) at uniform
@@ -89,24 +90,24 @@ SETS = {
     "unscaled": dict(name="gyratory_unscaled", chaos=None, chaos_from="real-chaos", levers=(
         ("S = 1, no mass scaling (reference)", dict(mass_scaling=1.0, radius=None)),
         ("uniform S/64", dict(factor=1 / 64, radius=None))),
-        reuse={"uniform S/64": ("reference", "uniform S/64 (reference)")}),
+        reuse={"uniform S/64": [("reference", "uniform S/64 (reference)")]}),
     "near-real": dict(name="gyratory_near_real", chaos=None, chaos_from="real-chaos", levers=(
         ("S = 1, no mass scaling (reference)", dict(mass_scaling=1.0, radius=None)),
         ('graded "mean", S = 1', dict(mass_scaling=1.0, radius="mean")),
         ("uniform S = 4", dict(mass_scaling=4.0, radius=None))),
-        reuse={"S = 1, no mass scaling (reference)": ("unscaled", "S = 1, no mass scaling (reference)")}),
+        reuse={"S = 1, no mass scaling (reference)": [("unscaled", "S = 1, no mass scaling (reference)")]}),
     "real-dt": dict(name="gyratory_real_dt", chaos=None, chaos_from="real-chaos", levers=(
         ("S = 1, no mass scaling (reference)", dict(mass_scaling=1.0, radius=None)),
         ("S = 1, 2 dt", dict(mass_scaling=1.0, radius=None, dt_factor=2.0))),
-        reuse={"S = 1, no mass scaling (reference)": ("unscaled", "S = 1, no mass scaling (reference)")}),
+        reuse={"S = 1, no mass scaling (reference)": [("unscaled", "S = 1, no mass scaling (reference)")]}),
     "near-real-dt": dict(name="gyratory_near_real_dt", chaos=None, chaos_from="real-chaos", levers=(
         ("S = 1, no mass scaling (reference)", dict(mass_scaling=1.0, radius=None)),
         ('graded "mean", S = 1, 2 dt', dict(mass_scaling=1.0, radius="mean", dt_factor=2.0))),
-        reuse={"S = 1, no mass scaling (reference)": ("unscaled", "S = 1, no mass scaling (reference)")}),
+        reuse={"S = 1, no mass scaling (reference)": [("unscaled", "S = 1, no mass scaling (reference)")]}),
     "near-real-max": dict(name="gyratory_near_real_max", chaos=None, chaos_from="real-chaos", levers=(
         ("S = 1, no mass scaling (reference)", dict(mass_scaling=1.0, radius=None)),
         ('graded "max", S = 1, 2 dt', dict(mass_scaling=1.0, radius="max", dt_factor=2.0))),
-        reuse={"S = 1, no mass scaling (reference)": ("unscaled", "S = 1, no mass scaling (reference)")}),
+        reuse={"S = 1, no mass scaling (reference)": [("unscaled", "S = 1, no mass scaling (reference)")]}),
     "real-chaos": dict(name="gyratory_real_chaos", chaos=(0, 1), levers=(
         ("S = 1, no mass scaling (reference)", dict(mass_scaling=1.0, radius=None)),
         ("S = 1, perturbed", dict(mass_scaling=1.0, radius=None, perturb=True))),
@@ -187,8 +188,7 @@ def stored_run(chosen, name, seed):
     """The run of lever `name` on `seed` that another set has stored (the set's `reuse` names it:
     the same lever under that set's name; a list of such sets: the first that has the seed), or
     None."""
-    sources = chosen.get("reuse", {}).get(name, [])
-    for other_set, other_name in [sources] if isinstance(sources, tuple) else sources:
+    for other_set, other_name in chosen.get("reuse", {}).get(name, []):
         store = _common.OUT / f"{SETS[other_set]['name']}_runs.json"
         if not store.exists():
             continue
@@ -220,7 +220,8 @@ def main(argv=None):
                    help="take a lever's run from another set's stored runs of the same seed where "
                         "the set names one (unscaled: S/64 from the reference set; near-real, "
                         "near-real-dt, near-real-max, real-dt and real-chaos: S = 1 from the "
-                        "unscaled set) instead of running it again")
+                        "unscaled set; real-chaos also from the near-real-dt set) instead of "
+                        "running it again")
     p.add_argument("--table-only", action="store_true",
                    help="rebuild the table from the set's benchmarks/out/<name>_runs.json")
     a = p.parse_args(argv)
