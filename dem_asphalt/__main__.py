@@ -103,6 +103,10 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the Burgers runs' step: at least N steps in the limiting pair's contact "
                          "(default: 13, docs/physics.md 10.1), or 'none' for the stable-step rule "
                          "alone (the rule of the studies made before it)")
+    pr.add_argument("--checkpoint-every", type=float, default=10.0, metavar="MIN",
+                    help="every run writes OUT/checkpoints/<key>.npz every MIN minutes of wall time "
+                         "(0: never) and a study started again continues a stopped run from it "
+                         "(default: 10)")
     pe = command("explore", "the explorers (contact laws, Weibull, mix design) as a Voilà app")
     pe.add_argument("--port", type=int, default=None, help="port on 127.0.0.1 (default: a free one)")
     pe.add_argument("--no-browser", action="store_true", help="do not open a browser")
@@ -311,10 +315,13 @@ def _reproduce(args) -> int:
         except ValueError:
             raise ValueError(f"--burgers-steps-per-contact = {text!r} is not valid: a number > 0 "
                              "or 'none'") from None
+    every = args.checkpoint_every
+    if not every >= 0:
+        raise ValueError(f"--checkpoint-every = {every!r} is outside the valid range [0, inf) minutes")
     t0 = time.perf_counter()
     res = run_study(args.size, only, args.out, scheduler=args.scheduler, workers=args.workers,
                     stones=args.stones, seed=args.seed, seeds=seeds, burgers=burgers,
-                    calibration=calibration, **spc)
+                    calibration=calibration, checkpoint_every=60.0 * every if every > 0 else None, **spc)
     print((res.out / "report.md").read_text())
     print(f"{len(res.results) - res.skipped} runs done, {res.skipped} found done, {len(res.failed)} failed; "
           f"wrote {res.out}/ in {time.perf_counter() - t0:.1f} s")

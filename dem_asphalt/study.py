@@ -52,7 +52,8 @@ import numpy as np
 
 from . import _validate as v
 
-__all__ = ["BURGERS", "CALIBRATION", "FIGURES", "SIZES", "STEPS_PER_CONTACT", "Run", "calibrate",
+__all__ = ["BURGERS", "CALIBRATION", "CHECKPOINT_EVERY", "FIGURES", "SIZES", "STEPS_PER_CONTACT", "Run",
+           "calibrate",
            "calibration_runs", "claims", "ensemble_claims", "execute", "load_results", "load_study",
            "plan", "platform_label", "platform_record", "run_study", "seeds_of", "write_report"]
 
@@ -76,6 +77,9 @@ BURGERS = {"maxwell_modulus": 5e7, "maxwell_viscosity": 5e8, "kelvin_modulus": 2
 #: the Burgers runs' step rule: at least this many steps in a contact of the limiting pair
 #: (``BurgersContact.steps_per_contact``; studies made before it: None, the stable-step rule alone)
 STEPS_PER_CONTACT = 13.0
+
+#: how often a study's run writes its checkpoint [s of wall time] (``run_study(checkpoint_every=)``)
+CHECKPOINT_EVERY = 600.0
 
 #: the Burgers calibration's budget: DEM runs at most, and the simplex size (log10) at which it stops
 CALIBRATION = {"max_evaluations": 40, "tolerance": 0.02}
@@ -202,11 +206,19 @@ def platform_label(record: dict | None) -> str:
     return f"{record['cpu']}, numpy SIMD {' '.join(record['numpy_simd']) or 'baseline'}"
 
 
-def execute(run: Run, num_threads: int | None = 1) -> dict:
-    """Run one scene and return its summary (plain JSON: lists, numbers, the parameters)."""
+def execute(run: Run, num_threads: int | None = 1, checkpoints=None,
+            checkpoint_every: float = CHECKPOINT_EVERY) -> dict:
+    """Run one scene and return its summary (plain JSON: lists, numbers, the parameters).
+
+    checkpoints: a folder (None: none). The run then writes ``<folder>/<key>.npz`` every
+    ``checkpoint_every`` s of wall time (scenes.checkpoints; a run shorter than that writes none)
+    and, if that file is there when it starts, continues from it: the result is the uninterrupted
+    run's bit for bit (on the same kind of CPU). ``wall_time_s`` then counts every piece, and the
+    parameters say where each piece was made (``made_on``). The finished run deletes its file."""
     from .contacts import BurgersContact
     from .mix import Gradation, MixDesign
     from .scenes import CompactionFlowTest, CreepTest, GyratoryCompaction
+    from .scenes.checkpoints import SceneCheckpoint
 
     t0 = time.perf_counter()
     mix = MixDesign(Gradation.preset(run.gradation), run.binder_content, cutoff=run.cutoff_mm * 1e-3)
@@ -217,8 +229,16 @@ def execute(run: Run, num_threads: int | None = 1) -> dict:
             raise ValueError("Run.constants = () is not valid for law 'burgers': give its four constants")
         kw["law"] = BurgersContact(**dict(run.constants), steps_per_contact=run.steps_per_contact or None)
     scene = {"cft": CompactionFlowTest, "gyratory": GyratoryCompaction, "creep": CreepTest}[run.scene]
-    res = scene(mix, run.temperature_c, **kw).run(progress=False)
-    out = {"run": asdict(run), "key": run.key, "wall_time_s": time.perf_counter() - t0,
+    ck = {}
+    if checkpoints is not None:
+        path = Path(checkpoints) / f"{run.key}.npz"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        ck = {"checkpoint": SceneCheckpoint(path, every=checkpoint_every,
+                                            meta={"run": asdict(run), "key": run.key}),
+              "resume": path.is_file()}
+    res = scene(mix, run.temperature_c, **kw).run(progress=False, **ck)
+    before = res.parameters["made_on"][-1]["after_s"] if ck.get("resume") else 0.0
+    out = {"run": asdict(run), "key": run.key, "wall_time_s": time.perf_counter() - t0 + before,
            "platform": platform_record(),
            "parameters": json.loads(json.dumps(res.parameters, default=_plain))}
     if run.scene == "cft":
@@ -255,9 +275,10 @@ def _plain(x):
     return str(x)
 
 
-def _safe_execute(run: Run, num_threads: int | None) -> dict:
+def _safe_execute(run: Run, num_threads: int | None, checkpoints=None,
+                  checkpoint_every: float = CHECKPOINT_EVERY) -> dict:
     try:
-        return execute(run, num_threads)
+        return execute(run, num_threads, checkpoints, checkpoint_every)
     except Exception:                      # reported with its parameters; the study goes on
         return {"run": asdict(run), "key": run.key, "error": traceback.format_exc()}
 
@@ -382,7 +403,8 @@ def _connect(scheduler, workers):
 def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: str | None = None,
               workers: int | None = None, stones: int | None = None, seed: int = 2019, seeds=None,
               burgers="calibrate", calibration: dict | None = None,
-              steps_per_contact: float | None = STEPS_PER_CONTACT, progress: bool = True) -> StudyResult:
+              steps_per_contact: float | None = STEPS_PER_CONTACT,
+              checkpoint_every: float | None = CHECKPOINT_EVERY, progress: bool = True) -> StudyResult:
     """Plan the study, run what is not done yet on Dask, write DIR/report.md and its figures.
 
     scheduler: a Dask scheduler address (default: a LocalCluster on this machine with ``workers``
@@ -398,7 +420,13 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
     bursts set the constants.
     steps_per_contact: the Burgers runs' step rule (``BurgersContact.steps_per_contact``, default
     STEPS_PER_CONTACT; None: the stable-step rule alone, the rule of the studies made before it).
-    It is part of every Burgers run's key and of the calibration's."""
+    It is part of every Burgers run's key and of the calibration's.
+    checkpoint_every: every run writes its checkpoint to DIR/checkpoints/<key>.npz this often [s
+    of wall time] (``execute``; None: never), so that a study stopped in the middle of an
+    hours-long run (a paper-size one) continues that run where its checkpoint left it when it is
+    started again, or when Dask reruns the task of a worker that died. The workers write there:
+    on a cluster, DIR must be a folder they all see (else a run resumes only on the machine that
+    wrote its checkpoint)."""
     from tqdm.auto import tqdm
 
     if workers is not None and (isinstance(workers, bool) or int(workers) != workers or workers < 1):
@@ -423,6 +451,11 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
            else v.positive("steps_per_contact", steps_per_contact)}
     figures = plan(size, only, stones=stones, seeds=seeds, burgers=constants, **spc)
     out = Path(out)
+    if checkpoint_every is not None and (isinstance(checkpoint_every, bool) or not checkpoint_every >= 0):
+        raise ValueError(f"checkpoint_every = {checkpoint_every!r} s is outside the valid range: a "
+                         "number >= 0, or None (no checkpoints)")
+    ck_dir = None if checkpoint_every is None else str((out / "checkpoints").resolve())
+    ck_every = CHECKPOINT_EVERY if checkpoint_every is None else float(checkpoint_every)
     runs_dir = out / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
     calib_dir = out / "calibration"
@@ -460,8 +493,8 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
         client, cluster, threads = _connect(scheduler, workers)
         try:
             def submit(runs):
-                return [client.submit(_safe_execute, r, threads, key=f"run-{r.key}", pure=False)
-                        for r in runs]
+                return [client.submit(_safe_execute, r, threads, ck_dir, ck_every, key=f"run-{r.key}",
+                                      pure=False) for r in runs]
 
             def submit_fit():
                 return client.submit(_safe_calibrate, [results[t.key] for t in targets], template,
@@ -514,6 +547,8 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
             client.close()
             if cluster is not None:
                 cluster.close()
+    if ck_dir is not None and Path(ck_dir).is_dir() and not any(Path(ck_dir).iterdir()):
+        Path(ck_dir).rmdir()              # every run finished: no checkpoint left
     if failed:
         (out / "failed.json").write_text(json.dumps(failed, indent=2))
     elif (out / "failed.json").exists():       # an earlier start's failures, run again and done

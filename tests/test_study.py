@@ -172,6 +172,48 @@ def test_a_study_started_again_runs_nothing_it_has(local_study, monkeypatch):
     assert again.calibration["constants"] == local_study[1].calibration["constants"]
 
 
+class Stopped(Exception):
+    pass
+
+
+def test_a_study_stopped_in_the_middle_of_a_run_continues_it_from_its_checkpoint(local_study, tmp_path,
+                                                                                monkeypatch):
+    # the reference is the same run (same key) made in one piece by the local study; zero
+    # tolerance: the continued run makes the very same floating-point operations (scenes'
+    # checkpoints, tests/test_checkpoints.py)
+    from dem_asphalt.scenes.checkpoints import SceneCheckpoint
+
+    _, ref = local_study
+    run = next(r for r in plan("quick", ["fig7"], stones=60)["fig7"] if r.law == "binder_film")
+    out = tmp_path / "stopped"
+    real, seen = SceneCheckpoint.write, []
+
+    def write_then_stop(self, sim, state, frames=None):
+        real(self, sim, state, frames)
+        if state["phase"] == "test" and state["run"]["stage"] == "hold":
+            seen.append(1)
+            if len(seen) == 40:                   # 0.4 s into the hold: the process dies here
+                raise Stopped
+    monkeypatch.setattr(SceneCheckpoint, "write", write_then_stop)
+    with pytest.raises(Stopped):
+        execute(run, 1, out / "checkpoints", 0.0)
+    monkeypatch.undo()
+    assert (out / "checkpoints" / f"{run.key}.npz").is_file()
+    res = run_study("quick", ["fig7"], out, workers=1, stones=60, burgers="placeholder",
+                    checkpoint_every=0.0, progress=False)
+    got = res.results[run.key]
+    assert not res.failed and got["parameters"]["resumed_from_checkpoint"] == 1
+    np.testing.assert_array_equal(got["strain"], ref.results[run.key]["strain"])
+    np.testing.assert_array_equal(got["time"], ref.results[run.key]["time"])
+    pieces = got["parameters"]["made_on"]
+    assert [p["began"] for p in pieces] == ["start", "hold"] and pieces[1]["after_s"] > 0.0
+    assert got["wall_time_s"] > pieces[1]["after_s"]         # the time before the stop is counted
+    # the Burgers run wrote checkpoints at every chance too and deleted them; nothing is left
+    assert not (out / "checkpoints").exists()
+    with pytest.raises(ValueError, match=r"checkpoint_every = -1\.0 s is outside the valid range"):
+        run_study("quick", ["fig7"], out, checkpoint_every=-1.0)
+
+
 def _start_scheduler(tmp_path):
     sched_file = tmp_path / "scheduler.json"
     proc = subprocess.Popen(["dask", "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
