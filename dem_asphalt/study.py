@@ -12,7 +12,9 @@ Figures of Olsson, Jelagin & Partl (2019) and the runs each needs (150 °C unles
 
 A run is a ``Run`` (scene, mix, binder content, temperature, law, size options, seed); its key is
 a hash of those, so a run that two figures need is run once, and a study that is started again
-skips every run whose result is already in ``DIR/runs/<key>.json`` (resumable). Runs are Dask
+skips every run whose result is already in ``DIR/runs/<key>.json`` (resumable) and continues a
+run it was stopped in from that run's checkpoint, ``DIR/checkpoints/<key>.npz`` (``execute``;
+written every ``checkpoint_every`` s: a paper-size run takes hours). Runs are Dask
 tasks: a ``LocalCluster`` of worker processes (one OpenMP thread each) by default, or any
 scheduler address (``dask scheduler`` + ``dask worker`` on as many machines as there are). A run
 that fails is reported with its parameters in ``DIR/failed.json``; the rest of the study goes on.
@@ -215,6 +217,7 @@ def execute(run: Run, num_threads: int | None = 1, checkpoints=None,
     and, if that file is there when it starts, continues from it: the result is the uninterrupted
     run's bit for bit (on the same kind of CPU). ``wall_time_s`` then counts every piece, and the
     parameters say where each piece was made (``made_on``). The finished run deletes its file."""
+    from ._core import get_num_threads
     from .contacts import BurgersContact
     from .mix import Gradation, MixDesign
     from .scenes import CompactionFlowTest, CreepTest, GyratoryCompaction
@@ -240,6 +243,9 @@ def execute(run: Run, num_threads: int | None = 1, checkpoints=None,
     before = res.parameters["made_on"][-1]["after_s"] if ck.get("resume") else 0.0
     out = {"run": asdict(run), "key": run.key, "wall_time_s": time.perf_counter() - t0 + before,
            "platform": platform_record(),
+           # threads: a fixed count, or the adaptive choice's maximum (engine/threads.py)
+           "threads": {"fixed": num_threads is not None,
+                       "max": int(num_threads) if num_threads is not None else get_num_threads()},
            "parameters": json.loads(json.dumps(res.parameters, default=_plain))}
     if run.scene == "cft":
         out.update(displacement=res.displacement.tolist(), pressure=res.pressure.tolist(),
@@ -391,13 +397,17 @@ def _connect(scheduler, workers):
                              "address of a running Dask scheduler") from None
         return client, None, None              # each worker's own setting
     n = int(workers or os.cpu_count() or 1)
+    # one thread a run when the workers fill the cores; otherwise the engine's adaptive choice up
+    # to the worker's share of the cores (a fixed thread count collapses when another run holds a
+    # core: benchmarks/threads_under_load). Dask's nanny sets OMP_NUM_THREADS = 1 in every worker,
+    # which the engine takes as its maximum: the share is given in its place.
+    share = max(1, (os.cpu_count() or 1) // n)
     # no dashboard, and the scheduler's HTTP server (always started) on a free port, so that two
     # studies can run side by side on one machine
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                           dashboard_address=":0", scheduler_kwargs={"dashboard": False})
-    # one thread a run when the workers fill the cores; otherwise the engine's adaptive choice
-    # (a fixed thread count collapses when another run holds a core: benchmarks/threads_under_load)
-    return Client(cluster), cluster, 1 if n >= (os.cpu_count() or 1) else None
+                           dashboard_address=":0", scheduler_kwargs={"dashboard": False},
+                           env={"OMP_NUM_THREADS": str(share)})
+    return Client(cluster), cluster, 1 if share == 1 else None
 
 
 def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: str | None = None,
@@ -488,8 +498,12 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
     skipped = len(results)
     failed = []
     if todo or waiting:
+        import os
+
         from dask.distributed import as_completed
 
+        # the nanny of a local worker also sets OMP_NUM_THREADS = 1 in this process: put it back
+        omp = os.environ.get("OMP_NUM_THREADS")
         client, cluster, threads = _connect(scheduler, workers)
         try:
             def submit(runs):
@@ -547,6 +561,10 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
             client.close()
             if cluster is not None:
                 cluster.close()
+            if omp is None:
+                os.environ.pop("OMP_NUM_THREADS", None)
+            else:
+                os.environ["OMP_NUM_THREADS"] = omp
     if ck_dir is not None and Path(ck_dir).is_dir() and not any(Path(ck_dir).iterdir()):
         Path(ck_dir).rmdir()              # every run finished: no checkpoint left
     if failed:

@@ -3,6 +3,7 @@ on a separately started scheduler with two workers (the same numbers), resuming,
 Burgers calibration as a task of the study."""
 
 import json
+import os
 import shutil
 import subprocess
 import time
@@ -199,9 +200,15 @@ def test_a_study_stopped_in_the_middle_of_a_run_continues_it_from_its_checkpoint
         execute(run, 1, out / "checkpoints", 0.0)
     monkeypatch.undo()
     assert (out / "checkpoints" / f"{run.key}.npz").is_file()
+    monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
     res = run_study("quick", ["fig7"], out, workers=1, stones=60, burgers="placeholder",
                     checkpoint_every=0.0, progress=False)
     got = res.results[run.key]
+    # one worker on this machine: its runs choose up to every core (Dask's nanny sets
+    # OMP_NUM_THREADS = 1 in its workers, and in the process that starts them, where it is put back)
+    cores = os.cpu_count() or 1
+    assert got["threads"] == {"fixed": cores == 1, "max": cores}
+    assert "OMP_NUM_THREADS" not in os.environ
     assert not res.failed and got["parameters"]["resumed_from_checkpoint"] == 1
     np.testing.assert_array_equal(got["strain"], ref.results[run.key]["strain"])
     np.testing.assert_array_equal(got["time"], ref.results[run.key]["time"])
@@ -251,7 +258,6 @@ def test_the_same_study_on_a_started_scheduler_and_two_workers_gives_the_same_nu
 
 @pytest.mark.skipif(shutil.which("dask") is None, reason="the dask command comes with the package")
 def test_a_worker_killed_mid_run_costs_nothing_but_time(local_study, tmp_path):
-    import os
     import signal
     import threading
 
