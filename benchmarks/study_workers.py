@@ -41,8 +41,12 @@ def main():
         if res.failed:
             raise SystemExit(f"{label}: {len(res.failed)} runs failed")
         results[label] = res.results
+        # the threads each run was given, as the runs recorded them (a fixed count, or the adaptive
+        # choice's maximum): what the configuration really ran
+        given = sorted({(r["threads"]["max"], r["threads"]["fixed"]) for r in res.results.values()})
         rows.append({"configuration": label, "runs": len(res.results), "wall_s": round(wall, 1),
-                     "run_time_sum_s": round(sum(r["wall_time_s"] for r in res.results.values()), 1)})
+                     "run_time_sum_s": round(sum(r["wall_time_s"] for r in res.results.values()), 1),
+                     "threads": ", ".join(f"{m} ({'fixed' if f else 'adaptive'})" for m, f in given)})
     a, b = results.values()
     curve = {"gyratory": "air_voids", "creep": "strain", "cft": "pressure"}
     same = all(np.array_equal(a[k][curve[a[k]["run"]["scene"]]], b[k][curve[a[k]["run"]["scene"]]])
@@ -52,10 +56,11 @@ def main():
              "",
              f"`reproduce --size {args.size} --only {args.only}`"
              + (f" with {args.stones} stones" if args.stones else "") + ", the same runs in each row.", "",
-             "| configuration | runs | wall time vs the first row | run times summed [s] |",
-             "|---|---|---|---|"]
+             "| configuration | threads a run (as recorded) | runs | wall time vs the first row | "
+             "run times summed [s] |",
+             "|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['configuration']} | {r['runs']} | {r['wall_s'] / base:.2f} | "
+        lines.append(f"| {r['configuration']} | {r['threads']} | {r['runs']} | {r['wall_s'] / base:.2f} | "
                      f"{r['run_time_sum_s']} |")
     lines += ["", f"The same numbers in both configurations: {'yes' if same else 'NO'}."]
     _common.write("study_workers", rows, "\n".join(lines))
