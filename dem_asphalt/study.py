@@ -42,6 +42,7 @@ Burgers runs of fig6 and fig7 use its constants; ``burgers=`` gives the user's o
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import math
@@ -209,14 +210,16 @@ def platform_label(record: dict | None) -> str:
 
 
 def execute(run: Run, num_threads: int | None = 1, checkpoints=None,
-            checkpoint_every: float = CHECKPOINT_EVERY) -> dict:
+            checkpoint_every: float = CHECKPOINT_EVERY, log=None) -> dict:
     """Run one scene and return its summary (plain JSON: lists, numbers, the parameters).
 
     checkpoints: a folder (None: none). The run then writes ``<folder>/<key>.npz`` every
     ``checkpoint_every`` s of wall time (scenes.checkpoints; a run shorter than that writes none)
     and, if that file is there when it starts, continues from it: the result is the uninterrupted
     run's bit for bit (on the same kind of CPU). ``wall_time_s`` then counts every piece, and the
-    parameters say where each piece was made (``made_on``). The finished run deletes its file."""
+    parameters say where each piece was made (``made_on``). The finished run deletes its file.
+    log: a file the run appends its progress lines to (``progress.LineProgress``: settling, then
+    every tenth of the test; ``tail -f`` it); None: no progress shown."""
     from ._core import get_num_threads
     from .contacts import BurgersContact
     from .mix import Gradation, MixDesign
@@ -239,7 +242,15 @@ def execute(run: Run, num_threads: int | None = 1, checkpoints=None,
         ck = {"checkpoint": SceneCheckpoint(path, every=checkpoint_every,
                                             meta={"run": asdict(run), "key": run.key}),
               "resume": path.is_file()}
-    res = scene(mix, run.temperature_c, **kw).run(progress=False, **ck)
+    if log is None:
+        res = scene(mix, run.temperature_c, **kw).run(progress=False, **ck)
+    else:
+        Path(log).parent.mkdir(parents=True, exist_ok=True)
+        with open(log, "a") as f, contextlib.redirect_stderr(f):
+            print(f"{run.label}, seed {run.seed}, key {run.key}: "
+                  f"{'continued from its checkpoint' if ck.get('resume') else 'started'} "
+                  f"{time.strftime('%Y-%m-%d %H:%M:%S')}", file=f, flush=True)
+            res = scene(mix, run.temperature_c, **kw).run(progress=True, **ck)
     before = res.parameters["made_on"][-1]["after_s"] if ck.get("resume") else 0.0
     out = {"run": asdict(run), "key": run.key, "wall_time_s": time.perf_counter() - t0 + before,
            "platform": platform_record(),
@@ -282,9 +293,10 @@ def _plain(x):
 
 
 def _safe_execute(run: Run, num_threads: int | None, checkpoints=None,
-                  checkpoint_every: float = CHECKPOINT_EVERY) -> dict:
+                  checkpoint_every: float = CHECKPOINT_EVERY, logs=None) -> dict:
     try:
-        return execute(run, num_threads, checkpoints, checkpoint_every)
+        return execute(run, num_threads, checkpoints, checkpoint_every,
+                       None if logs is None else Path(logs) / f"{run.key}.log")
     except Exception:                      # reported with its parameters; the study goes on
         return {"run": asdict(run), "key": run.key, "error": traceback.format_exc()}
 
@@ -436,7 +448,8 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
     hours-long run (a paper-size one) continues that run where its checkpoint left it when it is
     started again, or when Dask reruns the task of a worker that died. The workers write there:
     on a cluster, DIR must be a folder they all see (else a run resumes only on the machine that
-    wrote its checkpoint)."""
+    wrote its checkpoint). Each run appends its progress lines to DIR/logs/<key>.log (where it
+    stands inside an hours-long run; the bar of the study counts whole runs)."""
     from tqdm.auto import tqdm
 
     if workers is not None and (isinstance(workers, bool) or int(workers) != workers or workers < 1):
@@ -466,6 +479,7 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
                          "number >= 0, or None (no checkpoints)")
     ck_dir = None if checkpoint_every is None else str((out / "checkpoints").resolve())
     ck_every = CHECKPOINT_EVERY if checkpoint_every is None else float(checkpoint_every)
+    log_dir = str((out / "logs").resolve())
     runs_dir = out / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
     calib_dir = out / "calibration"
@@ -507,8 +521,8 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
         client, cluster, threads = _connect(scheduler, workers)
         try:
             def submit(runs):
-                return [client.submit(_safe_execute, r, threads, ck_dir, ck_every, key=f"run-{r.key}",
-                                      pure=False) for r in runs]
+                return [client.submit(_safe_execute, r, threads, ck_dir, ck_every, log_dir,
+                                      key=f"run-{r.key}", pure=False) for r in runs]
 
             def submit_fit():
                 return client.submit(_safe_calibrate, [results[t.key] for t in targets], template,

@@ -209,6 +209,11 @@ def test_a_study_stopped_in_the_middle_of_a_run_continues_it_from_its_checkpoint
     cores = os.cpu_count() or 1
     assert got["threads"] == {"fixed": cores == 1, "max": cores}
     assert "OMP_NUM_THREADS" not in os.environ
+    # where the run stood, in its log: the continued piece, and its lines to the end of the hold
+    log = (out / "logs" / f"{run.key}.log").read_text()
+    assert f"key {run.key}: continued from its checkpoint" in log
+    if not os.environ.get("TQDM_DISABLE"):
+        assert "creep: 100 %" in log
     assert not res.failed and got["parameters"]["resumed_from_checkpoint"] == 1
     np.testing.assert_array_equal(got["strain"], ref.results[run.key]["strain"])
     np.testing.assert_array_equal(got["time"], ref.results[run.key]["time"])
