@@ -56,9 +56,9 @@ import numpy as np
 from . import _validate as v
 
 __all__ = ["BURGERS", "CALIBRATION", "CHECKPOINT_EVERY", "FIGURES", "SIZES", "STEPS_PER_CONTACT", "Run",
-           "calibrate",
-           "calibration_runs", "claims", "ensemble_claims", "execute", "load_results", "load_study",
-           "plan", "platform_label", "platform_record", "run_study", "seeds_of", "write_report"]
+           "calibrate", "calibration_runs", "claims", "ensemble_claims", "execute", "load_results",
+           "load_study", "plan", "platform_label", "platform_record", "run_study", "seeds_of",
+           "write_report"]
 
 FIGURES = ("fig4", "fig5", "fig6", "fig7")
 
@@ -217,7 +217,8 @@ def execute(run: Run, num_threads: int | None = 1, checkpoints=None,
     ``checkpoint_every`` s of wall time (scenes.checkpoints; a run shorter than that writes none)
     and, if that file is there when it starts, continues from it: the result is the uninterrupted
     run's bit for bit (on the same kind of CPU). ``wall_time_s`` then counts every piece, and the
-    parameters say where each piece was made (``made_on``). The finished run deletes its file.
+    parameters say where each piece was made (``made_on``). The finished run deletes its file
+    (a run that fails keeps it; delete it to start that run afresh).
     log: a file the run appends its progress lines to (``progress.LineProgress``: settling, then
     every tenth of the test; ``tail -f`` it); None: no progress shown."""
     from ._core import get_num_threads
