@@ -278,18 +278,19 @@ def test_a_worker_killed_mid_run_costs_nothing_but_time(local_study, tmp_path):
     try:
         watcher = Client(address, timeout="10s")
         watcher.wait_for_workers(2, timeout=60)
+        # checkpoints at every chance: the run of the killed worker continues from its last one
         study = threading.Thread(target=lambda: box.update(res=run_study(
             "quick", ["fig7"], tmp_path / "killed", scheduler=address, stones=60, burgers="placeholder",
-            progress=False)))
+            checkpoint_every=0.0, progress=False)))
         study.start()
         victim = None
         for _ in range(600):                          # a worker that has held a run for 2 s
             busy = [w for w, keys in watcher.processing().items() if keys]
             if busy:
                 time.sleep(2.0)
-                busy = [w for w, keys in watcher.processing().items() if keys]
+                busy = [(w, keys) for w, keys in watcher.processing().items() if keys]
                 if busy:
-                    victim = busy[0]
+                    victim, held = busy[0][0], busy[0][1][0]
                     break
             time.sleep(0.05)
         assert victim is not None, "no run was seen on a worker"
@@ -309,6 +310,10 @@ def test_a_worker_killed_mid_run_costs_nothing_but_time(local_study, tmp_path):
     # the binder-film creep run is the same run as the local study's (same key): the same numbers
     key = next(k for k, r in res.results.items() if r["run"]["law"] == "binder_film")
     np.testing.assert_array_equal(res.results[key]["strain"], ref.results[key]["strain"])
+    # the killed worker's run was run again from its checkpoint, not from the start
+    killed = res.results[held.removeprefix("run-")]["parameters"]
+    assert killed["resumed_from_checkpoint"] == 1 and len(killed["made_on"]) == 2
+    assert not (tmp_path / "killed" / "checkpoints").exists()
 
 
 def test_a_scheduler_that_does_not_answer_is_refused_within_seconds(tmp_path):

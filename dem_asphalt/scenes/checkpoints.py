@@ -87,9 +87,11 @@ class SceneCheckpoint:
                     "frames": io.BytesIO(z["frames"].tobytes()) if "frames" in z.files else None}
 
     def remove(self) -> None:
-        """Delete the checkpoint (the run has finished)."""
-        if self.path.is_file():
-            self.path.unlink()
+        """Delete the checkpoint (the run has finished), and the half-written file of a process
+        that was killed while it wrote one."""
+        for path in (self.path, self.path.with_name(self.path.name + ".tmp")):
+            if path.is_file():
+                path.unlink()
 
 
 def read_meta(path) -> dict:
