@@ -43,6 +43,7 @@ Burgers runs of fig6 and fig7 use its constants; ``burgers=`` gives the user's o
 from __future__ import annotations
 
 import contextlib
+import functools
 import hashlib
 import json
 import math
@@ -56,9 +57,9 @@ import numpy as np
 from . import _validate as v
 
 __all__ = ["BURGERS", "CALIBRATION", "CHECKPOINT_EVERY", "FIGURES", "SIZES", "STEPS_PER_CONTACT", "Run",
-           "calibrate", "calibration_runs", "claims", "ensemble_claims", "execute", "load_results",
-           "load_study", "plan", "platform_label", "platform_record", "run_study", "seeds_of",
-           "write_report"]
+           "build_fingerprint", "calibrate", "calibration_runs", "claims", "ensemble_claims", "execute",
+           "load_results", "load_study", "plan", "platform_label", "platform_record", "run_study",
+           "seeds_of", "write_report"]
 
 FIGURES = ("fig4", "fig5", "fig6", "fig7")
 
@@ -178,6 +179,30 @@ def plan(size: str = "quick", only=None, *, stones: int | None = None, seed: int
     if "fig7" in only:
         out["fig7"] = [run("creep"), run("creep", law="burgers")]
     return out
+
+
+@functools.lru_cache(maxsize=1)
+def build_fingerprint() -> str:
+    """A short hash of the code that runs: the package's Python files and its compiled kernels,
+    names and contents. A run continued from a checkpoint is the uninterrupted run bit for bit
+    only if its pieces ran the same code (a rebuild elsewhere gives other kernels' bytes, so it
+    counts as another build even if the sources are the same)."""
+    import importlib.util
+    import pkgutil
+
+    from . import _core
+
+    root = Path(__file__).resolve().parent
+    files = sorted(root.rglob("*.py"))
+    for m in sorted(pkgutil.iter_modules(_core.__path__), key=lambda m: m.name):
+        origin = importlib.util.find_spec(f"{_core.__name__}.{m.name}").origin
+        if origin and not origin.endswith(".py"):
+            files.append(Path(origin))
+    h = hashlib.sha1()
+    for f in files:
+        h.update((f.relative_to(root).as_posix() if f.is_relative_to(root) else f.name).encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()[:12]
 
 
 def platform_record() -> dict:

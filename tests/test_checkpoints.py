@@ -10,6 +10,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,7 +21,7 @@ from dem_asphalt.io import load_results
 from dem_asphalt.mix import Gradation, MixDesign
 from dem_asphalt.scenes import CompactionFlowTest, CreepTest, GyratoryCompaction
 from dem_asphalt.scenes.checkpoints import SceneCheckpoint, read_meta
-from dem_asphalt.study import platform_record
+from dem_asphalt.study import build_fingerprint, platform_record
 
 MIX = MixDesign(Gradation.preset("SMA11"), 0.06, cutoff=4e-3)
 # a small, fast gyratory: 40 stones, 2 gyrations at 5 rev/s, a 0.2 s ramp
@@ -131,6 +132,43 @@ def test_a_run_resumed_on_another_kind_of_cpu_warns_and_records_each_piece(tmp_p
             progress=False, checkpoint=SceneCheckpoint(path, every=float("inf")), resume=True)
     assert [p["platform"] for p in res.parameters["made_on"]] == [other, platform_record()]
     assert [p["began"] for p in res.parameters["made_on"]] == ["start", "settle"]
+
+
+def test_a_run_resumed_by_another_build_warns_and_records_each_piece_s_build(tmp_path):
+    path = tmp_path / "checkpoint.npz"
+    with pytest.raises(Stopped):
+        GyratoryCompaction(MIX, **SMALL, num_threads=1).run(progress=False,
+                                                            checkpoint=StopAfter(path, "settle", 3))
+    here = build_fingerprint()
+    with np.load(path) as z:            # the first piece recorded the build that made it
+        assert json.loads(str(z["state"]))["parameters"]["made_on"][0]["build"] == here
+
+    def other_build(state):
+        state["parameters"]["made_on"][0]["build"] = "0123456789ab"
+    _edit_state(path, other_build)
+    with pytest.warns(RuntimeWarning, match="another build of dem_asphalt \\(0123456789ab\\)"):
+        res = GyratoryCompaction(MIX, **{**SMALL, "gyrations": 1}, num_threads=1).run(
+            progress=False, checkpoint=SceneCheckpoint(path, every=float("inf")), resume=True)
+    assert [p["build"] for p in res.parameters["made_on"]] == ["0123456789ab", here]
+
+
+def test_the_build_fingerprint_changes_with_any_file_of_the_code(tmp_path, monkeypatch):
+    # a copy of the package's Python files hashed as the package's own: equal; one byte changed
+    # in one file: another fingerprint (the compiled kernels are the same in both)
+    import shutil
+
+    import dem_asphalt
+    from dem_asphalt import study
+
+    root = Path(dem_asphalt.__file__).resolve().parent
+    copy = tmp_path / "dem_asphalt"
+    shutil.copytree(root, copy, ignore=lambda d, names: [n for n in names if not (n.endswith(".py")
+                                                          or (Path(d) / n).is_dir())])
+    fake = copy / "study.py"
+    monkeypatch.setattr(study, "__file__", str(fake))
+    assert study.build_fingerprint.__wrapped__() == build_fingerprint()
+    fake.write_text(fake.read_text() + "\n")
+    assert study.build_fingerprint.__wrapped__() != build_fingerprint()
 
 
 def test_a_checkpoint_older_than_the_record_counts_its_pieces_as_not_recorded(tmp_path):

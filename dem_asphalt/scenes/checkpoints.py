@@ -134,11 +134,12 @@ def made_on(parameters: dict, st: dict | None, after_s: float) -> list:
     and where it began ("start", or the phase or stage of the checkpoint it resumed from, after
     ``after_s`` s of the run's wall time). A run resumed on another kind of CPU than a piece before
     it goes on (with a warning): it is then another sample of the same ensemble, not the
-    uninterrupted run bit for bit. A checkpoint written before this record existed counts its
-    pieces as not recorded (None)."""
+    uninterrupted run bit for bit. So does a run resumed by another build of the code than a piece
+    before it (``build``: study.build_fingerprint; the code may have changed). A checkpoint
+    written before these records existed counts its pieces as not recorded (None)."""
     import warnings
 
-    from ..study import platform_label, platform_record
+    from ..study import build_fingerprint, platform_label, platform_record
 
     pieces = parameters.get("made_on")
     if pieces is None:
@@ -157,7 +158,14 @@ def made_on(parameters: dict, st: dict | None, after_s: float) -> list:
                       f"{platform_label(here)}; its result is not the uninterrupted run's bit for bit "
                       "(the same seed on another kind of CPU is another sample of the same ensemble)",
                       RuntimeWarning, stacklevel=3)
-    parameters["made_on"] = pieces + [{"platform": here, "began": began, "after_s": after_s}]
+    build = build_fingerprint()
+    builds = [p["build"] for p in pieces if p.get("build") is not None and p["build"] != build]
+    if builds:
+        warnings.warn(f"resume: this run was made so far by another build of dem_asphalt ({builds[-1]}) "
+                      f"and continues with build {build}; if the code changed, its result is not the "
+                      "uninterrupted run's bit for bit", RuntimeWarning, stacklevel=3)
+    parameters["made_on"] = pieces + [{"platform": here, "build": build, "began": began,
+                                       "after_s": after_s}]
     return parameters["made_on"]
 
 
