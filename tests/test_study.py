@@ -283,17 +283,17 @@ def test_a_worker_killed_mid_run_costs_nothing_but_time(local_study, tmp_path):
             "quick", ["fig7"], tmp_path / "killed", scheduler=address, stones=60, burgers="placeholder",
             checkpoint_every=0.0, progress=False)))
         study.start()
-        victim = None
-        for _ in range(600):                          # a worker that has held a run for 2 s
-            busy = [w for w, keys in watcher.processing().items() if keys]
-            if busy:
-                time.sleep(2.0)
-                busy = [(w, keys) for w, keys in watcher.processing().items() if keys]
-                if busy:
-                    victim, held = busy[0][0], busy[0][1][0]
+        ck, victim, held = tmp_path / "killed" / "checkpoints", None, None
+        for _ in range(1200):         # a worker whose run has written a checkpoint (a busy machine
+            for w, keys in watcher.processing().items():     # can take seconds to get there)
+                wrote = [k for k in keys if (ck / f"{k.removeprefix('run-')}.npz").is_file()]
+                if wrote:
+                    victim, held = w, wrote[0]
                     break
+            if victim is not None:
+                break
             time.sleep(0.05)
-        assert victim is not None, "no run was seen on a worker"
+        assert victim is not None, "no run was seen on a worker with a checkpoint written"
         pid = watcher.run(os.getpid, workers=[victim])[victim]
         os.kill(pid, signal.SIGKILL)
         study.join(timeout=600)
