@@ -26,6 +26,7 @@ from dem_asphalt.study import (
     platform_label,
     platform_record,
     run_study,
+    write_report,
 )
 
 #: the committed studies (data/reproduction/)
@@ -552,6 +553,22 @@ def test_the_committed_studies_find_their_burgers_runs_and_an_older_study_json_i
     assert {r.key for r in burgers} == {
         "8b9066d20bda087a", "8381a7b9c153c5d3", "049c79fb394c95c7", "9abf4d921beab3ac",
         "514b189db1adfd52", "fb5f14807a9f316e", "b271525f5953f8cf", "4cc154d5782f2362"}
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in DATA.iterdir() if (p / "study.json").exists()))
+def test_each_committed_report_follows_from_its_runs(name, tmp_path):
+    # the committed report.md, written again from the committed runs (DIR/runs) and study.json by
+    # today's code, is the same byte for byte: every number and verdict in it (the claims
+    # table, the wall times, the keys) follows from the runs beside it, with today's verdict rules
+    out = DATA / name
+    figures, results, fit = load_study(out)
+    spec = json.loads((out / "study.json").read_text())
+    failed = out / "failed.json"
+    failed = [f["key"] for f in json.loads(failed.read_text())] if failed.exists() else []
+    assert results and all(r.key in results for rs in figures.values() for r in rs)
+    write_report(tmp_path, figures, results, spec["size"],
+                 burgers=fit if fit is not None else spec["burgers"], failed=failed)
+    assert (tmp_path / "report.md").read_text() == (out / "report.md").read_text()
 
 
 def test_a_calibration_evaluation_whose_run_fails_has_an_infinite_misfit():
