@@ -36,6 +36,14 @@ With --set real-chaos, S = 1 and its last-bit perturbed copy: the chaos floor at
 (with --reuse the S = 1 runs are the unscaled set's, or the near-real-dt set's for seeds the
 unscaled set does not have).
 
+With --set paper-size (run it with --stones 5000 --diameter 0.10: the paper's sample), whether the
+scene's default holds at the paper's size, where one sample is closer to an ensemble: the scene's
+default (graded "mean" at the scene's S and dt) and its last-bit perturbed copy (the chaos floor of
+that size) against graded "mean" at S = 1 and twice its dt -- the run nearest the real mass that
+this size affords (at 300 stones it ends -0.05 +- 0.27 %-points from S = 1 on nine seeds, the
+near-real-dt set; S = 1 itself takes four times its steps), so the reference of this set is a
+stand-in for S = 1, not S = 1.
+
 With --set neck, whether the neck of D19 is what makes the answer depend on S: the test run
 without it (film_stretch = 0, the tension drops at h = 0; the samples settled with it) at uniform
 S/16 (the reference), uniform S and its perturbed copy (the floor), and graded S. Set beside the
@@ -52,7 +60,8 @@ with its standard error, the chaos floor beside it, and the wall time relative t
                                                 real-chaos|neck]
                                          [--seeds 5]
                                          [--first-seed 2019] [--append] [--reuse]
-                                         [--gyrations 3] [--stones 300] [--threads N]
+                                         [--gyrations 3] [--stones 300] [--diameter 0.05]
+                                         [--threads N]
 """
 
 import argparse
@@ -115,6 +124,10 @@ SETS = {
         reuse={"S = 1, no mass scaling (reference)": [
             ("unscaled", "S = 1, no mass scaling (reference)"),
             ("near-real-dt", "S = 1, no mass scaling (reference)")]}),
+    "paper-size": dict(name="gyratory_paper_size", chaos=(1, 2), levers=(
+        ('graded "mean", S = 1, 2 dt (reference)', dict(mass_scaling=1.0, radius="mean", dt_factor=2.0)),
+        ('graded "mean", S (the scene\'s default)', dict(factor=1.0, radius="mean")),
+        ('graded "mean", S, perturbed', dict(factor=1.0, radius="mean", perturb=True)))),
     "neck": dict(name="gyratory_neck", chaos=(1, 2), levers=(
         ("no neck, uniform S/16 (reference)", dict(factor=1 / 16, radius=None, film_stretch=0.0)),
         ("no neck, uniform S", dict(factor=1.0, radius=None, film_stretch=0.0)),
@@ -131,7 +144,7 @@ def scene_dt(settled, s, radius):
     return sim.dt
 
 
-def run_lever(mix, settled, lever, gyrations, n_stones, cutoff_seed, threads=None):
+def run_lever(mix, settled, lever, gyrations, n_stones, cutoff_seed, threads=None, diameter=0.05):
     """One lever's test on a copy of the settled sample (film_stretch: the test's law with that
     D19 neck length, the sample settled with the scene's)."""
     smp = copy_sample(settled)
@@ -145,7 +158,7 @@ def run_lever(mix, settled, lever, gyrations, n_stones, cutoff_seed, threads=Non
         x[:] = np.nextafter(x, np.inf)
     s = lever.get("mass_scaling") or settled.parameters["mass_scaling"] * lever["factor"]
     dt = scene_dt(settled, s, lever["radius"]) * lever["dt_factor"] if "dt_factor" in lever else None
-    g = GyratoryCompaction(mix, 150.0, diameter=0.05, n_stones=n_stones, gyrations=gyrations,
+    g = GyratoryCompaction(mix, 150.0, diameter=diameter, n_stones=n_stones, gyrations=gyrations,
                            mass_scaling=s, mass_scaling_radius=lever["radius"], dt=dt, seed=cutoff_seed,
                            num_threads=threads)
     r = g.run(progress=False, sample=smp)
@@ -206,6 +219,7 @@ def main(argv=None):
                    help="add these seeds to the set's stored runs (benchmarks/out/<name>_runs.json)")
     p.add_argument("--gyrations", type=int, default=3)
     p.add_argument("--stones", type=int, default=300)
+    p.add_argument("--diameter", type=float, default=0.05, help="the mould's diameter [m]")
     p.add_argument("--threads", type=int, default=None,
                    help="threads of every run (default: the engine's choice)")
     p.add_argument("--set", choices=sorted(SETS), default="mass-scaling",
@@ -232,15 +246,18 @@ def main(argv=None):
         saved = json.loads(store.read_text())
         runs, scene_s = saved["runs"], saved["scene_mass_scaling"]
         a.stones, a.gyrations = saved["stones"], saved["gyrations"]
+        a.diameter = saved.get("diameter", 0.05)      # (stores written before the option: 50 mm)
     else:
         mix = MixDesign(Gradation.preset("SMA11"), 0.06, cutoff=2e-3)
         runs = {name: [] for name, _ in LEVERS}
         seeds = range(a.first_seed, a.first_seed + a.seeds)
         if a.append:
             saved = json.loads(store.read_text())
-            if (saved["stones"], saved["gyrations"]) != (a.stones, a.gyrations):
-                raise SystemExit(f"--append: the stored runs have {saved['stones']} stones and "
-                                 f"{saved['gyrations']} gyrations, not {a.stones} and {a.gyrations}")
+            have_d = saved.get("diameter", 0.05)
+            if (saved["stones"], saved["gyrations"], have_d) != (a.stones, a.gyrations, a.diameter):
+                raise SystemExit(f"--append: the stored runs have {saved['stones']} stones, "
+                                 f"{saved['gyrations']} gyrations and a {have_d} m mould, not "
+                                 f"{a.stones}, {a.gyrations} and {a.diameter} m")
             runs = saved["runs"]
             if list(runs) != [name for name, _ in LEVERS]:
                 raise SystemExit(f"--append: the stored levers {list(runs)} are not this set's")
@@ -248,7 +265,7 @@ def main(argv=None):
             if have & set(seeds):
                 raise SystemExit(f"--append: seeds {sorted(have & set(seeds))} are stored already")
         for seed in seeds:
-            settled = GyratoryCompaction(mix, 150.0, diameter=0.05, n_stones=a.stones,
+            settled = GyratoryCompaction(mix, 150.0, diameter=a.diameter, n_stones=a.stones,
                                          gyrations=a.gyrations, seed=seed,
                                          mass_scaling_radius=None,
                                          num_threads=a.threads).prepare(progress=False)
@@ -256,13 +273,14 @@ def main(argv=None):
             for name, lever in LEVERS:
                 out = stored_run(chosen, name, seed) if a.reuse else None
                 if out is None:
-                    out = run_lever(mix, settled, lever, a.gyrations, a.stones, seed, a.threads)
+                    out = run_lever(mix, settled, lever, a.gyrations, a.stones, seed, a.threads,
+                                    a.diameter)
                 out.pop("seed", None)
                 runs[name].append({"seed": seed, **out})
                 print(f"seed {seed} {name}: {out}", flush=True)
         _common.OUT.mkdir(exist_ok=True)
         store.write_text(json.dumps({"runs": runs, "scene_mass_scaling": scene_s, "stones": a.stones,
-                                     "gyrations": a.gyrations}, indent=1))
+                                     "gyrations": a.gyrations, "diameter": a.diameter}, indent=1))
     ref = runs[LEVERS[0][0]]
     pairs, floor_from = chaos_pairs(chosen, runs, [q["seed"] for q in ref])
     floor_c = float(np.sqrt(np.mean([(q["change"] - b["change"]) ** 2 for q, b in pairs])))
@@ -276,21 +294,26 @@ def main(argv=None):
         de = np.array([q["voids_end"] - r["voids_end"] for q, r in zip(rs, ref, strict=True)])
         df = np.array([q["median_f"] / r["median_f"] - 1.0 for q, r in zip(rs, ref, strict=True)])
         n = len(rs)
+
+        def se(d):          # the standard error of a paired mean (none from one seed)
+            return float(d.std(ddof=1) / math.sqrt(d.size)) if d.size > 1 else math.nan
+
         rows.append(dict(lever=name, seeds=n, dt=float(np.mean([q["dt"] for q in rs])),
                          change_mean=float(np.mean([q["change"] for q in rs])),
-                         change_diff=float(dc.mean()), change_diff_se=float(dc.std(ddof=1) / math.sqrt(n)),
+                         change_diff=float(dc.mean()), change_diff_se=se(dc),
                          change_floor=floor_c,
-                         start_diff=float(d0.mean()), start_diff_se=float(d0.std(ddof=1) / math.sqrt(n)),
-                         end_diff=float(de.mean()), end_diff_se=float(de.std(ddof=1) / math.sqrt(n)),
+                         start_diff=float(d0.mean()), start_diff_se=se(d0),
+                         end_diff=float(de.mean()), end_diff_se=se(de),
                          end_floor=floor_e, voids_end_mean=float(np.mean([q["voids_end"] for q in rs])),
                          median_f_mean=float(np.mean([q["median_f"] for q in rs])),
                          median_f_diff=float(df.mean()),
-                         median_f_diff_se=float(df.std(ddof=1) / math.sqrt(n)),
+                         median_f_diff_se=se(df),
                          median_f_floor=floor_f,
                          fractured_mean=float(np.mean([q["fractured"] for q in rs])),
                          wall_vs_reference=sum(q["wall"] for q in rs) / sum(q["wall"] for q in ref)))
     lines = ["# Gyratory compaction: levers against the reference on an ensemble", "",
-             f"{a.stones} stones, 50 mm mould, SMA11 6 %, 150 °C, 2 mm cut-off, {a.gyrations} gyrations, "
+             f"{a.stones} stones, {1e3 * a.diameter:g} mm mould, SMA11 6 %, 150 °C, 2 mm cut-off, "
+             f"{a.gyrations} gyration{'s' if a.gyrations != 1 else ''}, "
              f"seeds {', '.join(str(q['seed']) for q in ref)}, one settled sample per seed run with every "
              "lever; the scene's S (from each sample's mean stone diameter, §10.2; the last seed's) = "
              f"{scene_s:g}. Differences are paired (lever minus reference on "
@@ -302,16 +325,20 @@ def main(argv=None):
              "minus reference [%-pt] | chaos floor [%-pt] | median F/R0² [MPa] | vs reference | "
              "chaos floor | fractured | wall time vs reference |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+
+    def pm(mean, se, digits=2):      # mean ± its standard error in percent (one seed: no error)
+        return f"{100 * mean:+.{digits}f}" + (f" ± {100 * se:.{digits}f}" if se == se else " (one seed)")
+
     for r in rows:
         lines.append(f"| {r['lever']} | {r['dt']:.3g} | "
-                     f"{100 * r['start_diff']:+.2f} ± {100 * r['start_diff_se']:.2f} | "
+                     f"{pm(r['start_diff'], r['start_diff_se'])} | "
                      f"{100 * r['voids_end_mean']:.2f} | "
-                     f"{100 * r['end_diff']:+.2f} ± {100 * r['end_diff_se']:.2f} | "
+                     f"{pm(r['end_diff'], r['end_diff_se'])} | "
                      f"{100 * r['end_floor']:.2f} | "
                      f"{100 * r['change_mean']:.2f} | "
-                     f"{100 * r['change_diff']:+.2f} ± {100 * r['change_diff_se']:.2f} | "
+                     f"{pm(r['change_diff'], r['change_diff_se'])} | "
                      f"{100 * r['change_floor']:.2f} | {1e-6 * r['median_f_mean']:.3f} | "
-                     f"{100 * r['median_f_diff']:+.1f} ± {100 * r['median_f_diff_se']:.1f} % | "
+                     f"{pm(r['median_f_diff'], r['median_f_diff_se'], 1)} % | "
                      f"{100 * r['median_f_floor']:.1f} % | {r['fractured_mean']:.1f} | "
                      f"{r['wall_vs_reference']:.2f} |")
     _common.write(chosen["name"], rows, "\n".join(lines))
