@@ -36,13 +36,14 @@ With --set real-chaos, S = 1 and its last-bit perturbed copy: the chaos floor at
 (with --reuse the S = 1 runs are the unscaled set's, or the near-real-dt set's for seeds the
 unscaled set does not have).
 
-With --set paper-size (run it with --stones 5000 --diameter 0.10: the paper's sample), whether the
-scene's default holds at the paper's size, where one sample is closer to an ensemble: the scene's
-default (graded "mean" at the scene's S and dt) and its last-bit perturbed copy (the chaos floor of
-that size) against graded "mean" at S = 1 and twice its dt -- the run nearest the real mass that
-this size affords (at 300 stones it ends -0.05 +- 0.27 %-points from S = 1 on nine seeds, the
-near-real-dt set; S = 1 itself takes four times its steps), so the reference of this set is a
-stand-in for S = 1, not S = 1.
+With --set sample-size, whether the scene's default holds on larger samples, where one sample is
+closer to an ensemble (--stones 1000 --diameter 0.07: the medium study's; --stones 5000
+--diameter 0.10: the paper's; stored per stone count, benchmarks/out/gyratory_size_<N>_runs.json):
+the scene's default (graded "mean" at the scene's S and dt) and its last-bit perturbed copy (the
+chaos floor of that size) against graded "mean" at S = 1 and twice its dt -- the run nearest the
+real mass that larger samples afford (at 300 stones it ends -0.05 +- 0.27 %-points from S = 1
+on nine seeds, the near-real-dt set; S = 1 itself takes four times its steps), so the reference
+of this set stands in for S = 1 and is not S = 1.
 
 With --set neck, whether the neck of D19 is what makes the answer depend on S: the test run
 without it (film_stretch = 0, the tension drops at h = 0; the samples settled with it) at uniform
@@ -57,7 +58,7 @@ with its standard error, the chaos floor beside it, and the wall time relative t
 
     python benchmarks/gyratory_levers.py [--set mass-scaling|time-step|reference|unscaled|near-real|
                                                 near-real-dt|near-real-max|real-dt|
-                                                real-chaos|neck]
+                                                real-chaos|sample-size|neck]
                                          [--seeds 5]
                                          [--first-seed 2019] [--append] [--reuse]
                                          [--gyrations 3] [--stones 300] [--diameter 0.05]
@@ -124,7 +125,7 @@ SETS = {
         reuse={"S = 1, no mass scaling (reference)": [
             ("unscaled", "S = 1, no mass scaling (reference)"),
             ("near-real-dt", "S = 1, no mass scaling (reference)")]}),
-    "paper-size": dict(name="gyratory_paper_size", chaos=(1, 2), levers=(
+    "sample-size": dict(name="gyratory_size_{stones}", chaos=(1, 2), levers=(
         ('graded "mean", S = 1, 2 dt (reference)', dict(mass_scaling=1.0, radius="mean", dt_factor=2.0)),
         ('graded "mean", S (the scene\'s default)', dict(factor=1.0, radius="mean")),
         ('graded "mean", S, perturbed', dict(factor=1.0, radius="mean", perturb=True)))),
@@ -228,7 +229,8 @@ def main(argv=None):
                         "and uniform S = 4 against S = 1 (near-real), graded S = 1 at 2 dt (near-real-dt), "
                         "the same graded below the largest radius (near-real-max), "
                         "S = 1 at 2 dt (real-dt), S = 1 and its "
-                        "perturbed copy (real-chaos), or the test "
+                        "perturbed copy (real-chaos), the scene's default and its perturbed copy "
+                        "against graded S = 1 at 2 dt on larger samples (sample-size), or the test "
                         "without the D19 neck (neck)")
     p.add_argument("--reuse", action="store_true",
                    help="take a lever's run from another set's stored runs of the same seed where "
@@ -241,7 +243,8 @@ def main(argv=None):
     a = p.parse_args(argv)
     chosen = SETS[a.set]
     LEVERS = chosen["levers"]
-    store = _common.OUT / f"{chosen['name']}_runs.json"
+    name = chosen["name"].format(stones=a.stones)        # (sample-size: one store per stone count)
+    store = _common.OUT / f"{name}_runs.json"
     if a.table_only:
         saved = json.loads(store.read_text())
         runs, scene_s = saved["runs"], saved["scene_mass_scaling"]
@@ -341,7 +344,7 @@ def main(argv=None):
                      f"{pm(r['median_f_diff'], r['median_f_diff_se'], 1)} % | "
                      f"{100 * r['median_f_floor']:.1f} % | {r['fractured_mean']:.1f} | "
                      f"{r['wall_vs_reference']:.2f} |")
-    _common.write(chosen["name"], rows, "\n".join(lines))
+    _common.write(name, rows, "\n".join(lines))
 
 
 if __name__ == "__main__":
