@@ -2219,6 +2219,56 @@ its weak contacts the films that carry little. The stone-bearing median ratio st
 put it on both sides of 1, the edge of the paper's band), and the all-contacts median ratio stays
 far from the paper's 0.5.
 """),
+    md("""
+## Figure 4 at the paper's size
+
+The CFT is the one figure whose claims the smaller sizes could not reach: 5 or 12 mm of travel
+show no uplift. At the paper's size it was run as a study of its own, committed in
+`data/reproduction/paper_fig4` and made by
+
+```bash
+python -m dem_asphalt reproduce --size paper --only fig4 --workers 2 --out data/reproduction/paper_fig4
+```
+
+5000 stones in the paper's 150 × 100 mm box under its 50 mm strip, 40 mm of travel (a
+PLACEHOLDER: the paper's axis range is not known), the scene's mass scaling S = 10 000. The two
+runs ran side by side on a 2-core machine, one worker process of one thread each, 3.4 h of wall
+time per run (settling 19 min, travel 3.1 h), each in two pieces: the study was stopped once and
+continued both runs from their checkpoints, and it shared the machine with other work at times.
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+paper4 = Path("..") / "data" / "reproduction" / "paper_fig4"
+pfigures, presults, _ = study.load_study(paper4)
+for r in pfigures["fig4"]:
+    x = presults[r.key]
+    print(f"{r.label}: {x['parameters']['n_stones']} stones, S = {x['parameters']['mass_scaling']:g}, "
+          f"{x['wall_time_s'] / 3600:.2f} h on one core, strip travel {1e3 * x['displacement'][-1]:.1f} mm")
+for row in study.claims(pfigures, presults):
+    print(f"{row['verdict']:42s} | {row['claim']}: paper {row['paper']}; ours {row['ours']}")
+"""),
+    code("""
+viz.cft_figure({r.label: (presults[r.key]["displacement"], presults[r.key]["pressure"], presults[r.key]["uplift"])
+                for r in pfigures["fig4"]}, title="paper size: 5000 stones, 150 x 100 mm box, 50 mm strip")
+"""),
+    md("""
+**At the paper's size the uplift appears, at the paper's scale but not in its order.** Both
+surfaces first sink, by 1.5 and 1.7 mm over the first 13 and 16 mm of travel, as in the quick and medium
+runs and as in the paper's curves before their uplift. Then they rise: the 4 % surface to 6.45 mm
+at 34 mm of travel, after which it falls back to 2.5 mm; the 6 % surface to 7.33 mm at the very
+end, still rising. The paper has 9 mm for 4 % and 6 mm for 6 % (its experiment 7.5 and 6), so
+ours are of the paper's size, and the 6 % surface rising last and highest is the opposite of its
+order — which the table says from the maxima. Two cautions in reading this: the uplift is the mean
+height of the ten highest material points of the sample, so a handful of stones pushed up by the
+flow and falling back (the 4 % peak) counts fully, and the 6 % maximum is where the travel stops,
+not where the curve turns. A longer travel would say more about both.
+
+The strip pressure comes out in the paper's order on the mean over the 40 mm (319 kPa for 4 %,
+261 kPa for 6 %), for the first time at any of our sizes — but not over the whole travel: the 6 %
+box is the stiffer one over the first 21 mm (as at the medium size), and the curves cross there.
+This is one sample per mix; the quick CFT on twelve seeds (above) shows how much one sample can
+decide, and at this size a second seed costs another 3.4 h per mix.
+"""),
 ]
 
 NB11 = [
