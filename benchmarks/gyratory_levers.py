@@ -243,8 +243,8 @@ def main(argv=None):
     a = p.parse_args(argv)
     chosen = SETS[a.set]
     LEVERS = chosen["levers"]
-    name = chosen["name"].format(stones=a.stones)        # (sample-size: one store per stone count)
-    store = _common.OUT / f"{name}_runs.json"
+    set_name = chosen["name"].format(stones=a.stones)    # (sample-size: one store per stone count)
+    store = _common.OUT / f"{set_name}_runs.json"
     if a.table_only:
         saved = json.loads(store.read_text())
         runs, scene_s = saved["runs"], saved["scene_mass_scaling"]
@@ -344,7 +344,7 @@ def main(argv=None):
                      f"{pm(r['median_f_diff'], r['median_f_diff_se'], 1)} % | "
                      f"{100 * r['median_f_floor']:.1f} % | {r['fractured_mean']:.1f} | "
                      f"{r['wall_vs_reference']:.2f} |")
-    _common.write(name, rows, "\n".join(lines))
+    _common.write(set_name, rows, "\n".join(lines))
 
 
 if __name__ == "__main__":
