@@ -1698,6 +1698,37 @@ for store in ("gyratory_near_real", "gyratory_near_real_dt", "gyratory_real_dt",
                   f"{rms['voids_end']:.2f}, change {rms['change']:.2f} %-pt, median F/R0² {rms['median_f']:.1f} %")
 """),
     md("""
+Is this a small sample's error? A larger sample is closer to an ensemble of its own, so
+`--set sample-size --stones 1000 --diameter 0.07` runs the medium study's sample (1000 stones,
+70 mm mould; seeds 2019 and 2020) at the scene's default, its last-bit perturbed copy (this
+size's chaos floor) and graded S = 1 at twice its dt, the stand-in for S = 1 that such a sample
+affords (the near-real-dt rows above: close to S = 1 at 300 stones)
+(`data/levers/gyratory_size_1000_runs.json`):
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+big = json.loads((Path("..") / "data" / "levers" / "gyratory_size_1000_runs.json").read_text())["runs"]
+ref_b = big['graded "mean", S = 1, 2 dt (reference)']
+print("1000 stones, seeds", [q["seed"] for q in ref_b])
+for name in list(big)[1:]:
+    rs = big[name]
+    d = {key: 100 * np.array([q[key] - r[key] for q, r in zip(rs, ref_b, strict=True)])
+         for key in ("voids_start", "voids_end", "change")}
+    d["median_f"] = 100 * np.array([q["median_f"] / r["median_f"] - 1 for q, r in zip(rs, ref_b, strict=True)])
+    print(f"  {name:40s} minus the reference: after the ramp {pm(d['voids_start'])}, at the end "
+          f"{pm(d['voids_end'])}, change {pm(d['change'])} %-pt, median F/R0² {pm(d['median_f'])} %")
+base, pert = list(big.values())[1:]        # the default and its perturbed copy
+floor_end = np.sqrt(np.mean([(100 * (q["voids_end"] - b["voids_end"])) ** 2 for q, b in zip(pert, base, strict=True)]))
+print(f"  chaos floor at the end (rms of the default and its perturbed copy): {floor_end:.2f} %-pt")
+"""),
+    md("""
+The default's error does not average out with the sample's size: on 1000 stones it ends about
+4 %-points less dense than the stand-in for S = 1 (+4.7 and +3.1 on the two seeds, against a
+chaos floor of 0.65), with a median force half as high again, as on 300 stones (+4.0 ± 0.2
+there, pairing the mass-scaling and near-real-dt sets' runs by seed). It is the mass scaling's
+error, and every committed gyratory result at the default S carries it.
+"""),
+    md("""
 ## 5. The time step on an ensemble
 
 The scenes take 0.2 of the normal estimate of the critical step (§10.1; the safety factor is a
