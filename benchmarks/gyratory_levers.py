@@ -170,6 +170,11 @@ def run_lever(mix, settled, lever, gyrations, n_stones, cutoff_seed, threads=Non
                 dt=r.parameters["dt"], wall=r.wall_time)
 
 
+def se(d):
+    """The standard error of a paired mean (none from one seed: nan, which the table names)."""
+    return float(d.std(ddof=1) / math.sqrt(d.size)) if d.size > 1 else math.nan
+
+
 def chaos_pairs(chosen, runs, seeds):
     """The (perturbed, unperturbed) run pairs of the chaos floor, and what they are: this set's
     pair, or (chaos None) the stored pair of the set named by chaos_from (default the
@@ -297,10 +302,6 @@ def main(argv=None):
         de = np.array([q["voids_end"] - r["voids_end"] for q, r in zip(rs, ref, strict=True)])
         df = np.array([q["median_f"] / r["median_f"] - 1.0 for q, r in zip(rs, ref, strict=True)])
         n = len(rs)
-
-        def se(d):          # the standard error of a paired mean (none from one seed)
-            return float(d.std(ddof=1) / math.sqrt(d.size)) if d.size > 1 else math.nan
-
         rows.append(dict(lever=name, seeds=n, dt=float(np.mean([q["dt"] for q in rs])),
                          change_mean=float(np.mean([q["change"] for q in rs])),
                          change_diff=float(dc.mean()), change_diff_se=se(dc),
