@@ -69,6 +69,12 @@ def add_arguments(p, scene: str) -> None:
                         "the paper's are not available; notebook 08 uses 5e7 5e8 2e7 2e7)")
     if scene == "gyratory":
         p.add_argument("--gyrations", type=int, default=None, help="gyrations (quick 5, paper 100)")
+        p.add_argument("--converged", action="store_true",
+                       help="settle as by default, then run the test at the mass scaling whose "
+                            "answer ensembles showed not to move with S: graded S = 1 at 0.4 of "
+                            "the critical step (about 12 times the default's steps; §10.2); not "
+                            "with --mass-scaling, --mass-scaling-radius, --dt, --dt-safety or "
+                            "--relaxation-target")
         p.add_argument("--diameter", type=float, default=None,
                        help="mould diameter [mm] (quick 50, paper 100: PLACEHOLDER)")
     elif scene == "creep":
@@ -169,9 +175,12 @@ def run(args, out: Path, extra: dict, command=()):
               "seed": args.seed, "num_threads": args.threads}
     common["law"] = _law(args)
     if args.scene == "gyratory":
+        if args.converged and args.mass_scaling_radius is not None:
+            raise ValueError(f"--mass-scaling-radius = {args.mass_scaling_radius!r} does not go with "
+                             "--converged, which sets the test's S and step itself")
         res = GyratoryCompaction(mix, args.temperature, gyrations=args.gyrations,
                                  diameter=None if args.diameter is None else args.diameter * 1e-3,
-                                 **common).run(**ck)
+                                 converged=args.converged, **common).run(**ck)
         rows = [("air voids after the pressure ramp [%]", 100 * res.air_voids[0]),
                 (f"air voids after {res.gyration[-1]} gyrations [%]", 100 * res.air_voids[-1]),
                 ("change [%-points]", 100 * res.air_void_change[-1]),
@@ -199,6 +208,9 @@ def run(args, out: Path, extra: dict, command=()):
     smp = res.sample
     rows += [("stones", smp.sim.state.n), ("film thickness t [mm]", smp.film_thickness * 1e3),
              ("mass scaling S", res.parameters["mass_scaling"]),
+             *((("mass scaling converged (§10.2)", "yes (--converged)" if res.parameters["converged"]
+                 else "no: the scene's S; --converged removes its error at ~12x the steps"),)
+               if "converged" in res.parameters else ()),
              *((("relaxation number tau_1/period (§10.2)", res.parameters["relaxation_number"]),)
                if res.parameters.get("relaxation_number") is not None else ()),
              ("time step dt [s]", smp.sim.dt),

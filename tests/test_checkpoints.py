@@ -106,6 +106,25 @@ def test_a_gyratory_stopped_and_resumed_ends_bit_for_bit_where_the_uninterrupted
     assert pieces[1]["after_s"] > 0.0       # the wall time the run had spent before the stop
 
 
+@pytest.mark.parametrize("where, nth", [("settle", 100), ("test", 50)])
+def test_a_converged_gyratory_stopped_and_resumed_ends_bit_for_bit_where_its_uninterrupted_run_ends(
+        tmp_path, where, nth):
+    # converged=True changes S and dt between settling and the test (scenes/gyratory.py): a run
+    # stopped before the change makes it after resuming, one stopped after it keeps it
+    opts = {**SMALL, "gyrations": 1, "converged": True}
+    ref = GyratoryCompaction(MIX, **opts, num_threads=1).run(progress=False)
+    path = tmp_path / "checkpoint.npz"
+    with pytest.raises(Stopped, match=where):
+        GyratoryCompaction(MIX, **opts, num_threads=1).run(progress=False,
+                                                           checkpoint=StopAfter(path, where, nth))
+    res = GyratoryCompaction(MIX, **opts, num_threads=1).run(
+        progress=False, checkpoint=SceneCheckpoint(path, every=float("inf")), resume=True)
+    same_end(res, ref)
+    assert np.array_equal(res.air_voids, ref.air_voids)
+    assert res.sample.sim.dt == ref.sample.sim.dt and res.parameters["mass_scaling"] == 1.0
+    assert res.parameters["settle_mass_scaling"] == ref.parameters["settle_mass_scaling"] > 1.0
+
+
 def _edit_state(path, edit):
     """Rewrite the state record of a checkpoint file (as an older or another machine's would be)."""
     with np.load(path) as z:

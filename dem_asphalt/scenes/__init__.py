@@ -2,7 +2,7 @@
 
 from .cft import CFTResult, CompactionFlowTest
 from .creep import CreepResult, CreepTest
-from .gyratory import GyratoryCompaction, GyratoryResult
+from .gyratory import CONVERGED_SCALING, GyratoryCompaction, GyratoryResult
 from .packing import SettleResult, random_gas, settle
 from .sample import (
     MixMaterials,
@@ -16,7 +16,8 @@ from .sample import (
     relaxation_number,
 )
 
-__all__ = ["CFTResult", "CompactionFlowTest", "CreepResult", "CreepTest", "GyratoryCompaction", "copy_sample",
+__all__ = ["CONVERGED_SCALING", "CFTResult", "CompactionFlowTest", "CreepResult", "CreepTest",
+           "GyratoryCompaction", "copy_sample",
            "GyratoryResult", "MixMaterials", "Sample", "SettleResult", "binder_film_law",
            "hertz_control_law", "inertial_number", "prepare_sample", "quasi_static_mass_scaling",
            "random_gas", "relaxation_number", "settle"]

@@ -49,7 +49,15 @@ from .sample import (
     save_common,
 )
 
-__all__ = ["GyratoryCompaction", "GyratoryResult"]
+__all__ = ["CONVERGED_SCALING", "GyratoryCompaction", "GyratoryResult"]
+
+# The test's mass scaling and step of ``converged=True`` (docs/physics.md §10.2): graded scaling
+# (D21, "mean") at S = 1, at 0.4 of the normal estimate of the critical step (twice the default
+# share). On ensembles of settled samples (benchmarks/gyratory_levers.py: 300 stones, nine seeds;
+# 1000 stones) it ends within the chaos floor of the unscaled run (S = 1, uniform, the default
+# step), where the scene's default S ends about 4 %-points less dense; it takes about 12 times
+# the default's steps. Measured on SMA11 6 % at 150 °C over three gyrations.
+CONVERGED_SCALING = {"mass_scaling": 1.0, "mass_scaling_radius": "mean", "dt_safety": 0.4}
 
 SIZES = {"quick": {"diameter": 0.05, "n_stones": 300, "gyrations": 5},
          "paper": {"diameter": 0.10, "n_stones": 5000, "gyrations": 100}}
@@ -152,6 +160,11 @@ class GyratoryCompaction:
     fracture: None = if the law supports it. dt: an explicit step; default dt_safety x the
     normal estimate of the law's critical step (0.2, PLACEHOLDER, §10.1; refused where it is
     above the stiffest spring's estimate: ``sample.safe_step``).
+    converged: True settles the sample as the default does (the same settled sample for a seed)
+    and runs the test at ``CONVERGED_SCALING`` (graded S = 1 at 0.4 of the critical step), the
+    choice whose answer ensembles showed not to move with S (§10.2), at about 12 times the
+    default's steps; it sets S and the step itself, so it goes with none of mass_scaling,
+    mass_scaling_radius, dt, dt_safety or relaxation_target.
     """
 
     def __init__(self, mix: MixDesign, temperature_c: float = 150.0, *, size: str = "quick",
@@ -161,7 +174,8 @@ class GyratoryCompaction:
                  mass_scaling_radius="mean", dt: float | None = None, dt_safety: float = DT_SAFETY,
                  seed: int = 2019, law=None, fracture: bool | None = None,
                  force_gyrations=None, inertial_target: float = 1e-3,
-                 relaxation_target: float | None = None, num_threads: int | None = None):
+                 relaxation_target: float | None = None, num_threads: int | None = None,
+                 converged: bool = False):
         if not isinstance(mix, MixDesign):
             raise ValueError(f"mix must be a MixDesign, got {mix!r}")
         d = SIZES[check_size(size)]
@@ -186,6 +200,19 @@ class GyratoryCompaction:
         self.inertial_target = v.positive("inertial_target", inertial_target)
         self.relaxation_target = check_relaxation_target(relaxation_target, self.mass_scaling)
         self.num_threads = num_threads
+        if converged not in (True, False):
+            raise ValueError(f"converged = {converged!r} is outside the valid range: True or False")
+        self.converged = bool(converged)
+        if self.converged:
+            given = {"mass_scaling": (mass_scaling, None),
+                     "mass_scaling_radius": (mass_scaling_radius, "mean"),
+                     "dt": (dt, None), "dt_safety": (dt_safety, DT_SAFETY),
+                     "relaxation_target": (relaxation_target, None)}
+            for name, (val, default) in given.items():
+                if val != default:
+                    raise ValueError(f"{name} = {val!r} does not go with converged=True, which sets "
+                                     f"the test's S and step itself ({CONVERGED_SCALING}); valid: "
+                                     f"{name} = {default!r}")
         fg = (1, self.gyrations) if force_gyrations is None else tuple(force_gyrations)
         for g in fg:
             if int(g) != g or not 0 <= g <= self.gyrations:
@@ -227,21 +254,26 @@ class GyratoryCompaction:
         return smp
 
     def _rescale(self, smp: Sample) -> None:
-        """Run a given sample at this scene's explicit mass_scaling and graded radius (D21), when
+        """Run a given sample (or, with converged=True, the settled sample) at this scene's
+        explicit mass_scaling and graded radius (D21; converged: ``CONVERGED_SCALING``), when
         they differ from the sample's (dt scaled with the critical step,
         Simulation.set_mass_scaling), and at this scene's explicit dt, when given (refused above
         the critical step estimate), or else at this scene's dt_safety, when it is not the
         sample's (dt_safety x the normal estimate at the new S, ``safe_step``)."""
         st = smp.sim.state
         par = smp.parameters
-        s_new = self.mass_scaling or st.mass_scaling
-        r_new = resolve_scaling_radius(self.mass_scaling_radius, smp.stone_radii)
+        test = CONVERGED_SCALING if self.converged else {
+            "mass_scaling": self.mass_scaling, "mass_scaling_radius": self.mass_scaling_radius,
+            "dt_safety": self.dt_safety}
+        s_new = test["mass_scaling"] or st.mass_scaling
+        r_new = resolve_scaling_radius(test["mass_scaling_radius"], smp.stone_radii)
+        safety = test["dt_safety"]
         # the sample's dt_safety: a sample made before the record had it was made at the
         # default; None: made with an explicit dt (kept, scaled with the estimate, unless this
         # scene asks for a dt_safety of its own)
         sample_safety = par.get("dt_safety", DT_SAFETY)
-        new_safety = (self.dt is None and self.dt_safety != sample_safety
-                      and (sample_safety is not None or self.dt_safety != DT_SAFETY))
+        new_safety = (self.dt is None and safety != sample_safety
+                      and (sample_safety is not None or safety != DT_SAFETY))
         same_dt = (self.dt is None or self.dt == smp.sim.dt) and not new_safety
         if s_new == st.mass_scaling and r_new == st.mass_scaling_radius and same_dt:
             return
@@ -257,12 +289,12 @@ class GyratoryCompaction:
             st.set_mass_scaling(s_new, r_new)
             est = smp.law.critical_time_step(st)
             st.set_mass_scaling(*old)
-            dt = safe_step(self.dt_safety, est)
+            dt = safe_step(safety, est)
         smp.sim.set_mass_scaling(s_new, dt=dt, radius=r_new)
         if self.dt is not None:
             par["dt_safety"] = None
         elif new_safety:
-            par["dt_safety"] = self.dt_safety
+            par["dt_safety"] = safety
         par.update({"mass_scaling": s_new, "mass_scaling_radius_m": r_new, "dt": smp.sim.dt,
                     "mass_scaling_max_factor": float(np.max(st.mass_scaling_factor)),
                     "inertial_number": inertial_number(self.strain_rate(), par["mean_stone_diameter_m"],
@@ -293,6 +325,8 @@ class GyratoryCompaction:
         ck, saved, st, t_start, resumed = start_run(checkpoint, resume, sample)
         if sample is None:
             smp = self._prepare(progress, checkpoint=ck, saved=saved, t_start=t_start)
+            if self.converged:          # (a resumed test: its record is at the test's S already)
+                self._rescale(smp)
         else:
             smp = sample
             self._rescale(smp)
@@ -416,7 +450,8 @@ class GyratoryCompaction:
                   "ramp_time_s": self.ramp_time, "tilt_deg": math.degrees(self.tilt),
                   "speed_rev_s": self.speed, "plate_mass_kg": sim.wall_mass(k),
                   "plate_mass_placeholder": True, "steps_per_gyration": per_gyr,
-                  "inertial_target": self.inertial_target, **smp.parameters, "timings": timings,
+                  "inertial_target": self.inertial_target, "converged": self.converged,
+                  **smp.parameters, "timings": timings,
                   "resumed_from_checkpoint": resumed}
         forces = {int(g): np.asarray(f, dtype=float) for g, f in run["forces"].items()}
         stone_forces = {int(g): np.asarray(f, dtype=float) for g, f in run["stone_forces"].items()}
