@@ -103,6 +103,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the Burgers runs' step: at least N steps in the limiting pair's contact "
                          "(default: 13, docs/physics.md 10.1), or 'none' for the stable-step rule "
                          "alone (the rule of the studies made before it)")
+    pr.add_argument("--converged", action="store_true",
+                    help="every gyratory run, the Burgers calibration's included, at the converged "
+                         "mass scaling (gyratory --converged: about 12 times the steps; §10.2)")
     pr.add_argument("--checkpoint-every", type=float, default=10.0, metavar="MIN",
                     help="every run writes OUT/checkpoints/<key>.npz every MIN minutes of wall time "
                          "(0: never) and a study started again continues a stopped run from it "
@@ -321,7 +324,8 @@ def _reproduce(args) -> int:
     t0 = time.perf_counter()
     res = run_study(args.size, only, args.out, scheduler=args.scheduler, workers=args.workers,
                     stones=args.stones, seed=args.seed, seeds=seeds, burgers=burgers,
-                    calibration=calibration, checkpoint_every=60.0 * every if every > 0 else None, **spc)
+                    calibration=calibration, checkpoint_every=60.0 * every if every > 0 else None,
+                    converged=args.converged, **spc)
     print((res.out / "report.md").read_text())
     print(f"{len(res.results) - res.skipped} runs done, {res.skipped} found done, {len(res.failed)} failed; "
           f"wrote {res.out}/ in {time.perf_counter() - t0:.1f} s")

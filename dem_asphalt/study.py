@@ -139,16 +139,21 @@ def _seeds(seed, seeds) -> list[int]:
 
 def plan(size: str = "quick", only=None, *, stones: int | None = None, seed: int = 2019,
          burgers: dict | None = None, seeds=None,
-         steps_per_contact: float | None = STEPS_PER_CONTACT) -> dict:
+         steps_per_contact: float | None = STEPS_PER_CONTACT, converged: bool = False) -> dict:
     """{figure: [Run, ...]} of the chosen figures. stones overrides every scene's stone count;
     burgers: the Burgers runs' four constants (default the PLACEHOLDER set BURGERS); seeds: an
     ensemble, every figure's runs once per seed (in this order; default [seed]);
     steps_per_contact: the Burgers runs' step rule (``BurgersContact.steps_per_contact``; None:
-    the stable-step rule alone, as the studies made before the rule)."""
+    the stable-step rule alone, as the studies made before the rule); converged: every gyratory
+    run (binder film and Burgers) at the converged mass scaling (``GyratoryCompaction(converged=
+    True)``, docs/physics.md §10.2: about 12 times the steps; part of those runs' keys, absent from
+    the keys of the default's runs)."""
+    if converged not in (True, False):
+        raise ValueError(f"converged = {converged!r} is outside the valid range: True or False")
     seeds = _seeds(seed, seeds)
     if len(seeds) > 1:
-        per = [plan(size, only, stones=stones, seed=s, burgers=burgers, steps_per_contact=steps_per_contact)
-               for s in seeds]
+        per = [plan(size, only, stones=stones, seed=s, burgers=burgers, steps_per_contact=steps_per_contact,
+                    converged=converged) for s in seeds]
         return {f: [r for p in per for r in p[f]] for f in per[0]}
     seed = seeds[0]
     size = v.choice("size", size, tuple(SIZES))
@@ -163,6 +168,8 @@ def plan(size: str = "quick", only=None, *, stones: int | None = None, seed: int
         opts = dict(SIZES[size][scene])
         if stones is not None:
             opts["n_stones"] = int(stones)
+        if converged and scene == "gyratory":
+            opts["converged"] = True
         burgers = law == "burgers"
         return Run(scene, grad, binder, temp, law, tuple(sorted(opts.items())), seed, cutoff,
                    constants if burgers else (), spc if burgers else 0.0)
@@ -328,13 +335,15 @@ def _safe_execute(run: Run, num_threads: int | None, checkpoints=None,
 
 
 def calibration_runs(seed: int = 2019, stones: int | None = None, seeds=None,
-                     steps_per_contact: float | None = STEPS_PER_CONTACT) -> tuple[list, object]:
+                     steps_per_contact: float | None = STEPS_PER_CONTACT,
+                     converged: bool = False) -> tuple[list, object]:
     """The Burgers calibration's runs: the binder-film target runs (quick gyratory, SMA11 4 % and
     6 %, 150 °C: the quick study's fig6 runs) and the Burgers run whose constants the fit moves
     (the same seeded sample, bare stones, the step rule ``steps_per_contact``). seeds (an
     ensemble): the target runs of every seed and a list of Burgers runs, one per seed (the fit
-    then matches the seeds' mean curves)."""
-    spc = dict(steps_per_contact=steps_per_contact)
+    then matches the seeds' mean curves). converged: these runs too at the converged mass
+    scaling (``plan``), so that the constants fit the converged binder-film response."""
+    spc = dict(steps_per_contact=steps_per_contact, converged=converged)
     if seeds is None:
         runs = plan("quick", ["fig6"], stones=stones, seed=seed, **spc)["fig6"]
         return [r for r in runs if r.law == "binder_film"], next(r for r in runs if r.law == "burgers")
@@ -451,7 +460,7 @@ def _connect(scheduler, workers):
 def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: str | None = None,
               workers: int | None = None, stones: int | None = None, seed: int = 2019, seeds=None,
               burgers="calibrate", calibration: dict | None = None,
-              steps_per_contact: float | None = STEPS_PER_CONTACT,
+              steps_per_contact: float | None = STEPS_PER_CONTACT, converged: bool = False,
               checkpoint_every: float | None = CHECKPOINT_EVERY, progress: bool = True) -> StudyResult:
     """Plan the study, run what is not done yet on Dask, write DIR/report.md and its figures.
 
@@ -469,6 +478,8 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
     steps_per_contact: the Burgers runs' step rule (``BurgersContact.steps_per_contact``, default
     STEPS_PER_CONTACT; None: the stable-step rule alone, the rule of the studies made before it).
     It is part of every Burgers run's key and of the calibration's.
+    converged: every gyratory run, the calibration's included, at the converged mass scaling
+    (``plan``; about 12 times the default's steps).
     checkpoint_every: every run writes its checkpoint to DIR/checkpoints/<key>.npz this often [s
     of wall time] (``execute``; None: never), so that a study stopped in the middle of an
     hours-long run (a paper-size one) continues that run where its checkpoint left it when it is
@@ -497,7 +508,7 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
         mode, constants = "given", _burgers_constants(burgers)
     seeds = _seeds(seed, seeds)
     spc = {"steps_per_contact": None if steps_per_contact is None
-           else v.positive("steps_per_contact", steps_per_contact)}
+           else v.positive("steps_per_contact", steps_per_contact), "converged": converged}
     figures = plan(size, only, stones=stones, seeds=seeds, burgers=constants, **spc)
     out = Path(out)
     if checkpoint_every is not None and (isinstance(checkpoint_every, bool) or not checkpoint_every >= 0):
@@ -617,6 +628,7 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
          **({"seeds": seeds} if len(seeds) > 1 else {}),
          "constants": dict(burgers_runs[0].constants) if burgers_runs and not waiting else None,
          **({} if steps_per_contact is None else {"steps_per_contact": spc["steps_per_contact"]}),
+         **({"converged": True} if converged else {}),
          "calibration": ckey if fit is not None else None}, indent=1))
     write_report(out, figures, results, size, burgers=fit if fit is not None else mode,
                  failed=tuple(f["key"] for f in failed))
@@ -630,7 +642,8 @@ def load_study(out) -> tuple[dict, dict, dict | None]:
     spec = json.loads((out / "study.json").read_text())
     figures = plan(spec["size"], spec["only"], stones=spec["stones"], seed=spec["seed"],
                    seeds=spec.get("seeds"), burgers=spec["constants"],
-                   steps_per_contact=spec.get("steps_per_contact"))    # absent: made before the rule
+                   steps_per_contact=spec.get("steps_per_contact"),    # absent: made before the rule
+                   converged=spec.get("converged", False))
     fit = None
     if spec["calibration"]:
         fit = json.loads((out / "calibration" / f"{spec['calibration']}.json").read_text())
@@ -908,6 +921,24 @@ def _scaling_cells(res: dict | None, run) -> str:
     return f"{par['mass_scaling']:.4g} | {rx_text}"
 
 
+def _scaling_text(rows) -> list:
+    """The report's paragraph on mass scaling: every run at the scene's S, or (a study run with
+    converged=True) the gyratory runs at the converged mass scaling."""
+    converged = any(dict(r.options).get("converged") for _, r in rows)
+    if not converged:
+        return ["Every run is mass-scaled: S multiplies every stone's inertia (the scene's choice, "
+                "docs/physics.md §10.2). The relaxation number is the binder's τ1 over a stone's "
+                "period on its glassy film at that S (`relaxation_number`; below 1 the film is a "
+                "dashpot to the stones' swing). The gyratory test's air voids move with S down to S = 1 "
+                "(benchmarks/README.md, the gyratory levers), so each verdict holds at these S."]
+    return ["The gyratory runs, the calibration's included, are at the converged mass scaling "
+            "(`reproduce --converged`: settled at the scene's S, tested at graded S = 1 and 0.4 of "
+            "the critical step, docs/physics.md §10.2), whose air voids ensembles showed not to move "
+            "with S; the CFT and creep runs are at the scene's S, which multiplies every stone's "
+            "inertia. The relaxation number is the binder's τ1 over a stone's period on its glassy "
+            "film at that S (`relaxation_number`; below 1 the film is a dashpot to the stones' swing)."]
+
+
 def write_report(out, figures: dict, results: dict, size: str, burgers="placeholder",
                  failed: tuple = ()) -> Path:
     """DIR/report.md (the claims table, every run with its key, mass scaling, relaxation number
@@ -946,11 +977,7 @@ def write_report(out, figures: dict, results: dict, size: str, burgers="placehol
               + "; ".join(f"{label} ({n} runs)" for label, n in kinds.items())
               + " (`platform_record`: the same seed is the same sample bit for bit only on one "
               "kind of CPU).", "",
-              "Every run is mass-scaled: S multiplies every stone's inertia (the scene's choice, "
-              "docs/physics.md §10.2). The relaxation number is the binder's τ1 over a stone's "
-              "period on its glassy film at that S (`relaxation_number`; below 1 the film is a "
-              "dashpot to the stones' swing). The gyratory test's air voids move with S down to S = 1 "
-              "(benchmarks/README.md, the gyratory levers), so each verdict holds at these S.", "",
+              *_scaling_text(rows), "",
               "| figure | run | key | seed | S | relaxation number | wall time [s] |",
               "|---|---|---|---|---|---|---|"]
     for fig, r in rows:

@@ -527,6 +527,40 @@ def test_the_burgers_step_rule_is_part_of_a_burgers_run_s_key_and_nothing_else_s
         plan("quick", steps_per_contact=-1)
 
 
+def test_converged_puts_every_gyratory_run_and_the_calibration_at_the_converged_scaling_and_nothing_else():
+    default, conv = plan("paper"), plan("paper", converged=True)
+    for f in default:
+        for a, b in zip(default[f], conv[f], strict=True):
+            if a.scene == "gyratory":          # binder film and Burgers: a key of their own
+                assert dict(b.options) == {**dict(a.options), "converged": True} and a.key != b.key
+            else:                              # the CFT and the creep are not touched
+                assert b == a
+    assert "converged" not in dict(default["fig6"][0].options)   # the default's keys stay
+    targets, template = calibration_runs(2019, converged=True)
+    assert all(dict(r.options).get("converged") is True for r in [*targets, template])
+    with pytest.raises(ValueError, match="converged"):
+        plan("quick", converged="yes")
+
+
+def test_a_converged_study_run_is_run_converged_and_its_study_json_reads_back(tmp_path):
+    tiny = (("diameter", 0.03), ("gyrations", 1), ("n_stones", 40), ("ramp_time", 0.2),
+            ("speed_rev_s", 5.0), ("converged", True))
+    res = execute(Run("gyratory", "SMA11", 0.06, 150.0, "binder_film", tuple(sorted(tiny))))
+    par = res["parameters"]
+    assert par["converged"] is True and par["mass_scaling"] == 1.0 and par["dt_safety"] == 0.4
+    assert par["settle_mass_scaling"] > 1.0
+    spec = {"size": "quick", "only": ["fig6"], "stones": None, "seed": 2019, "burgers": "given",
+            "constants": dict(BURGERS), "steps_per_contact": 13.0, "converged": True,
+            "calibration": None}
+    (tmp_path / "runs").mkdir()
+    (tmp_path / "study.json").write_text(json.dumps(spec))
+    figures, _, _ = load_study(tmp_path)
+    assert figures == plan("quick", ["fig6"], converged=True)
+    text = write_report(tmp_path, figures, {}, "quick", burgers="given").read_text()
+    assert "The gyratory runs, the calibration's included, are at the converged mass scaling" in text
+    assert "Every run is mass-scaled" not in text
+
+
 def test_the_committed_studies_find_their_burgers_runs_and_an_older_study_json_its_old_keys(tmp_path):
     # the quick, medium and quick-ensemble studies were made again with the step rule: each
     # finds its Burgers runs, whose step the rule set
