@@ -1700,9 +1700,10 @@ for store in ("gyratory_near_real", "gyratory_near_real_dt", "gyratory_real_dt",
     md("""
 Is this a small sample's error? A larger sample is closer to an ensemble of its own, so
 `--set sample-size --stones 1000 --diameter 0.07` runs the medium study's sample (1000 stones,
-70 mm mould; seeds 2019 and 2020) at the scene's default, its last-bit perturbed copy (this
+70 mm mould; seeds 2019–2022) at the scene's default, its last-bit perturbed copy (this
 size's chaos floor) and graded S = 1 at twice its dt, the stand-in for S = 1 that such a sample
-affords (the near-real-dt rows above: close to S = 1 at 300 stones)
+affords (the near-real-dt rows above: close to S = 1 at 300 stones; in a scene
+`converged=True`)
 (`data/levers/gyratory_size_1000_runs.json`):
 """),
     code("""
@@ -1723,10 +1724,13 @@ print(f"  chaos floor at the end (rms of the default and its perturbed copy): {f
 """),
     md("""
 The default's error does not average out with the sample's size: on 1000 stones it ends about
-4 %-points less dense than the stand-in for S = 1 (+4.7 and +3.1 on the two seeds, against a
-chaos floor of 0.65), with a median force half as high again, as on 300 stones (+4.0 ± 0.2
+4 %-points less dense than the stand-in for S = 1 (+3.1 to +4.7 on the four seeds, against a
+chaos floor of 0.85), with a median force half as high again, as on 300 stones (+4.0 ± 0.2
 there, pairing the mass-scaling and near-real-dt sets' runs by seed). It is the mass scaling's
-error, and every committed gyratory result at the default S carries it.
+error, and every committed gyratory result at the default S carries it. A scene that must not
+carry it runs with `converged=True` (CLI `gyratory --converged`, `reproduce --converged`): the
+sample settled as by default, the test at graded S = 1 and twice the default's share of the
+critical step, at about 12 times the default's steps.
 """),
     md("""
 ## 5. The time step on an ensemble
@@ -1808,7 +1812,7 @@ Read the printed tables together (all from fixed seeds, so they repeat exactly):
   the steps) is +0.66 ± 0.64, not resolved; at twice its dt (a quarter of the steps) −0.05 ±
   0.27 on nine seeds, with a median F/R0² 3.1 ± 1.8 % high (+0.06 ± 0.28 and 5.5 ± 1.5 % on the
   first five): within the goal's 0.3 %-points and 5 % in the mean, not yet to that resolution.
-  In a scene it is `mass_scaling=1, dt_safety=0.4`. Graded below the largest stone instead, an
+  In a scene it is `converged=True`. Graded below the largest stone instead, an
   eighth of the steps of S = 1 but 4.5 times the real mass in the sample, is +1.10 ± 0.78 with a
   median force 23 ± 15 % high: not converged. The chaos floor at S = 1 is 1.31 %-points at the
   end (seven last-bit pairs), more than at the scene's S: five seeds resolve about 0.6 %-points
