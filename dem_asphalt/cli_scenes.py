@@ -175,9 +175,6 @@ def run(args, out: Path, extra: dict, command=()):
               "seed": args.seed, "num_threads": args.threads}
     common["law"] = _law(args)
     if args.scene == "gyratory":
-        if args.converged and args.mass_scaling_radius is not None:
-            raise ValueError(f"--mass-scaling-radius = {args.mass_scaling_radius!r} does not go with "
-                             "--converged, which sets the test's S and step itself")
         res = GyratoryCompaction(mix, args.temperature, gyrations=args.gyrations,
                                  diameter=None if args.diameter is None else args.diameter * 1e-3,
                                  converged=args.converged, **common).run(**ck)

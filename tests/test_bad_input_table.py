@@ -107,7 +107,7 @@ CLI = [
     (["cft", "--mass-scaling", "10", "--relaxation-target", "3"], "relaxation_target"),
     (["gyratory", "--mass-scaling-radius", "huge"], "--mass-scaling-radius"),
     (["gyratory", "--converged", "--mass-scaling", "5"], "mass_scaling"),
-    (["gyratory", "--converged", "--mass-scaling-radius", "max"], "--mass-scaling-radius"),
+    (["gyratory", "--converged", "--mass-scaling-radius", "max"], "mass_scaling_radius"),
     (["gyratory", "--gradation", "no_such_file.csv"], "--gradation"),
     (["gyratory", "--diameter", "-50"], "diameter"),
     (["gyratory", "--threads", "0"], "threads"),

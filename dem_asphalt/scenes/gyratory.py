@@ -53,10 +53,10 @@ __all__ = ["CONVERGED_SCALING", "GyratoryCompaction", "GyratoryResult"]
 
 # The test's mass scaling and step of ``converged=True`` (docs/physics.md §10.2): graded scaling
 # (D21, "mean") at S = 1, at 0.4 of the normal estimate of the critical step (twice the default
-# share). On ensembles of settled samples (benchmarks/gyratory_levers.py: 300 stones, nine seeds;
-# 1000 stones) it ends within the chaos floor of the unscaled run (S = 1, uniform, the default
-# step), where the scene's default S ends about 4 %-points less dense; it takes about 12 times
-# the default's steps. Measured on SMA11 6 % at 150 °C over three gyrations.
+# share). On an ensemble of settled samples (benchmarks/gyratory_levers.py: 300 stones, nine
+# seeds) it ends within the chaos floor of the unscaled run (S = 1, uniform, the default step);
+# the scene's default S ends about 4 %-points less dense than it on 300 and on 1000 stones. It
+# takes about 12 times the default's steps. Measured on SMA11 6 % at 150 °C over three gyrations.
 CONVERGED_SCALING = {"mass_scaling": 1.0, "mass_scaling_radius": "mean", "dt_safety": 0.4}
 
 SIZES = {"quick": {"diameter": 0.05, "n_stones": 300, "gyrations": 5},
