@@ -75,7 +75,7 @@ import numpy as np
 
 from dem_asphalt.mix import Gradation, MixDesign
 from dem_asphalt.scenes import GyratoryCompaction
-from dem_asphalt.scenes.sample import copy_sample, resolve_scaling_radius
+from dem_asphalt.scenes.sample import copy_sample, perturb_positions, resolve_scaling_radius
 
 # each set: its levers (the first is the reference), and the pair whose rms difference is the
 # chaos floor (a run and its last-bit perturbed copy; chaos None: the pair of the set chaos_from
@@ -155,8 +155,7 @@ def run_lever(mix, settled, lever, gyrations, n_stones, cutoff_seed, threads=Non
         smp = dataclasses.replace(smp, law=law)
         smp.parameters["law_parameters"]["film_stretch"] = lever["film_stretch"]
     if lever.get("perturb"):
-        x = smp.sim.state.x
-        x[:] = np.nextafter(x, np.inf)
+        perturb_positions(smp)
     s = lever.get("mass_scaling") or settled.parameters["mass_scaling"] * lever["factor"]
     dt = scene_dt(settled, s, lever["radius"]) * lever["dt_factor"] if "dt_factor" in lever else None
     g = GyratoryCompaction(mix, 150.0, diameter=diameter, n_stones=n_stones, gyrations=gyrations,

@@ -75,6 +75,10 @@ def add_arguments(p, scene: str) -> None:
                             "the critical step (about 12 times the default's steps; §10.2); not "
                             "with --mass-scaling, --mass-scaling-radius, --dt, --dt-safety or "
                             "--relaxation-target")
+        p.add_argument("--perturb", action="store_true",
+                       help="move every stone by one unit in the last place when the test begins: "
+                            "beside the same seed's run without it, the difference is the chaos "
+                            "floor of this sample (an error smaller than it is not resolved)")
         p.add_argument("--diameter", type=float, default=None,
                        help="mould diameter [mm] (quick 50, paper 100: PLACEHOLDER)")
     elif scene == "creep":
@@ -177,7 +181,7 @@ def run(args, out: Path, extra: dict, command=()):
     if args.scene == "gyratory":
         res = GyratoryCompaction(mix, args.temperature, gyrations=args.gyrations,
                                  diameter=None if args.diameter is None else args.diameter * 1e-3,
-                                 converged=args.converged, **common).run(**ck)
+                                 converged=args.converged, perturb=args.perturb, **common).run(**ck)
         rows = [("air voids after the pressure ramp [%]", 100 * res.air_voids[0]),
                 (f"air voids after {res.gyration[-1]} gyrations [%]", 100 * res.air_voids[-1]),
                 ("change [%-points]", 100 * res.air_void_change[-1]),
@@ -208,6 +212,8 @@ def run(args, out: Path, extra: dict, command=()):
              *((("mass scaling converged (§10.2)", "yes (--converged)" if res.parameters["converged"]
                  else "no: the scene's S; --converged removes its error at ~12x the steps"),)
                if "converged" in res.parameters else ()),
+             *((("stones moved one unit in the last place (--perturb)", "yes"),)
+               if res.parameters.get("perturbed") else ()),
              *((("relaxation number tau_1/period (§10.2)", res.parameters["relaxation_number"]),)
                if res.parameters.get("relaxation_number") is not None else ()),
              ("time step dt [s]", smp.sim.dt),

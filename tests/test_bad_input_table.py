@@ -74,6 +74,7 @@ API = [
     ("GyratoryCompaction(converged=True, dt_safety=0.3)",
      lambda: GyratoryCompaction(MIX, converged=True, dt_safety=0.3), "dt_safety"),
     ("GyratoryCompaction(converged='yes')", lambda: GyratoryCompaction(MIX, converged="yes"), "converged"),
+    ("GyratoryCompaction(perturb=2)", lambda: GyratoryCompaction(MIX, perturb=2), "perturb"),
     ("GyratoryCompaction(force_gyrations=(99,))",
      lambda: GyratoryCompaction(MIX, force_gyrations=(99,)), "force_gyrations"),
     ("GyratoryCompaction(dt=1).run()",

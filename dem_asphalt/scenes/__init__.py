@@ -11,6 +11,7 @@ from .sample import (
     copy_sample,
     hertz_control_law,
     inertial_number,
+    perturb_positions,
     prepare_sample,
     quasi_static_mass_scaling,
     relaxation_number,
@@ -19,5 +20,5 @@ from .sample import (
 __all__ = ["CONVERGED_SCALING", "CFTResult", "CompactionFlowTest", "CreepResult", "CreepTest",
            "GyratoryCompaction", "copy_sample",
            "GyratoryResult", "MixMaterials", "Sample", "SettleResult", "binder_film_law",
-           "hertz_control_law", "inertial_number", "prepare_sample", "quasi_static_mass_scaling",
-           "random_gas", "relaxation_number", "settle"]
+           "hertz_control_law", "inertial_number", "perturb_positions", "prepare_sample",
+           "quasi_static_mass_scaling", "random_gas", "relaxation_number", "settle"]

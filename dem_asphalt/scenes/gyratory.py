@@ -41,6 +41,7 @@ from .sample import (
     check_temperature,
     inertial_number,
     law_label,
+    perturb_positions,
     quasi_static_mass_scaling,
     relaxation_number,
     resolve_scaling_radius,
@@ -165,6 +166,10 @@ class GyratoryCompaction:
     choice whose answer ensembles showed not to move with S (§10.2), at about 12 times the
     default's steps; it sets S and the step itself, so it goes with none of mass_scaling,
     mass_scaling_radius, dt, dt_safety or relaxation_target.
+    perturb: True moves every stone by one unit in the last place when the test begins (after
+    settling; ``perturb_positions``): the same seed's run with and without it differ only by the
+    chaos of the packing, so their difference is this run's chaos floor, the least an error
+    must exceed to be resolved from one sample (§10.2).
     """
 
     def __init__(self, mix: MixDesign, temperature_c: float = 150.0, *, size: str = "quick",
@@ -175,7 +180,7 @@ class GyratoryCompaction:
                  seed: int = 2019, law=None, fracture: bool | None = None,
                  force_gyrations=None, inertial_target: float = 1e-3,
                  relaxation_target: float | None = None, num_threads: int | None = None,
-                 converged: bool = False):
+                 converged: bool = False, perturb: bool = False):
         if not isinstance(mix, MixDesign):
             raise ValueError(f"mix must be a MixDesign, got {mix!r}")
         d = SIZES[check_size(size)]
@@ -203,6 +208,9 @@ class GyratoryCompaction:
         if converged not in (True, False):
             raise ValueError(f"converged = {converged!r} is outside the valid range: True or False")
         self.converged = bool(converged)
+        if perturb not in (True, False):
+            raise ValueError(f"perturb = {perturb!r} is outside the valid range: True or False")
+        self.perturb = bool(perturb)
         if self.converged:
             given = {"mass_scaling": (mass_scaling, None),
                      "mass_scaling_radius": (mass_scaling_radius, "mean"),
@@ -354,6 +362,8 @@ class GyratoryCompaction:
                 raise ValueError(f"gyrations = {self.gyrations} is below the {begun} gyration(s) the "
                                  f"checkpoint has begun: valid range [{begun}, inf) for this resumed run")
         else:
+            if self.perturb:            # (a resumed test: its checkpoint holds the moved stones)
+                perturb_positions(smp)
             place_plate(smp, self.diameter, self.tilt)
             z_top = float(sim.wall_position(k)[2]) + 0.5 * self.diameter * math.tan(self.tilt) + 2e-3
             run = {"stage": "ramp", "done": 0, "g": 0, "t0": sim.time, "z_top": z_top,
@@ -451,6 +461,7 @@ class GyratoryCompaction:
                   "speed_rev_s": self.speed, "plate_mass_kg": sim.wall_mass(k),
                   "plate_mass_placeholder": True, "steps_per_gyration": per_gyr,
                   "inertial_target": self.inertial_target, "converged": self.converged,
+                  "perturbed": self.perturb,
                   **smp.parameters, "timings": timings,
                   "resumed_from_checkpoint": resumed}
         forces = {int(g): np.asarray(f, dtype=float) for g, f in run["forces"].items()}

@@ -395,6 +395,15 @@ def copy_sample(sample: Sample) -> Sample:
     return dataclasses.replace(sample, sim=sample.sim.copy(), parameters=copy.deepcopy(sample.parameters))
 
 
+def perturb_positions(sample: Sample) -> None:
+    """Move every particle's position up by one unit in the last place, x -> nextafter(x, +inf),
+    in place: the smallest change a double can make. Two runs of one settled sample that differ
+    only by this differ by the chaos of the packing, not by any physics; the spread of such
+    pairs is the chaos floor an error must exceed to be resolved (benchmarks/gyratory_levers.py)."""
+    x = sample.sim.state.x
+    x[:] = np.nextafter(x, np.inf)
+
+
 def save_common(result, out_dir, scene: str, extra: dict | None = None, strips=()):
     """What every scene writes: parameters.json (every parameter, the checks, the wall time and
     ``extra``), settled.vtk and final.vtk (particles for ParaView) and sample.png; returns the
