@@ -52,6 +52,10 @@ def add_arguments(p, scene: str) -> None:
                         "(default 0.2, a PLACEHOLDER, §10.1; refused above the stiffest spring's "
                         "estimate, about 0.56 for the binder film)")
     p.add_argument("--seed", type=int, default=2019, help="seed of the stones, gas and strengths")
+    p.add_argument("--perturb", action="store_true",
+                   help="move every stone by one unit in the last place when the test begins: "
+                        "beside the same seed's run without it, the difference is the chaos "
+                        "floor of this sample (an error smaller than it is not resolved)")
     p.add_argument("--threads", type=int, default=None,
                    help="OpenMP threads (default: chosen while running, 1 or all cores by measured speed)")
     p.add_argument("--law", default=None, choices=("binder_film", "burgers", "hertz_control"),
@@ -75,10 +79,6 @@ def add_arguments(p, scene: str) -> None:
                             "the critical step (about 12 times the default's steps; §10.2); not "
                             "with --mass-scaling, --mass-scaling-radius, --dt, --dt-safety or "
                             "--relaxation-target")
-        p.add_argument("--perturb", action="store_true",
-                       help="move every stone by one unit in the last place when the test begins: "
-                            "beside the same seed's run without it, the difference is the chaos "
-                            "floor of this sample (an error smaller than it is not resolved)")
         p.add_argument("--diameter", type=float, default=None,
                        help="mould diameter [mm] (quick 50, paper 100: PLACEHOLDER)")
     elif scene == "creep":
@@ -176,12 +176,12 @@ def run(args, out: Path, extra: dict, command=()):
     common = {"size": args.size, "n_stones": args.stones, "mass_scaling": args.mass_scaling,
               "mass_scaling_radius": _scaling_radius(args.mass_scaling_radius, args.scene),
               "dt": args.dt, "dt_safety": args.dt_safety, "relaxation_target": args.relaxation_target,
-              "seed": args.seed, "num_threads": args.threads}
+              "seed": args.seed, "num_threads": args.threads, "perturb": args.perturb}
     common["law"] = _law(args)
     if args.scene == "gyratory":
         res = GyratoryCompaction(mix, args.temperature, gyrations=args.gyrations,
                                  diameter=None if args.diameter is None else args.diameter * 1e-3,
-                                 converged=args.converged, perturb=args.perturb, **common).run(**ck)
+                                 converged=args.converged, **common).run(**ck)
         rows = [("air voids after the pressure ramp [%]", 100 * res.air_voids[0]),
                 (f"air voids after {res.gyration[-1]} gyrations [%]", 100 * res.air_voids[-1]),
                 ("change [%-points]", 100 * res.air_void_change[-1]),

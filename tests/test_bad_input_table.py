@@ -81,6 +81,7 @@ API = [
      lambda: GyratoryCompaction(MIX, n_stones=40, diameter=0.03, dt=1.0).run(progress=False), "dt"),
     ("CreepTest(hold_time=0)", lambda: CreepTest(MIX, hold_time=0.0), "hold_time"),
     ("CreepTest(gyrations=3)", lambda: CreepTest(MIX, gyrations=3), "gyrations"),
+    ("CompactionFlowTest(perturb='no')", lambda: CompactionFlowTest(MIX, perturb="no"), "perturb"),
     ("CompactionFlowTest(travel=-1)", lambda: CompactionFlowTest(MIX, travel=-1e-3), "travel"),
     ("CompactionFlowTest(strip_length=1)", lambda: CompactionFlowTest(MIX, strip_length=1.0), "strip_length"),
     ("CompactionFlowTest(n_stones=1)", lambda: CompactionFlowTest(MIX, n_stones=1), "n_stones"),

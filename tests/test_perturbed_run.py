@@ -1,4 +1,4 @@
-"""The chaos floor of one run: ``GyratoryCompaction(perturb=True)`` (CLI ``--perturb``).
+"""The chaos floor of one run: ``perturb=True`` of every scene (CLI ``--perturb``).
 
 What the option promises, each against a reference that is not the option's own code: every
 coordinate moves to the next double above it (numpy's nextafter read back the other way: no
@@ -6,7 +6,8 @@ double lies between the old and the new value); the perturbed run starts from th
 sample as the unperturbed run of that seed (the default run itself) and ends elsewhere (one unit
 in the last place grows through the contacts: the runs differ in their final plate height), while
 the same perturbed run made twice ends bit for bit the same (the perturbation is deterministic,
-so the chaos floor it measures is reproducible).
+so the chaos floor it measures is reproducible). The creep test and the compaction flow test
+keep the same promise on their own small runs.
 """
 
 import json
@@ -17,7 +18,13 @@ import pytest
 
 from dem_asphalt.__main__ import main
 from dem_asphalt.mix import Gradation, MixDesign
-from dem_asphalt.scenes import GyratoryCompaction, copy_sample, perturb_positions
+from dem_asphalt.scenes import (
+    CompactionFlowTest,
+    CreepTest,
+    GyratoryCompaction,
+    copy_sample,
+    perturb_positions,
+)
 
 MIX = MixDesign(Gradation.preset("SMA11"), 0.06, cutoff=4e-3)
 # a small, fast gyratory: 40 stones, 1 gyration at 5 rev/s, a 0.2 s ramp
@@ -69,3 +76,24 @@ def test_the_command_line_flag_runs_the_perturbed_test_and_says_so(tmp_path, cap
                  "--perturb", "--out", str(out)]) == 0
     assert json.loads((out / "parameters.json").read_text())["perturbed"] is True
     assert "stones moved one unit in the last place (--perturb)" in capsys.readouterr().out
+
+
+def test_a_perturbed_creep_test_starts_from_the_same_sample_and_ends_elsewhere():
+    kw = {"n_stones": 40, "diameter": 0.03, "hold_time": 0.3, "ramp_time": 0.2, "num_threads": 1}
+    settled = CreepTest(MIX, **kw).prepare(progress=False)
+    plain = CreepTest(MIX, **kw).run(progress=False, sample=copy_sample(settled))
+    moved = CreepTest(MIX, **kw, perturb=True).run(progress=False, sample=copy_sample(settled))
+    assert np.array_equal(moved.sample.settled_x, plain.sample.settled_x)
+    assert moved.parameters["perturbed"] is True and plain.parameters["perturbed"] is False
+    assert moved.time.tolist() == plain.time.tolist()
+    assert moved.height[-1] != plain.height[-1] and moved.strain[-1] > 0.0
+
+
+def test_a_perturbed_compaction_flow_test_settles_the_same_sample_and_ends_elsewhere():
+    kw = {"n_stones": 60, "travel": 2e-3, "num_threads": 1}
+    plain = CompactionFlowTest(MIX, **kw).run(progress=False)
+    moved = CompactionFlowTest(MIX, **kw, perturb=True).run(progress=False)
+    assert np.array_equal(moved.sample.settled_x, plain.sample.settled_x)
+    assert moved.parameters["perturbed"] is True and plain.parameters["perturbed"] is False
+    assert not np.array_equal(moved.sample.sim.state.x, plain.sample.sim.state.x)
+    assert moved.pressure.max() > 0.0

@@ -39,6 +39,7 @@ from .sample import (
     check_temperature,
     inertial_number,
     law_label,
+    perturb_positions,
     quasi_static_mass_scaling,
     resolve_scaling_radius,
     run_title,
@@ -98,7 +99,9 @@ class CompactionFlowTest:
     GyratoryCompaction. law, fracture: as GyratoryCompaction (e.g.
     law=BurgersContact(...) runs the comparison model on the same stones). settle_mass_scaling:
     the settling at this multiple of S (``build_sample``; 1: at S, the default). dt,
-    dt_safety: as GyratoryCompaction."""
+    dt_safety: as GyratoryCompaction. perturb=True moves the stones one unit in the last place
+    when the strip is placed (as GyratoryCompaction: the same seed's run without it gives the
+    chaos floor)."""
 
     def __init__(self, mix: MixDesign, temperature_c: float = 150.0, *, size: str = "quick",
                  length: float | None = None, width: float | None = None,
@@ -108,7 +111,8 @@ class CompactionFlowTest:
                  dt: float | None = None, dt_safety: float = DT_SAFETY, seed: int = 2019,
                  law=None, fracture: bool | None = None, inertial_target: float = 1e-3,
                  relaxation_target: float | None = None,
-                 settle_mass_scaling: float = 1.0, num_threads: int | None = None):
+                 settle_mass_scaling: float = 1.0, num_threads: int | None = None,
+                 perturb: bool = False):
         if not isinstance(mix, MixDesign):
             raise ValueError(f"mix must be a MixDesign, got {mix!r}")
         d = SIZES[check_size(size)]
@@ -134,6 +138,9 @@ class CompactionFlowTest:
         self.relaxation_target = check_relaxation_target(relaxation_target, self.mass_scaling)
         self.settle_mass_scaling = v.positive("settle_mass_scaling", settle_mass_scaling)
         self.num_threads = num_threads
+        if perturb not in (True, False):
+            raise ValueError(f"perturb = {perturb!r} is outside the valid range: True or False")
+        self.perturb = bool(perturb)
 
     @property
     def strip_area(self) -> float:
@@ -169,6 +176,8 @@ class CompactionFlowTest:
         if st_saved is not None and st_saved["phase"] == "test":
             run = st_saved["run"]
         else:
+            if self.perturb:            # (a resumed test: its checkpoint holds the moved stones)
+                perturb_positions(smp)
             under = st.x[:, 0] - st.radius < self.strip_length
             z_place = float(np.max(st.x[under, 2] + st.radius[under])) + 1e-4
             sim.place_wall(k, (0.5 * self.strip_length, 0.5 * self.width, z_place))
@@ -235,7 +244,8 @@ class CompactionFlowTest:
         checks = {"inertial_number_early": inertial_number(
                       rate, par["mean_stone_diameter_m"], par["mass_scaling"] * self.mix.stone.density, 1e4),
                   "particles_outside_box": outside}
-        params = {"scene": "cft", "size": self.size, "length_m": self.length, "width_m": self.width,
+        params = {"scene": "cft", "size": self.size, "perturbed": self.perturb,
+                  "length_m": self.length, "width_m": self.width,
                   "strip_length_m": self.strip_length, "strip_area_m2": self.strip_area,
                   "speed_m_s": self.speed, "travel_m": self.travel,
                   "approach_speed_m_s": 10.0 * self.speed, "approach_time_s": approach,

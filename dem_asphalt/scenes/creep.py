@@ -18,7 +18,7 @@ import numpy as np
 from .. import _validate as v
 from .checkpoints import StageClock, start_run
 from .gyratory import GyratoryCompaction, _outside, advance_in_chunks, place_plate, ramp_plate
-from .sample import Sample, law_label, relaxation_number, run_title, save_common
+from .sample import Sample, law_label, perturb_positions, relaxation_number, run_title, save_common
 
 __all__ = ["CreepTest", "CreepResult"]
 
@@ -55,7 +55,8 @@ class CreepResult:
 class CreepTest:
     """``CreepTest(mix, 150).run()``: the options of GyratoryCompaction (the same sample; but
     uniform mass scaling by default, mass_scaling_radius=None) plus ``hold_time`` [s] (quick 4 s,
-    paper 200 s)."""
+    paper 200 s). perturb=True moves the stones one unit in the last place when the plate is
+    placed (as GyratoryCompaction: the same seed's run without it gives the chaos floor)."""
 
     def __init__(self, mix, temperature_c: float = 150.0, *, size: str = "quick",
                  hold_time: float | None = None, **kw):
@@ -90,6 +91,8 @@ class CreepTest:
         if st is not None and st["phase"] == "test":
             run = st["run"]
         else:
+            if g.perturb:               # (a resumed test: its checkpoint holds the moved stones)
+                perturb_positions(smp)
             place_plate(smp, g.diameter, 0.0)
             h0 = float(sim.wall_position(k)[2])
             run = {"stage": "ramp", "done": 0, "t0": sim.time, "h0": h0, "stage_elapsed": 0.0,
@@ -129,7 +132,7 @@ class CreepTest:
                   "diameter_placeholder": True, "pressure_pa": g.pressure, "ramp_time_s": g.ramp_time,
                   "ramp_placeholder": True, "hold_time_s": self.hold_time,
                   "plate_mass_kg": sim.wall_mass(k), "plate_mass_placeholder": True,
-                  "initial_height_m": h0, **smp.parameters,
+                  "initial_height_m": h0, "perturbed": g.perturb, **smp.parameters,
                   # as run (a sample may be re-timed)
                   "dt": sim.dt, "mass_scaling": sim.state.mass_scaling,
                   "relaxation_number": relaxation_number(
