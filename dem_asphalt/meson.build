@@ -15,6 +15,7 @@ py.install_sources(
   'io.py',
   'progress.py',
   'cli_scenes.py',
+  'compare.py',
   'study.py',
   'frames.py',
   'app.py',
