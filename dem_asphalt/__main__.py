@@ -6,9 +6,9 @@ gyration), ``cft`` (compaction flow test), ``creep`` (constant load), each ``--s
 run writes a results folder (default ./results/<scene>-<timestamp>/) with parameters.json, CSV
 time series and PNG plots (the scenes also VTK snapshots and frames.npz), and prints a summary
 table. ``animate DIR`` turns a gyratory or cft results folder into animation.gif (and .mp4 with
-ffmpeg); ``compare RUN REFERENCE`` sets two results folders of one scene side by side (with
-``--perturbed``, the chaos floor beside each difference); ``explore`` serves the explorers as a
-Voilà app on 127.0.0.1; ``reproduce`` runs the paper's study.
+ffmpeg); ``compare --run A.. --reference B..`` sets results folders of one scene side by side
+in pairs of one seed (with ``--perturbed``, the chaos floor beside each difference); ``explore``
+serves the explorers as a Voilà app on 127.0.0.1; ``reproduce`` runs the paper's study.
 """
 
 from __future__ import annotations
@@ -114,12 +114,14 @@ def build_parser() -> argparse.ArgumentParser:
     pe = command("explore", "the explorers (contact laws, Weibull, mix design) as a Voilà app")
     pe.add_argument("--port", type=int, default=None, help="port on 127.0.0.1 (default: a free one)")
     pe.add_argument("--no-browser", action="store_true", help="do not open a browser")
-    pm = command("compare", "two results folders of one scene, with the chaos floor beside each "
+    pm = command("compare", "results folders of one scene in pairs, with the chaos floor beside each "
                             "difference")
-    pm.add_argument("run", type=Path, help="the results folder judged")
-    pm.add_argument("reference", type=Path, help="the results folder it is judged against")
-    pm.add_argument("--perturbed", type=Path, default=None, metavar="DIR",
-                    help="RUN's options and seed made with --perturb: RUN - DIR is the chaos floor")
+    pm.add_argument("--run", type=Path, nargs="+", required=True, metavar="DIR",
+                    help="the results folders judged (one per seed)")
+    pm.add_argument("--reference", type=Path, nargs="+", required=True, metavar="DIR",
+                    help="the folders they are judged against, one per --run folder, of its seed")
+    pm.add_argument("--perturbed", type=Path, nargs="+", default=None, metavar="DIR",
+                    help="each --run folder's options and seed made with --perturb: the chaos floor")
     pm.add_argument("--out", type=Path, default=None,
                     help="also write comparison.csv, .md and .png into this folder")
     pa = command("animate", "a GIF (and an MP4 with ffmpeg) of a gyratory or cft results folder")
@@ -155,9 +157,9 @@ def main(argv=None) -> int:
 
             return serve(args.port, open_browser=not args.no_browser)
         if args.scene == "compare":
-            from .compare import compare_folders, table, write_comparison
+            from .compare import compare, table, write_comparison
 
-            cmp = compare_folders(args.run, args.reference, args.perturbed)
+            cmp = compare(args.run, args.reference, args.perturbed)
             print(table(cmp))
             if args.out is not None:
                 files = write_comparison(cmp, args.out)

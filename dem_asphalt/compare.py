@@ -1,7 +1,9 @@
-"""Two results folders of one scene compared, with the chaos floor beside each difference.
+"""Results folders of one scene compared in pairs, with the chaos floor beside each difference.
 
-``python -m dem_asphalt compare RUN REFERENCE [--perturbed P] [--out DIR]``: the quantities each
-scene's summary reports, read back from the folders (parameters.json and the scene's CSVs):
+``python -m dem_asphalt compare --run A [A ...] --reference B [B ...] [--perturbed P [P ...]]
+[--out DIR]``: the i-th RUN against the i-th REFERENCE, a pair of one seed (the same settled
+sample: a lever against its reference). The quantities each scene's summary reports, read back
+from the folders (parameters.json and the scene's CSVs):
 
 - gyratory: air voids after the ramp and after the last gyration both runs have, their change,
   the fractured stones, and at the last gyration both have recorded, the median and maximum
@@ -11,12 +13,16 @@ scene's summary reports, read back from the folders (parameters.json and the sce
 - cft: the strip pressure at the end of the travel both runs have, its mean over that travel,
   the largest and the smallest uplift.
 
-Each row gives RUN − REFERENCE (%-points for fractions, per cent of REFERENCE for forces and
-pressures, mm for the uplift; counts as counts). With P, a run of RUN's options and seed with
-``--perturb`` (every stone one unit in the last place when the test began), each row also gives
-RUN − P, the chaos floor: how far the same sample's answer moves by rounding alone, and the
-ratio of the two. One pair is one draw of the floor, not its spread: a ratio near 1 says the
-difference is not resolved; only ensembles (several seeds) bound it.
+Each row gives the paired difference RUN − REFERENCE (%-points for fractions, per cent of
+REFERENCE for forces and pressures, mm for the uplift; counts as counts): with several pairs
+(seeds) its mean and the standard error of that mean, std/sqrt(n). With P, the i-th RUN's
+options and seed made with ``--perturb`` (every stone one unit in the last place when the test
+began), each row also gives the chaos floor, RUN − P: how far the same sample's answer moves by
+rounding alone (with several pairs, the rms over them), and |mean difference| / floor. A ratio
+near 1 or below says the difference is not resolved; one pair is one draw of the floor, not its
+spread. The cost beside the error: the steps RUN takes per REFERENCE's (the ratio of the steps,
+REFERENCE's dt over RUN's, mean over pairs) and the wall time (the sums' ratio; comparable only
+for runs made on one quiet machine).
 """
 
 from __future__ import annotations
@@ -29,7 +35,7 @@ import numpy as np
 
 from .io import read_csv
 
-__all__ = ["compare_folders", "read_results", "table", "write_comparison"]
+__all__ = ["compare", "read_results", "table", "write_comparison"]
 
 SCENE_FILE = {"gyratory": "gyratory.csv", "creep": "creep.csv", "cft": "cft.csv"}
 
@@ -120,51 +126,93 @@ def _difference(a: float, b: float, kind: str) -> float:
 UNIT = {"fraction": "%-pt", "force": "%", "pressure": "%", "length": "mm", "count": ""}
 
 
-def compare_folders(run, reference, perturbed=None) -> dict:
-    """RUN against REFERENCE (and RUN's perturbed copy, the chaos floor): {"scene", "rows": [
-    {quantity, run, reference, difference, unit, floor, ratio}], "runs": the read folders}.
-    Refused (ValueError): folders of different scenes, or a perturbed folder whose run is not
-    RUN's seed and options with --perturb."""
-    runs = {"run": read_results(run), "reference": read_results(reference)}
-    if perturbed is not None:
-        runs["perturbed"] = read_results(perturbed)
-    scene = runs["run"]["scene"]
-    for name, r in runs.items():
-        if r["scene"] != scene:
-            raise ValueError(f"{name} = {str(r['folder'])!r} is a {r['scene']} run, run = "
-                             f"{str(runs['run']['folder'])!r} a {scene} run: valid, folders of one scene")
-    if perturbed is not None:
-        p, q = runs["perturbed"]["parameters"], runs["run"]["parameters"]
-        if not p.get("perturbed"):
-            raise ValueError(f"perturbed = {str(perturbed)!r} was not run with --perturb (valid: the run's "
-                             "options and seed with --perturb)")
-        if q.get("perturbed"):
-            raise ValueError(f"run = {str(run)!r} was run with --perturb: valid, the unperturbed run")
-        same = ("seed", "n_stones", "mass_scaling", "dt", "law")
-        for key in same:
-            if p.get(key) != q.get(key):
-                raise ValueError(f"perturbed = {str(perturbed)!r} differs from run in {key} ({p.get(key)!r} "
-                                 f"against {q.get(key)!r}): valid, the same options and seed with --perturb")
-    others = [r for k, r in runs.items() if k != "run"]
-    mine = _quantities(runs["run"], others)
-    ref = {name: val for name, val, _ in _quantities(runs["reference"], [runs["run"], *others[1:]])}
-    pert = ({name: val for name, val, _ in _quantities(runs["perturbed"], [runs["run"], runs["reference"]])}
-            if perturbed is not None else {})
+def _check_pair(i: int, run: dict, ref: dict, pert: dict | None, scene: str) -> None:
+    """Refuse a pair that is not one: another scene, another seed, or a perturbed copy that is
+    not RUN's options and seed with --perturb."""
+    for name, r in (("run", run), ("reference", ref), ("perturbed", pert)):
+        if r is not None and r["scene"] != scene:
+            raise ValueError(f"{name} {i + 1} = {str(r['folder'])!r} is a {r['scene']} run, the first run a "
+                             f"{scene} run: valid, folders of one scene")
+    q = run["parameters"]
+    if q.get("perturbed"):
+        raise ValueError(f"run {i + 1} = {str(run['folder'])!r} was run with --perturb: valid, the "
+                         "unperturbed run")
+    if ref["parameters"].get("seed") != q.get("seed"):
+        raise ValueError(f"reference {i + 1} = {str(ref['folder'])!r} has seed "
+                         f"{ref['parameters'].get('seed')!r}, run {i + 1} seed {q.get('seed')!r}: valid, "
+                         "pairs of one seed (the same sample)")
+    if pert is None:
+        return
+    p = pert["parameters"]
+    if not p.get("perturbed"):
+        raise ValueError(f"perturbed {i + 1} = {str(pert['folder'])!r} was not run with --perturb (valid: "
+                         "the run's options and seed with --perturb)")
+    for key in ("seed", "n_stones", "mass_scaling", "dt", "law"):
+        if p.get(key) != q.get(key):
+            raise ValueError(f"perturbed {i + 1} = {str(pert['folder'])!r} differs from run {i + 1} in {key} "
+                             f"({p.get(key)!r} against {q.get(key)!r}): valid, the same options and seed "
+                             "with --perturb")
+
+
+def _pair_rows(run: dict, ref: dict, pert: dict | None) -> dict:
+    """{quantity: (kind, run value, reference value, difference, floor)} of one pair, every
+    quantity at the end the pair (and its perturbed copy) have in common."""
+    both = [ref] + ([pert] if pert is not None else [])
+    mine = _quantities(run, both)
+    theirs = {name: val for name, val, _ in _quantities(ref, [run, *both[1:]])}
+    moved = {name: val for name, val, _ in _quantities(pert, [run, ref])} if pert is not None else {}
+    return {name: (kind, val, theirs[name], _difference(val, theirs[name], kind),
+                   _difference(val, moved[name], kind) if name in moved else math.nan)
+            for name, val, kind in mine if name in theirs}
+
+
+def compare(runs, references, perturbed=None) -> dict:
+    """The i-th of ``runs`` against the i-th of ``references`` (results folders; and the i-th
+    of ``perturbed``, RUN's perturbed copy): {"scene", "rows": [{quantity, unit, kind, n, run,
+    reference (the means over pairs), difference (the mean paired difference), se (its standard
+    error; nan for one pair), floor (RUN - P, rms over pairs; nan without P), ratio (|difference|
+    / floor)}], "cost": {steps, wall}, "runs": [(run, reference, perturbed) read]}. Only the
+    quantities every pair has are rows (a gyratory quantity is named by its gyration: pairs that
+    end at other gyrations share none). Refused (ValueError): lists of other lengths, an empty
+    list, folders of another scene or seed, a perturbed copy of other options."""
+    runs, references = list(runs), list(references)
+    perturbed = None if perturbed is None else list(perturbed)
+    if not runs:
+        raise ValueError("runs is empty: valid, one results folder or more")
+    if len(references) != len(runs) or (perturbed is not None and len(perturbed) != len(runs)):
+        raise ValueError(f"references ({len(references)}) and perturbed "
+                         f"({'none' if perturbed is None else len(perturbed)}) must pair with the "
+                         f"{len(runs)} runs one for one: valid, as many of each as runs")
+    read = []
+    for i, (a, b) in enumerate(zip(runs, references, strict=True)):
+        trio = (read_results(a), read_results(b),
+                None if perturbed is None else read_results(perturbed[i]))
+        _check_pair(i, *trio, scene=read[0][0]["scene"] if read else trio[0]["scene"])
+        read.append(trio)
+    pairs = [_pair_rows(*trio) for trio in read]
+    names = [q for q in pairs[0] if all(q in p for p in pairs[1:])]
     rows = []
-    for name, val, kind in mine:
-        if name not in ref:
-            continue
-        diff = _difference(val, ref[name], kind)
-        floor = _difference(val, pert[name], kind) if name in pert else math.nan
-        if floor != floor:              # no perturbed run
+    for name in names:
+        kind = pairs[0][name][0]
+        cols = np.array([p[name][1:] for p in pairs], dtype=float)     # run, ref, diff, floor
+        n = len(pairs)
+        diff = float(np.mean(cols[:, 2]))
+        se = float(np.std(cols[:, 2], ddof=1) / math.sqrt(n)) if n > 1 else math.nan
+        floor = float(np.sqrt(np.mean(cols[:, 3] ** 2))) if perturbed is not None else math.nan
+        if floor != floor:
             ratio = math.nan
         elif floor == 0.0:
             ratio = math.inf if diff != 0.0 else math.nan
         else:
-            ratio = abs(diff / floor)
-        rows.append({"quantity": name, "run": val, "reference": ref[name], "difference": diff,
-                     "unit": UNIT[kind], "floor": floor, "ratio": ratio, "kind": kind})
-    return {"scene": scene, "rows": rows, "runs": runs}
+            ratio = abs(diff) / floor
+        rows.append({"quantity": name, "unit": UNIT[kind], "kind": kind, "n": n,
+                     "run": float(np.mean(cols[:, 0])), "reference": float(np.mean(cols[:, 1])),
+                     "difference": diff, "se": se, "floor": floor, "ratio": ratio})
+    steps = float(np.mean([b["parameters"].get("dt", math.nan) / a["parameters"].get("dt", math.nan)
+                           for a, b, _ in read]))
+    wall = (sum(a["parameters"].get("wall_time_s", math.nan) for a, _, _ in read)
+            / sum(b["parameters"].get("wall_time_s", math.nan) for _, b, _ in read))
+    return {"scene": read[0][0]["scene"], "rows": rows, "cost": {"steps": steps, "wall": wall}, "runs": read}
 
 
 def _shown(val: float, kind: str) -> str:
@@ -180,46 +228,65 @@ def _shown(val: float, kind: str) -> str:
 
 
 def table(cmp: dict) -> str:
-    """The comparison as a markdown table."""
-    runs = cmp["runs"]
-    head = (f"RUN {runs['run']['folder']} against REFERENCE {runs['reference']['folder']}"
-            + (f", chaos floor from {runs['perturbed']['folder']}" if "perturbed" in runs else ""))
-    lines = [head, "", "| quantity | RUN | REFERENCE | RUN − REFERENCE | RUN − PERTURBED (floor) | ratio |",
-             "|---|---|---|---|---|---|"]
+    """The comparison as a markdown table, its cost below it."""
+    n = len(cmp["runs"])
+    seeds = ", ".join(str(a["parameters"].get("seed")) for a, _, _ in cmp["runs"])
+    floor = cmp["runs"][0][2] is not None
+    lines = [f"{cmp['scene']}: RUN against REFERENCE, {n} pair(s) of one seed each (seeds {seeds})"
+             + ("; chaos floor from RUN's perturbed copies" if floor else "; no perturbed copies: no floor"),
+             "", f"| quantity | RUN{' (mean)' if n > 1 else ''} | REFERENCE{' (mean)' if n > 1 else ''} | "
+             f"RUN − REFERENCE{' (mean ± se)' if n > 1 else ''} | chaos floor{' (rms)' if n > 1 else ''} | "
+             "ratio |", "|---|---|---|---|---|---|"]
     for r in cmp["rows"]:
-        floor = "" if r["floor"] != r["floor"] else f"{r['floor']:+.3g} {r['unit']}"
+        unit = f" {r['unit']}" if r["unit"] else ""
+        diff = f"{r['difference']:+.3g}" + (f" ± {r['se']:.2g}" if r["se"] == r["se"] else "") + unit
+        fl = "" if r["floor"] != r["floor"] else f"{r['floor']:.3g}{unit}"
         ratio = "" if r["ratio"] != r["ratio"] else f"{r['ratio']:.2g}"
         a, b = _shown(r["run"], r["kind"]), _shown(r["reference"], r["kind"])
-        lines.append(f"| {r['quantity']} | {a} | {b} | {r['difference']:+.3g} {r['unit']} | {floor} | "
-                     f"{ratio} |")
+        lines.append(f"| {r['quantity']} | {a} | {b} | {diff} | {fl} | {ratio} |")
+    c = cmp["cost"]
+    lines += ["", f"cost: RUN takes {c['steps']:.3g} times REFERENCE's steps; wall time {c['wall']:.3g} "
+              "times (comparable only for runs made on one quiet machine)"]
     return "\n".join(lines)
 
 
 def write_comparison(cmp: dict, out) -> list[Path]:
-    """comparison.csv, comparison.md and comparison.png (the scene's curves of each run) in out."""
+    """comparison.csv, comparison.md and comparison.png (the scene's curves of every run) in out."""
     import csv
 
     from . import viz
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    keys = ["quantity", "run", "reference", "difference", "unit", "floor", "ratio"]
+    keys = ["quantity", "unit", "n", "run", "reference", "difference", "se", "floor", "ratio"]
     with open(out / "comparison.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=keys, extrasaction="ignore")
         w.writeheader()
         w.writerows(cmp["rows"])
+        w.writerow({"quantity": "cost: steps RUN / REFERENCE", "n": len(cmp["runs"]),
+                    "run": cmp["cost"]["steps"]})
+        w.writerow({"quantity": "cost: wall time RUN / REFERENCE", "n": len(cmp["runs"]),
+                    "run": cmp["cost"]["wall"]})
     (out / "comparison.md").write_text(table(cmp) + "\n")
-    labels = {"run": "RUN", "reference": "REFERENCE", "perturbed": "RUN, perturbed"}
-    series = {labels[k]: r["data"] for k, r in cmp["runs"].items()}
+    series = {"RUN": [], "REFERENCE": [], "RUN, perturbed": []}
+    for trio in cmp["runs"]:
+        for label, r in zip(series, trio, strict=True):
+            if r is not None:
+                series[label].append(r["data"])
+    series = {k: v for k, v in series.items() if v}
     scene = cmp["scene"]
-    if scene == "gyratory":
-        fig = viz.air_voids_figure({k: (d["gyration"], d["air_voids"]) for k, d in series.items()},
-                                   title="compared runs")
+    if scene == "gyratory":         # (an ensemble as its mean and band, over the gyrations all have)
+        curves = {}
+        for k, v in series.items():
+            m = min(len(d["gyration"]) for d in v)
+            curves[k] = (v[0]["gyration"][:m], np.array([d["air_voids"][:m] for d in v]).squeeze(axis=0)
+                         if len(v) == 1 else np.array([d["air_voids"][:m] for d in v]))
+        fig = viz.air_voids_figure(curves, change=False, title="compared runs")
     elif scene == "creep":
-        fig = viz.creep_figure({k: (d["time_s"], d["strain"]) for k, d in series.items()},
+        fig = viz.creep_figure({k: [(d["time_s"], d["strain"]) for d in v] for k, v in series.items()},
                                title="compared runs")
     else:
-        fig = viz.cft_figure({k: (d["displacement_m"], d["pressure_pa"], d["uplift_m"])
-                              for k, d in series.items()}, title="compared runs")
+        fig = viz.cft_figure({k: [(d["displacement_m"], d["pressure_pa"], d["uplift_m"]) for d in v]
+                              for k, v in series.items()}, title="compared runs")
     fig.savefig(out / "comparison.png", dpi=120)
     return [out / "comparison.csv", out / "comparison.md", out / "comparison.png"]
