@@ -1123,6 +1123,49 @@ gif = write_animation(folder, every=2, mp4=False)[0]
 Image(filename=gif)
 """),
     md("""
+## How far one sample's answer moves by rounding alone
+
+A packing of stones is chaotic: a change in the last bit of one number grows through the
+contacts until the sample takes another path. So a difference between two runs means something
+only when it exceeds what such a change does to the same sample — its *chaos floor*.
+`perturb=True` (command line `--perturb`) measures it: the same seed settles the same sample, and
+when the test begins every stone's coordinates move to the next double above them. The SMA11
+run at 150 °C made again that way:
+"""),
+    code("""
+from dem_asphalt.compare import compare, table
+
+mix = MixDesign(Gradation.preset("SMA11"), 0.06, cutoff=4e-3)
+moved = GyratoryCompaction(mix, 150.0, n_stones=200, gyrations=3, perturb=True).run(progress=False)
+warm_dir = runs["SMA11", 150.0].save(tempfile.mkdtemp(prefix="gyratory-"))
+cold_dir = runs["SMA11", 130.0].save(tempfile.mkdtemp(prefix="gyratory-"))
+moved_dir = moved.save(tempfile.mkdtemp(prefix="gyratory-perturbed-"))
+viz.air_voids_figure({"SMA11 150 °C": (r.gyration, r.air_voids),
+                      "the same, every stone moved one unit in the last place": (moved.gyration, moved.air_voids),
+                      "SMA11 130 °C": (runs["SMA11", 130.0].gyration, runs["SMA11", 130.0].air_voids)})
+"""),
+    md("""
+The two SMA11 150 °C curves start from one settled sample and still part. `compare` sets the
+results folders side by side: here 150 °C (RUN) against 130 °C (REFERENCE), of one seed, with
+the perturbed 150 °C run giving the floor beside each difference and the ratio of the two
+(`python -m dem_asphalt compare --run A --reference B --perturbed P` does the same from the
+command line):
+"""),
+    code("""
+# not checked by nbval: a run of many particles is chaotic, its numbers move with any change
+# of arithmetic (another CPU, another contact rule); tests/test_compare.py checks the comparison
+print(table(compare([warm_dir], [cold_dir], [moved_dir])))
+"""),
+    md("""
+On this run (the numbers are not checked, they move with the arithmetic) the temperature moves
+the change of air voids by a few %-points, many times the floor, so one sample resolves it; the
+median contact force moved by ten to twenty per cent from the perturbation alone, so a force
+difference of that size between two single runs says nothing. A floor from one pair is one draw;
+an ensemble of seeds bounds it (`--run A1 A2 --reference B1 B2 --perturbed P1 P2` gives the mean
+difference with its standard error beside the rms floor). Notebook 09 judges the mass-scaling
+and time-step levers this way, where the differences sought are near the floor.
+"""),
+    md("""
 ## The full-size run and its cost
 
 `python -m dem_asphalt gyratory --size paper` writes the air voids per gyration, fractured
