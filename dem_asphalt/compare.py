@@ -268,25 +268,31 @@ def write_comparison(cmp: dict, out) -> list[Path]:
         w.writerow({"quantity": "cost: wall time RUN / REFERENCE", "n": len(cmp["runs"]),
                     "run": cmp["cost"]["wall"]})
     (out / "comparison.md").write_text(table(cmp) + "\n")
-    series = {"RUN": [], "REFERENCE": [], "RUN, perturbed": []}
+    first = cmp["runs"][0]             # each curve named by its role and its (first) folder
+    more = ", ..." if len(cmp["runs"]) > 1 else ""
+    names = [f"{role}: {r['folder'].name}{more}" if r is not None else role
+             for role, r in zip(("RUN", "REFERENCE", "RUN, perturbed"), first, strict=True)]
+    series = {name: [] for name in names}
     for trio in cmp["runs"]:
-        for label, r in zip(series, trio, strict=True):
+        for label, r in zip(names, trio, strict=True):
             if r is not None:
                 series[label].append(r["data"])
     series = {k: v for k, v in series.items() if v}
     scene = cmp["scene"]
+    seeds = ", ".join(str(a["parameters"].get("seed")) for a, _, _ in cmp["runs"])
+    title = f"{scene}: RUN against REFERENCE, seed(s) {seeds}"
     if scene == "gyratory":         # (an ensemble as its mean and band, over the gyrations all have)
         curves = {}
         for k, v in series.items():
             m = min(len(d["gyration"]) for d in v)
             curves[k] = (v[0]["gyration"][:m], np.array([d["air_voids"][:m] for d in v]).squeeze(axis=0)
                          if len(v) == 1 else np.array([d["air_voids"][:m] for d in v]))
-        fig = viz.air_voids_figure(curves, change=False, title="compared runs")
+        fig = viz.air_voids_figure(curves, change=False, title=title)
     elif scene == "creep":
         fig = viz.creep_figure({k: [(d["time_s"], d["strain"]) for d in v] for k, v in series.items()},
-                               title="compared runs")
+                               title=title)
     else:
         fig = viz.cft_figure({k: [(d["displacement_m"], d["pressure_pa"], d["uplift_m"]) for d in v]
-                              for k, v in series.items()}, title="compared runs")
+                              for k, v in series.items()}, title=title)
     fig.savefig(out / "comparison.png", dpi=120)
     return [out / "comparison.csv", out / "comparison.md", out / "comparison.png"]
