@@ -1774,6 +1774,28 @@ error, and every committed gyratory result at the default S carries it. A scene 
 carry it runs with `converged=True` (CLI `gyratory --converged`, `reproduce --converged`): the
 sample settled as by default, the test at graded S = 1 and twice the default's share of the
 critical step, at about 12 times the default's steps.
+
+At the paper's 5000 stones one sample is nearly an ensemble of its own. One seed's default run
+and its copy made with `--perturb` (the same settled sample, every stone moved one unit in the
+last place when the test began; `data/paper_gyratory/error_5000`, made by `python -m dem_asphalt
+gyratory --size paper --gyrations 3 --seed 2019 [--perturb]` and `python -m dem_asphalt compare`):
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+import csv
+
+with open(Path("..") / "data" / "paper_gyratory" / "error_5000" / "chaos_floor" / "comparison.csv") as fh:
+    floor5000 = {r["quantity"]: r for r in csv.DictReader(fh)}
+for name in ("air voids after the ramp", "air voids after 3 gyrations", "change over 3 gyrations",
+             "median F/R0s² at gyration 3"):
+    r = floor5000[name]
+    print(f"  5000 stones, default minus its perturbed copy: {name:28s} {float(r['difference']):+.2f} {r['unit']}")
+"""),
+    md("""
+A floor of about a tenth of a %-point in the voids and a few per cent in the median force,
+against 0.85 %-points on 1000 stones: at this size one sample resolves an error of the size the
+issue's goal allows (0.3 %-points, 5 %). The default's own error at this size needs the same
+seed's converged run, 12 times the steps (about two hours of both cores); it is not yet measured.
 """),
     md("""
 ## 5. The time step on an ensemble
