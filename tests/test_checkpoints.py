@@ -125,6 +125,25 @@ def test_a_converged_gyratory_stopped_and_resumed_ends_bit_for_bit_where_its_uni
     assert res.parameters["settle_mass_scaling"] == ref.parameters["settle_mass_scaling"] > 1.0
 
 
+@pytest.mark.parametrize("where, nth", [("settle", 100), ("test", 50)])
+def test_a_perturbed_gyratory_stopped_and_resumed_ends_bit_for_bit_where_its_uninterrupted_run_ends(
+        tmp_path, where, nth):
+    # perturb=True moves the stones when the test begins: a run stopped in settling moves them
+    # after resuming, one stopped in the test has them moved in its checkpoint (not moved again)
+    opts = {**SMALL, "gyrations": 1, "perturb": True}
+    ref = GyratoryCompaction(MIX, **opts, num_threads=1).run(progress=False)
+    path = tmp_path / "checkpoint.npz"
+    with pytest.raises(Stopped, match=where):
+        GyratoryCompaction(MIX, **opts, num_threads=1).run(progress=False,
+                                                           checkpoint=StopAfter(path, where, nth))
+    res = GyratoryCompaction(MIX, **opts, num_threads=1).run(
+        progress=False, checkpoint=SceneCheckpoint(path, every=float("inf")), resume=True)
+    same_end(res, ref)
+    assert np.array_equal(res.air_voids, ref.air_voids) and res.parameters["perturbed"] is True
+    plain = GyratoryCompaction(MIX, **{**opts, "perturb": False}, num_threads=1).run(progress=False)
+    assert not np.array_equal(plain.air_voids, ref.air_voids)      # (it was perturbed at all)
+
+
 def _edit_state(path, edit):
     """Rewrite the state record of a checkpoint file (as an older or another machine's would be)."""
     with np.load(path) as z:
