@@ -78,7 +78,8 @@ def add_arguments(p, scene: str) -> None:
                             "answer ensembles showed not to move with S: graded S = 1 at 0.4 of "
                             "the critical step (about 12 times the default's steps; §10.2); not "
                             "with --mass-scaling, --mass-scaling-radius, --dt, --dt-safety or "
-                            "--relaxation-target")
+                            "--relaxation-target. Known defect: at the paper's size (5000 stones) "
+                            "it went unstable in its first gyration and stopped (§10.2)")
         p.add_argument("--diameter", type=float, default=None,
                        help="mould diameter [mm] (quick 50, paper 100: PLACEHOLDER)")
     elif scene == "creep":

@@ -1795,7 +1795,10 @@ for name in ("air voids after the ramp", "air voids after 3 gyrations", "change 
 A floor of about a tenth of a %-point in the voids and a few per cent in the median force,
 against 0.85 %-points on 1000 stones: at this size one sample resolves an error of the size the
 issue's goal allows (0.3 %-points, 5 %). The default's own error at this size needs the same
-seed's converged run, 12 times the steps (about two hours of both cores); it is not yet measured.
+seed's converged run, 12 times the steps. That run went unstable in its first gyration: a small
+stone wedged between the mould wall and the plate spun up, a rotational mode that the per-step
+stability check (normal stiffness only) does not watch (docs/physics.md §10.2). So the error is
+not measured at this size.
 """),
     md("""
 ## 5. The time step on an ensemble
