@@ -106,12 +106,9 @@ def test_a_gyratory_stopped_and_resumed_ends_bit_for_bit_where_the_uninterrupted
     assert pieces[1]["after_s"] > 0.0       # the wall time the run had spent before the stop
 
 
-@pytest.mark.parametrize("where, nth", [("settle", 100), ("test", 50)])
-def test_a_converged_gyratory_stopped_and_resumed_ends_bit_for_bit_where_its_uninterrupted_run_ends(
-        tmp_path, where, nth):
-    # converged=True changes S and dt between settling and the test (scenes/gyratory.py): a run
-    # stopped before the change makes it after resuming, one stopped after it keeps it
-    opts = {**SMALL, "gyrations": 1, "converged": True}
+def _uninterrupted_and_resumed(tmp_path, opts, where, nth):
+    """The run of ``opts`` (one thread) made in one go, and made again stopped after the nth
+    checkpoint write in ``where`` and resumed from it."""
     ref = GyratoryCompaction(MIX, **opts, num_threads=1).run(progress=False)
     path = tmp_path / "checkpoint.npz"
     with pytest.raises(Stopped, match=where):
@@ -121,6 +118,15 @@ def test_a_converged_gyratory_stopped_and_resumed_ends_bit_for_bit_where_its_uni
         progress=False, checkpoint=SceneCheckpoint(path, every=float("inf")), resume=True)
     same_end(res, ref)
     assert np.array_equal(res.air_voids, ref.air_voids)
+    return ref, res
+
+
+@pytest.mark.parametrize("where, nth", [("settle", 100), ("test", 50)])
+def test_a_converged_gyratory_stopped_and_resumed_ends_bit_for_bit_where_its_uninterrupted_run_ends(
+        tmp_path, where, nth):
+    # converged=True changes S and dt between settling and the test (scenes/gyratory.py): a run
+    # stopped before the change makes it after resuming, one stopped after it keeps it
+    ref, res = _uninterrupted_and_resumed(tmp_path, {**SMALL, "gyrations": 1, "converged": True}, where, nth)
     assert res.sample.sim.dt == ref.sample.sim.dt and res.parameters["mass_scaling"] == 1.0
     assert res.parameters["settle_mass_scaling"] == ref.parameters["settle_mass_scaling"] > 1.0
 
@@ -131,15 +137,8 @@ def test_a_perturbed_gyratory_stopped_and_resumed_ends_bit_for_bit_where_its_uni
     # perturb=True moves the stones when the test begins: a run stopped in settling moves them
     # after resuming, one stopped in the test has them moved in its checkpoint (not moved again)
     opts = {**SMALL, "gyrations": 1, "perturb": True}
-    ref = GyratoryCompaction(MIX, **opts, num_threads=1).run(progress=False)
-    path = tmp_path / "checkpoint.npz"
-    with pytest.raises(Stopped, match=where):
-        GyratoryCompaction(MIX, **opts, num_threads=1).run(progress=False,
-                                                           checkpoint=StopAfter(path, where, nth))
-    res = GyratoryCompaction(MIX, **opts, num_threads=1).run(
-        progress=False, checkpoint=SceneCheckpoint(path, every=float("inf")), resume=True)
-    same_end(res, ref)
-    assert np.array_equal(res.air_voids, ref.air_voids) and res.parameters["perturbed"] is True
+    ref, res = _uninterrupted_and_resumed(tmp_path, opts, where, nth)
+    assert res.parameters["perturbed"] is True
     plain = GyratoryCompaction(MIX, **{**opts, "perturb": False}, num_threads=1).run(progress=False)
     assert not np.array_equal(plain.air_voids, ref.air_voids)      # (it was perturbed at all)
 
