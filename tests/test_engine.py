@@ -263,12 +263,28 @@ def test_a_particle_that_drifts_more_than_half_the_skin_in_one_step_stops_the_ru
         return Simulation(st, HertzMindlin(), dt=1e-5, gravity=(0, 0, 0), skin=1e-3)
 
     sim = shot(60.0)                                          # 0.6 mm a step > 0.5 mm
-    with pytest.raises(InstabilityError, match=r"particle 0 drifted 0.6 mm in one step.*half the skin"):
+    with pytest.raises(InstabilityError,
+                       match=r"particle 0 drifted 0.6 mm in one step.*half the skin") as err:
         sim.advance(10)
+    # no spin, nothing touched: the diagnostic says so and does not point to the tangential springs
+    assert "touches 0 other particle(s) and no wall" in str(err.value)
+    assert "tangential springs" not in str(err.value)
     sim = shot(40.0)                                          # 0.4 mm a step: runs
     sim.advance(10)
     assert sim.state.x[0, 0] == pytest.approx(4e-3, rel=1e-12)
     assert sim.rebuilds == 6                                  # the start, then every other step
+
+
+def test_the_drift_diagnostic_names_the_spin_and_what_the_particle_touches():
+    # one particle pressed 0.1 mm into a plane, shot along it at 60 m/s (0.6 mm a step, over half
+    # the 1 mm skin) and spinning at 1e5 rad/s (its surface at 1e5 R = 200 m/s)
+    st = ParticleState(np.array([[0, 0, R - 1e-4]]), np.array([R]), density=2700,
+                       v=np.array([[60.0, 0, 0]]), omega=np.array([[0, 1e5, 0]]))
+    sim = Simulation(st, HertzMindlin(), dt=1e-5, walls=[PlaneWall()], gravity=(0, 0, 0), skin=1e-3)
+    with pytest.raises(InstabilityError, match=r"particle 0 drifted.*spins at 1e\+05 rad/s \(its surface at "
+                                               r"200 m/s\) and touches 0 other particle\(s\) and wall\(s\) 0;"
+                                               r".*tangential springs"):
+        sim.advance(10)
 
 
 def test_a_particle_far_from_a_wall_meets_it_after_many_rebuilds():

@@ -320,14 +320,33 @@ class Simulation:
         displacements up to half the skin) may have missed its contacts, so the step is not
         trusted. The usual cause is a run that has gone unstable (a particle shot out at a speed
         no compaction produces); a genuinely fast scene needs a larger skin or a smaller dt."""
-        speed = np.linalg.norm(self.state.v, axis=1)
+        s = self.state
+        speed = np.linalg.norm(s.v, axis=1)
         i = int(np.argmax(speed))
         raise InstabilityError(
             f"particle {i} drifted {speed[i] * self.dt * 1e3:.3g} mm in one step, more than half the "
             f"skin ({0.5 * self.skin * 1e3:.3g} mm), at step {self.step_count + 1} (speed "
             f"{speed[i]:.3g} m/s, dt = {self.dt:.3g} s): the neighbour list cannot follow it. A run "
             f"that went unstable, or a scene that needs dt <= {0.5 * self.skin / speed[i]:.3g} s or a "
-            f"larger skin")
+            f"larger skin. {self._spin_and_contacts(i, speed[i])}")
+
+    def _spin_and_contacts(self, i: int, speed: float) -> str:
+        """What particle i touches and how fast it spins (for the drift diagnostic): a spin whose
+        surface outruns the particle points to its tangential springs (docs/physics.md §10.2)."""
+        s = self.state
+        spin = float(np.linalg.norm(s.omega[i]))
+        surface = spin * float(s.radius[i])
+        mine = (self.pairs[:, 0] == i) | (self.pairs[:, 1] == i)
+        d = np.linalg.norm(s.x[self.pairs[mine, 0]] - s.x[self.pairs[mine, 1]], axis=1)
+        touching = int(np.count_nonzero(s.radius[self.pairs[mine, 0]] + s.radius[self.pairs[mine, 1]] > d))
+        walls = [k for k, h in enumerate(self.wall_overlaps()[i]) if h > 0.0] if len(self.walls) else []
+        text = (f"It spins at {spin:.3g} rad/s (its surface at {surface:.3g} m/s) and touches "
+                f"{touching} other particle(s) and "
+                + (f"wall(s) {', '.join(map(str, walls))}" if walls else "no wall"))
+        if surface > speed:
+            text += ("; a spin faster than its motion points to the tangential springs, which the "
+                     "per-step check (normal stiffness) does not watch (docs/physics.md §10.2)")
+        return text
 
     def _raise_unstable(self):
         ratio_p = self.contacts["ratio"]
