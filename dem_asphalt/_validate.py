@@ -56,6 +56,13 @@ def in_range(name: str, value, lo: float, hi: float, *, lo_open=False, hi_open=F
     return x
 
 
+def flag(name: str, value) -> bool:
+    """A switch: True or False (numpy's bools too; 1, "yes" or None are refused, not read as one)."""
+    if value is not True and value is not False and not isinstance(value, np.bool_):
+        raise ValueError(f"{name} = {value!r} is outside the valid range: True or False")
+    return bool(value)
+
+
 def choice(name: str, value, options: tuple) -> str:
     if value not in options:
         raise ValueError(f"{name} = {value!r} is not one of the valid options {options}")

@@ -148,8 +148,7 @@ def plan(size: str = "quick", only=None, *, stones: int | None = None, seed: int
     run (binder film and Burgers) at the converged mass scaling (``GyratoryCompaction(converged=
     True)``, docs/physics.md §10.2: about 12 times the steps; part of those runs' keys, absent from
     the keys of the default's runs)."""
-    if converged not in (True, False):
-        raise ValueError(f"converged = {converged!r} is outside the valid range: True or False")
+    v.flag("converged", converged)
     seeds = _seeds(seed, seeds)
     if len(seeds) > 1:
         per = [plan(size, only, stones=stones, seed=s, burgers=burgers, steps_per_contact=steps_per_contact,

@@ -75,6 +75,8 @@ API = [
      lambda: GyratoryCompaction(MIX, converged=True, dt_safety=0.3), "dt_safety"),
     ("GyratoryCompaction(converged='yes')", lambda: GyratoryCompaction(MIX, converged="yes"), "converged"),
     ("GyratoryCompaction(perturb=2)", lambda: GyratoryCompaction(MIX, perturb=2), "perturb"),
+    # a switch is True or False: 1 is refused too, not read as True
+    ("GyratoryCompaction(converged=1)", lambda: GyratoryCompaction(MIX, converged=1), "converged"),
     ("GyratoryCompaction(force_gyrations=(99,))",
      lambda: GyratoryCompaction(MIX, force_gyrations=(99,)), "force_gyrations"),
     ("GyratoryCompaction(dt=1).run()",
@@ -82,6 +84,7 @@ API = [
     ("CreepTest(hold_time=0)", lambda: CreepTest(MIX, hold_time=0.0), "hold_time"),
     ("CreepTest(gyrations=3)", lambda: CreepTest(MIX, gyrations=3), "gyrations"),
     ("CompactionFlowTest(perturb='no')", lambda: CompactionFlowTest(MIX, perturb="no"), "perturb"),
+    ("CompactionFlowTest(perturb=None)", lambda: CompactionFlowTest(MIX, perturb=None), "perturb"),
     ("CompactionFlowTest(travel=-1)", lambda: CompactionFlowTest(MIX, travel=-1e-3), "travel"),
     ("CompactionFlowTest(strip_length=1)", lambda: CompactionFlowTest(MIX, strip_length=1.0), "strip_length"),
     ("CompactionFlowTest(n_stones=1)", lambda: CompactionFlowTest(MIX, n_stones=1), "n_stones"),

@@ -138,9 +138,7 @@ class CompactionFlowTest:
         self.relaxation_target = check_relaxation_target(relaxation_target, self.mass_scaling)
         self.settle_mass_scaling = v.positive("settle_mass_scaling", settle_mass_scaling)
         self.num_threads = num_threads
-        if perturb not in (True, False):
-            raise ValueError(f"perturb = {perturb!r} is outside the valid range: True or False")
-        self.perturb = bool(perturb)
+        self.perturb = v.flag("perturb", perturb)
 
     @property
     def strip_area(self) -> float:

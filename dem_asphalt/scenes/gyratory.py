@@ -208,12 +208,8 @@ class GyratoryCompaction:
         self.inertial_target = v.positive("inertial_target", inertial_target)
         self.relaxation_target = check_relaxation_target(relaxation_target, self.mass_scaling)
         self.num_threads = num_threads
-        if converged not in (True, False):
-            raise ValueError(f"converged = {converged!r} is outside the valid range: True or False")
-        self.converged = bool(converged)
-        if perturb not in (True, False):
-            raise ValueError(f"perturb = {perturb!r} is outside the valid range: True or False")
-        self.perturb = bool(perturb)
+        self.converged = v.flag("converged", converged)
+        self.perturb = v.flag("perturb", perturb)
         if self.converged:
             given = {"mass_scaling": (mass_scaling, None),
                      "mass_scaling_radius": (mass_scaling_radius, "mean"),
