@@ -66,6 +66,12 @@ def add_arguments(p, scene: str) -> None:
                    help="the binder-film law's film (D20): lee_radok, a viscoelastic half-space (the "
                         "paper's), or confined, with the thin-layer pressure of a confined incompressible "
                         "film added (beyond the paper)")
+    p.add_argument("--twist", default="mean", choices=("mean", "pairs", "off"),
+                   help="the binder-film law's twist of stored tangential vectors (D18): mean, with "
+                        "the mean spin of the two bodies at every contact (the specification's), "
+                        "pairs, at particle pairs only (a wall contact keeps the wall's frame; beyond "
+                        "the specification: the cure of the wedged-stone spin-up, docs/physics.md "
+                        "10.2), or off")
     p.add_argument("--burgers", type=float, nargs=4, default=None,
                    metavar=("E_M", "ETA_M", "E_K", "ETA_K"),
                    help="run the Burgers comparison model instead of the binder-film law, with these "
@@ -137,6 +143,10 @@ def _law(args):
     if film_law != "lee_radok" and law != "binder_film":
         raise ValueError(f"--film-law {film_law} is an option of the binder-film law; it does not go "
                          f"with --law {law} (valid: --film-law lee_radok)")
+    twist = {"mean": True, "pairs": "pairs", "off": False}[getattr(args, "twist", "mean")]
+    if twist is not True and law != "binder_film":
+        raise ValueError(f"--twist {args.twist} is an option of the binder-film law; it does not go "
+                         f"with --law {law} (valid: --twist mean)")
     if law == "burgers":
         from .contacts import BurgersContact
 
@@ -147,12 +157,14 @@ def _law(args):
         from .scenes import hertz_control_law
 
         return hertz_control_law
-    if film_law == "confined":
+    options = {**({"film_law": film_law} if film_law != "lee_radok" else {}),
+               **({"twist": twist} if twist is not True else {})}
+    if options:
         from functools import partial
 
         from .scenes import binder_film_law
 
-        return partial(binder_film_law, film_law="confined")
+        return partial(binder_film_law, **options)
     return None
 
 

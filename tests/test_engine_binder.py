@@ -159,8 +159,8 @@ def test_an_oblique_film_contact_converges_at_second_order_in_dt(v0):
     assert np.all(np.abs(orders - 2.0) < 0.15), (errs, orders)
 
 
-@pytest.mark.parametrize("spin", [3.0, -40.0])
-def test_stored_shear_turns_with_a_pair_that_spins_about_its_normal(spin):
+@pytest.mark.parametrize("spin, twist", [(3.0, True), (-40.0, True), (3.0, "pairs")])
+def test_stored_shear_turns_with_a_pair_that_spins_about_its_normal(spin, twist):
     # D18: two particles in binder contact (h < 2t) spin together about their common normal n
     # at the same rate: their contact points do not move relative to each other (ds = 0), so
     # the stored tangential force must turn with the pair about n, by spin x time, its magnitude
@@ -168,10 +168,10 @@ def test_stored_shear_turns_with_a_pair_that_spins_about_its_normal(spin):
     # change the motion. Reference: Rodrigues' rotation of the first vector about n.
     # D6 alone (shear_in_series=False): in series with the stones' spring (D17) the relaxing
     # Maxwell branches would feed the equilibrium branch a little (5e-4 of their relaxation),
-    # which is not what this test isolates
+    # which is not what this test isolates. twist="pairs" keeps D18 at pairs: the same turn
     import dataclasses
 
-    law = dataclasses.replace(LAW, shear_in_series=False)
+    law = dataclasses.replace(LAW, shear_in_series=False, twist=twist)
     r = 4e-3
     x = np.array([[0.0, 0, 0], [2 * (r + T) - 2e-4, 0, 0]])
     st = ParticleState.from_stones(x, np.array([r, r]), T, density=2650, mass_scaling=1e12,
@@ -193,6 +193,47 @@ def test_stored_shear_turns_with_a_pair_that_spins_about_its_normal(spin):
     # the error is the whole turn, 6 % of |T| and more
     np.testing.assert_allclose(sim.contacts["t_inf"][0], expect, rtol=0, atol=1e-7 * np.linalg.norm(t0))
     assert abs(a) > 0.05                              # it did turn
+
+
+def _wall_shear_then_spin(twist, spin, steps):
+    # one stone in binder contact with a plane wall (h = 1e-4 m < the wall gap t), sheared along
+    # y by 2 um, then held still and spun about the wall normal z: its contact point does not
+    # move (w x (-R n) = 0, ds = 0). Inertia x 1e12: the forces do not change the motion. D6
+    # alone (as the pair test above). Returns the wall contact's T_inf before and after the spin
+    import dataclasses
+
+    law = dataclasses.replace(LAW, shear_in_series=False, twist=twist)
+    r = 4e-3
+    st = ParticleState.from_stones(np.array([[0.0, 0.0, r + T - 1e-4]]), np.array([r]), T,
+                                   density=2650, mass_scaling=1e12, v=np.array([[0.0, 2e-3, 0.0]]))
+    sim = Simulation(st, law, dt=1e-5, walls=[PlaneWall()], gravity=(0, 0, 0), skin=1e-3)
+    sim.advance(100)
+    sim.state.v[:] = 0.0
+    sim.state.omega[:] = (0.0, 0.0, spin)
+    t0 = sim.wall_rows["t_inf"][0].copy()
+    assert np.linalg.norm(t0) > 0 and abs(t0[2]) < 1e-9 * np.linalg.norm(t0)
+    sim.advance(steps)
+    return t0, sim.wall_rows["t_inf"][0].copy()
+
+
+@pytest.mark.parametrize("spin", [3.0, -40.0])
+def test_at_a_wall_d18_turns_the_stored_shear_with_half_the_spin(spin):
+    # D18 at a wall contact (twist=True, the specification's): the mean of the stone's spin and
+    # the wall's (zero) about n = z, so the stored shear turns by spin t / 2. Reference: the
+    # rotation of t0 about z by that angle; tolerance 1e-7 |T| as in the pair test (the turn is
+    # 0.03-0.4 rad, so a whole or no turn misses by 3 % of |T| and more)
+    steps = 2000
+    t0, t1 = _wall_shear_then_spin(True, spin, steps)
+    a = 0.5 * spin * steps * 1e-5
+    expect = np.array([t0[0] * np.cos(a) - t0[1] * np.sin(a), t0[0] * np.sin(a) + t0[1] * np.cos(a), t0[2]])
+    np.testing.assert_allclose(t1, expect, rtol=0, atol=1e-7 * np.linalg.norm(t0))
+
+
+def test_with_twist_at_pairs_only_a_wall_contact_keeps_the_wall_s_frame():
+    # twist="pairs": a wall contact's stored shear does not turn with the stone's spin (the
+    # spin does not strain it: ds = 0), while at pairs D18 holds (the parametrised pair test)
+    t0, t1 = _wall_shear_then_spin("pairs", 3.0, 2000)
+    np.testing.assert_allclose(t1, t0, rtol=0, atol=1e-7 * np.linalg.norm(t0))
 
 
 def test_without_the_twist_the_stored_shear_stays_put_while_the_pair_spins():

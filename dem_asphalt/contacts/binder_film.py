@@ -171,9 +171,16 @@ class BinderFilmContact:
         c_t of the "area" law, k_t = c_t G pi a^2 / (2t). Default 4 (PLACEHOLDER).
     wall_youngs_modulus, wall_poisson_ratio : float
         Wall material for the stone-wall Hertz and Mindlin terms; inf (default) = rigid wall.
-    twist : bool
+    twist : {True, "pairs", False}
         D18: in the engine, the stored tangential vectors also turn about the normal with the
-        pair's mean spin (default True). False leaves it out (cheaper; feature_cost.py measures it).
+        pair's mean spin (default True: at every contact, a wall's with half the particle's spin
+        about the wall normal, the mean with the wall's zero spin). "pairs" (beyond the
+        specification): at particle pairs only; a wall contact's stored vectors keep the wall's
+        frame (they turn with its normal, never with the particle's spin). Half a spin at a wall
+        turns a stored force that the particle's spin does not strain, which does work: a stone
+        wedged in the corner of the mould wall and the plate, held there by its stored shear, was
+        seen to spin up without bound with True and not with "pairs" (docs/physics.md 10.2).
+        False leaves the twist out everywhere (cheaper; feature_cost.py measures it).
     shear_in_series : bool
         D17: the film's shear spring (D6) in series with the stones' Mindlin spring at the film's
         contact radius, 1/k = 1/k_film + 1/(8 G* a), a = sqrt(R0b h), so that it stays finite as
@@ -205,7 +212,7 @@ class BinderFilmContact:
     tangential_coefficient: float = 4.0
     wall_youngs_modulus: float = math.inf
     wall_poisson_ratio: float = 0.3
-    twist: bool = True
+    twist: bool | str = True
     shear_in_series: bool = True
     film_stretch: float = 1.0
     film_law: str = "lee_radok"
@@ -231,7 +238,9 @@ class BinderFilmContact:
         set_("wall_poisson_ratio",
              v.in_range("wall_poisson_ratio", self.wall_poisson_ratio, 0.0, 0.5, hi_open=True))
         set_("adhesive_walls", bool(self.adhesive_walls))
-        set_("twist", bool(self.twist))
+        if self.twist is not True and self.twist is not False and self.twist != "pairs":
+            raise ValueError(f"twist = {self.twist!r} is not one of the valid options "
+                             "(True, 'pairs', False)")
         set_("shear_in_series", bool(self.shear_in_series))
         set_("film_stretch", v.non_negative("film_stretch", self.film_stretch))
 
@@ -311,7 +320,7 @@ class BinderFilmContact:
             16.0 / 3.0 if wall else 8.0 / 3.0,              # 13 Mindlin binder factor
             0.0 if (wall and not self.adhesive_walls) else 1.0,  # 14 adhesive
             1.0 if wall else 0.0,                           # 15 wall
-            1.0 if self.twist else 0.0,                     # 16 twist of the stored vectors (D18)
+            1.0 if self.twist is True or (self.twist == "pairs" and not wall) else 0.0,  # 16 twist (D18)
             1.0 if self.shear_in_series else 0.0,           # 17 film shear in series (D17)
             self.film_stretch * t,                          # 18 h_s, the neck's length (D19)
             self.thin_prefactor(wall),                      # 19 C_t of the confined film (D20)

@@ -43,11 +43,15 @@ LAW_LABELS = {"binder_film": "binder-film model", "burgers": "Burgers model",
 
 
 def law_label(parameters: dict) -> str:
-    """A run's law for legends and titles (LAW_LABELS), with the confined film of D20 named."""
+    """A run's law for legends and titles (LAW_LABELS), with the confined film of D20 and a twist
+    other than D18's at every contact named."""
     p = parameters
     label = LAW_LABELS.get(p.get("law"), p.get("law"))
-    if p.get("law_parameters", {}).get("film_law") == "confined":
+    lp = p.get("law_parameters", {})
+    if lp.get("film_law") == "confined":
         label += ", confined film"
+    if lp.get("twist", True) is not True:
+        label += ", twist at pairs only" if lp["twist"] == "pairs" else ", no twist"
     return label
 
 
