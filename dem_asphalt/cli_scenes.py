@@ -85,7 +85,8 @@ def add_arguments(p, scene: str) -> None:
                             "the critical step (about 12 times the default's steps; §10.2); not "
                             "with --mass-scaling, --mass-scaling-radius, --dt, --dt-safety or "
                             "--relaxation-target. Known defect: at the paper's size (5000 stones) "
-                            "it went unstable in its first gyration and stopped (§10.2)")
+                            "it went unstable in its first gyration and stopped, by the twist of D18 at "
+                            "wall contacts (§10.2; --twist pairs leaves that out)")
         p.add_argument("--diameter", type=float, default=None,
                        help="mould diameter [mm] (quick 50, paper 100: PLACEHOLDER)")
     elif scene == "creep":

@@ -1796,9 +1796,9 @@ A floor of about a tenth of a %-point in the voids and a few per cent in the med
 against 0.85 %-points on 1000 stones: at this size one sample resolves an error of the size the
 issue's goal allows (0.3 %-points, 5 %). The default's own error at this size needs the same
 seed's converged run, 12 times the steps. That run went unstable in its first gyration: a small
-stone wedged between the mould wall and the plate spun up, a rotational mode that the per-step
-stability check (normal stiffness only) does not watch (docs/physics.md §10.2). So the error is
-not measured at this size.
+stone wedged between the mould wall and the plate spun up. Replayed from its checkpoint, the
+spin-up stops when the twist of the stored shear at wall contacts (D18) is switched off
+(docs/physics.md §10.2; the option `twist="pairs"`). So the error is not measured at this size yet.
 """),
     md("""
 ## 5. The time step on an ensemble

@@ -266,9 +266,9 @@ def test_a_particle_that_drifts_more_than_half_the_skin_in_one_step_stops_the_ru
     with pytest.raises(InstabilityError,
                        match=r"particle 0 drifted 0.6 mm in one step.*half the skin") as err:
         sim.advance(10)
-    # no spin, nothing touched: the diagnostic says so and does not point to the tangential springs
+    # no spin, nothing touched: the diagnostic says so and does not point to the tangential forces
     assert "touches 0 other particle(s) and no wall" in str(err.value)
-    assert "tangential springs" not in str(err.value)
+    assert "tangential forces" not in str(err.value)
     sim = shot(40.0)                                          # 0.4 mm a step: runs
     sim.advance(10)
     assert sim.state.x[0, 0] == pytest.approx(4e-3, rel=1e-12)
@@ -283,7 +283,7 @@ def test_the_drift_diagnostic_names_the_spin_and_what_the_particle_touches():
     sim = Simulation(st, HertzMindlin(), dt=1e-5, walls=[PlaneWall()], gravity=(0, 0, 0), skin=1e-3)
     with pytest.raises(InstabilityError, match=r"particle 0 drifted.*spins at 1e\+05 rad/s \(its surface at "
                                                r"200 m/s\) and touches 0 other particle\(s\) and wall\(s\) 0;"
-                                               r".*tangential springs"):
+                                               r".*tangential forces.*twist=\"pairs\""):
         sim.advance(10)
 
 

@@ -332,7 +332,7 @@ class Simulation:
 
     def _spin_and_contacts(self, i: int, speed: float) -> str:
         """What particle i touches and how fast it spins (for the drift diagnostic): a spin whose
-        surface outruns the particle points to its tangential springs (docs/physics.md §10.2)."""
+        surface outruns the particle points to its tangential forces (docs/physics.md §10.2)."""
         s = self.state
         spin = float(np.linalg.norm(s.omega[i]))
         surface = spin * float(s.radius[i])
@@ -344,8 +344,9 @@ class Simulation:
                 f"{touching} other particle(s) and "
                 + (f"wall(s) {', '.join(map(str, walls))}" if walls else "no wall"))
         if surface > speed:
-            text += ("; a spin faster than its motion points to the tangential springs, which the "
-                     "per-step check (normal stiffness) does not watch (docs/physics.md §10.2)")
+            text += ("; a spin faster than its motion points to its tangential forces (a stone "
+                     "wedged between two walls spun up so under the binder-film law's twist at wall "
+                     "contacts, D18; twist=\"pairs\" leaves that out: docs/physics.md §10.2)")
         return text
 
     def _raise_unstable(self):

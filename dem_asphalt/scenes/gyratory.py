@@ -59,8 +59,8 @@ __all__ = ["CONVERGED_SCALING", "GyratoryCompaction", "GyratoryResult"]
 # the scene's default S ends about 4 %-points less dense than it on 300 and on 1000 stones. It
 # takes about 12 times the default's steps. Measured on SMA11 6 % at 150 °C over three gyrations.
 # At the paper's 5000 stones it went unstable in its first gyration (a small stone wedged between
-# the mould and the plate spun up, a mode the per-step normal check does not watch; docs/physics.md
-# §10.2): a known defect, not yet fixed.
+# the mould and the plate spun up, driven by the twist of D18 at its wall contacts; docs/physics.md
+# §10.2): a known defect of D18, with the option twist="pairs" of the binder-film law as its cure.
 CONVERGED_SCALING = {"mass_scaling": 1.0, "mass_scaling_radius": "mean", "dt_safety": 0.4}
 
 SIZES = {"quick": {"diameter": 0.05, "n_stones": 300, "gyrations": 5},
