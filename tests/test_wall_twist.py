@@ -35,3 +35,80 @@ def test_the_command_line_names_the_twist_in_parameters_and_titles(tmp_path, cap
     from dem_asphalt.scenes.sample import law_label
 
     assert law_label(par) == "binder-film model, twist at pairs only"
+
+
+def _corner(twist, steps, every=40):
+    # a stone (r 1.53 mm, film 0.513 mm, inertia x 6.6: the stone of the 5000-stone converged
+    # run) in the 90-degree corner of two planes (normals x and z), pressed 13 um into both with
+    # its stones touching, no stone friction (mu = 0: the stone springs carry nothing, as sliding
+    # ones along their slide), each wall's film holding a stored shear equal to the other wall's
+    # normal force (so that the stone is in balance), and spun at 1 rad/s about the rolling axis
+    # (-1, 0, 1)/sqrt 2 of the corner. Returns the spins every `every` steps, the first normal
+    # force, the stored shear, dt and the law
+    import math
+
+    from dem_asphalt.contacts import BinderFilmContact
+    from dem_asphalt.engine import ParticleState, PlaneWall, Simulation, critical_time_step
+    from dem_asphalt.materials import Binder, Stone
+
+    t, r = 0.513e-3, 1.53e-3
+    law = BinderFilmContact(Stone(), Binder.at_temperature(150).scaled(0.43), t, surface_energy=20.0,
+                            friction=0.0, twist=twist)
+    h = law.stone_gap(True) + 1.3e-5
+    big = r + t
+    st = ParticleState.from_stones(np.array([[big - h, 0.0, big - h]]), np.array([r]), t, density=2650,
+                                   mass_scaling=6.6)
+    est = critical_time_step(st, law)
+    dt = 0.2 * min(x for x in est.values() if isinstance(x, float))
+    sim = Simulation(st, law, dt=dt, walls=[PlaneWall((0, 0, 0), (1, 0, 0)), PlaneWall((0, 0, 0), (0, 0, 1))],
+                     gravity=(0, 0, 0))
+    wr = sim.wall_rows
+    wr["h_prev"][:2] = h
+    wr["touching"][:2] = 1
+    wr["normal_prev"][0] = (1, 0, 0)
+    wr["normal_prev"][1] = (0, 0, 1)
+    sim.advance(1)
+    f = float(wr["forces"][0, 0])
+    wr["t_inf"][0] = (0, 0, f)          # the force on the stone is -T: wall 0's shear holds it
+    wr["t_inf"][1] = (f, 0, 0)          # against wall 1's normal force, and the other way round
+    sim.state.omega[0] = np.array([-1.0, 0.0, 1.0]) / math.sqrt(2)
+    spins = []
+    for _ in range(steps // every):
+        sim.advance(every)
+        spins.append(float(np.linalg.norm(sim.state.omega[0])))
+    return np.array(spins), f, sim.dt, law, sim.state
+
+
+def test_a_stone_wedged_in_a_corner_spins_up_under_the_half_spin_twist_and_not_without_it():
+    # the mode of the 5000-stone converged run (docs/physics.md 10.2), built by hand. Reference:
+    # the hand linearisation of 10.2, a sphere in a corner with tangential stiffness k per wall
+    # contact and stored shear |T| turned by half its spin about each wall normal: its rolling
+    # along the corner diverges at the rate sqrt((2.5 c - 4.5 k) / m), c = |T| / (2R). k is the
+    # film's D6 "area" spring, c_t pi R0b h / t (G_inf + sum G_i phi_i), in series with the
+    # stones' Mindlin spring at the film's contact radius (8000 times stiffer here; left out:
+    # 0.01 % of k)
+    import math
+
+    spins, f, dt, law, st = _corner(True, 800)
+    b = law.binder
+    x = dt / np.asarray(b.taus)
+    g_sum = b.long_time_modulus + float(np.sum(b.branch_moduli * (-np.expm1(-x) / x)))
+    r, t = 1.53e-3, 0.513e-3
+    h = law.stone_gap(True) + 1.3e-5
+    k = 4.0 * math.pi * (r + t) * h / t * g_sum
+    m = st.inertial_mass[0]
+    c = f / (2 * (r + t))
+    rate = math.sqrt((2.5 * c - 4.5 * k) / m)
+    measured = math.log(spins[-1] / spins[4]) / ((len(spins) - 5) * 40 * dt)
+    assert np.all(np.diff(spins[4:]) > 0), spins           # a monotonic growth, not a rattle
+    # tolerance: the model keeps |T| and k fixed; in the run the films' Maxwell branches relax the
+    # stored shear and the normal force rings by about +-20 %: measured 0.95 of the model's rate.
+    # A full spin's turn instead of half would double c: 2.1 times the model's rate; no twist
+    # gives no growth at all (below)
+    assert 0.8 * rate < measured < 1.1 * rate, (measured, rate)
+    assert spins[-1] > 20 * spins[0]
+
+
+def test_with_the_twist_at_pairs_only_the_stone_wedged_in_the_corner_stays_calm():
+    spins, *_ = _corner("pairs", 800)
+    assert spins.max() < 1.0, spins        # it started at 1 rad/s and never exceeds it
