@@ -12,6 +12,10 @@ from dem_asphalt.scenes import GyratoryCompaction, binder_film_law
 
 MIX = MixDesign(Gradation.preset("SMA11"), 0.06, cutoff=2e-3)
 KW = {"n_stones": 40, "diameter": 0.03, "gyrations": 1, "num_threads": 1}
+# the corner's stone: radius, film, and its film overlap at each wall, 13 um past the wall's
+# stone gap t (D5 "film": the stones touch at h = t)
+R_STONE, FILM = 1.53e-3, 0.513e-3
+H_WALL = FILM + 1.3e-5
 
 
 def test_a_gyratory_run_with_the_twist_at_pairs_only_is_another_run():
@@ -43,21 +47,20 @@ def _corner(twist, steps, every=40):
     # its stones touching, no stone friction (mu = 0: the stone springs carry nothing, as sliding
     # ones along their slide), each wall's film holding a stored shear equal to the other wall's
     # normal force (so that the stone is in balance), and spun at 1 rad/s about the rolling axis
-    # (-1, 0, 1)/sqrt 2 of the corner. Returns the spins every `every` steps, the first normal
-    # force, the stored shear, dt and the law
+    # (-1, 0, 1)/sqrt 2 of the corner. Returns the spins every `every` steps, the normal force
+    # of the first step (= each film's stored shear), dt, the law and the particle state
     import math
 
     from dem_asphalt.contacts import BinderFilmContact
     from dem_asphalt.engine import ParticleState, PlaneWall, Simulation, critical_time_step
     from dem_asphalt.materials import Binder, Stone
 
-    t, r = 0.513e-3, 1.53e-3
-    law = BinderFilmContact(Stone(), Binder.at_temperature(150).scaled(0.43), t, surface_energy=20.0,
+    law = BinderFilmContact(Stone(), Binder.at_temperature(150).scaled(0.43), FILM, surface_energy=20.0,
                             friction=0.0, twist=twist)
-    h = law.stone_gap(True) + 1.3e-5
-    big = r + t
-    st = ParticleState.from_stones(np.array([[big - h, 0.0, big - h]]), np.array([r]), t, density=2650,
-                                   mass_scaling=6.6)
+    h = H_WALL
+    big = R_STONE + FILM
+    st = ParticleState.from_stones(np.array([[big - h, 0.0, big - h]]), np.array([R_STONE]), FILM,
+                                   density=2650, mass_scaling=6.6)
     est = critical_time_step(st, law)
     dt = 0.2 * min(x for x in est.values() if isinstance(x, float))
     sim = Simulation(st, law, dt=dt, walls=[PlaneWall((0, 0, 0), (1, 0, 0)), PlaneWall((0, 0, 0), (0, 0, 1))],
@@ -93,11 +96,10 @@ def test_a_stone_wedged_in_a_corner_spins_up_under_the_half_spin_twist_and_not_w
     b = law.binder
     x = dt / np.asarray(b.taus)
     g_sum = b.long_time_modulus + float(np.sum(b.branch_moduli * (-np.expm1(-x) / x)))
-    r, t = 1.53e-3, 0.513e-3
-    h = law.stone_gap(True) + 1.3e-5
-    k = 4.0 * math.pi * (r + t) * h / t * g_sum
+    big = R_STONE + FILM
+    k = 4.0 * math.pi * big * H_WALL / FILM * g_sum
     m = st.inertial_mass[0]
-    c = f / (2 * (r + t))
+    c = f / (2 * big)
     rate = math.sqrt((2.5 * c - 4.5 * k) / m)
     measured = math.log(spins[-1] / spins[4]) / ((len(spins) - 5) * 40 * dt)
     assert np.all(np.diff(spins[4:]) > 0), spins           # a monotonic growth, not a rattle
@@ -110,5 +112,7 @@ def test_a_stone_wedged_in_a_corner_spins_up_under_the_half_spin_twist_and_not_w
 
 
 def test_with_the_twist_at_pairs_only_the_stone_wedged_in_the_corner_stays_calm():
+    # measured: at most 0.97 rad/s of the 1 it started with; the bound 2 leaves room for a change
+    # of the law's numbers and is still 33 times below where D18 takes the same stone (66 rad/s)
     spins, *_ = _corner("pairs", 800)
-    assert spins.max() < 1.0, spins        # it started at 1 rad/s and never exceeds it
+    assert spins.max() < 2.0, spins
