@@ -70,8 +70,9 @@ def add_arguments(p, scene: str) -> None:
                    help="the binder-film law's twist of stored tangential vectors (D18): mean, with "
                         "the mean spin of the two bodies at every contact (the specification's), "
                         "pairs, at particle pairs only (a wall contact keeps the wall's frame; beyond "
-                        "the specification: the cure of the wedged-stone spin-up, docs/physics.md "
-                        "10.2), or off")
+                        "the specification: it cures a stone wedged in a wall corner, not one wedged "
+                        "between two held stones, docs/physics.md 10.2), or off (the turn of the "
+                        "normal alone: calm in both wedges)")
     p.add_argument("--burgers", type=float, nargs=4, default=None,
                    metavar=("E_M", "ETA_M", "E_K", "ETA_K"),
                    help="run the Burgers comparison model instead of the binder-film law, with these "
@@ -86,7 +87,8 @@ def add_arguments(p, scene: str) -> None:
                             "with --mass-scaling, --mass-scaling-radius, --dt, --dt-safety or "
                             "--relaxation-target. Known defect: at the paper's size (5000 stones) "
                             "it went unstable in its first gyration and stopped, by the twist of D18 at "
-                            "wall contacts (§10.2; --twist pairs leaves that out)")
+                            "wall contacts (§10.2; --twist pairs leaves that out, --twist off also the "
+                            "twist at pairs)")
         p.add_argument("--diameter", type=float, default=None,
                        help="mould diameter [mm] (quick 50, paper 100: PLACEHOLDER)")
     elif scene == "creep":

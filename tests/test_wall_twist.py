@@ -1,10 +1,12 @@
-"""twist="pairs" of the binder-film law in the scenes and on the command line: D18 at particle
-pairs, the wall's frame at wall contacts (docs/physics.md 10.2: the wedged-stone spin-up)."""
+"""The twist of D18 and a wedged stone: twist="pairs" of the binder-film law in the scenes and on the
+command line (D18 at particle pairs, the wall's frame at wall contacts), the wall corner it cures and
+the wedge between two held stones it does not (docs/physics.md 10.2: the wedged-stone spin-up)."""
 
 import json
 
 import matplotlib
 import numpy as np
+import pytest
 
 from dem_asphalt.__main__ import main
 from dem_asphalt.mix import Gradation, MixDesign
@@ -116,3 +118,70 @@ def test_with_the_twist_at_pairs_only_the_stone_wedged_in_the_corner_stays_calm(
     # of the law's numbers and is still 33 times below where D18 takes the same stone (66 rad/s)
     spins, *_ = _corner("pairs", 800)
     assert spins.max() < 2.0, spins
+
+
+def _wedge(twist, steps, every=40):
+    # the stone of _corner between two stones of twice its radius instead of the two planes: at
+    # (d, 0, 0) and (0, 0, d), so the two pair normals are 90 degrees apart as the corner's wall
+    # normals, each film 13 um past the stones' gap 2t (D5: two films), no stone friction. The
+    # two big stones are held: their inertial mass and inertia times 1e6 (stones held by their
+    # neighbours in a packing). Each film's stored shear balances the other stone's normal
+    # push, the small stone spins at 1 rad/s about the rolling axis (1, 0, -1)/sqrt 2. Returns
+    # the spins every `every` steps, the normal force f of the first step and the resultant force
+    # on the small stone once the shear is in place
+    import math
+
+    from dem_asphalt.contacts import BinderFilmContact
+    from dem_asphalt.engine import ParticleState, Simulation, critical_time_step
+    from dem_asphalt.materials import Binder, Stone
+
+    law = BinderFilmContact(Stone(), Binder.at_temperature(150).scaled(0.43), FILM, surface_energy=20.0,
+                            friction=0.0, twist=twist)
+    h = 2 * FILM + 1.3e-5
+    d = (R_STONE + FILM) + (2 * R_STONE + FILM) - h
+    st = ParticleState.from_stones(np.array([[0.0, 0, 0], [d, 0, 0], [0, 0, d]]),
+                                   np.array([R_STONE, 2 * R_STONE, 2 * R_STONE]), FILM,
+                                   density=2650, mass_scaling=6.6)
+    st.inertial_mass[1:] *= 1e6
+    st.inertia[1:] *= 1e6
+    est = critical_time_step(st, law)
+    dt = 0.2 * min(x for x in est.values() if isinstance(x, float))
+    sim = Simulation(st, law, dt=dt, gravity=(0, 0, 0), num_threads=1)
+    sim.advance(1)
+    f = float(np.linalg.norm(sim.force[1]))        # the normal force on a big stone (no shear yet)
+    normal = {1: np.array([1.0, 0, 0]), 2: np.array([0, 0, 1.0])}
+    for k, (i, j) in enumerate(sim.contacts.pairs):
+        # the force of a pair on its first stone is F n - T: T = -f (the other stone's normal);
+        # the big stones' pair (1, 2) is listed but 0.8 mm apart
+        if i == 0:
+            sim.contacts["t_inf"][k] = -f * normal[3 - j]
+    sim.advance(1)
+    resultant = float(np.linalg.norm(sim.force[0]))
+    sim.state.omega[0] = np.array([1.0, 0.0, -1.0]) / math.sqrt(2)
+    spins = []
+    for _ in range(steps // every):
+        sim.advance(every)
+        spins.append(float(np.linalg.norm(sim.state.omega[0])))
+    return np.array(spins), f, resultant
+
+
+@pytest.mark.parametrize("twist", [True, "pairs"])
+def test_a_stone_wedged_between_two_held_stones_spins_up_under_the_half_spin_twist_at_pairs_too(twist):
+    # "pairs" cures the wall corner only: at a pair D18 turns the stored shear by the pair's mean
+    # spin, which is half the small stone's when its partner is held, as at a wall. Measured:
+    # 1.4 -> 25 rad/s from step 160 to 800 (and on to 2e4 rad/s, the stone thrown out, by step
+    # 2240), a growth of about 5700 /s; the wall corner's linearisation (10.2) does not carry over
+    # to pairs, whose normals also turn as the stone moves, so no rate is asserted, only the
+    # monotonic growth beyond 10 times and its absence without the twist (below)
+    spins, f, resultant = _wedge(twist, 800)
+    assert resultant < 0.05 * f, (resultant, f)        # the stone starts in balance
+    assert np.all(np.diff(spins[4:]) > 0), spins
+    assert spins[-1] > 10 * spins[4], spins
+
+
+def test_without_the_twist_the_stone_wedged_between_two_held_stones_stays_calm():
+    # measured: between 0.006 and 2.3 rad/s over 3200 steps, a bounded rattle of the stone
+    # between its two films; the bound 4 is below where D18 takes it by step 800 (25 rad/s)
+    spins, f, resultant = _wedge(False, 3200, every=160)
+    assert resultant < 0.05 * f, (resultant, f)
+    assert spins.max() < 4.0, spins

@@ -346,7 +346,8 @@ class Simulation:
         if surface > speed:
             text += ("; a spin faster than its motion points to its tangential forces (a stone "
                      "wedged between two walls spun up so under the binder-film law's twist at wall "
-                     "contacts, D18; twist=\"pairs\" leaves that out: docs/physics.md §10.2)")
+                     "contacts, D18, which twist=\"pairs\" leaves out; one wedged between two held "
+                     "stones calms only with twist=False: docs/physics.md §10.2)")
         return text
 
     def _raise_unstable(self):
