@@ -36,3 +36,44 @@ def thin_layer_constant_rate(t, rate, g0, alphas, taus):
     for a, tau in zip(alphas, taus, strict=True):
         out = out + a * g0 * 3.0 * (tau * t**2 - 2 * tau**2 * t - 2 * tau**3 * np.expm1(-t / tau))
     return rate**3 * out
+
+
+def _skew(v):
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def sphere_contact_stiffness(normals, distances, normal_forces, shears, k_n, k_t, arm, twist):
+    """The linearised generalised force on a sphere held by contacts (docs/physics.md 10.2): A
+    (6, 6) with (force, torque) = A (u, phi) about a balanced state, u its displacement, phi its
+    small rotation, every other body held. Contact k: unit normal n_k from the sphere towards the
+    other body, whose centre is D_k away (inf: a plane, whose normal does not turn), normal force
+    -F_k n_k on the sphere, stored tangential force S_k on it (S_k . n_k = 0), normal stiffness
+    k_n, tangential k_t, lever arm `arm` to the contact point, twist factor `twist` (the stored
+    vectors turn by twist n_k . phi about n_k: 1/2 for D18 with a held partner, 0 without). Terms:
+      dn_k = -P_k u / D_k (P = I - n n^T): the normal turns as the sphere moves;
+      d(-F n) = -k_n n (n . u) - F dn (the geometric stiffness of a pressing contact);
+      dS = -n (S . dn)                   (the minimal rotation keeps S in the tangent plane)
+           + twist (n . phi) n x S       (the twist)
+           - k_t P (u + phi x arm n)     (the spring on the slip of the contact point);
+      torque arm n x S: d = arm (dn x S + n x dS).
+    The sphere's motion M q'' = A q diverges at sqrt(lambda) for each real lambda > 0 of M^-1 A."""
+    a_mat = np.zeros((6, 6))
+    for n, dist, f, s in zip(normals, distances, normal_forces, shears, strict=True):
+        n, s = np.asarray(n, dtype=float), np.asarray(s, dtype=float)
+        p = np.eye(3) - np.outer(n, n)
+        dn_du = -p / dist if np.isfinite(dist) else np.zeros((3, 3))
+        ds_du = -np.outer(n, s @ dn_du) - k_t * p
+        ds_dphi = twist * np.outer(np.cross(n, s), n) + k_t * p @ _skew(arm * n)
+        a_mat[:3, :3] += -k_n * np.outer(n, n) - f * dn_du + ds_du
+        a_mat[:3, 3:] += ds_dphi
+        a_mat[3:, :3] += arm * (-_skew(s) @ dn_du + _skew(n) @ ds_du)
+        a_mat[3:, 3:] += arm * _skew(n) @ ds_dphi
+    return a_mat
+
+
+def divergence_rate(a_mat, mass, inertia):
+    """The fastest exponential growth [1/s] of M q'' = A q, M = diag(m, m, m, I, I, I): the
+    largest real part of sqrt(lambda) over the eigenvalues lambda of M^-1 A (0: none grows)."""
+    m = np.diag([mass] * 3 + [inertia] * 3)
+    lam = np.linalg.eigvals(np.linalg.solve(m, a_mat)).astype(complex)
+    return float(np.max(np.sqrt(lam).real))

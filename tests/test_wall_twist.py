@@ -7,6 +7,7 @@ import json
 import matplotlib
 import numpy as np
 import pytest
+import refs
 
 from dem_asphalt.__main__ import main
 from dem_asphalt.mix import Gradation, MixDesign
@@ -127,8 +128,8 @@ def _wedge(twist, steps, every=40):
     # two big stones are held: their inertial mass and inertia times 1e6 (stones held by their
     # neighbours in a packing). Each film's stored shear balances the other stone's normal
     # push, the small stone spins at 1 rad/s about the rolling axis (1, 0, -1)/sqrt 2. Returns
-    # the spins every `every` steps, the normal force f of the first step and the resultant force
-    # on the small stone once the shear is in place
+    # the spins every `every` steps, the normal force f of the first step, the resultant force
+    # on the small stone once the shear is in place, and dt
     import math
 
     from dem_asphalt.contacts import BinderFilmContact
@@ -162,26 +163,70 @@ def _wedge(twist, steps, every=40):
     for _ in range(steps // every):
         sim.advance(every)
         spins.append(float(np.linalg.norm(sim.state.omega[0])))
-    return np.array(spins), f, resultant
+    return np.array(spins), f, resultant, sim.dt
+
+
+def _wedge_reference(f, twist, dt):
+    # the wedge's linearisation (refs.sphere_contact_stiffness): normals x and z towards the two
+    # held stones at the centre distance d, normal force f, each film's stored shear f along the
+    # other normal; k_t the film's D6 spring c_t pi R0b h / (2t) (G_inf + sum G_i phi_i), c_t = 4
+    # and two films' thickness 2t at a pair, R0b the film-wrapped stones' 1/(1/a + 1/b)
+    import math
+
+    from dem_asphalt.materials import Binder
+
+    b = Binder.at_temperature(150).scaled(0.43)
+    a, big = R_STONE + FILM, 2 * R_STONE + FILM
+    h = 2 * FILM + 1.3e-5
+    x = dt / np.asarray(b.taus)
+    g_sum = b.long_time_modulus + float(np.sum(b.branch_moduli * (-np.expm1(-x) / x)))
+    k_t = 4.0 * math.pi * (a * big / (a + big)) * h / (2 * FILM) * g_sum
+    m = 2650 * 4.0 / 3.0 * math.pi * a**3 * 6.6          # the film's density is the stone's
+    d = a + big - h
+    # k_n: the film's normal stiffness; the rate moves by less than 1e-6 for k_n from 1e5 to 1e7 N/m
+    mat = refs.sphere_contact_stiffness([(1, 0, 0), (0, 0, 1)], [d, d], [f, f], [(0, 0, f), (f, 0, 0)],
+                                        1e6, k_t, a, twist)
+    return refs.divergence_rate(mat, m, 0.4 * m * a**2)
 
 
 @pytest.mark.parametrize("twist", [True, "pairs"])
 def test_a_stone_wedged_between_two_held_stones_spins_up_under_the_half_spin_twist_at_pairs_too(twist):
     # "pairs" cures the wall corner only: at a pair D18 turns the stored shear by the pair's mean
-    # spin, which is half the small stone's when its partner is held, as at a wall. Measured:
-    # 1.4 -> 25 rad/s from step 160 to 800 (and on to 2e4 rad/s, the stone thrown out, by step
-    # 2240), a growth of about 5700 /s; the wall corner's linearisation (10.2) does not carry over
-    # to pairs, whose normals also turn as the stone moves, so no rate is asserted, only the
-    # monotonic growth beyond 10 times and its absence without the twist (below)
-    spins, f, resultant = _wedge(twist, 800)
+    # spin, which is half the small stone's when its partner is held, as at a wall. Reference: the
+    # wedge's linearisation (refs.sphere_contact_stiffness, twist 1/2), whose normals also turn as
+    # the stone moves (the corner's closed form of 10.2 has no such terms and predicts no growth
+    # here). Measured 1.4 -> 25 rad/s from step 160 to 800, and on to 2e4 rad/s (the stone thrown
+    # out) by step 2240; growth from step 400 to 1200 at 0.94 of the linearisation's 7.0e3 /s
+    spins, f, resultant, dt = _wedge(twist, 1200)
     assert resultant < 0.05 * f, (resultant, f)        # the stone starts in balance
     assert np.all(np.diff(spins[4:]) > 0), spins
-    assert spins[-1] > 10 * spins[4], spins
+    rate = _wedge_reference(f, 0.5, dt)
+    measured = np.log(spins[-1] / spins[9]) / ((len(spins) - 10) * 40 * dt)
+    # tolerance as for the corner: the films' branches relax and the normal forces ring, which the
+    # linearisation leaves out (the wall corner ran at 0.95 of its rate)
+    assert 0.8 * rate < measured < 1.1 * rate, (measured, rate)
 
 
 def test_without_the_twist_the_stone_wedged_between_two_held_stones_stays_calm():
-    # measured: between 0.006 and 2.3 rad/s over 3200 steps, a bounded rattle of the stone
-    # between its two films; the bound 4 is below where D18 takes it by step 800 (25 rad/s)
-    spins, f, resultant = _wedge(False, 3200, every=160)
+    # the linearisation without the twist has no growing mode at 90 degrees; measured: between
+    # 0.006 and 2.3 rad/s over 3200 steps, a bounded rattle of the stone between its two films;
+    # the bound 4 is below where D18 takes it by step 800 (25 rad/s)
+    spins, f, resultant, dt = _wedge(False, 3200, every=160)
     assert resultant < 0.05 * f, (resultant, f)
+    assert _wedge_reference(f, 0.0, dt) < 1.0
     assert spins.max() < 4.0, spins
+
+
+def test_the_wedge_linearisation_reduces_to_the_corner_closed_form_at_two_planes():
+    # a check of the reference itself: with planes (no turning normals) it gives 10.2's
+    # sqrt((2.5 c - 4.5 k) / m) for c = |T| / (2R), and nothing without the twist
+    import math
+
+    f, k, r, m = 184.0, 1.76e4, R_STONE + FILM, 6.2e-4
+    mat = refs.sphere_contact_stiffness([(-1, 0, 0), (0, 0, -1)], [np.inf, np.inf], [f, f],
+                                        [(0, 0, -f), (-f, 0, 0)], 1e7, k, r, 0.5)
+    closed = math.sqrt((2.5 * f / (2 * r) - 4.5 * k) / m)
+    assert refs.divergence_rate(mat, m, 0.4 * m * r * r) == pytest.approx(closed, rel=1e-9)
+    mat0 = refs.sphere_contact_stiffness([(-1, 0, 0), (0, 0, -1)], [np.inf, np.inf], [f, f],
+                                         [(0, 0, -f), (-f, 0, 0)], 1e7, k, r, 0.0)
+    assert refs.divergence_rate(mat0, m, 0.4 * m * r * r) < 1e-6 * closed
