@@ -1798,7 +1798,9 @@ issue's goal allows (0.3 %-points, 5 %). The default's own error at this size ne
 seed's converged run, 12 times the steps. That run went unstable in its first gyration: a small
 stone wedged between the mould wall and the plate spun up. Replayed from its checkpoint, the
 spin-up stops when the twist of the stored shear at wall contacts (D18) is switched off
-(docs/physics.md §10.2; the option `twist="pairs"`). So the error is not measured at this size yet.
+(docs/physics.md §10.2; the option `twist="pairs"`). That option cures a stone in a wall corner
+only: one wedged between two held stones spins up under D18 at pairs too, and in that hand-built
+test only `twist=False` stays calm. So the error is not measured at this size yet.
 """),
     md("""
 ## 5. The time step on an ensemble
