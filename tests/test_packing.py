@@ -40,6 +40,15 @@ def test_gas_rejects_impossible_requests():
         random_gas(np.array([1e-3, -1e-3]), 0.05, rng=1)
     with pytest.raises(ValueError, match="could not place"):
         random_gas(np.full(300, 4e-3), 0.03, rng=1, packing_fraction=0.49, max_tries=50)
+    # too few particles for the container: 3 stones of 4 mm in a 100 mm cylinder make a gas
+    # 3 (4/3) pi r^3 / (0.3 pi/4 D^2) = 0.34 mm high at 30 %, below one diameter (8 mm); the
+    # gas height must hold the largest particle (it raised numpy's "high - low < 0" before)
+    with pytest.raises(ValueError, match=r"packing_fraction = 0.3 of these 3 particles gives a gas "
+                                         r"0.000341 m high"):
+        random_gas(np.full(3, 4e-3), 0.1, rng=1, cylinder=True)
+    x, h = random_gas(np.full(3, 4e-3), 0.1, rng=1, cylinder=True, packing_fraction=0.004)
+    assert h == pytest.approx(3 * 4 / 3 * np.pi * 4e-3**3 / (0.004 * np.pi / 4 * 0.01))   # 25.6 mm
+    assert np.all(x[:, 2] >= 4e-3) and np.all(x[:, 2] <= h - 4e-3)
 
 
 def test_a_binder_gas_settles_into_the_box():

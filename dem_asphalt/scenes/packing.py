@@ -30,7 +30,8 @@ def random_gas(radii, width: float, depth: float | None = None, *, packing_fract
                rng, max_tries: int = 10_000, cylinder: bool = False):
     """Centres (n, 3) [m] of non-overlapping spheres of ``radii`` in a box width x depth x H (or a
     cylinder of diameter ``width``), and H, with H set by the packing fraction
-    sum (4 pi/3) R^3 / V = packing_fraction. Returns (x, height)."""
+    sum (4 pi/3) R^3 / V = packing_fraction. Returns (x, height). A gas no higher than the largest
+    particle's diameter (too few particles for the container) is refused."""
     r = v.finite_array("radii", radii, ndim=1)
     if r.size == 0 or np.any(r <= 0):
         raise ValueError("radii must be a non-empty array of values > 0 (valid range (0, inf))")
@@ -43,6 +44,11 @@ def random_gas(radii, width: float, depth: float | None = None, *, packing_fract
     gen = _rng(rng)
     volume = 4.0 / 3.0 * math.pi * float(np.sum(r**3))
     height = volume / (phi * (math.pi / 4 * w * w if cylinder else w * d))
+    if height <= 2 * r.max():
+        raise ValueError(f"packing_fraction = {phi:g} of these {r.size} particles gives a gas "
+                         f"{height:.3g} m high in this container, not above the largest particle's "
+                         f"diameter {2 * r.max():.3g} m (valid: a gas at least one largest particle "
+                         f"high): more particles, a narrower container or a lower packing_fraction")
     shift = np.array([0.5 * w, 0.5 * w, 0.0]) if cylinder else np.zeros(3)
     cell = 2.0 * r.max()
     dims = np.maximum(1, np.floor(np.array([w, d, height]) / cell).astype(int))
