@@ -1,0 +1,84 @@
+"""The time step of the paper-size gyratory test on the default run's own settled sample.
+
+The sample is prepared and settled exactly as `python -m dem_asphalt gyratory --size paper
+--gyrations G --seed S --threads 1` settles it (the same command-line defaults, the same seed),
+and its test (pressure ramp, then the gyrations) is then run at --factor times the scene's
+dt_safety (docs/physics.md §10.1: 0.2 of the normal estimate of the critical step): the step's
+error at the paper's size, where one sample's chaos floor is small. The results folder goes to
+--out (default benchmarks/out/paper_time_step/dt_xF); compare it with the default run and that
+run's --perturb copy:
+
+    python benchmarks/paper_time_step.py --factor 2 --out results/dt_x2
+    python -m dem_asphalt compare --run results/default --reference results/dt_x2 \\
+        --perturbed results/perturbed --out dt_x2_vs_default
+
+Each factor is its own process and settles the sample again (a settled 5000-stone sample is
+not kept between processes); the settling is the default run's to the last bit, which the script
+checks against --settled (the default run's settled.vtk) when it is given.
+
+    python benchmarks/paper_time_step.py [--factor 2] [--seed 2019] [--gyrations 3] [--stones N]
+                                         [--out DIR] [--settled results/default/settled.vtk]
+"""
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import _common
+import numpy as np
+
+from dem_asphalt import cli_scenes
+from dem_asphalt.__main__ import build_parser
+from dem_asphalt.scenes import GyratoryCompaction
+
+
+def _vtk_points(path: Path) -> np.ndarray:
+    lines = path.read_text().splitlines()
+    i = next(k for k, line in enumerate(lines) if line.startswith("POINTS"))
+    n = int(lines[i].split()[1])
+    return np.array([[float(x) for x in line.split()] for line in lines[i + 1:i + 1 + n]])
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--factor", type=float, default=2.0, help="the test's dt_safety over the scene's")
+    p.add_argument("--seed", type=int, default=2019)
+    p.add_argument("--gyrations", type=int, default=3)
+    p.add_argument("--stones", type=int, default=None, help="stones (default: the paper's 5000)")
+    p.add_argument("--out", type=Path, default=None)
+    p.add_argument("--settled", type=Path, default=None,
+                   help="the default run's settled.vtk: the settled positions must match it")
+    a = p.parse_args(argv)
+    if not a.factor > 0:
+        raise ValueError(f"--factor = {a.factor!r} is outside the valid range (0, inf)")
+    cmd = ["gyratory", "--size", "paper", "--gyrations", str(a.gyrations), "--seed", str(a.seed),
+           "--threads", "1"] + ([] if a.stones is None else ["--stones", str(a.stones)])
+    args = build_parser().parse_args(cmd)
+    # the scene as the command line builds it (cli_scenes.run), for the settling
+    common = {"size": args.size, "n_stones": args.stones, "mass_scaling": args.mass_scaling,
+              "mass_scaling_radius": cli_scenes._scaling_radius(args.mass_scaling_radius, args.scene),
+              "dt": args.dt, "dt_safety": args.dt_safety, "relaxation_target": args.relaxation_target,
+              "seed": args.seed, "num_threads": args.threads, "perturb": args.perturb,
+              "law": cli_scenes._law(args)}
+    kw = dict(gyrations=args.gyrations, diameter=None, converged=False)
+    mix = cli_scenes._mix(args)
+    t0 = time.perf_counter()
+    smp = GyratoryCompaction(mix, args.temperature, **kw, **common).prepare(progress=True)
+    print(f"settled in {time.perf_counter() - t0:.0f} s", flush=True)
+    if a.settled is not None:
+        # settled.vtk keeps 10 significant digits: 5e-10 m at these coordinates
+        dev = float(np.abs(smp.sim.state.x - _vtk_points(a.settled)).max())
+        if dev > 1e-9:
+            sys.exit(f"the settled sample is not {a.settled}'s: positions differ by up to {dev:.3g} m")
+        print(f"settled positions match {a.settled} within {dev:.2g} m", flush=True)
+    common["dt_safety"] = a.factor * args.dt_safety
+    res = GyratoryCompaction(mix, args.temperature, **kw, **common).run(progress=True, sample=smp)
+    out = a.out or _common.OUT / "paper_time_step" / f"dt_x{a.factor:g}"
+    res.save(out, {"command": "python benchmarks/paper_time_step.py " + " ".join(argv or sys.argv[1:])})
+    print(f"dt = {res.parameters['dt']:.3g} s, air voids after the ramp {100 * res.air_voids[0]:.2f} %, "
+          f"after {a.gyrations} gyrations {100 * res.air_voids[-1]:.2f} %; wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
