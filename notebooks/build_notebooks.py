@@ -1834,6 +1834,41 @@ for name, rs in runs_dt.items():
           f"{se(d_f):.1f} % vs the reference, wall time {wall:.2f} x")
 """),
     md("""
+On five 300-stone samples no step between dt/4 and 2 dt differs from the reference by more than
+the floor. The paper's 5000 stones have a floor of about a tenth of a %-point (section 4), so one
+sample resolves what five small ones do not. Seed 2019's settled sample, its test run again at
+other steps (`benchmarks/paper_time_step.py --factor F`, on the default run's own settled
+sample), and, beside them, the same seed with the twist rules of docs/physics.md §10.2 (these
+settle their own samples: `gyratory --size paper --gyrations 3 --seed 2019 --twist off|pairs`).
+Each line: the default run minus the lever's run, three gyrations, with the floor of the default
+and its perturbed copy (`data/paper_gyratory/error_5000/`, made by `python -m dem_asphalt compare`):
+"""),
+    code("""
+# NBVAL_CHECK_OUTPUT
+levers5000 = [("2 dt", "dt_x2_vs_default"), ("dt / 2", "dt_half_vs_default"),
+              ("twist off (D18 minus off)", "twist_off_vs_d18"),
+              ("twist at pairs only (D18 minus pairs)", "twist_pairs_vs_d18")]
+for label, folder in levers5000:
+    with open(Path("..") / "data" / "paper_gyratory" / "error_5000" / folder / "comparison.csv") as fh:
+        rows = {r["quantity"]: r for r in csv.DictReader(fh)}
+    print(label)
+    for name in ("air voids after 3 gyrations", "change over 3 gyrations", "median F/R0s² at gyration 3"):
+        r = rows[name]
+        print(f"    default minus it: {name:28s} {float(r['difference']):+6.2f} {r['unit']:5s} "
+              f"(floor {float(r['floor']):.2f}, ratio {float(r['ratio']):4.1f})")
+"""),
+    md("""
+The twist rule is a resolved lever at this size: D18 ends about 0.95 %-points denser than
+without the twist, 7 times the floor, 0.79 of it from the twist at pairs (docs/physics.md §10.2;
+the rule is the specification's choice). The step is subtler. The change over the gyrations, the
+quantity the paper plots, is within the floor at dt/2 (the second line) and 0.47 %-points off at
+2 dt; the levels are not monotonic in the step (dt/2 and 2 dt agree after the ramp and the
+default sits 0.42 %-points above both, 13 times the floor), which a step's error would not do:
+the ramp's chaos, which a last-bit perturbation has not grown to show by the end of so short a
+phase (data/paper_gyratory/README.md). So the scene keeps its step: one seed, and the levels after
+the ramp need more seeds or copies than one.
+"""),
+    md("""
 ## What the numbers say
 
 Read the printed tables together (all from fixed seeds, so they repeat exactly):
