@@ -1861,7 +1861,7 @@ for label, folder in levers5000:
 The twist rule is a resolved lever at this size: D18 ends about 0.95 %-points denser than
 without the twist, 7 times the floor, 0.79 of it from the twist at pairs (docs/physics.md §10.2;
 the rule is the specification's choice). The step is subtler. The change over the gyrations, the
-quantity the paper plots, is within the floor at dt/2 (the second line) and 0.47 %-points off at
+quantity the paper plots, is within the floor at dt/2 (the second line) and 0.46 %-points off at
 2 dt; the levels are not monotonic in the step (dt/2 and 2 dt agree after the ramp and the
 default sits 0.42 %-points above both, 13 times the floor), which a step's error would not do:
 the ramp's chaos, which a last-bit perturbation has not grown to show by the end of so short a
