@@ -56,13 +56,8 @@ def main(argv=None):
            "--threads", "1"] + ([] if a.stones is None else ["--stones", str(a.stones)])
     args = build_parser().parse_args(cmd)
     # the scene as the command line builds it (cli_scenes.run), for the settling
-    common = {"size": args.size, "n_stones": args.stones, "mass_scaling": args.mass_scaling,
-              "mass_scaling_radius": cli_scenes._scaling_radius(args.mass_scaling_radius, args.scene),
-              "dt": args.dt, "dt_safety": args.dt_safety, "relaxation_target": args.relaxation_target,
-              "seed": args.seed, "num_threads": args.threads, "perturb": args.perturb,
-              "law": cli_scenes._law(args)}
+    mix, common = cli_scenes.scene_options(args)
     kw = dict(gyrations=args.gyrations, diameter=None, converged=False)
-    mix = cli_scenes._mix(args)
     t0 = time.perf_counter()
     smp = GyratoryCompaction(mix, args.temperature, **kw, **common).prepare(progress=True)
     print(f"settled in {time.perf_counter() - t0:.0f} s", flush=True)

@@ -171,6 +171,17 @@ def _law(args):
     return None
 
 
+def scene_options(args) -> tuple[MixDesign, dict]:
+    """The mix and the keyword arguments every scene takes, as the command line ``args`` give them
+    (size, stones, mass scaling, step, seed, threads, perturb, law)."""
+    common = {"size": args.size, "n_stones": args.stones, "mass_scaling": args.mass_scaling,
+              "mass_scaling_radius": _scaling_radius(args.mass_scaling_radius, args.scene),
+              "dt": args.dt, "dt_safety": args.dt_safety, "relaxation_target": args.relaxation_target,
+              "seed": args.seed, "num_threads": args.threads, "perturb": args.perturb,
+              "law": _law(args)}
+    return _mix(args), common
+
+
 def run(args, out: Path, extra: dict, command=()):
     """Run the scene of ``args``, write the results folder (the result's ``save``, with ``extra``
     in parameters.json); return (summary rows, parameters). Every scene writes
@@ -188,12 +199,7 @@ def run(args, out: Path, extra: dict, command=()):
                                             float("inf"), meta={"command_line": list(command)}),
               "resume": getattr(args, "resume", None) is not None}
 
-    mix = _mix(args)
-    common = {"size": args.size, "n_stones": args.stones, "mass_scaling": args.mass_scaling,
-              "mass_scaling_radius": _scaling_radius(args.mass_scaling_radius, args.scene),
-              "dt": args.dt, "dt_safety": args.dt_safety, "relaxation_target": args.relaxation_target,
-              "seed": args.seed, "num_threads": args.threads, "perturb": args.perturb}
-    common["law"] = _law(args)
+    mix, common = scene_options(args)
     if args.scene == "gyratory":
         res = GyratoryCompaction(mix, args.temperature, gyrations=args.gyrations,
                                  diameter=None if args.diameter is None else args.diameter * 1e-3,
