@@ -30,14 +30,8 @@ import numpy as np
 
 from dem_asphalt import cli_scenes
 from dem_asphalt.__main__ import build_parser
+from dem_asphalt.io import read_vtk
 from dem_asphalt.scenes import GyratoryCompaction
-
-
-def _vtk_points(path: Path) -> np.ndarray:
-    lines = path.read_text().splitlines()
-    i = next(k for k, line in enumerate(lines) if line.startswith("POINTS"))
-    n = int(lines[i].split()[1])
-    return np.array([[float(x) for x in line.split()] for line in lines[i + 1:i + 1 + n]])
 
 
 def main(argv=None):
@@ -63,7 +57,7 @@ def main(argv=None):
     print(f"settled in {time.perf_counter() - t0:.0f} s", flush=True)
     if a.settled is not None:
         # settled.vtk keeps 10 significant digits: 5e-10 m at these coordinates
-        dev = float(np.abs(smp.sim.state.x - _vtk_points(a.settled)).max())
+        dev = float(np.abs(smp.sim.state.x - read_vtk(a.settled)["x"]).max())
         if dev > 1e-9:
             sys.exit(f"the settled sample is not {a.settled}'s: positions differ by up to {dev:.3g} m")
         print(f"settled positions match {a.settled} within {dev:.2g} m", flush=True)
