@@ -107,6 +107,11 @@ def build_parser() -> argparse.ArgumentParser:
     pr.add_argument("--converged", action="store_true",
                     help="every gyratory run, the Burgers calibration's included, at the converged "
                          "mass scaling (gyratory --converged: about 12 times the steps; §10.2)")
+    pr.add_argument("--twist", default="mean", choices=("mean", "pairs", "off"),
+                    help="the binder-film runs' twist of stored tangential vectors (D18), the "
+                         "calibration's targets included: mean, with the pair's mean spin (D18); "
+                         "pairs, at particle pairs only (no spin-up of a stone in a wall corner, "
+                         "§10.2); off, the turn of the normal alone (other keys than the default's)")
     pr.add_argument("--checkpoint-every", type=float, default=10.0, metavar="MIN",
                     help="every run writes OUT/checkpoints/<key>.npz every MIN minutes of wall time "
                          "(0: never) and a study started again continues a stopped run from it "
@@ -345,7 +350,8 @@ def _reproduce(args) -> int:
     res = run_study(args.size, only, args.out, scheduler=args.scheduler, workers=args.workers,
                     stones=args.stones, seed=args.seed, seeds=seeds, burgers=burgers,
                     calibration=calibration, checkpoint_every=60.0 * every if every > 0 else None,
-                    converged=args.converged, **spc)
+                    converged=args.converged,
+                    twist={"mean": True, "pairs": "pairs", "off": False}[args.twist], **spc)
     print((res.out / "report.md").read_text())
     print(f"{len(res.results) - res.skipped} runs done, {res.skipped} found done, {len(res.failed)} failed; "
           f"wrote {res.out}/ in {time.perf_counter() - t0:.1f} s")

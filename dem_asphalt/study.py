@@ -103,6 +103,7 @@ class Run:
     cutoff_mm: float = 4.0
     constants: tuple = ()        # sorted (name, value) pairs of the law's constants (Burgers)
     steps_per_contact: float = 0.0   # Burgers: the step rule (BurgersContact); 0: the rule before it
+    twist: object = True         # binder film: the twist rule of D18 (True, "pairs", False; §10.2)
 
     @property
     def key(self) -> str:
@@ -111,6 +112,8 @@ class Run:
             del d["constants"]           # a run without law constants keeps the key it had before
         if not d["steps_per_contact"]:
             del d["steps_per_contact"]   # so does a run made before the Burgers step rule
+        if d["twist"] is True:
+            del d["twist"]               # and a run with the twist of D18 (the default)
         text = json.dumps(d, sort_keys=True)
         return hashlib.sha1(text.encode()).hexdigest()[:16]
 
@@ -137,9 +140,18 @@ def _seeds(seed, seeds) -> list[int]:
     return [int(x) for x in values]
 
 
+def _twist(twist):
+    """The binder-film law's twist rule (``BinderFilmContact(twist=)``, D18 and docs/physics.md
+    §10.2): True (D18 everywhere), "pairs" (at particle pairs only) or False (none)."""
+    if twist is True or twist is False or twist == "pairs":
+        return twist
+    raise ValueError(f"twist = {twist!r} is not valid: True (D18), 'pairs' or False")
+
+
 def plan(size: str = "quick", only=None, *, stones: int | None = None, seed: int = 2019,
          burgers: dict | None = None, seeds=None,
-         steps_per_contact: float | None = STEPS_PER_CONTACT, converged: bool = False) -> dict:
+         steps_per_contact: float | None = STEPS_PER_CONTACT, converged: bool = False,
+         twist=True) -> dict:
     """{figure: [Run, ...]} of the chosen figures. stones overrides every scene's stone count;
     burgers: the Burgers runs' four constants (default the PLACEHOLDER set BURGERS); seeds: an
     ensemble, every figure's runs once per seed (in this order; default [seed]);
@@ -147,12 +159,14 @@ def plan(size: str = "quick", only=None, *, stones: int | None = None, seed: int
     the stable-step rule alone, as the studies made before the rule); converged: every gyratory
     run (binder film and Burgers) at the converged mass scaling (``GyratoryCompaction(converged=
     True)``, docs/physics.md §10.2: about 12 times the steps; part of those runs' keys, absent from
-    the keys of the default's runs)."""
+    the keys of the default's runs); twist: the binder-film runs' twist rule (``_twist``; part of
+    their keys unless True, the default D18; the Burgers runs have none and keep theirs)."""
     v.flag("converged", converged)
+    twist = _twist(twist)
     seeds = _seeds(seed, seeds)
     if len(seeds) > 1:
         per = [plan(size, only, stones=stones, seed=s, burgers=burgers, steps_per_contact=steps_per_contact,
-                    converged=converged) for s in seeds]
+                    converged=converged, twist=twist) for s in seeds]
         return {f: [r for p in per for r in p[f]] for f in per[0]}
     seed = seeds[0]
     size = v.choice("size", size, tuple(SIZES))
@@ -171,7 +185,7 @@ def plan(size: str = "quick", only=None, *, stones: int | None = None, seed: int
             opts["converged"] = True
         burgers = law == "burgers"
         return Run(scene, grad, binder, temp, law, tuple(sorted(opts.items())), seed, cutoff,
-                   constants if burgers else (), spc if burgers else 0.0)
+                   constants if burgers else (), spc if burgers else 0.0, True if burgers else twist)
 
     out = {}
     if "fig4" in only:
@@ -255,7 +269,7 @@ def execute(run: Run, num_threads: int | None = 1, checkpoints=None,
     from ._core import get_num_threads
     from .contacts import BurgersContact
     from .mix import Gradation, MixDesign
-    from .scenes import CompactionFlowTest, CreepTest, GyratoryCompaction
+    from .scenes import CompactionFlowTest, CreepTest, GyratoryCompaction, binder_film_law
     from .scenes.checkpoints import SceneCheckpoint
 
     t0 = time.perf_counter()
@@ -266,6 +280,8 @@ def execute(run: Run, num_threads: int | None = 1, checkpoints=None,
         if not run.constants:
             raise ValueError("Run.constants = () is not valid for law 'burgers': give its four constants")
         kw["law"] = BurgersContact(**dict(run.constants), steps_per_contact=run.steps_per_contact or None)
+    elif run.twist is not True:
+        kw["law"] = functools.partial(binder_film_law, twist=run.twist)
     scene = {"cft": CompactionFlowTest, "gyratory": GyratoryCompaction, "creep": CreepTest}[run.scene]
     ck = {}
     if checkpoints is not None:
@@ -335,14 +351,15 @@ def _safe_execute(run: Run, num_threads: int | None, checkpoints=None,
 
 def calibration_runs(seed: int = 2019, stones: int | None = None, seeds=None,
                      steps_per_contact: float | None = STEPS_PER_CONTACT,
-                     converged: bool = False) -> tuple[list, object]:
+                     converged: bool = False, twist=True) -> tuple[list, object]:
     """The Burgers calibration's runs: the binder-film target runs (quick gyratory, SMA11 4 % and
     6 %, 150 °C: the quick study's fig6 runs) and the Burgers run whose constants the fit moves
     (the same seeded sample, bare stones, the step rule ``steps_per_contact``). seeds (an
     ensemble): the target runs of every seed and a list of Burgers runs, one per seed (the fit
     then matches the seeds' mean curves). converged: these runs too at the converged mass
-    scaling (``plan``), so that the constants fit the converged binder-film response."""
-    spc = dict(steps_per_contact=steps_per_contact, converged=converged)
+    scaling (``plan``), so that the constants fit the converged binder-film response; twist: the
+    target runs' twist rule (``plan``), so that the constants fit the binder-film law studied."""
+    spc = dict(steps_per_contact=steps_per_contact, converged=converged, twist=twist)
     if seeds is None:
         runs = plan("quick", ["fig6"], stones=stones, seed=seed, **spc)["fig6"]
         return [r for r in runs if r.law == "binder_film"], next(r for r in runs if r.law == "burgers")
@@ -460,7 +477,8 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
               workers: int | None = None, stones: int | None = None, seed: int = 2019, seeds=None,
               burgers="calibrate", calibration: dict | None = None,
               steps_per_contact: float | None = STEPS_PER_CONTACT, converged: bool = False,
-              checkpoint_every: float | None = CHECKPOINT_EVERY, progress: bool = True) -> StudyResult:
+              checkpoint_every: float | None = CHECKPOINT_EVERY, progress: bool = True,
+              twist=True) -> StudyResult:
     """Plan the study, run what is not done yet on Dask, write DIR/report.md and its figures.
 
     scheduler: a Dask scheduler address (default: a LocalCluster on this machine with ``workers``
@@ -479,6 +497,9 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
     It is part of every Burgers run's key and of the calibration's.
     converged: every gyratory run, the calibration's included, at the converged mass scaling
     (``plan``; about 12 times the default's steps).
+    twist: the binder-film runs' twist rule, the calibration's targets included (``plan``:
+    True, the default D18; "pairs", without the twist at wall contacts that spun a stone up in
+    the converged paper-size run; False, none; docs/physics.md §10.2).
     checkpoint_every: every run writes its checkpoint to DIR/checkpoints/<key>.npz this often [s
     of wall time] (``execute``; None: never), so that a study stopped in the middle of an
     hours-long run (a paper-size one) continues that run where its checkpoint left it when it is
@@ -507,7 +528,8 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
         mode, constants = "given", _burgers_constants(burgers)
     seeds = _seeds(seed, seeds)
     spc = {"steps_per_contact": None if steps_per_contact is None
-           else v.positive("steps_per_contact", steps_per_contact), "converged": converged}
+           else v.positive("steps_per_contact", steps_per_contact), "converged": converged,
+           "twist": _twist(twist)}
     figures = plan(size, only, stones=stones, seeds=seeds, burgers=constants, **spc)
     out = Path(out)
     if checkpoint_every is not None and (isinstance(checkpoint_every, bool) or not checkpoint_every >= 0):
@@ -628,6 +650,7 @@ def run_study(size: str = "quick", only=None, out="reproduction", *, scheduler: 
          "constants": dict(burgers_runs[0].constants) if burgers_runs and not waiting else None,
          **({} if steps_per_contact is None else {"steps_per_contact": spc["steps_per_contact"]}),
          **({"converged": True} if converged else {}),
+         **({} if spc["twist"] is True else {"twist": spc["twist"]}),
          "calibration": ckey if fit is not None else None}, indent=1))
     write_report(out, figures, results, size, burgers=fit if fit is not None else mode,
                  failed=tuple(f["key"] for f in failed))
@@ -642,7 +665,7 @@ def load_study(out) -> tuple[dict, dict, dict | None]:
     figures = plan(spec["size"], spec["only"], stones=spec["stones"], seed=spec["seed"],
                    seeds=spec.get("seeds"), burgers=spec["constants"],
                    steps_per_contact=spec.get("steps_per_contact"),    # absent: made before the rule
-                   converged=spec.get("converged", False))
+                   converged=spec.get("converged", False), twist=spec.get("twist", True))
     fit = None
     if spec["calibration"]:
         fit = json.loads((out / "calibration" / f"{spec['calibration']}.json").read_text())
@@ -938,6 +961,20 @@ def _scaling_text(rows) -> list:
             "film at that S (`relaxation_number`; below 1 the film is a dashpot to the stones' swing)."]
 
 
+def _twist_text(figures) -> list[str]:
+    """The report's sentence on the binder-film runs' twist rule (none for D18, the default)."""
+    rules = {r.twist for rs in figures.values() for r in rs if r.law == "binder_film"}
+    if rules <= {True}:
+        return []
+    names = {"pairs": "the twist of D18 at particle pairs only (`--twist pairs`)",
+             False: "no twist of the stored tangential vectors (`--twist off`: they follow the turn "
+                    "of the normal alone)"}
+    return ["The binder-film runs, the calibration's targets included, use "
+            + "; ".join(names[t] for t in sorted(rules, key=str))
+            + " instead of D18 (docs/physics.md §10.2). Their keys say so; the Burgers runs have no "
+              "twist and are the default study's.", ""]
+
+
 def write_report(out, figures: dict, results: dict, size: str, burgers="placeholder",
                  failed: tuple = ()) -> Path:
     """DIR/report.md (the claims table, every run with its key, mass scaling, relaxation number
@@ -954,7 +991,8 @@ def write_report(out, figures: dict, results: dict, size: str, burgers="placehol
     lines = [f"# The paper's study, size `{size}`", "",
              "Made by `python -m dem_asphalt reproduce` (dem_asphalt.study). Each verdict is computed "
              "from the numbers. Binder sets: PLACEHOLDER (the paper's Table 1 is not available).", "",
-             *_burgers_text(burgers, figures), *_burgers_step_text(figures), ""]
+             *_burgers_text(burgers, figures), *_burgers_step_text(figures), "",
+             *_twist_text(figures)]
     seeds = seeds_of(figures)
     if len(seeds) == 1:
         lines += ["| claim | paper | ours | verdict |", "|---|---|---|---|"]

@@ -623,3 +623,42 @@ def test_every_run_says_what_kind_of_machine_made_it(local_study):
     assert all(r["platform"] == here for r in res.results.values())
     assert platform_label(None) == "not recorded"
     assert platform_label({"cpu": "X", "numpy_simd": []}) == "X, numpy SIMD baseline"
+
+
+def test_a_twist_rule_gives_the_binder_film_runs_and_the_calibration_targets_keys_of_their_own():
+    default = plan("paper")
+    for rule in ("pairs", False):
+        other = plan("paper", twist=rule)
+        for f in default:
+            for a, b in zip(default[f], other[f], strict=True):
+                if a.law == "binder_film":       # every scene's binder-film run
+                    assert b == replace(a, twist=rule) and a.key != b.key
+                else:                            # the Burgers law has no twist: the same run
+                    assert b == a
+        targets, template = calibration_runs(2019, twist=rule)
+        assert all(r.twist == rule for r in targets) and template.twist is True
+    assert plan("paper", twist=True) == default  # D18, the default, keeps the committed keys
+    with pytest.raises(ValueError, match=r"twist = 'mean' is not valid: True \(D18\), 'pairs' or False"):
+        plan("quick", twist="mean")
+
+
+def test_a_run_without_the_twist_runs_without_it_and_its_study_json_reads_back(tmp_path):
+    tiny = (("diameter", 0.03), ("gyrations", 1), ("n_stones", 40), ("ramp_time", 0.2),
+            ("speed_rev_s", 5.0))
+    runs = {t: execute(Run("gyratory", "SMA11", 0.06, 150.0, "binder_film", tiny, twist=t))
+            for t in (True, False)}
+    assert runs[False]["parameters"]["law_parameters"]["twist"] is False
+    assert runs[True]["parameters"]["law_parameters"].get("twist", True) is True
+    # the rule is in the run: the twist acts from the first settling step on, so the two end apart
+    assert runs[False]["air_voids"] != runs[True]["air_voids"]
+    spec = {"size": "quick", "only": ["fig7"], "stones": None, "seed": 2019, "burgers": "given",
+            "constants": dict(BURGERS), "steps_per_contact": 13.0, "twist": "pairs",
+            "calibration": None}
+    (tmp_path / "runs").mkdir()
+    (tmp_path / "study.json").write_text(json.dumps(spec))
+    figures, _, _ = load_study(tmp_path)
+    assert figures == plan("quick", ["fig7"], twist="pairs")
+    text = write_report(tmp_path, figures, {}, "quick", burgers="given").read_text()
+    assert "use the twist of D18 at particle pairs only (`--twist pairs`) instead of D18" in text
+    assert "instead of D18" not in write_report(tmp_path, plan("quick", ["fig7"]), {}, "quick",
+                                                burgers="given").read_text()
