@@ -1847,6 +1847,7 @@ and its perturbed copy (`data/paper_gyratory/error_5000/`, made by `python -m de
 # NBVAL_CHECK_OUTPUT
 levers5000 = [("2 dt", "dt_x2_vs_default"), ("dt / 2", "dt_half_vs_default"),
               ("twist off (D18 minus off)", "twist_off_vs_d18"),
+              ("twist off, three seeds (D18 minus off)", "twist_off_vs_d18_3seeds"),
               ("twist at pairs only (D18 minus pairs)", "twist_pairs_vs_d18")]
 for label, folder in levers5000:
     with open(Path("..") / "data" / "paper_gyratory" / "error_5000" / folder / "comparison.csv") as fh:
@@ -1854,13 +1855,18 @@ for label, folder in levers5000:
     print(label)
     for name in ("air voids after 3 gyrations", "change over 3 gyrations", "median F/R0s² at gyration 3"):
         r = rows[name]
-        print(f"    default minus it: {name:28s} {float(r['difference']):+6.2f} {r['unit']:5s} "
-              f"(floor {float(r['floor']):.2f}, ratio {float(r['ratio']):4.1f})")
+        spread = (f"(floor {float(r['floor']):.2f}, ratio {float(r['ratio']):4.1f})" if r["floor"] != "nan"
+                  else f"± {float(r['se']):.2f} se over {r['n']} seeds")
+        print(f"    default minus it: {name:28s} {float(r['difference']):+6.2f} {r['unit']:5s} {spread}")
 """),
     md("""
-The twist rule is a resolved lever at this size: D18 ends about 0.95 %-points denser than
-without the twist, 7 times the floor, 0.79 of it from the twist at pairs (docs/physics.md §10.2;
-the rule is the specification's choice). The step is subtler. The change over the gyrations, the
+The twist rule moves the test, not only the numbers of one seed: on three seeds (the fourth
+block, the spread now the standard error over the seeds) D18 compacts 0.25 ± 0.06 %-points more
+over the three gyrations than without the twist, with a higher median force. Its level looked
+resolved on seed 2019 alone (0.95 %-points, 7 times the floor), but each rule settles its own
+sample, and over three seeds the level's difference is −0.91 ± 0.69: the floor of one shared
+settled sample does not cover two differently settled ones (docs/physics.md §10.2; the rule is
+the specification's choice). The step is subtler. The change over the gyrations, the
 quantity the paper plots, is within the floor at dt/2 (the second line) and 0.46 %-points off at
 2 dt; the levels are not monotonic in the step (dt/2 and 2 dt agree after the ramp and the
 default sits 0.42 %-points above both, 13 times the floor), which a step's error would not do:
