@@ -16,8 +16,14 @@ Each factor is its own process and settles the sample again (a settled 5000-ston
 not kept between processes); the settling is the default run's to the last bit, which the script
 checks against --settled (the default run's settled.vtk) when it is given.
 
+With --twist pairs|off (and --factor 1) the test runs at the scene's step under another twist rule
+of the stored shear (docs/physics.md §10.2) on the sample settled under D18
+(``scenes.with_twist``): the rule judged on one settled sample, where runs of the command line
+with --twist settle a sample of their own.
+
     python benchmarks/paper_time_step.py [--factor 2] [--seed 2019] [--gyrations 3] [--stones N]
-                                         [--out DIR] [--settled results/default/settled.vtk]
+                                         [--twist mean|pairs|off] [--out DIR]
+                                         [--settled results/default/settled.vtk]
 """
 
 import argparse
@@ -31,7 +37,7 @@ import numpy as np
 from dem_asphalt import cli_scenes
 from dem_asphalt.__main__ import build_parser
 from dem_asphalt.io import read_vtk
-from dem_asphalt.scenes import GyratoryCompaction
+from dem_asphalt.scenes import GyratoryCompaction, with_twist
 
 
 def main(argv=None):
@@ -41,6 +47,8 @@ def main(argv=None):
     p.add_argument("--gyrations", type=int, default=3)
     p.add_argument("--stones", type=int, default=None, help="stones (default: the paper's 5000)")
     p.add_argument("--out", type=Path, default=None)
+    p.add_argument("--twist", default="mean", choices=("mean", "pairs", "off"),
+                   help="the test's twist rule (D18: mean), the settling's is D18's")
     p.add_argument("--settled", type=Path, default=None,
                    help="the default run's settled.vtk: the settled positions must match it")
     a = p.parse_args(argv)
@@ -62,8 +70,11 @@ def main(argv=None):
             sys.exit(f"the settled sample is not {a.settled}'s: positions differ by up to {dev:.3g} m")
         print(f"settled positions match {a.settled} within {dev:.2g} m", flush=True)
     common["dt_safety"] = a.factor * args.dt_safety
+    if a.twist != "mean":
+        smp = with_twist(smp, {"pairs": "pairs", "off": False}[a.twist])
     res = GyratoryCompaction(mix, args.temperature, **kw, **common).run(progress=True, sample=smp)
-    out = a.out or _common.OUT / "paper_time_step" / f"dt_x{a.factor:g}"
+    out = a.out or _common.OUT / "paper_time_step" / (f"dt_x{a.factor:g}"
+                                                      + ("" if a.twist == "mean" else f"_twist_{a.twist}"))
     res.save(out, {"command": "python benchmarks/paper_time_step.py " + " ".join(argv or sys.argv[1:])})
     print(f"dt = {res.parameters['dt']:.3g} s, air voids after the ramp {100 * res.air_voids[0]:.2f} %, "
           f"after {a.gyrations} gyrations {100 * res.air_voids[-1]:.2f} %; wrote {out}")

@@ -15,10 +15,11 @@ from .sample import (
     prepare_sample,
     quasi_static_mass_scaling,
     relaxation_number,
+    with_twist,
 )
 
 __all__ = ["CONVERGED_SCALING", "CFTResult", "CompactionFlowTest", "CreepResult", "CreepTest",
            "GyratoryCompaction", "copy_sample",
            "GyratoryResult", "MixMaterials", "Sample", "SettleResult", "binder_film_law",
            "hertz_control_law", "inertial_number", "perturb_positions", "prepare_sample",
-           "quasi_static_mass_scaling", "random_gas", "relaxation_number", "settle"]
+           "quasi_static_mass_scaling", "random_gas", "relaxation_number", "settle", "with_twist"]

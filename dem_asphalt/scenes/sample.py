@@ -399,6 +399,30 @@ def copy_sample(sample: Sample) -> Sample:
     return dataclasses.replace(sample, sim=sample.sim.copy(), parameters=copy.deepcopy(sample.parameters))
 
 
+def with_twist(sample: Sample, twist) -> Sample:
+    """A copy of a prepared binder-film sample whose test runs under another twist rule of the
+    stored tangential vectors (``BinderFilmContact(twist=)``: True, D18; "pairs"; False;
+    docs/physics.md §10.2), bit for bit the same settled state: the rule judged on one settled
+    sample, without the difference of two samples each settled under its own rule."""
+    import copy
+    import dataclasses
+    import io
+
+    if not isinstance(sample.law, BinderFilmContact):
+        raise ValueError(f"sample.law = {type(sample.law).__name__}: the twist is an option of the "
+                         "binder-film law (valid: a sample of BinderFilmContact)")
+    law = dataclasses.replace(sample.law, twist=twist)     # (validates twist)
+    sim = sample.sim
+    buf = io.BytesIO()
+    sim.save_checkpoint(buf)
+    buf.seek(0)
+    threads = sim.num_threads if sim.threads.fixed else None
+    new = Simulation.load_checkpoint(buf, law, sim.walls, threads, sim.fracture)
+    par = copy.deepcopy(sample.parameters)
+    par["law_parameters"] = _law_record(law)
+    return dataclasses.replace(sample, sim=new, law=law, parameters=par)
+
+
 def perturb_positions(sample: Sample) -> None:
     """Move every particle's position up by one unit in the last place, x -> nextafter(x, +inf),
     in place: the smallest change a double can make. Two runs of one settled sample that differ
