@@ -1848,6 +1848,7 @@ and its perturbed copy (`data/paper_gyratory/error_5000/`, made by `python -m de
 levers5000 = [("2 dt", "dt_x2_vs_default"), ("dt / 2", "dt_half_vs_default"),
               ("twist off (D18 minus off)", "twist_off_vs_d18"),
               ("twist off, three seeds (D18 minus off)", "twist_off_vs_d18_3seeds"),
+              ("twist off on D18's settled sample, two seeds", "twist_off_same_sample_vs_d18"),
               ("twist at pairs only (D18 minus pairs)", "twist_pairs_vs_d18")]
 for label, folder in levers5000:
     with open(Path("..") / "data" / "paper_gyratory" / "error_5000" / folder / "comparison.csv") as fh:
@@ -1860,13 +1861,15 @@ for label, folder in levers5000:
         print(f"    default minus it: {name:28s} {float(r['difference']):+6.2f} {r['unit']:5s} {spread}")
 """),
     md("""
-The twist rule moves the test, not only the numbers of one seed: on three seeds (the fourth
-block, the spread now the standard error over the seeds) D18 compacts 0.25 ± 0.06 %-points more
-over the three gyrations than without the twist, with a higher median force. Its level looked
-resolved on seed 2019 alone (0.95 %-points, 7 times the floor), but each rule settles its own
-sample, and over three seeds the level's difference is −0.91 ± 0.69: the floor of one shared
-settled sample does not cover two differently settled ones (docs/physics.md §10.2; the rule is
-the specification's choice). The step is subtler. The change over the gyrations, the
+The twist rule is a resolved lever at this size, once it is judged on one settled sample. Run
+from the command line, each rule settles its own sample, and over three seeds (the fourth block,
+the spread now the standard error over the seeds) the level's difference is −0.91 ± 0.69
+%-points: independently settled samples spread by 1.2 %-points, which the floor of one shared
+settled sample does not cover (seed 2019 alone had looked like 7 times the floor). Run without
+the twist on the sample D18 settled (the fifth block, `scenes.with_twist`), two seeds agree: D18
+ends 0.77 ± 0.15 %-points denser, 0.6 of it made in the pressure ramp, with an 18 ± 6 % higher
+median force (docs/physics.md §10.2; the rule is the specification's choice). The step is
+subtler. The change over the gyrations, the
 quantity the paper plots, is within the floor at dt/2 (the second line) and 0.46 %-points off at
 2 dt; the levels are not monotonic in the step (dt/2 and 2 dt agree after the ramp and the
 default sits 0.42 %-points above both, 13 times the floor), which a step's error would not do:
