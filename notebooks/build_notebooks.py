@@ -1848,7 +1848,7 @@ and its perturbed copy (`data/paper_gyratory/error_5000/`, made by `python -m de
 levers5000 = [("2 dt", "dt_x2_vs_default"), ("dt / 2", "dt_half_vs_default"),
               ("twist off (D18 minus off)", "twist_off_vs_d18"),
               ("twist off, three seeds (D18 minus off)", "twist_off_vs_d18_3seeds"),
-              ("twist off on D18's settled sample, two seeds", "twist_off_same_sample_vs_d18"),
+              ("twist off on D18's settled sample, three seeds", "twist_off_same_sample_vs_d18"),
               ("twist at pairs only (D18 minus pairs)", "twist_pairs_vs_d18")]
 for label, folder in levers5000:
     with open(Path("..") / "data" / "paper_gyratory" / "error_5000" / folder / "comparison.csv") as fh:
@@ -1866,8 +1866,8 @@ from the command line, each rule settles its own sample, and over three seeds (t
 the spread now the standard error over the seeds) the level's difference is −0.91 ± 0.69
 %-points: independently settled samples spread by 1.2 %-points, which the floor of one shared
 settled sample does not cover (seed 2019 alone had looked like 7 times the floor). Run without
-the twist on the sample D18 settled (the fifth block, `scenes.with_twist`), two seeds agree: D18
-ends 0.77 ± 0.15 %-points denser, 0.6 of it made in the pressure ramp, with an 18 ± 6 % higher
+the twist on the sample D18 settled (the fifth block, `scenes.with_twist`), three seeds agree: D18
+ends 0.68 ± 0.12 %-points denser, 0.5 of it made in the pressure ramp, with a 14 ± 5 % higher
 median force (docs/physics.md §10.2; the rule is the specification's choice). The step is
 subtler. The change over the gyrations, the
 quantity the paper plots, is within the floor at dt/2 (the second line) and 0.46 %-points off at
