@@ -71,7 +71,7 @@ def main(argv=None):
         print(f"settled positions match {a.settled} within {dev:.2g} m", flush=True)
     common["dt_safety"] = a.factor * args.dt_safety
     if a.twist != "mean":
-        smp = with_twist(smp, {"pairs": "pairs", "off": False}[a.twist])
+        smp = with_twist(smp, cli_scenes.TWIST[a.twist])
     res = GyratoryCompaction(mix, args.temperature, **kw, **common).run(progress=True, sample=smp)
     out = a.out or _common.OUT / "paper_time_step" / (f"dt_x{a.factor:g}"
                                                       + ("" if a.twist == "mean" else f"_twist_{a.twist}"))

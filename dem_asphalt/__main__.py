@@ -312,6 +312,7 @@ def _write(args, argv, out, cli_contact, cli_scenes) -> int:
 
 
 def _reproduce(args) -> int:
+    from .cli_scenes import TWIST
     from .study import BURGERS, run_study
 
     only = None if args.only is None else [f.strip() for f in args.only.split(",") if f.strip()]
@@ -351,7 +352,7 @@ def _reproduce(args) -> int:
                     stones=args.stones, seed=args.seed, seeds=seeds, burgers=burgers,
                     calibration=calibration, checkpoint_every=60.0 * every if every > 0 else None,
                     converged=args.converged,
-                    twist={"mean": True, "pairs": "pairs", "off": False}[args.twist], **spc)
+                    twist=TWIST[args.twist], **spc)
     print((res.out / "report.md").read_text())
     print(f"{len(res.results) - res.skipped} runs done, {res.skipped} found done, {len(res.failed)} failed; "
           f"wrote {res.out}/ in {time.perf_counter() - t0:.1f} s")

@@ -18,6 +18,10 @@ from .mix import Gradation, MixDesign
 SCENES = ("gyratory", "cft", "creep")
 
 
+#: --twist's values as the binder-film law's ``twist`` (D18: "mean"; docs/physics.md §10.2)
+TWIST = {"mean": True, "pairs": "pairs", "off": False}
+
+
 def add_arguments(p, scene: str) -> None:
     p.add_argument("--size", default="quick", choices=("quick", "paper"),
                    help="quick: a few hundred stones, short; paper: about 5000 stones, full length")
@@ -146,7 +150,7 @@ def _law(args):
     if film_law != "lee_radok" and law != "binder_film":
         raise ValueError(f"--film-law {film_law} is an option of the binder-film law; it does not go "
                          f"with --law {law} (valid: --film-law lee_radok)")
-    twist = {"mean": True, "pairs": "pairs", "off": False}[getattr(args, "twist", "mean")]
+    twist = TWIST[getattr(args, "twist", "mean")]
     if twist is not True and law != "binder_film":
         raise ValueError(f"--twist {args.twist} is an option of the binder-film law; it does not go "
                          f"with --law {law} (valid: --twist mean)")

@@ -25,15 +25,18 @@ def settled():
     return GyratoryCompaction(MIX, **SMALL).prepare(progress=False)
 
 
-def test_the_same_rule_runs_bit_for_bit_as_a_plain_copy(settled):
-    plain = GyratoryCompaction(MIX, **SMALL).run(progress=False, sample=copy_sample(settled))
+@pytest.fixture(scope="module")
+def plain(settled):
+    return GyratoryCompaction(MIX, **SMALL).run(progress=False, sample=copy_sample(settled))
+
+
+def test_the_same_rule_runs_bit_for_bit_as_a_plain_copy(settled, plain):
     same = GyratoryCompaction(MIX, **SMALL).run(progress=False, sample=with_twist(settled, True))
     assert np.array_equal(same.height, plain.height)
     assert np.array_equal(same.air_voids, plain.air_voids)
 
 
-def test_another_rule_starts_from_the_same_sample_and_ends_elsewhere(settled):
-    plain = GyratoryCompaction(MIX, **SMALL).run(progress=False, sample=copy_sample(settled))
+def test_another_rule_starts_from_the_same_sample_and_ends_elsewhere(settled, plain):
     off = with_twist(settled, False)
     assert off.sim.law.twist is False and settled.sim.law.twist is True     # the original is kept
     assert np.array_equal(off.sim.state.x, settled.sim.state.x)

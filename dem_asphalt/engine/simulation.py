@@ -508,15 +508,17 @@ class Simulation:
 
         return load(cls, path, law, walls, num_threads, fracture)
 
-    def copy(self) -> Simulation:
-        """An independent simulation in exactly this state (through a checkpoint in memory)."""
+    def copy(self, law=None) -> Simulation:
+        """An independent simulation in exactly this state (through a checkpoint in memory); with
+        ``law``, one of the same name and row layout (e.g. another option of it) from now on."""
         import io
 
         buf = io.BytesIO()
         self.save_checkpoint(buf)
         buf.seek(0)
         threads = self.num_threads if self.threads.fixed else None
-        return Simulation.load_checkpoint(buf, self.law, self.walls, threads, self.fracture)
+        return Simulation.load_checkpoint(buf, self.law if law is None else law, self.walls, threads,
+                                          self.fracture)
 
     def set_mass_scaling(self, mass_scaling: float, dt: float | None = None, radius="keep") -> None:
         """Change S (and the graded reference radius r_ref of D21: a radius, None for uniform

@@ -406,21 +406,14 @@ def with_twist(sample: Sample, twist) -> Sample:
     sample, without the difference of two samples each settled under its own rule."""
     import copy
     import dataclasses
-    import io
 
     if not isinstance(sample.law, BinderFilmContact):
         raise ValueError(f"sample.law = {type(sample.law).__name__}: the twist is an option of the "
                          "binder-film law (valid: a sample of BinderFilmContact)")
     law = dataclasses.replace(sample.law, twist=twist)     # (validates twist)
-    sim = sample.sim
-    buf = io.BytesIO()
-    sim.save_checkpoint(buf)
-    buf.seek(0)
-    threads = sim.num_threads if sim.threads.fixed else None
-    new = Simulation.load_checkpoint(buf, law, sim.walls, threads, sim.fracture)
     par = copy.deepcopy(sample.parameters)
     par["law_parameters"] = _law_record(law)
-    return dataclasses.replace(sample, sim=new, law=law, parameters=par)
+    return dataclasses.replace(sample, sim=sample.sim.copy(law), law=law, parameters=par)
 
 
 def perturb_positions(sample: Sample) -> None:
